@@ -53,13 +53,53 @@ class InputError(MitlkitError):
         super().__init__(f"{where}: {message}")
 
 
-class SearchBudgetExceeded(MitlkitError):
-    """A search stopped at its state budget; carries the statistics gathered so far."""
+class AutomatonError(MitlkitError):
+    """An automaton that is not well formed (unknown location or clock, bad invariant, ...)."""
 
-    def __init__(self, message: str, stats: object = None):
+
+class BudgetExceeded(MitlkitError):
+    """An exploration stopped because one of its budgets was spent (exit 2, never a partial answer).
+
+    `budget` names the budget ("states", "locations", "memory", ...), `limit` is its value and
+    `stats` the statistics gathered until it was spent (a mapping of counts, or a stats dataclass).
+    """
+
+    budget = "work"
+
+    def __init__(self, message: str, stats: object = None, *, limit: object = None):
         self.stats = stats
+        self.limit = limit
         super().__init__(message)
 
 
-class InternalCheckError(AssertionError):
+class SearchBudgetExceeded(BudgetExceeded):
+    """A search stopped at its state (or configuration) budget."""
+
+    budget = "states"
+
+
+class CompileBudgetExceeded(BudgetExceeded):
+    """The automaton of a formula grew beyond the location budget."""
+
+    budget = "locations"
+
+
+class MemoryBudgetExceeded(BudgetExceeded):
+    """A command's resident memory grew beyond its budget (`--max-memory`)."""
+
+    budget = "memory"
+
+
+class SimulationCheckFailed(Exception):
+    """A simulated trajectory violated a check (a verdict on a plan, not bad input); carries the report."""
+
+    def __init__(self, report: object):
+        self.report = report
+        failures = getattr(report, "failures", ())
+        labels = getattr(report, "labels", ())
+        first = failures[0].describe(labels) if failures else "no failure"
+        super().__init__(f"{len(failures)} simulation check(s) failed; first: {first}")
+
+
+class InternalCheckError(RuntimeError):
     """A self-check of mitlkit failed (e.g. a witness the reference semantics rejects): a bug."""

@@ -18,7 +18,8 @@ from fractions import Fraction as Fr
 import pytest
 
 import mitlkit
-from mitlkit.automata.compile import CompileBudgetExceeded, compile_tba, prepare
+from mitlkit.automata.compile import compile_tba, prepare
+from mitlkit.errors import CompileBudgetExceeded
 from mitlkit.automata.components import release_groups, until_groups
 from mitlkit.automata.tba import ClockConstraint as C
 from mitlkit.automata.tba import TimedBuchiAutomaton

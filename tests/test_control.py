@@ -12,7 +12,8 @@ from scipy.integrate import solve_ivp
 from mitlkit.abstraction import Abstraction
 from mitlkit.control.feedback import (best_target, box_margin, lift_plan, loop_is_physical, make_law, planned_runs,
                                       validate_transitions)
-from mitlkit.control.simulate import SimulationCheckFailed, simulate_plan
+from mitlkit.control.simulate import simulate_plan
+from mitlkit.errors import SimulationCheckFailed
 from mitlkit.datafiles import read_data
 from mitlkit.errors import InputError
 from mitlkit.scenario import load_scenario, scenario_from_dict

@@ -32,7 +32,7 @@ from collections import deque
 from fractions import Fraction
 from typing import Hashable, Iterable, Sequence
 
-from ..errors import MitlkitError
+from ..errors import CompileBudgetExceeded, MitlkitError
 from ..logic.ast import (
     FALSE, TRUE, And, Atom, Const, Formula, Next, Not, Or, Release, Temporal, Until,
 )
@@ -41,16 +41,12 @@ from .acceptance import strongly_connected_components
 from .components import Component, NextComponent, ReleaseComponent, UntilComponent
 from .tba import ClockConstraint, Edge, TimedBuchiAutomaton
 
-__all__ = ["compile_tba", "prepare", "CompileBudgetExceeded"]
+__all__ = ["compile_tba", "prepare"]
 
 ZERO = Fraction(0)
 
 #: default bound on product locations explored before giving up with `CompileBudgetExceeded`
 MAX_LOCATIONS = 200_000
-
-
-class CompileBudgetExceeded(MitlkitError):
-    """The product grew beyond the location budget (the formula needs too many groups/clocks)."""
 
 
 # -- 1. normal form ------------------------------------------------------------------------------------

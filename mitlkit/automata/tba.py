@@ -16,13 +16,9 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Iterable, Mapping
 
-from ..errors import MitlkitError
+from ..errors import AutomatonError
 
 OPS = ("<", "<=", ">", ">=", "==")
-
-
-class AutomatonError(MitlkitError):
-    """An automaton that is not well formed (unknown location or clock, bad invariant, ...)."""
 
 
 @dataclass(frozen=True, order=True)

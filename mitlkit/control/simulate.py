@@ -51,6 +51,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..datafiles import read_data
+from ..errors import SimulationCheckFailed
 from ..logic.parser import parse
 from ..logic.semantics import evaluate
 from ..logic.words import LassoWord
@@ -78,15 +79,6 @@ class Check:
         m = "" if self.margin is None else f" (margin {self.margin:.3g})"
         at = "" if self.check == "formula" else f"step {self.step}, "
         return f"agent {self.agent}, {at}{self.check} check failed [{who}]{m}: {self.detail}"
-
-
-class SimulationCheckFailed(AssertionError):
-    """A simulated trajectory violated a check; carries the `SimulationReport`."""
-
-    def __init__(self, report: "SimulationReport"):
-        self.report = report
-        first = report.failures[0].describe(report.labels) if report.failures else "no failure"
-        super().__init__(f"{len(report.failures)} simulation check(s) failed; first: {first}")
 
 
 @dataclass(frozen=True, eq=False)

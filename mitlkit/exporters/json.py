@@ -19,7 +19,8 @@ from __future__ import annotations
 import json  # the standard library: Python 3 imports are absolute, this module does not shadow it
 from typing import Any
 
-from mitlkit.automata.tba import OPS, AutomatonError, ClockConstraint, Edge, TimedBuchiAutomaton
+from mitlkit.automata.tba import OPS, ClockConstraint, Edge, TimedBuchiAutomaton
+from mitlkit.errors import AutomatonError
 from mitlkit.errors import InputError
 from mitlkit.logic.words import fraction_to_json, to_fraction
 from mitlkit.systems.wts import WTS

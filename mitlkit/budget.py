@@ -1,0 +1,102 @@
+"""Memory budgets: explorations check their process's resident memory as they grow, so that a
+command stops cleanly (exit 2, with its statistics) instead of being killed by the kernel.
+
+A `MemoryBudget` is a number of bytes of resident memory (RSS). `check` is cheap (one read of
+`/proc/self/statm` on Linux, `getrusage` elsewhere); callers call it every few thousand states.
+
+Examples:
+    >>> MemoryBudget.parse("512M").limit
+    536870912
+    >>> MemoryBudget.parse("2G").limit == 2 * 2**30
+    True
+"""
+from __future__ import annotations
+
+import os
+import re
+import resource
+import sys
+from dataclasses import dataclass
+
+from .errors import InputError, MemoryBudgetExceeded
+
+__all__ = ["MemoryBudget", "DEFAULT_FRACTION", "resident_bytes", "physical_memory"]
+
+#: the default budget is this fraction of the machine's physical memory
+DEFAULT_FRACTION = 0.5
+
+_UNITS = {"": 1, "K": 2**10, "M": 2**20, "G": 2**30, "T": 2**40}
+_SIZE = re.compile(r"^\s*(\d+(?:\.\d+)?)\s*([KMGT]?)(?:i?B)?\s*$", re.IGNORECASE)
+
+
+def physical_memory() -> int:
+    """Bytes of physical memory of this machine (0 when the system does not say)."""
+    try:
+        return int(os.sysconf("SC_PAGE_SIZE")) * int(os.sysconf("SC_PHYS_PAGES"))
+    except (AttributeError, ValueError, OSError):
+        return 0
+
+
+def resident_bytes() -> int:
+    """This process's resident memory now (Linux), or its peak resident memory (elsewhere)."""
+    try:
+        with open("/proc/self/statm", "rb") as f:
+            return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+    except (OSError, ValueError, IndexError):
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+        return peak if sys.platform == "darwin" else peak * 1024
+
+
+def _text(n: int) -> str:
+    for unit in ("T", "G", "M", "K"):
+        if n >= _UNITS[unit]:
+            return f"{n / _UNITS[unit]:.3g} {unit}iB"
+    return f"{n} B"
+
+
+@dataclass(frozen=True)
+class MemoryBudget:
+    """At most `limit` bytes of resident memory for this process."""
+
+    limit: int
+
+    def __post_init__(self):
+        if not isinstance(self.limit, int) or isinstance(self.limit, bool) or self.limit <= 0:
+            raise InputError("--max-memory", f"a memory budget must be a positive number of bytes, got {self.limit!r}")
+
+    @classmethod
+    def default(cls) -> "MemoryBudget":
+        """`DEFAULT_FRACTION` of the machine's physical memory (4 GiB when it is unknown)."""
+        total = physical_memory()
+        return cls(int(total * DEFAULT_FRACTION) if total else 4 * 2**30)
+
+    @classmethod
+    def parse(cls, text: str) -> "MemoryBudget":
+        """A budget from `--max-memory` text: bytes, or a number with K, M, G or T (binary units).
+
+        Raises:
+            InputError: the text is not a positive size.
+        """
+        m = _SIZE.match(text or "")
+        if not m:
+            raise InputError("--max-memory", f"{text!r} is not a size (examples: 512M, 4G, 1.5G)")
+        value = int(float(m.group(1)) * _UNITS[m.group(2).upper()])
+        if value <= 0:
+            raise InputError("--max-memory", f"{text!r}: a memory budget must be positive")
+        return cls(value)
+
+    def describe(self) -> str:
+        """The budget in words, e.g. '12 GiB'."""
+        return _text(self.limit)
+
+    def check(self, where: str, stats: object = None) -> None:
+        """Raise `MemoryBudgetExceeded` (with `stats`) when this process uses more than the budget.
+
+        Raises:
+            MemoryBudgetExceeded: resident memory is above `limit`.
+        """
+        used = resident_bytes()
+        if used > self.limit:
+            raise MemoryBudgetExceeded(
+                f"{where}: memory budget of {self.describe()} exhausted ({_text(used)} resident); "
+                f"raise it with --max-memory or bound the work", stats, limit=self.limit)
