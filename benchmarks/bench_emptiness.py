@@ -109,20 +109,20 @@ def main(argv=None) -> int:
 
     count, dt = timed("bfs", lambda: reachable_states(BuchiWTS(Grid(args.n), tba)))
     rows.append(("dfs engine: reachable (BFS count)", count, dt, cpu["bfs"]))
-    run, dt = timed("batch", lambda: search(BuchiWTS(Grid(args.n), tba), strategy="fewest_steps", engine="batch"))
+    run, dt = timed("batch", lambda: search(BuchiWTS(Grid(args.n), tba), strategy="fewest_steps", engine="batch").run)
     st = run.stats if run is not None else None
     rows.append(("batch engine: SCCs + fewest-steps", st.states if st else count, dt, cpu["batch"]))
     if not args.skip_dfs:
-        run_d, dt = timed("dfs", lambda: search(BuchiWTS(Grid(args.n), tba), strategy="fewest_steps", engine="dfs"))
+        run_d, dt = timed("dfs", lambda: search(BuchiWTS(Grid(args.n), tba), strategy="fewest_steps", engine="dfs").run)
         rows.append(("dfs engine: Couvreur + fewest-steps", run_d.stats.states if run_d else count, dt, cpu["dfs"]))
-    run2, dt2 = timed("first", lambda: search(BuchiWTS(Grid(args.n), tba), strategy="first"))
+    run2, dt2 = timed("first", lambda: search(BuchiWTS(Grid(args.n), tba), strategy="first").run)
     rows.append(("dfs engine: first lasso (on the fly)", run2.stats.states if run2 else count, dt2, cpu["first"]))
     # an empty product of the same size: the response TBA and "infinitely often r" (r labels nothing)
     never = TimedBuchiAutomaton(("n", "y"), {"n"}, (), (Edge("n", "n", negative={"r"}), Edge("n", "y", positive={"r"}),
                                                        Edge("y", "y")), ap={"r"}, acceptance=({"y"},), name="GFr")
     for engine in ("batch", "hybrid") + (() if args.skip_dfs else ("dfs",)):
         label = f"empty{engine}"
-        res, dt = timed(label, lambda: search(BuchiWTS(Grid(args.n), [tba, never]), strategy="first", engine=engine))
+        res, dt = timed(label, lambda: search(BuchiWTS(Grid(args.n), [tba, never]), strategy="first", engine=engine).run)
         assert res is None
         rows.append((f"empty product, first, {engine} engine", count, dt, cpu[label]))
     print(f"{'search':<40}{'states':>10}{'wall s':>9}{'cpu s':>9}{'states/s wall':>15}{'states/s cpu':>14}")
@@ -142,7 +142,7 @@ def main(argv=None) -> int:
         gc.collect()
         tracemalloc.start()
         p = BuchiWTS(Grid(args.n), tba)
-        r = search(p, strategy="fewest_steps", engine="batch")
+        r = search(p, strategy="fewest_steps", engine="batch").run
         cur, peak = tracemalloc.get_traced_memory()
         tracemalloc.stop()
         n = r.stats.states if r is not None else count

@@ -181,7 +181,7 @@ def test_two_automata_match_brute_force_of_the_conjunction(seed):
     ts = _random_wts(rng)
     (f1, a1), (f2, a2) = _random_obligation(rng), _random_obligation(rng)
     product = BuchiWTS(ts, [a1, a2])
-    run = search(product, formulas=[f1, f2], engine="batch" if seed % 2 else "dfs")
+    run = search(product, formulas=[f1, f2], engine="batch" if seed % 2 else "dfs").run
     assert (run is not None) == _brute_force(ts, And(f1, f2), max(f1.interval.hi, f2.interval.hi))
     if run is not None:
         assert len(run.locations) == 2 and evaluate(And(f1, f2), run.word)
@@ -243,8 +243,8 @@ def test_fewest_steps_and_least_time_prefixes_are_optimal(seed, engine):
     automata = [tba_infinitely_often(rng.choice("pq")), _random_obligation(rng)[1]]
     product = BuchiWTS(ts, automata)
     steps, time_ = _optimum(product, False), _optimum(product, True)
-    r1 = search(BuchiWTS(ts, automata), strategy="fewest_steps", engine=engine)
-    r2 = search(BuchiWTS(ts, automata), strategy="least_time", engine=engine)
+    r1 = search(BuchiWTS(ts, automata), strategy="fewest_steps", engine=engine).run
+    r2 = search(BuchiWTS(ts, automata), strategy="least_time", engine=engine).run
     assert (r1 is None) == (steps is None) == (r2 is None)
     if r1 is not None:
         assert len(r1.prefix) == steps
@@ -271,7 +271,7 @@ def test_engines_agree_on_explored_states(seed):
     rng = random.Random(seed)
     ts = _random_wts(rng)
     automata = [_random_obligation(rng)[1], tba_infinitely_often("p")]
-    runs = [search(BuchiWTS(ts, automata), strategy="fewest_steps", engine=e) for e in ("dfs", "batch")]
+    runs = [search(BuchiWTS(ts, automata), strategy="fewest_steps", engine=e).run for e in ("dfs", "batch")]
     assert (runs[0] is None) == (runs[1] is None)
     if runs[0] is not None:
         assert runs[0].stats.states == runs[1].stats.states == len(BuchiWTS(ts, automata).explore().states)
@@ -293,8 +293,9 @@ def test_budget_exhaustion_reports_stats(fig1):
 def test_statistics_of_an_empty_search_and_progress(fig1, capsys):
     product = BuchiWTS(fig1, tba_always(Interval(0, 5, True, True), "green"))
     for engine in ("dfs", "batch"):
-        assert search(product, strategy="fewest_steps", engine=engine, progress=True) is None
-        st = product.last_stats
+        found = search(product, strategy="fewest_steps", engine=engine, progress=True)
+        st = found.stats
+        assert found.run is None
         assert st.complete and st.states >= 1 and sum(st.depth_counts) == st.states
     assert "states" in capsys.readouterr().err  # the tqdm bar went to stderr
 
@@ -313,7 +314,7 @@ def test_a_witness_violating_the_given_formula_is_an_internal_error(fig1):
     product = BuchiWTS(fig1, tba_eventually(Interval(2, 5, True, True), "green"))
     with pytest.raises(InternalCheckError, match="violates"):
         search(product, formulas=[G05])
-    assert search(product, formulas=[F25]) is not None
+    assert search(product, formulas=[F25]).run is not None
 
 
 def test_a_wrong_product_table_is_caught(fig1):
@@ -328,7 +329,7 @@ def test_a_wrong_product_table_is_caught(fig1):
     aut.step = bad
     with pytest.raises(InternalCheckError, match="no edge into d"):
         search(product)
-    assert search(product, check=False) is not None
+    assert search(product, check=False).run is not None
 
 
 # -- services: any subset of L(s) ----------------------------------------------------------------------
@@ -429,7 +430,7 @@ def test_compiled_bounded_formulas_match_brute_force(seed):
 
 
 def test_hybrid_engine_switches_to_batch(fig1, monkeypatch):
-    import mitlkit.systems.emptiness as em
+    import mitlkit.systems.emptiness.dispatch as em
 
     f = tba_eventually(Interval(2, 5, True, True), "green")
     monkeypatch.setattr(em, "HYBRID_DFS_STATES", 3)
@@ -448,7 +449,7 @@ def test_auto_engine_avoids_batch_when_codes_would_overflow(fig1):
     automata = [tba_eventually(Interval(2, 5 + k, True, True), "green") for k in range(12)]
     product = BuchiWTS(fig1, automata)
     assert not product.batch_ok()
-    run = search(product, strategy="fewest_steps")
+    run = search(product, strategy="fewest_steps").run
     assert run is not None and len(run.locations) == 12
     with pytest.raises(InputError, match="64 bits"):
         search(BuchiWTS(fig1, automata), strategy="fewest_steps", engine="batch")

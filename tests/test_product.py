@@ -304,7 +304,7 @@ weight = 0.5
 @pytest.mark.parametrize("dense", [True, False])
 def test_explore_arrays_matches_explore(fig1, monkeypatch, dense):
     """The vectorized exploration (dense tables, or the dict fallbacks for large code spaces)."""
-    import mitlkit.systems.product as pr
+    import mitlkit.systems.product.arrays as pr
 
     if not dense:
         monkeypatch.setattr(pr._IdMap, "DENSE", 1)

@@ -2,7 +2,8 @@
 
 Builds the Büchi WTS `T ⊗ A_φ` on the fly and searches it for an accepting lasso (discrete clocks,
 weights scaled to integers). Exit 0 and print the run when one exists, exit 1 and "no run
-satisfies" when none does, exit 2 on bad input or an exhausted `--max-states` budget (no verdict).
+satisfies" when none does, exit 2 on bad input or an exhausted `--max-states` / `--max-memory` budget
+(no verdict).
 `--to FORMAT -o FILE` also writes the explicit reachable Büchi WTS through the exporters.
 """
 from __future__ import annotations
@@ -28,6 +29,9 @@ def add_parser(sub) -> None:
     order.add_argument("--fewest-steps", action="store_true", help="a run with a shortest prefix and cycle in steps")
     order.add_argument("--least-time", action="store_true", help="a run with a least-time prefix and cycle")
     p.add_argument("--max-states", type=int, metavar="N", help="stop (exit 2) after storing N product states")
+    p.add_argument("--max-memory", metavar="SIZE",
+                   help="stop (exit 2) when the process grows past SIZE of resident memory (e.g. 512M, 4G; "
+                        "default: half the machine's memory)")
     horizon = p.add_mutually_exclusive_group()
     horizon.add_argument("--horizon-steps", type=int, metavar="K", help="search only states reachable in K steps")
     horizon.add_argument("--horizon-time", metavar="T", help="search only states reachable within time T")
@@ -42,6 +46,7 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..budget import MemoryBudget
     from ..logic.words import fraction_to_json, to_fraction
     from ..systems.emptiness import search, to_automaton
     from ..systems.product import BuchiWTS
@@ -62,6 +67,7 @@ def run(args: argparse.Namespace) -> int:
         horizon_time = to_fraction(args.horizon_time, "--horizon-time")
         if horizon_time < 0:
             raise InputError("--horizon-time", f"must be non-negative, got {args.horizon_time}")
+    memory = MemoryBudget.parse(args.max_memory) if args.max_memory is not None else MemoryBudget.default()
     formula = parse(args.formula)
     wts = WTS.load(args.wts)
     unknown = sorted(formula.atoms() - wts.ap)
@@ -72,14 +78,15 @@ def run(args: argparse.Namespace) -> int:
     if args.to:
         from ..exporters import export_text
 
-        graph = product.explore(max_states=args.max_states)
+        graph = product.explore(max_states=args.max_states, memory=memory)
         write_atomic(args.output, export_text(graph, args.to, **({"non_zeno": True} if args.non_zeno else {})))
     strategy = "fewest_steps" if args.fewest_steps else "least_time" if args.least_time else "first"
-    result = search(product, strategy=strategy, horizon_steps=args.horizon_steps, horizon_time=horizon_time,
-                    max_states=args.max_states, progress=args.progress, formulas=[formula])
+    found = search(product, strategy=strategy, horizon_steps=args.horizon_steps, horizon_time=horizon_time,
+                   max_states=args.max_states, memory=memory, progress=args.progress, formulas=[formula])
+    result = found.run
     if args.json:
         out = {"formula": str(formula), "wts": args.wts, "satisfiable": result is not None, "time_scale": product.scale,
-               "stats": product.last_stats.to_json()}
+               "stats": found.stats.to_json()}
         if result is not None:
             out["run"] = result.to_json()
             out["duration"] = fraction_to_json(result.duration)

@@ -159,21 +159,6 @@ def _steps(succ):
 
 
 # -- helpers ---------------------------------------------------------------------------------------
-def _counting(product: BuchiWTS) -> list[int]:
-    """Count the product states the search expands and the transitions it sees: [states, transitions]."""
-    counter = [0, 0]
-    original = product.successor_codes
-
-    def counted(code: int) -> list[int]:
-        out = original(code)
-        counter[0] += 1
-        counter[1] += len(out)
-        return out
-
-    product.successor_codes = counted  # type: ignore[method-assign]
-    return counter
-
-
 def _cells_of(run: Run, agent: int | None, horizon: int) -> list[int]:
     """l_i(0..H) from a horizon-indexed run (states (k, cell) or (k, joint))."""
     out: list[int] = []
@@ -340,10 +325,10 @@ def plan(scenario: Scenario, *, abstraction: Abstraction | None = None, max_stat
                     if not any(v.agent == i for v in violations(ab, cells, H)):
                         continue
                     product = BuchiWTS(FixedNeighboursTS(ab, i, cells, H), automata[i])
-                    counter = _counting(product)
-                    run = search(product, strategy="first", max_states=max_states, formulas=[formulas[i]])
-                    nstates += counter[0]
-                    ntrans += counter[1]
+                    found = search(product, strategy="first", max_states=max_states, formulas=[formulas[i]])
+                    run = found.run
+                    nstates += found.stats.states
+                    ntrans += found.stats.transitions
                     replans += 1
                     if run is not None:
                         cells[i] = _cells_of(run, None, H)
@@ -375,10 +360,10 @@ def plan(scenario: Scenario, *, abstraction: Abstraction | None = None, max_stat
         product = BuchiWTS(HorizonTS(ab.product_wts(), H, ab.dt, "T_p"), list(automata),
                            [(lambda st, i=i: ab.label(i, st[1][i])) for i in range(ab.N)],
                            name="T_p⊗" + "⊗".join(t.name for t in automata))
-        counter = _counting(product)
-        run = search(product, strategy="first", max_states=max_states, progress=progress, formulas=formulas)
+        found = search(product, strategy="first", max_states=max_states, progress=progress, formulas=formulas)
+        run = found.run
         runs = None if run is None else [run] * ab.N
-        steps.append(StepReport("4", title, counter[0], counter[1], time.perf_counter() - ts,
+        steps.append(StepReport("4", title, found.stats.states, found.stats.transitions, time.perf_counter() - ts,
                                 "accepting run found" if run is not None else "no accepting run within the horizon",
                                 {"engine": "product"}))
     else:

@@ -1,4 +1,5 @@
-"""The values an emptiness search returns: an accepting lasso `Run` and its `SearchStats`."""
+"""The values an emptiness search returns: a `SearchResult` of an accepting lasso `Run` (or None)
+and the `SearchStats` of the search."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -6,7 +7,7 @@ from fractions import Fraction
 from typing import Hashable
 
 from ..logic.words import LassoWord, fraction_to_json
-from .product import INF, ProductState
+from .product.discrete import INF, ProductState
 
 
 @dataclass(frozen=True)
@@ -118,3 +119,17 @@ class Run:
 
 def _num(q: Fraction) -> str:
     return str(q.numerator) if q.denominator == 1 else f"{q.numerator}/{q.denominator}"
+
+
+@dataclass(frozen=True)
+class SearchResult:
+    """What `mitlkit.systems.emptiness.search` returns: the accepting lasso `run` (None if there is
+    none: a proof of emptiness when `stats.complete`) and the search's statistics `stats`."""
+
+    run: Run | None
+    stats: SearchStats
+
+    def __post_init__(self):
+        if not isinstance(self.stats, SearchStats):
+            raise TypeError(f"SearchResult.stats must be SearchStats, got {type(self.stats).__name__}")
+

@@ -1,0 +1,88 @@
+"""The one-call API: `find_run` from a WTS and formulas or TBAs, `to_automaton`, `reachable_states`."""
+from __future__ import annotations
+
+from typing import Sequence
+
+from ...automata.tba import TimedBuchiAutomaton
+from ...budget import MemoryBudget
+from ...errors import InputError, SearchBudgetExceeded
+from ...logic.ast import Formula
+from ..product import BuchiWTS, Projection
+from ..run import Run
+from ..wts import TransitionSystem
+from .dispatch import search
+
+
+def find_run(wts: TransitionSystem, formula_or_tba, *, projections: Sequence[Projection | None] | None = None,
+             subset_letters: bool | Sequence[bool] = False, strategy: str = "first", time_scale: int | None = None,
+             horizon_steps: int | None = None, horizon_time=None, max_states: int | None = None,
+             memory: MemoryBudget | None = None, progress: bool = False, check: bool = True,
+             engine: str = "auto") -> Run | None:
+    """A run of `wts` accepted by the automaton of each spec (formula text, `Formula` or TBA; a list
+    for several at once, each with its own acceptance sets and projection), or None if none exists.
+
+    The one-call form of `BuchiWTS(...)` then `search(...)` (the search's statistics are the run's
+    `stats`; call `search` for those of an empty search).
+
+    Examples:
+        >>> from mitlkit.systems.wts import WTS, Transition
+        >>> ts = WTS(("a", "b"), {"a"}, {"p"}, (("a", frozenset()), ("b", frozenset({"p"}))),
+        ...          (Transition("a", "b", 1), Transition("b", "b", 1)))
+        >>> [str(s) for s in find_run(ts, "F p").states]
+        ['a', 'b', 'b']
+        >>> find_run(ts, "G !p") is None
+        True
+    """
+    specs = formula_or_tba if isinstance(formula_or_tba, (list, tuple)) else [formula_or_tba]
+    if not specs:
+        raise InputError("formula", "no formula or automaton given")
+    automata, formulas = [], []
+    for k, spec in enumerate(specs):
+        tba, f = to_automaton(spec, where=f"formula[{k}]" if len(specs) > 1 else "formula")
+        automata.append(tba)
+        formulas.append(f)
+    product = BuchiWTS(wts, automata, projections, subset_letters=subset_letters, time_scale=time_scale)
+    return search(product, strategy=strategy, horizon_steps=horizon_steps, horizon_time=horizon_time,
+                  max_states=max_states, memory=memory, progress=progress, formulas=formulas, check=check,
+                  engine=engine).run
+
+
+def to_automaton(spec, where: str = "formula") -> tuple[TimedBuchiAutomaton, Formula | None]:
+    """(TBA, formula or None) for a formula text, a `Formula` or a TBA."""
+    if isinstance(spec, TimedBuchiAutomaton):
+        return spec, None
+    if isinstance(spec, str):
+        from ...logic.parser import parse
+
+        spec = parse(spec)
+    if isinstance(spec, Formula):
+        from ...automata.compile import compile_tba
+
+        return compile_tba(spec), spec
+    raise InputError(where, f"expected a formula or a TimedBuchiAutomaton, got {type(spec).__name__}")
+
+
+def reachable_states(product: BuchiWTS, max_states: int | None = None, memory: MemoryBudget | None = None) -> int:
+    """Number of reachable product states (an exhaustive breadth-first count; for benchmarks).
+
+    Raises:
+        SearchBudgetExceeded: more than `max_states` states (stats: {"states"}).
+        MemoryBudgetExceeded: the process grew past `memory` (checked every 4,096 states).
+    """
+    seen = set(product.initial_codes())
+    frontier = list(seen)
+    succ = product.successor_function()
+    while frontier:
+        nxt = []
+        for c in frontier:
+            for t in succ(c):
+                if t not in seen:
+                    seen.add(t)
+                    nxt.append(t)
+                    if max_states is not None and len(seen) > max_states:
+                        raise SearchBudgetExceeded(f"more than {max_states} reachable product states",
+                                                   {"states": len(seen) - 1}, limit=max_states)
+                    if memory is not None and not len(seen) & 4095:
+                        memory.check(f"exploring {product.name}", {"states": len(seen)})
+        frontier = nxt
+    return len(seen)

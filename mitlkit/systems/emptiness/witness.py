@@ -1,0 +1,147 @@
+"""Witnesses: the `Run` of a product lasso, and its re-check independent of the product tables.
+
+Before a `Run` is returned it is re-checked: each automaton's location run is replayed with exact
+rational clocks against the `TimedBuchiAutomaton` itself (prefix and two cycle iterations,
+acceptance sets met on the cycle), each automaton accepts its word by
+`mitlkit.automata.acceptance.accepts`, and each given formula holds on its word by the reference
+semantics. A mismatch raises `InternalCheckError`.
+"""
+from __future__ import annotations
+
+from fractions import Fraction
+from typing import Sequence
+
+from ...automata.acceptance import accepts
+from ...automata.tba import TimedBuchiAutomaton
+from ...errors import InternalCheckError
+from ...logic.ast import Formula
+from ...logic.semantics import evaluate
+from ...logic.words import LassoWord
+from ..product import INF, BuchiWTS
+from ..run import Run, SearchStats
+
+
+def build_run(product: BuchiWTS, prefix: Sequence[int], cycle: Sequence[int], stats: SearchStats, *,
+              formulas: Sequence[Formula | None] | None = None, check: bool = True) -> Run:
+    """The `Run` of the product lasso `prefix · cycle^ω` (codes), re-checked before it is returned."""
+    prefix, cycle = list(prefix), list(cycle)
+    k = len(product.automata)
+    codes = prefix + cycle
+    weights, actions = _steps(product, codes, cycle[0])
+    if any(product.subset_letters):
+        # with chosen services the loop-entry letter may depend on the predecessor: unroll once
+        entry_pre = _chosen_letters(product, codes, weights, len(prefix))
+        entry_loop = _chosen_letters(product, codes + [cycle[0]], weights + [weights[-1]], len(codes))
+        if entry_pre != entry_loop:
+            prefix = prefix + cycle
+            codes = prefix + cycle
+            weights, actions = _steps(product, codes, cycle[0])
+    m = len(prefix)
+    times = [Fraction(0)]
+    for w in weights[:-1]:
+        times.append(times[-1] + Fraction(w, product.scale))
+    period = sum((Fraction(w, product.scale) for w in weights[m:]), Fraction(0))
+    states = tuple(product.wts_state(c) for c in codes)
+    labels = [frozenset(product.ts.label(s)) for s in states]
+    word = _lasso(times, labels, m, period)
+    auto_words = []
+    for i in range(k):
+        if product.subset_letters[i]:
+            letters = [product.edge_taken(i, codes[j - 1] if j else None, codes[j], weights[j - 1] if j else None).positive
+                       for j in range(len(codes))]
+        else:
+            letters = [frozenset(product.projections[i](s)) for s in states]
+        auto_words.append(_lasso(times, letters, m, period))
+    decoded = [product.decode(c) for c in codes]
+    locations = tuple(tuple(d[1][i][0] for d in decoded) for i in range(k))
+    valuations = tuple(tuple(d[1][i][1] for d in decoded) for i in range(k))
+    run = Run(tuple(decoded[:m]), tuple(decoded[m:]), states, tuple(actions), tuple(times), period, word,
+              tuple(auto_words), locations, valuations, tuple(a.name for a in product.tbas), stats)
+    if check:
+        recheck(product, run, formulas)
+    return run
+
+
+def _steps(product: BuchiWTS, codes: list[int], back: int) -> tuple[list[int], list[object]]:
+    weights, actions = [], []
+    for j, c in enumerate(codes):
+        nxt = codes[j + 1] if j + 1 < len(codes) else back
+        options = product.steps(c, nxt)
+        if not options:  # pragma: no cover - search invariant
+            raise InternalCheckError(f"lasso step {j} is not a product transition")
+        action, w = min(options, key=lambda o: o[1])
+        weights.append(w)
+        actions.append(action)
+    return weights, actions
+
+
+def _chosen_letters(product: BuchiWTS, codes: list[int], weights: list[int], j: int) -> tuple:
+    return tuple(product.edge_taken(i, codes[j - 1] if j else None, codes[j], weights[j - 1] if j else None).positive
+                 if product.subset_letters[i] else None for i in range(len(product.automata)))
+
+
+def _lasso(times: list[Fraction], letters: list[frozenset], m: int, period: Fraction) -> LassoWord:
+    entries = list(zip(times, letters))
+    return LassoWord(tuple(entries[:m]), tuple(entries[m:]), period)
+
+
+def recheck(product: BuchiWTS, run: Run, formulas: Sequence[Formula | None] | None = None) -> None:
+    """Re-check a run independently of the product tables; raise `InternalCheckError` on a mismatch."""
+    for i, tba in enumerate(product.tbas):
+        word = run.automaton_words[i]
+        _replay(tba, word, run.locations[i], run.valuations[i], run.loop_start, product.automata[i].caps, product.scale)
+        if not product.subset_letters[i] and not all(
+                word.letter(j) == frozenset(product.projections[i](s)) for j, s in enumerate(run.states)):
+            raise InternalCheckError(f"automaton {tba.name}: witness letters differ from the projection")
+        if product.subset_letters[i] and not all(
+                word.letter(j) <= frozenset(product.projections[i](s)) for j, s in enumerate(run.states)):
+            raise InternalCheckError(f"automaton {tba.name}: chosen services are not a subset of the label")
+        if not accepts(tba, word):
+            raise InternalCheckError(f"automaton {tba.name} rejects the witness word {word.to_json()}")
+    if formulas is not None:
+        for i, f in enumerate(formulas):
+            if f is not None and not evaluate(f, run.automaton_words[i]):
+                raise InternalCheckError(f"the witness word {run.automaton_words[i].to_json()} violates {f}")
+
+
+def _replay(tba: TimedBuchiAutomaton, word: LassoWord, locations, valuations, m: int, caps, scale: int) -> None:
+    """Replay the location run with exact clocks over the prefix and two loop iterations."""
+    n = len(locations)
+    k = n - m
+    clocks = tba.clocks
+    val = {c: Fraction(0) for c in clocks}
+    prev = None
+    for pos in range(m + 2 * k):
+        j = pos if pos < m else m + (pos - m) % k
+        letter = word.letter(pos)
+        if pos:
+            dt = word.time(pos) - word.time(pos - 1)
+            val = {c: v + dt for c, v in val.items()}
+            if not all(c.holds(val[c.clock]) for c in tba.invariant(prev)):
+                raise InternalCheckError(f"automaton {tba.name}: invariant of {prev} fails before position {pos}")
+            sources = [prev]
+        else:
+            sources = sorted(tba.initial)
+        target = locations[j]
+        ok = None
+        for q in sources:
+            for e in tba.out_edges(q):
+                if e.target != target or not e.reads(letter) or not e.clocks_allow(val):
+                    continue
+                v2 = {c: (Fraction(0) if c in e.resets else v) for c, v in val.items()}
+                if not all(c.holds(v2[c.clock]) for c in tba.invariant(target)):
+                    continue
+                capped = tuple(INF if v2[c] * scale > cap else v2[c] for c, cap in zip(clocks, caps))
+                if capped == tuple(valuations[j]):
+                    ok = v2
+                    break
+            if ok is not None:
+                break
+        if ok is None:
+            raise InternalCheckError(f"automaton {tba.name}: no edge into {target} at position {pos} of the witness")
+        val = ok
+        prev = target
+    loop_locs = set(locations[m:])
+    for acc in tba.acceptance:
+        if not acc & loop_locs:
+            raise InternalCheckError(f"automaton {tba.name}: the witness cycle misses an acceptance set")

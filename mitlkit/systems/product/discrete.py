@@ -1,0 +1,174 @@
+"""One TBA compiled to integer tables over capped integer clock valuations (`DiscreteTBA`).
+
+All TBA constants are scaled to integers by the product's time scale; a clock above its largest
+constant is kept at the sentinel `cap + 1` (the paper's "∞"), which is exact because every
+constraint with a constant ≤ cap compares the same for all larger integers. The successor
+function of one automaton (`DiscreteTBA.step`) is memoized in `table`, keyed by one integer
+(automaton state, letter id, capped delay), so the product's hot loop is a dict lookup.
+"""
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+from typing import Callable, Hashable, Iterable, Sequence
+
+from ...automata.tba import Edge, TimedBuchiAutomaton
+from ...errors import InputError
+from ..wts import TransitionSystem
+
+INF = math.inf  # the paper's "∞" clock value in decoded product states
+
+Projection = Callable[[Hashable], Iterable[str]]
+ProductState = tuple  # (s, ((q_1, ν_1), ..., (q_k, ν_k))), ν_i a tuple of Fraction or INF
+
+_OPS = {"<": int.__lt__, "<=": int.__le__, ">": int.__gt__, ">=": int.__ge__, "==": int.__eq__}
+
+
+def time_scale_for(ts: TransitionSystem, automata: Sequence[TimedBuchiAutomaton]) -> int:
+    """LCM of the denominators of the automata's constants and, if `ts` lists them, its weights."""
+    dens = [a.denominator_lcm() for a in automata]
+    weights = getattr(ts, "weights", None)
+    if callable(weights):
+        dens += [Fraction(w).denominator for w in weights()]
+    return math.lcm(1, *dens)
+
+
+class DiscreteTBA:
+    """One TBA compiled to integer tables: locations × capped integer clock valuations.
+
+    An automaton state is the integer `location index * nv + valuation code` (mixed radix over
+    the clocks, digit `cap + 1` = "∞"); `bit0` is the position of this automaton's first
+    acceptance set in the product's acceptance mask.
+    """
+
+    def __init__(self, tba: TimedBuchiAutomaton, scale: int, subset: bool, bit0: int):
+        self.tba = tba
+        self.subset = subset
+        self.locs = tuple(tba.locations)
+        self.loc_index = {q: i for i, q in enumerate(self.locs)}
+        self.clocks = tuple(tba.clocks)
+        cidx = {c: i for i, c in enumerate(self.clocks)}
+        self.scale = scale
+        per_clock = tba.largest_constant_per_clock()
+        self.caps = tuple(self._scaled(per_clock[c], f"automaton {tba.name}: constant of clock {c}") for c in self.clocks)
+        self.radix = tuple(cap + 2 for cap in self.caps)  # values 0..cap, cap+1 = "∞"
+        self.nv = math.prod(self.radix)
+        self.na = len(self.locs) * self.nv
+        self.wcap = max(self.caps, default=0) + 1  # weights ≥ wcap push every clock to "∞"
+        self.ap = frozenset(tba.ap)
+        self.lbits = max(len(self.ap), 1)
+        self.wbits = (self.wcap + 1).bit_length()
+        self.letters: dict[frozenset, int] = {}
+        self.letter_list: list[frozenset] = []
+
+        def constraints(cs) -> tuple[tuple[int, Callable, int], ...]:
+            return tuple((cidx[c.clock], _OPS[c.op], self._scaled(c.bound, f"automaton {tba.name}: constant {c}")) for c in cs)
+
+        self.inv = [constraints(tba.invariant(q)) for q in self.locs]
+        self.out: list[list[tuple[Edge, int, tuple, tuple[int, ...]]]] = [[] for _ in self.locs]
+        for e in tba.edges:
+            self.out[self.loc_index[e.source]].append(
+                (e, self.loc_index[e.target], constraints(e.constraints), tuple(sorted(cidx[c] for c in e.resets))))
+        self.initial = tuple(sorted(self.loc_index[q] for q in tba.initial))
+        self.acc_bits = [0] * len(self.locs)
+        for j, acc in enumerate(tba.acceptance):
+            for q in acc:
+                self.acc_bits[self.loc_index[q]] |= 1 << (bit0 + j)
+        self.nsets = len(tba.acceptance)
+        self.table: dict[int, tuple[int, ...]] = {}  # (a, letter, weight) key -> successor codes
+        self.init_table: dict[int, tuple[int, ...]] = {}  # letter -> initial codes
+
+    def _scaled(self, q: Fraction, what: str) -> int:
+        v = Fraction(q) * self.scale
+        if v.denominator != 1:
+            raise InputError("time_scale", f"{what} times the time scale {self.scale} is not an integer")
+        return int(v)
+
+    # -- valuations ---------------------------------------------------------------------------
+    def encode(self, vals: Sequence[int]) -> int:
+        code = 0
+        for v, r in zip(vals, self.radix):
+            code = code * r + v
+        return code
+
+    def decode_vals(self, code: int) -> list[int]:
+        out = [0] * len(self.radix)
+        for i in range(len(self.radix) - 1, -1, -1):
+            code, out[i] = divmod(code, self.radix[i])
+        return out
+
+    def letter_id(self, letter: Iterable[str]) -> int:
+        key = self.ap.intersection(letter)
+        lid = self.letters.get(key)
+        if lid is None:
+            lid = len(self.letter_list)
+            self.letters[key] = lid
+            self.letter_list.append(key)
+        return lid
+
+    def reads(self, e: Edge, letter: frozenset) -> bool:
+        if self.subset:
+            return e.positive <= letter
+        return e.positive <= letter and not (e.negative & letter)
+
+    @staticmethod
+    def _holds(cs, vals) -> bool:
+        for i, op, b in cs:
+            if not op(vals[i], b):
+                return False
+        return True
+
+    def fire(self, q: int, vals: list[int], lid: int) -> list[tuple[int, Edge, int]]:
+        """(target code, edge, target location) for every edge of `q` enabled at `vals` on `lid`."""
+        letter = self.letter_list[lid]
+        out = []
+        for e, q2, cs, resets in self.out[q]:
+            if not self.reads(e, letter) or not self._holds(cs, vals):
+                continue
+            v2 = list(vals)
+            for i in resets:
+                v2[i] = 0
+            if not self._holds(self.inv[q2], v2):
+                continue
+            out.append((q2 * self.nv + self.encode(v2), e, q2))
+        return out
+
+    def advance(self, vals: list[int], w: int) -> list[int]:
+        return [min(v + w, cap + 1) for v, cap in zip(vals, self.caps)]
+
+    def step(self, a: int, lid: int, w: int) -> tuple[int, ...]:
+        """Successor codes of automaton state `a` after a delay `w` (scaled) reading letter `lid`."""
+        key = self.key(a, lid, w)
+        got = self.table.get(key)
+        if got is None:
+            q, vcode = divmod(a, self.nv)
+            vals = self.advance(self.decode_vals(vcode), w)
+            if not self._holds(self.inv[q], vals):
+                got = ()
+            else:
+                got = tuple(sorted({c for c, _, _ in self.fire(q, vals, lid)}))
+            self.table[key] = got
+        return got
+
+    def key(self, a: int, lid: int, w: int) -> int:
+        return (((a << self.lbits) | lid) << self.wbits) | min(w, self.wcap)
+
+    def start(self, lid: int) -> tuple[int, ...]:
+        """Codes after reading position 0 (all clocks 0) with letter `lid`."""
+        got = self.init_table.get(lid)
+        if got is None:
+            zero = [0] * len(self.clocks)
+            codes = set()
+            for q in self.initial:
+                if self._holds(self.inv[q], zero):
+                    codes.update(c for c, _, _ in self.fire(q, zero, lid))
+            got = tuple(sorted(codes))
+            self.init_table[lid] = got
+        return got
+
+    def decode(self, a: int) -> tuple[str, tuple]:
+        q, vcode = divmod(a, self.nv)
+        vals = self.decode_vals(vcode)
+        return self.locs[q], tuple(INF if v > cap else Fraction(v, self.scale) for v, cap in zip(vals, self.caps))
+
+
