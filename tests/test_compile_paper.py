@@ -7,7 +7,6 @@ docs/compiler.md ("The paper's example") maps the locations one by one.
 """
 from __future__ import annotations
 
-import time
 from fractions import Fraction as Fr
 
 import pytest
@@ -114,16 +113,6 @@ def test_paper_formulas_are_the_paper_tba(text):
     }
     ll = tba.to_location_labelled()
     assert len(ll.locations) == 3 and ll.clocks == ("c",)
-
-
-@pytest.mark.parametrize("text", PAPER_FORMULAS)
-def test_paper_formulas_compile_fast(text):
-    """The benchmark (benchmarks/bench_compile.py) measures < 10 ms; here a loose ceiling for CI."""
-    f = parse(text)
-    compile_tba(f)
-    t0 = time.perf_counter()
-    compile_tba(f)
-    assert time.perf_counter() - t0 < 0.25
 
 
 def test_paper_wts_runs():

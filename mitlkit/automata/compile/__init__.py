@@ -1,0 +1,83 @@
+"""MITL → timed Büchi automaton: the compositional construction of docs/compiler.md.
+
+`compile_tba(formula)` accepts exactly the timed words (infinite, strictly increasing, diverging
+timestamps; point-wise non-strict semantics of `mitlkit.logic.semantics`) that satisfy `formula` at
+position 0, for every future MITL formula of the grammar. One module per step:
+
+1. `normal`: the formula simplified, in negation normal form over `p, !p, &&, ||, X_I, U_I, R_I`,
+   constants folded.
+2. `skeletons`: each argument of a temporal operator is demanded through its *skeleton*, a positive
+   Boolean combination of literals and obligations of its maximal temporal subformulas, expanded
+   into a minimized DNF.
+3. `product`: each distinct temporal subformula gets a component (`mitlkit.automata.components`);
+   the TBA is their synchronous product, explored on the fly from the initial state (`bounds`
+   holds the clock-interval arithmetic of its guards).
+4. `reduce`: language-preserving reductions; a conjunction of temporal formulas over disjoint
+   propositions is compiled cluster by cluster, each reduced, and the factors composed.
+5. `build`: the `TimedBuchiAutomaton`, with names, a deterministic order and `meta`.
+"""
+from __future__ import annotations
+
+from ...errors import CompileBudgetExceeded, MitlkitError
+from ...logic.ast import Formula
+from ..tba import TimedBuchiAutomaton
+from .build import build
+from .normal import prepare
+from .product import Product
+from .reduce import ReducibleAutomaton, compose
+
+__all__ = ["compile_tba", "prepare", "MAX_LOCATIONS"]
+
+#: default bound on product locations explored before giving up with `CompileBudgetExceeded`
+MAX_LOCATIONS = 200_000
+
+
+def compile_tba(formula: Formula | str, *, name: str = "A", reduce: bool = True,
+                max_locations: int = MAX_LOCATIONS, _max_groups: int | None = None) -> TimedBuchiAutomaton:
+    """The timed Büchi automaton accepting exactly the timed words that satisfy `formula`.
+
+    `formula` is a `Formula` or formula text. The automaton is edge-labelled (see
+    `mitlkit.automata.tba`); `tba.to_location_labelled()` gives the paper's location-labelled form.
+    `reduce=False` skips the language-preserving reductions (for inspection and tests).
+    `_max_groups` caps the number of groups per component below the proven bound: the automaton is
+    then incomplete in general; it exists only so that tests can show the bounds are needed.
+
+    Raises
+    ------
+    CompileBudgetExceeded
+        (a `MitlkitError`) when the product exceeds `max_locations`.
+
+    Examples
+    --------
+    >>> compile_tba("F[1,2] green").stats()["locations"]
+    2
+    """
+    if isinstance(formula, str):
+        from ...logic.parser import parse
+
+        formula = parse(formula)
+    if not isinstance(formula, Formula):
+        raise MitlkitError(f"compile_tba needs a formula, got {type(formula).__name__}")
+    nnf = prepare(formula)
+    product = Product(nnf, _max_groups, max_locations)
+    if reduce and len(product.clusters) > 1 and product.independent():
+        init = product.initial()
+        parts = []
+        for k in range(len(product.clusters)):
+            states, edges = product.cluster_states(k, init[1 + k])
+            names = {i: product.describe_cluster(k, s) for i, s in enumerate(states)}
+            part = ReducibleAutomaton(len(states), edges, {0}, product.cluster_acceptance(k, states), names)
+            part.reduce()
+            parts.append(part)
+        auto = compose(parts)
+        if len(auto.locs) > max_locations:
+            raise CompileBudgetExceeded(f"the automaton for {nnf} exceeds {max_locations} locations",
+                                        {"locations": len(auto.locs)}, limit=max_locations)
+    else:
+        states, raw, init = product.explore()
+        acceptance = product.accepting_sets(states)
+        names = {i: product.describe(s) for i, s in enumerate(states)}
+        auto = ReducibleAutomaton(len(states), raw, {init} if init is not None else set(), acceptance, names)
+        if reduce:
+            auto.reduce()
+    return build(auto, formula, nnf, product.clock_roles(), name, product.scale)
