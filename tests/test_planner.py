@@ -259,3 +259,51 @@ def test_plan_json_layout(tiny):
 def test_max_states_budget_is_a_user_error(tiny):
     with pytest.raises(mitlkit.MitlkitError):
         plan(tiny, max_states=3)
+
+
+# -- plan.json: the one reader ----------------------------------------------------------------------
+def test_plan_json_round_trip(tiny):
+    import json
+
+    p = plan(tiny)
+    obj = json.loads(json.dumps(p.to_json()))
+    q = Plan.from_json(obj, "plan.json", scenario=tiny, ncell=len(p.source[0].cells),
+                       initial_cells=p.source[0].initial_configuration())
+    assert q.joint_cells() == p.joint_cells() and q.agents == p.agents and q.loop == p.loop
+    assert [(s.step, s.states, s.outcome) for s in q.steps] == [(s.step, s.states, s.outcome) for s in p.steps]
+    assert obj["loop"]["start"] + obj["loop"]["length"] == len(obj["agents"][0]["cells"])
+    assert Fraction(obj["loop"]["period"]) == obj["loop"]["length"] * tiny.dt
+
+
+@pytest.mark.parametrize("edit, where", [
+    (lambda d: d.__setitem__("agent", []), "plan.json: agent"),
+    (lambda d: d["loop"].__setitem__("length", 2), "plan.json: loop.period"),
+    (lambda d: d["loop"].__setitem__("kind", "closure"), "plan.json: loop.kind"),
+    (lambda d: d["loop"].pop("start"), "plan.json: loop.start"),
+    (lambda d: d["agents"][1]["cells"].append(3), "plan.json: agents[1].times"),
+    (lambda d: d["agents"][1].pop("times") and d["agents"][1]["cells"].append(3), "plan.json: agents[1].cells"),
+    (lambda d: d["agents"][0]["cells"].__setitem__(0, "x"), "plan.json: agents[0].cells[0]"),
+    (lambda d: d["agents"][0]["word"].__setitem__("shift", 2), "plan.json: agents[0].word"),
+    (lambda d: d["agents"][2]["automaton_run"]["positions"][1].__setitem__("cell", 10**6),
+     "plan.json: agents[2].automaton_run.positions[1]"),
+    (lambda d: d["agents"][0].__setitem__("formula", "F p"), "plan.json: agents[0].formula"),
+    (lambda d: d["agents"][0].__setitem__("name", "zz"), "plan.json: agents"),
+    (lambda d: d.__setitem__("dt", 0), "plan.json: dt"),
+    (lambda d: d.__setitem__("found", "yes"), "plan.json: found"),
+])
+def test_plan_from_json_names_the_bad_key(tiny, edit, where):
+    import copy
+    import json
+
+    obj = json.loads(json.dumps(plan(tiny).to_json()))
+    edit(obj)
+    with pytest.raises(mitlkit.errors.InputError) as e:
+        Plan.from_json(copy.deepcopy(obj), "plan.json", scenario=tiny)
+    assert str(e.value).startswith(where + ":"), str(e.value)
+
+
+def test_plan_from_json_reads_no_plan():
+    p = Plan.from_json({"scenario": "s", "found": False, "dt": "1/10", "reason": "no run"})
+    assert not p.found and p.reason == "no run" and p.loop is None
+    with pytest.raises(mitlkit.errors.InputError, match="plan: found: the plan file records that no plan exists"):
+        Plan.from_json({"scenario": "s", "found": False, "dt": "1/10"}, ncell=3)

@@ -44,7 +44,7 @@ from .automata import agent_automaton
 from .consistency import Violation, stays_put, violations
 from .joint import joint_search
 from .horizon import FixedNeighboursTS, HorizonTS, LayeredAgentTS, neighbour_reachable_cells
-from .result import AgentPlan, Plan, Position, StepReport
+from .result import AgentPlan, Loop, Plan, Position, StepReport
 
 DEFAULT_R_SELEC = 10
 
@@ -272,7 +272,7 @@ def plan(scenario: Scenario, *, abstraction: Abstraction | None = None, max_stat
                        for i, (run, idx) in enumerate(runs))
         final = [cells[i][H] for i in range(ab.N)]
         return finish(True, agents=agents, produced_by=producer,
-                      loop_kind="wts-self-loop" if stays_put(ab, final) else "horizon-closure")
+                      loop=Loop("wts-self-loop" if stays_put(ab, final) else "horizon-closure", H, 1))
 
     # Step 2
     ts = time.perf_counter()
