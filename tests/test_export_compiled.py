@@ -23,9 +23,8 @@ EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "wts_example.json"
 @pytest.mark.parametrize("text", FORMULAS)
 def test_compiled_automata_export_in_every_format(text, checks):
     tba = compile_tba(parse(text))
-    for non_zeno in (False, True):
-        doc = checks.check_uppaal(export_text(tba, "uppaal", non_zeno=non_zeno))
-        tck = checks.parse_tchecker(export_text(tba, "tchecker", non_zeno=non_zeno))
+    doc = checks.check_uppaal(export_text(tba, "uppaal"))
+    tck = checks.parse_tchecker(export_text(tba, "tchecker"))
     name = next(p for p in tck.processes if p not in ("Env", "Div"))
     assert len(tck.processes[name].edges) == len(tba.edges) + (len([e for q in tba.initial for e in tba.out_edges(q)]) if len(tba.initial) > 1 else 0)
     assert sum(t == name for t in doc.system) == 1
@@ -42,10 +41,11 @@ def test_compiled_product_exports(text, checks):
     graph = BuchiWTS(wts, tba).explore()
     doc = checks.check_uppaal(export_text(graph, "uppaal"))
     (proc,) = doc.templates.values()
-    assert len([loc for loc in proc.locations.values()]) == 1 + len(graph.states) + len(graph.edges)
+    assert len([loc for loc in proc.locations.values() if not loc.startswith("empty_")]) == 1 + len(graph.states) + len(graph.edges)
     tck = checks.parse_tchecker(export_text(graph, "tchecker", non_zeno=True))
     (p,) = [v for k, v in tck.processes.items() if k != "Div"]
-    accepting = [q for q, loc in p.locations.items() if any(lab.startswith("accepting") for lab in loc.labels)]
+    accepting = [q for q, loc in p.locations.items() if any(lab.startswith("accepting") for lab in loc.labels)
+                 and not q.startswith("empty_")]  # empty_*: carries the label of an empty set, unreachable
     expected = len(graph.states) if not graph.acceptance else len(set().union(*graph.acceptance))
     assert len(accepting) == expected
     net = checks.check_uppaal(export_text((wts, tba), "uppaal"))

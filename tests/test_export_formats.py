@@ -77,9 +77,17 @@ NAMES = ["paper_2_5", "paper_rational", "generalized", "safety", "wts", "wts_x_t
 @pytest.mark.parametrize("name", NAMES)
 def test_every_format_is_well_formed(name, paper, checks):
     obj = objects(paper)[name]
+    checks.check_uppaal(export_text(obj, "uppaal"))
+    with pytest.raises(InputError, match="TChecker exports only"):
+        export_text(obj, "uppaal", non_zeno=True)
     for non_zeno in (False, True):
-        checks.check_uppaal(export_text(obj, "uppaal", non_zeno=non_zeno))
-        checks.parse_tchecker(export_text(obj, "tchecker", non_zeno=non_zeno))
+        tck = checks.parse_tchecker(export_text(obj, "tchecker", non_zeno=non_zeno))
+        # the header's Büchi list: every label is carried by some location, position always
+        carried = {lab for p in tck.processes.values() for loc in p.locations.values() for lab in loc.labels}
+        (command,) = [c for c in tck.comments if c.startswith("Büchi check: tck-liveness")]
+        listed = command.split(" -l ")[1].split()[0].split(",")
+        assert "position" in listed and set(listed) <= carried, (listed, carried)
+        assert ("nonzeno" in listed) == (non_zeno or name in ("paper_2_5", "paper_rational", "generalized", "safety"))
     checks.check_dot(export_text(obj, "dot"))
     import json
 
@@ -105,7 +113,7 @@ def test_tba_uppaal_reads_one_letter_per_position(paper, checks):
     assert len(tba.transitions) == 6 and all(t.synchronisation == "read?" for t in tba.transitions)
     guards = {t.guard for t in tba.transitions}
     assert "green && F_c1_c2_green_c <= 14 && F_c1_c2_green_c >= 9" in guards
-    assert doc.queries[0][0] == "E<> (F_c1_c2_green.q1)" and "exact" in doc.queries[0][1]
+    assert doc.queries[0][0] == "E<> (F_c1_c2_green.q1) && Env.wait && Env_t > 0" and "Exact" in doc.queries[0][1]
 
 
 def test_queries_say_what_they_mean(paper, checks):
@@ -116,13 +124,17 @@ def test_queries_say_what_they_mean(paper, checks):
     # the same automaton read by the free letter process: Zeno runs exist, only a necessary condition
     q, sufficient = checks.check_uppaal(export_text(safety_tba(), "uppaal")).queries
     assert q[0] == "E[] not deadlock" and "Necessary condition only" in q[1] and "Zeno" in q[1]
-    assert sufficient[0] == "E<> (safe.done)" and "Sufficient condition only" in sufficient[1]
+    assert sufficient[0] == "E<> (safe.done) && Env.wait && Env_t > 0" and "Sufficient condition only" in sufficient[1]
     # absorbing acceptance read by a WTS: exact reachability
     (q,) = checks.check_uppaal(export_text((wts, paper(2, 5)), "uppaal")).queries
-    assert q[0] == "E<> (F_c1_c2_green.q1)" and "exact" in q[1]
+    assert q[0] == "E<> (F_c1_c2_green.q1)" and "Exact" in q[1]
     # a network: joint moves may dead-end, so reachability is only necessary, and is asked between ticks
     (q,) = checks.check_uppaal(export_text(two_agents(), "uppaal")).queries
-    assert q[0] == "E<> (r1_A.ok && Scheduler.idle)" and "Necessary condition" in q[1]
+    assert q[0] == "E<> (r1_A.ok) && Scheduler.idle" and "Necessary condition" in q[1]
+    # every comment says what a yes and what a no mean
+    for obj in (safety_tba(), paper(2, 5), generalized_tba(), (wts, paper(2, 5)), two_agents(), wts, buchi_graph()):
+        for formula, comment in checks.check_uppaal(export_text(obj, "uppaal")).queries:
+            assert "Yes" in comment and "No" in comment, (formula, comment)
 
 
 def test_non_absorbing_acceptance_gets_an_honest_necessary_query(checks):
@@ -159,15 +171,22 @@ def test_tchecker_labels_and_non_zeno_gadget(paper, checks):
     plain = checks.parse_tchecker(export_text(paper(2, 5), "tchecker"))
     tba = plain.processes["F_c1_c2_green"]
     assert tba.locations["q1"].labels == ["accepting"] and not tba.locations["q0"].labels
-    assert "Div" not in plain.processes
-    assert any("tck-liveness -a ndfs -l accepting FILE" in c for c in plain.comments)
     assert plain.syncs == [[["Env", "read"], ["F_c1_c2_green", "read"]]]
-    nz = checks.parse_tchecker(export_text(paper(2, 5), "tchecker", non_zeno=True))
-    div = nz.processes["Div"]
+    # the position marker: Env's last committed location, left only by the read
+    env = plain.processes["Env"]
+    (marked,) = [q for q, loc in env.locations.items() if loc.labels]
+    assert env.locations[marked].labels == ["position"] and env.locations[marked].committed
+    assert [e.event for e in env.edges if e.source == marked] == ["read"]
+    # a TBA's TChecker export always demands time divergence
+    div = plain.processes["Div"]
     assert div.locations["d1"].labels == ["nonzeno"] and div.locations["d1"].committed
     (enter,) = [e for e in div.edges if e.target == "d1"]
     assert enter.guard == [("Div_z", ">=", 1)] and enter.do == ["Div_z=0"]
-    assert any("-l accepting,nonzeno" in c for c in nz.comments)
+    assert any("tck-liveness -a couvscc -l accepting,position,nonzeno FILE" in c for c in plain.comments)
+    assert export_text(paper(2, 5), "tchecker", non_zeno=True) == export_text(paper(2, 5), "tchecker")
+    # a WTS-driven export needs no gadget: it gets one only on request
+    assert "Div" not in checks.parse_tchecker(export_text((WTS.load(EXAMPLE), paper(2, 5)), "tchecker")).processes
+    assert "Div" in checks.parse_tchecker(export_text((WTS.load(EXAMPLE), paper(2, 5)), "tchecker", non_zeno=True)).processes
     gen = checks.parse_tchecker(export_text(generalized_tba(), "tchecker"))
     labels = {q: loc.labels for q, loc in gen.processes["gen"].locations.items()}
     assert labels == {"start": [], "a": ["accepting_0"], "b": [], "c": ["accepting_1"]}
@@ -239,7 +258,7 @@ def test_awkward_names_become_distinct_identifiers(checks):
     assert len(set(names)) == len(locs) and all(__import__("re").fullmatch(r"[A-Za-z_]\w*", n) for n in names)
     assert "clock" not in doc.globals and "chan" not in doc.globals  # keywords renamed
     tck = checks.parse_tchecker(export_text(tba, "tchecker"))
-    (p,) = [v for n, v in tck.processes.items() if n != "Env"]
+    (p,) = [v for n, v in tck.processes.items() if n not in ("Env", "Div")]
     assert len(p.locations) == len(locs) and len(p.edges) == len(edges)
     assert sum("accepting" in loc.labels for loc in p.locations.values()) == 2
     dot = checks.check_dot(export_text(tba, "dot"))

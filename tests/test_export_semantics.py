@@ -360,7 +360,7 @@ def test_every_position_is_strictly_later(fmt, paper, checks):
         for label, c2 in it.successors(c):
             if label[0] == "sync" and label[1] == "read":
                 assert delayed or not read_once, "two positions at the same time"
-                assert read_once or c[2] == (0, 0), "the first position is at time 0"
+                assert read_once or not any(c[2]), "the first position is at time 0"
                 nxt = (c2, False, True)
             else:
                 nxt = (c2, delayed or label[0] == "delay", read_once)

@@ -9,7 +9,10 @@
   one-agent network whose semantics is the Büchi WTS `T ⊗ A`.
 
 `write(obj, fmt, path, **options)` writes the same text atomically: a failed export leaves no file.
-Options: `non_zeno=True` (TChecker: add the time-divergence gadget), `name=` (system name).
+Options: `name=` (system name); `non_zeno=True` (TChecker only: add the time-divergence gadget also
+where time diverges by construction; a TBA's TChecker export always has it). Every TChecker
+export's header gives the `tck-liveness` call that answers exactly "is some infinite,
+time-divergent run with infinitely many positions accepted?" (`mitlkit.exporters.liveness`).
 """
 from __future__ import annotations
 

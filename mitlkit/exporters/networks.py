@@ -1,6 +1,6 @@
 """Encode TBAs, WTSs, Büchi WTSs and multi-agent networks as timed-automata networks (`ta.py`).
 
-Why the encodings have the point-wise semantics of mitlkit (DESIGN.md §3, §7):
+Why the encodings have the point-wise semantics of mitlkit (docs/exporters.md):
 
 - **TBA alone.** Propositions are global booleans. A letter process `Env` sets them along a chain
   of committed locations (one proposition per step, true or false) and then hands the letter to
@@ -24,10 +24,15 @@ Why the encodings have the point-wise semantics of mitlkit (DESIGN.md §3, §7):
   letter to its own TBA on `read_i` from a committed location. Joint moves are exactly the
   product's; each TBA reads its agent's word.
 
-The non-Zeno gadget (TChecker option `non_zeno`): a process `Div` with clock `z` goes from `d0` to
-the committed location `d1` (label `nonzeno`) when `z >= 1`, resetting `z`, and back; a run
-visiting `nonzeno` infinitely often lets at least one time unit pass infinitely often, so adding
-the label to the generalized Büchi condition demands time divergence.
+**Büchi checks** (`liveness.py`): every encoding marks its letter process's positions with the
+label `position` (a committed location left only by the hand-over of the position) and lists it
+beside the acceptance labels, so a Büchi check demands infinitely many positions; the TBA alone
+(whose letter process `Env` may wait arbitrarily or space positions ever closer) also gets the
+time-divergence gadget (label `nonzeno`) in TChecker exports. Networks whose letters come from a
+WTS need no gadget: each position is one positive weight (at least the smallest weight) after the
+previous one, so infinitely many positions take infinite time. `non_zeno=True` adds the gadget
+there too. UPPAAL exports get no gadget (UPPAAL queries cannot use it); their queries say what a
+yes or a no means (`acceptance_queries`).
 """
 from __future__ import annotations
 
@@ -40,14 +45,12 @@ from mitlkit.errors import InputError
 from mitlkit.systems.wts import WTS
 
 from .common import Namer, Scale, frac_text
+from .liveness import add_divergence_gadget, declare_empty_sets, mark_positions
 from .model import BuchiGraph, Network, coupling
 from .ta import (
     BoolAtom, BoolVar, ClockAtom, EdgeTA, Increment, IntAtom, IntVar, Location, Process, Query, Reset, SetBool,
     SetInt, Sync, TANetwork,
 )
-
-NONZENO = "nonzeno"
-
 
 def acceptance_labels(prefix: str, k: int) -> list[str]:
     """Location labels for k acceptance sets: `accepting` for one set, `accepting_i` for several."""
@@ -91,18 +94,10 @@ class _Builder:
         proc.clocks.append(ident)
         return ident
 
-    def nonzeno(self) -> None:
-        proc, loc = self.process("Div")
-        z = self.clock(proc, "z")
-        d0, d1 = loc("d0"), loc("d1")
-        proc.initial = d0
-        proc.comment = "non-Zeno gadget: label nonzeno infinitely often <=> time diverges"
-        proc.add(Location(d0, grid=(0, 0)))
-        proc.add(Location(d1, committed=True, labels=[NONZENO], grid=(0, 1)))
-        proc.edges.append(EdgeTA(d0, d1, [ClockAtom(z, ">=", self.scale.int(Fraction(1)))], None, [Reset(z)]))
-        proc.edges.append(EdgeTA(d1, d0))
-        self.net.processes.append(proc)
-        self.net.liveness_labels = tuple(self.net.liveness_labels) + (NONZENO,)
+    def divergence(self) -> None:
+        """Add the time-divergence gadget (`liveness.add_divergence_gadget`) under fresh names."""
+        proc, _ = self.process("Div")
+        add_divergence_gadget(self.net, proc.name, self.names(f"{proc.name}_z", "clock"), self.scale.int(Fraction(1)))
 
     # -- a TBA reading on `event` ----------------------------------------------------------------
     def tba(self, tba: TimedBuchiAutomaton, props: dict[str, str], event: str, label_prefix: str,
@@ -132,6 +127,7 @@ class _Builder:
         proc.edges.extend(edge(locs[e.source], e) for e in tba.edges)
         self.net.processes.append(proc)
         self.net.liveness_labels = tuple(self.net.liveness_labels) + tuple(labels)
+        declare_empty_sets(self.net, proc)
         return proc, locs
 
     # -- a WTS as a process (optionally the letter process of a TBA) -----------------------------
@@ -161,6 +157,7 @@ class _Builder:
             proc.add(Location(mid, [ClockAtom(t, "<=", d)], grid=(row[tr.source], column[tr.source]), comment=f"{tr.source} -> {tr.target}, weight {frac_text(tr.weight)}" + (f", action {tr.action}" if tr.action else "")))
             proc.edges.append(EdgeTA(states[tr.source], mid, [], event, [Reset(t)]))
             proc.edges.append(EdgeTA(mid, states[tr.target], [ClockAtom(t, "==", d)], None, set_labels(tr.target)))
+        mark_positions(self.net, proc, states.values(), event)
         self.net.processes.append(proc)
         return proc
 
@@ -169,65 +166,99 @@ def _loc_query(proc: str, locs) -> str:
     return " || ".join(f"{proc}.{q}" for q in sorted(locs)) or "false"
 
 
-def acceptance_queries(goals: list[tuple[Process, TimedBuchiAutomaton, dict[str, str]]], context: str,
-                       extra: str = "") -> list[Query]:
-    """Honest UPPAAL queries for the joint acceptance of `goals` (process, TBA, location names).
+def _admits(tba: TimedBuchiAutomaton, q: str, delay: int | None, scale: Scale) -> bool:
+    """q's invariant holds over any delay up to `delay` (scaled) from all clocks 0; None: any delay."""
+    inv = tba.invariant(q)
+    if delay is None:
+        return not inv
+    return all(scale.int(c.bound) > delay or (c.op == "<=" and scale.int(c.bound) == delay) for c in inv)
 
-    `context`: "env" (a TBA read by the free letter process: Zeno runs exist, waiting is unbounded),
-    "wts" (read by one WTS: time diverges on every infinite path, the WTS never dead-ends) or
-    "network" (several agents: time diverges, but joint moves may dead-end). UPPAAL has no Büchi
-    emptiness check, so each query says whether it is exact or only a necessary condition.
+
+NO_BUCHI = ("UPPAAL has no Büchi emptiness check; the TChecker export's header gives the exact check (tck-liveness "
+            "with the position label).")
+
+
+def acceptance_queries(goals: list[tuple[Process, TimedBuchiAutomaton, dict[str, str]]], context: str,
+                       extra: str = "", settle: str = "", scale: Scale | None = None,
+                       max_delay: int | None = None) -> list[Query]:
+    """UPPAAL queries for the joint acceptance of `goals` (process, TBA, location names), each with a
+    comment saying exactly what a yes and a no mean for the automata's timed words.
+
+    `context`: "env" (a TBA read by the free letter process `Env`: Zeno runs exist, waiting is
+    unbounded; `settle` is the condition "Env waits after a read and some time has passed"),
+    "wts" (read by one WTS: every infinite path reads infinitely many positions and lets time
+    diverge, the WTS never dead-ends; `max_delay` is its largest scaled weight) or "network"
+    (several agents: the same, but joint moves may dead-end). `extra` is conjoined to every
+    reachability query (the network's "between ticks" condition).
     """
+    scale = scale or Scale(1)
     buchi = [(p, t, l) for p, t, l in goals if t.acceptance]
     if not goals:
-        return []
+        if context != "network":
+            return []
+        return [Query("E[] not deadlock",
+                      "No agent has a specification. Yes: the product WTS has an infinite joint run (every infinite path "
+                      "ticks every δt, so its time diverges). No: every joint run dead-ends.")]
     if not buchi:
         if context == "env":
             out = [Query("E[] not deadlock",
-                         "Safety automaton (every infinite run accepts). Necessary condition only: not satisfied means no "
-                         "infinite run, so the language is empty; satisfied means an infinite run exists, which may be "
-                         "Zeno (UPPAAL does not demand time divergence). Use the TChecker export with non_zeno=True and "
-                         "tck-liveness for the exact check.")]
+                         "Safety automaton (every infinite run is accepting). Necessary condition only. No: every run of "
+                         "the automaton dead-ends after finitely many positions, so no timed word is accepted (the "
+                         "language is empty). Yes: some run reads infinitely many positions (every cycle of this network "
+                         "passes a read), but its time may converge (a Zeno run: UPPAAL does not demand time divergence), so a yes "
+                         "does not prove that a timed word is accepted. " + NO_BUCHI)]
             (p, t, l), = goals
             sinks = [l[q] for q in t.locations if absorbing(t, q)]
             if sinks:
-                out.append(Query(f"E<> ({_loc_query(p.name, sinks)})",
-                                 "Sufficient condition only: these locations are absorbing (a self-loop reading any letter "
-                                 "with no clock guard, resetting its invariant clocks); reaching one, after finitely many "
-                                 "positions with positive delays, extends to a time-divergent accepted word, so satisfied "
-                                 "means the language is non-empty; not satisfied proves nothing."))
+                out.append(Query(f"E<> ({_loc_query(p.name, sinks)}){settle}",
+                                 "Sufficient condition only. These locations are absorbing (a self-loop reading any "
+                                 "letter with no clock guard, resetting every clock of their invariant). Yes: one is "
+                                 "reached after finitely many positions and a positive delay, and reading one position "
+                                 "per half of its smallest invariant bound (per time unit without one) from there on is "
+                                 "an accepted timed word, so the language is non-empty. No: proves nothing (accepting "
+                                 "runs may never reach an absorbing location)."))
             return out
         return [Query("E[] not deadlock",
-                      "Safety automata only (every infinite run accepts). Exact: in a WTS-driven network every cycle lets "
-                      "a positive weight of time pass and no location allows unbounded waiting, so an infinite path is an "
-                      "infinite timed run with diverging time, and one exists iff this holds.")]
+                      "Safety automata only (every infinite run is accepting). Exact. Yes: some infinite run exists; in "
+                      "this WTS-driven network every infinite path reads infinitely many positions, each one positive "
+                      "weight after the previous one, so its time diverges: some timed word of the system is accepted. "
+                      "No: every run dead-ends after finitely many positions, so none is.")]
     absorbing_all = all(len(t.acceptance) == 1 and all(absorbing(t, q) for q in t.acceptance[0]) for _, t, _ in buchi)
+    exact = absorbing_all and context != "network" and len(buchi) == len(goals)
+    if exact and context == "wts":
+        exact = all(_admits(t, q, max_delay, scale) for _, t, _ in buchi for q in t.acceptance[0])
     if absorbing_all:
         parts = [_loc_query(p.name, [l[q] for q in t.acceptance[0]]) for p, t, l in buchi]
         conj = parts[0] if len(parts) == 1 else " && ".join(f"({x})" for x in parts)
-        if context == "network" or len(buchi) < len(goals):
-            meaning = ("Every Büchi automaton's accepting locations are absorbing. Necessary condition: not satisfied "
-                       "means no accepting joint run; satisfied proves one only if the reached configuration has an infinite "
-                       "continuation (joint moves of the product WTS and the safety automata may dead-end; UPPAAL does not "
-                       "check that).")
-        else:
-            meaning = ("Every accepting location is absorbing (a self-loop reading any letter with no clock guard, "
-                       "resetting its invariant clocks), and the letter process never dead-ends: reaching one is "
-                       "equivalent to an accepting run with diverging time, so this is the exact Büchi non-emptiness "
-                       "check.")
-        return [Query(f"E<> ({conj}{extra})", meaning)]
+        if exact:
+            wait = ("and some positive time has passed there (Env waits after the read): reading one position per half "
+                    "of the smallest invariant bound (per time unit without one) from there on"
+                    if context == "env" else
+                    "and the WTS continues forever (every state has a successor, every weight fits the location's "
+                    "invariant, time diverges): that continuation")
+            meaning = ("Exact Büchi non-emptiness. Every accepting location is absorbing (a self-loop reading any letter "
+                       "with no clock guard, resetting every clock of its invariant). Yes: an accepting location is "
+                       f"reached {wait} is an accepted timed word. No: no run reaches one, so no timed word is accepted.")
+            return [Query(f"E<> ({conj}){settle}{extra}", meaning)]
+        meaning = ("Necessary condition only. Every Büchi automaton's accepting locations are absorbing. No: no accepting "
+                   "run exists (no timed word is accepted). Yes: the accepting locations are reached together, but that "
+                   "proves an accepted word only if the reached configuration has an infinite continuation (joint moves "
+                   "of the product WTS, safety automata and location invariants may dead-end; UPPAAL does not check "
+                   "that). " + NO_BUCHI)
+        return [Query(f"E<> ({conj}){extra}", meaning)]
     out = []
     for p, t, l in buchi:
         for i, acc in enumerate(t.acceptance):
-            out.append(Query(f"E<> ({_loc_query(p.name, [l[q] for q in acc])}{extra})",
-                             f"Necessary condition only for acceptance set {i} of {t.name}: UPPAAL has no Büchi emptiness "
-                             "check. Not satisfied: no accepting run exists (the language is empty). Satisfied: an accepting "
-                             "location is reachable, which does not prove it can be visited infinitely often; use the "
-                             "TChecker export with tck-liveness for the Büchi check."))
+            out.append(Query(f"E<> ({_loc_query(p.name, [l[q] for q in acc])}){extra}",
+                             f"Necessary condition only, for acceptance set {i} of {t.name}. No: no run reaches the set, "
+                             "so no timed word is accepted (the language is empty). Yes: a location of the set is "
+                             "reachable, which does not prove that it can be visited infinitely often. " + NO_BUCHI))
     return out
 
 
-def build_tba(tba: TimedBuchiAutomaton, non_zeno: bool = False, name: str | None = None) -> TANetwork:
+def build_tba(tba: TimedBuchiAutomaton, divergence: bool = True, name: str | None = None) -> TANetwork:
+    """The TBA read by the free letter process `Env`; `divergence`: add the time-divergence gadget
+    (TChecker needs it for an exact Büchi check; UPPAAL queries cannot use it)."""
     b = _Builder(name or tba.name, list(tba.constants()))
     props = b.props(tba.ap)
     read = b.names("read", "event")
@@ -249,26 +280,25 @@ def build_tba(tba: TimedBuchiAutomaton, non_zeno: bool = False, name: str | None
     b.net.processes.append(env)
     proc, locs = b.tba(tba, props, read, "accepting")
     b.net.syncs.append(Sync(read, (env.name, proc.name)))
-    b.net.queries.extend(acceptance_queries([(proc, tba, locs)], "env"))
-    if non_zeno:
-        b.nonzeno()
-    else:
-        b.net.notes.append("Zeno runs: Env only demands t > 0 between positions, so positions may come ever closer; a "
-                           "Büchi check of this model also accepts runs whose time converges. Export with non_zeno=True "
-                           "(TChecker) to demand time divergence.")
+    mark_positions(b.net, env, [chain[-1]], read)
+    b.net.queries.extend(acceptance_queries([(proc, tba, locs)], "env", settle=f" && {env.name}.{wait} && {t} > 0",
+                                            scale=b.scale))
+    if divergence:
+        b.divergence()
     return b.net
 
 
-def build_wts(wts: WTS, non_zeno: bool = False, name: str | None = None) -> TANetwork:
+def build_wts(wts: WTS, divergence: bool = False, name: str | None = None) -> TANetwork:
+    """The WTS alone: its Büchi check asks for an infinite run (there always is one)."""
     b = _Builder(name or wts.name, list(wts.weights()))
     props = b.props(wts.ap)
-    proc = b.wts(wts, props, None)
+    b.wts(wts, props, None)
     b.net.queries.append(Query("A[] not deadlock",
-                               "Sanity check: every state of a WTS has an outgoing transition, so this holds; the "
-                               "timestamps are the sums of the (scaled) weights."))
-    b.net.liveness_labels = ()
-    if non_zeno:
-        b.nonzeno()
+                               "Sanity check, expected yes: every state of a WTS has an outgoing transition, so no run "
+                               "dead-ends; the timestamps are the sums of the (scaled) weights. A no would mean a broken "
+                               "export."))
+    if divergence:
+        b.divergence()
     return b.net
 
 
@@ -286,7 +316,8 @@ def _good_states(g: BuchiGraph) -> set:
     return good
 
 
-def build_buchi(g: BuchiGraph, non_zeno: bool = False, name: str | None = None) -> TANetwork:
+def build_buchi(g: BuchiGraph, divergence: bool = False, name: str | None = None) -> TANetwork:
+    """An explicit Büchi WTS as one automaton, its accepting states labelled."""
     b = _Builder(name or g.name, list(g.weights()))
     props = b.props(g.ap)
     proc, loc = b.process(g.name)
@@ -317,20 +348,25 @@ def build_buchi(g: BuchiGraph, non_zeno: bool = False, name: str | None = None) 
         proc.edges.append(EdgeTA(mid, states[tgt], [ClockAtom(t, "==", d)], None, set_labels(tgt)))
     b.net.processes.append(proc)
     b.net.liveness_labels = tuple(labels)
+    mark_positions(b.net, proc, states.values(), None)
+    declare_empty_sets(b.net, proc)  # also `position` when nothing is reachable
     good = _good_states(g)
     b.net.queries.append(Query(
         f"E<> ({_loc_query(proc.name, [states[s] for s in good])})",
-        "Exact Büchi non-emptiness: mitlkit computed, when exporting, the states on cycles (strongly connected "
-        "components) that meet every acceptance set; an accepting run exists iff one of them is reachable."
-        + ("" if good else " There are none, so this query is unsatisfiable.")))
-    if non_zeno:
-        b.nonzeno()
+        "Exact Büchi non-emptiness. mitlkit computed, when exporting, the states on cycles (strongly connected "
+        "components) that meet every acceptance set. Yes: one of them is reachable, so a run loops through every "
+        "acceptance set forever, each step one positive weight long (an accepted timed word with diverging time). "
+        "No: no accepting run exists."
+        + ("" if good else " There are no such states, so the answer is no.")))
+    if divergence:
+        b.divergence()
     return b.net
 
 
-def build_network(net: Network, non_zeno: bool = False, name: str | None = None) -> TANetwork:
+def build_network(net: Network, divergence: bool = False, name: str | None = None) -> TANetwork:
+    """The product WTS of the agents (or `T ⊗ A` for one agent), each agent's TBA reading its word."""
     if len(net.agents) == 1 and not net.agents[0].neighbours:
-        return _build_single(net, non_zeno, name)
+        return _build_single(net, divergence, name)
     agents = net.agents
     weights = {w for a in agents for w in a.wts.weights()}
     if len(weights) != 1:
@@ -363,7 +399,7 @@ def build_network(net: Network, non_zeno: bool = False, name: str | None = None)
     sched.edges.append(EdgeTA(check, idle, [IntAtom(moved, "==", n)], go, [SetInt(moved, 0)]))
     b.net.processes.append(sched)
 
-    agent_procs, tba_goals = [], []
+    agent_procs, tba_goals, read_locs, reads = [], [], {}, {}
     for a in agents:
         proc, loc = b.process(a.name)
         proc.comment = f"agent {a.name} (neighbours: {', '.join(a.neighbours) or 'none'})"
@@ -375,6 +411,7 @@ def build_network(net: Network, non_zeno: bool = False, name: str | None = None)
         rest = {s: loc(s) for s in a.wts.states}
         moved_loc = {s: loc(f"m_{s}") for s in a.wts.states}
         read_loc = {s: loc(f"r_{s}") for s in a.wts.states}
+        read_locs[a.name], reads[a.name] = read_loc, read
         for k, s in enumerate(a.wts.states, 1):
             proc.add(Location(rest[s], comment=f"in {s} between positions", grid=(k, 0)))
             proc.add(Location(moved_loc[s], comment=f"moved to {s}, waiting for go", grid=(k, 1)))
@@ -401,13 +438,15 @@ def build_network(net: Network, non_zeno: bool = False, name: str | None = None)
             tba_goals.append((tproc, a.tba, locs))
     b.net.syncs.append(Sync(tick, (sched.name,) + tuple(p.name for p in agent_procs), all_of=True))
     b.net.syncs.append(Sync(go, (sched.name,) + tuple(p.name for p in agent_procs), all_of=True))
-    b.net.queries.extend(acceptance_queries(tba_goals, "network", f" && {sched.name}.{idle}"))
-    if non_zeno:
-        b.nonzeno()
+    for a, proc in zip(agents, agent_procs):
+        mark_positions(b.net, proc, [read_locs[a.name][s] for s in a.wts.states], reads[a.name])
+    b.net.queries.extend(acceptance_queries(tba_goals, "network", f" && {sched.name}.{idle}", scale=b.scale))
+    if divergence:
+        b.divergence()
     return b.net
 
 
-def _build_single(net: Network, non_zeno: bool, name: str | None) -> TANetwork:
+def _build_single(net: Network, divergence: bool, name: str | None) -> TANetwork:
     a = net.agents[0]
     consts = list(a.wts.weights()) + (list(a.tba.constants()) if a.tba else [])
     b = _Builder(name or net.name, consts)
@@ -417,7 +456,8 @@ def _build_single(net: Network, non_zeno: bool, name: str | None) -> TANetwork:
     if a.tba is not None:
         tproc, locs = b.tba(a.tba, props, read, "accepting")
         b.net.syncs.append(Sync(read, (wproc.name, tproc.name)))
-        b.net.queries.extend(acceptance_queries([(tproc, a.tba, locs)], "wts"))
-    if non_zeno:
-        b.nonzeno()
+        b.net.queries.extend(acceptance_queries([(tproc, a.tba, locs)], "wts", scale=b.scale,
+                                                max_delay=max(b.scale.int(w) for w in a.wts.weights())))
+    if divergence:
+        b.divergence()
     return b.net

@@ -9,12 +9,15 @@ edge attributes `provided: expr` (a conjunction `a&&b`), `do: stmt;stmt`. Attrib
 
 Propositions are `int:1:0:1:0:p` (1 = true). Guards are conjunctions (mitlkit's edges have no
 disjunctions), with no diagonal constraints. Büchi acceptance is the location label `accepting`
-(generalized: `accepting_0`, `accepting_1`, ...; per agent `accepting_<agent>...`); the file's
-header says which `tck-liveness` call checks it. With `non_zeno=True` the gadget of `networks.py`
-adds label `nonzeno` to the condition, so only time-divergent runs count.
+(generalized: `accepting_0`, `accepting_1`, ...; per agent `accepting_<agent>...`), the position
+marker `position` and, for a TBA, the time-divergence label `nonzeno` (`liveness.py`). The
+file's header gives the `tck-liveness` call and what each label means; it answers exactly "is some
+infinite, time-divergent run with infinitely many positions accepted?". `non_zeno=True` adds the
+time-divergence gadget also to WTS-driven exports, where time diverges without it.
 """
 from __future__ import annotations
 
+from .liveness import describe
 from .model import as_buchi_graph, as_network
 from .networks import build_buchi, build_network, build_tba, build_wts
 from .ta import BoolAtom, BoolVar, ClockAtom, Increment, IntAtom, IntVar, Reset, SetBool, SetInt, TANetwork
@@ -52,12 +55,9 @@ def _oneline(text: str) -> str:
 
 def render(net: TANetwork) -> str:
     """The network in TChecker's file format."""
-    labels = list(net.liveness_labels)
     out = [f"# {net.name}: exported by mitlkit", f"# {net.scale_comment}"]
-    if labels:
-        algo = "ndfs" if len(labels) == 1 else "couvscc"
-        out.append(f"# Büchi check: tck-liveness -a {algo} -l {','.join(labels)} FILE")
-        out.append("#   (a run visiting every one of these labels infinitely often)")
+    if net.liveness_labels:
+        out += [f"# {line}" for line in describe(net)]
     out += [f"# {_oneline(n)}" for n in net.notes]
     out.append(f"system:{net.name}")
     out.append("")
@@ -102,17 +102,19 @@ def render(net: TANetwork) -> str:
     return "\n".join(out) + "\n"
 
 
-def export_tba(tba, **options) -> str:
-    return render(build_tba(tba, **options))
+def export_tba(tba, non_zeno: bool = True, name: str | None = None) -> str:
+    """A TBA with its free letter process; always with the time-divergence gadget (`non_zeno` is
+    accepted for symmetry with the other kinds: a TBA's Büchi check is exact only with it)."""
+    return render(build_tba(tba, divergence=True, name=name))
 
 
-def export_wts(wts, **options) -> str:
-    return render(build_wts(wts, **options))
+def export_wts(wts, non_zeno: bool = False, name: str | None = None) -> str:
+    return render(build_wts(wts, divergence=non_zeno, name=name))
 
 
-def export_buchi(obj, **options) -> str:
-    return render(build_buchi(as_buchi_graph(obj), **options))
+def export_buchi(obj, non_zeno: bool = False, name: str | None = None) -> str:
+    return render(build_buchi(as_buchi_graph(obj), divergence=non_zeno, name=name))
 
 
-def export_network(obj, **options) -> str:
-    return render(build_network(as_network(obj), **options))
+def export_network(obj, non_zeno: bool = False, name: str | None = None) -> str:
+    return render(build_network(as_network(obj), divergence=non_zeno, name=name))

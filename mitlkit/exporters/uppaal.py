@@ -6,14 +6,16 @@ The encodings and why their UPPAAL semantics is mitlkit's point-wise semantics a
 constants (the scale is in a comment and in `const int SCALE`), `id<N>` ids, integer `x`/`y` on
 every location and label, escaped text. Binary synchronisations become `chan`s, all-agent ones
 `broadcast chan`s (their completeness is checked by the network's `moved` counter). UPPAAL has
-no Büchi check: each query carries a comment saying whether it is exact, necessary or sufficient
-(`networks.acceptance_queries`). `non_zeno=True` adds the gadget process here too, but no query uses
-it (UPPAAL queries cannot demand time divergence); it matters for TChecker's liveness check.
+no Büchi check: each query's comment says exactly what a yes and a no mean there, and whether
+the query is exact, necessary or sufficient (`networks.acceptance_queries`). There is no
+time-divergence gadget here (`non_zeno=True` is refused): UPPAAL queries cannot use it.
 """
 from __future__ import annotations
 
 import math
 from xml.sax.saxutils import escape
+
+from mitlkit.errors import InputError
 
 from .model import as_buchi_graph, as_network
 from .networks import build_buchi, build_network, build_tba, build_wts
@@ -134,20 +136,29 @@ def render(net: TANetwork) -> str:
     return "".join(out)
 
 
-def export_tba(tba, **options) -> str:
-    return render(build_tba(tba, **options))
+def _no_gadget(non_zeno: bool) -> None:
+    if non_zeno:
+        raise InputError("non_zeno", "the time-divergence gadget is for TChecker exports only (UPPAAL queries cannot use it)")
 
 
-def export_wts(wts, **options) -> str:
-    return render(build_wts(wts, **options))
+def export_tba(tba, non_zeno: bool = False, name: str | None = None) -> str:
+    _no_gadget(non_zeno)
+    return render(build_tba(tba, divergence=False, name=name))
 
 
-def export_buchi(obj, **options) -> str:
-    return render(build_buchi(as_buchi_graph(obj), **options))
+def export_wts(wts, non_zeno: bool = False, name: str | None = None) -> str:
+    _no_gadget(non_zeno)
+    return render(build_wts(wts, name=name))
 
 
-def export_network(obj, **options) -> str:
-    return render(build_network(as_network(obj), **options))
+def export_buchi(obj, non_zeno: bool = False, name: str | None = None) -> str:
+    _no_gadget(non_zeno)
+    return render(build_buchi(as_buchi_graph(obj), name=name))
+
+
+def export_network(obj, non_zeno: bool = False, name: str | None = None) -> str:
+    _no_gadget(non_zeno)
+    return render(build_network(as_network(obj), name=name))
 
 
 __all__ = ["render", "export_tba", "export_wts", "export_buchi", "export_network"]
