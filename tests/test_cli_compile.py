@@ -176,7 +176,8 @@ def test_non_zeno_gadget_for_tchecker(tmp_path, capsys):
     plain, gadget = tmp_path / "a.tck", tmp_path / "b.tck"
     assert main(["compile", "G F[0,1] p", "--to", "tchecker", "-o", str(plain)]) == 0
     assert main(["compile", "G F[0,1] p", "--to", "tchecker", "--non-zeno", "-o", str(gadget)]) == 0
-    assert "nonzeno" in gadget.read_text() and "nonzeno" not in plain.read_text()
+    # a TBA's TChecker export always demands time divergence (its header's check is exact); the flag is kept
+    assert "nonzeno" in gadget.read_text() and plain.read_text() == gadget.read_text()
     assert main(["compile", "F p", "--to", "dot", "--non-zeno"]) == 2
     assert "--non-zeno" in capsys.readouterr().err
 

@@ -37,7 +37,8 @@ def add_parser(sub) -> None:
     p.add_argument("--to", choices=EXPORT_FORMATS, help="also export the explicit reachable Büchi WTS")
     p.add_argument("-o", "--output", metavar="FILE", help="file for --to (written atomically)")
     p.add_argument("--non-zeno", action="store_true",
-                   help="with --to tchecker: add the gadget that makes a Büchi check demand time divergence")
+                   help="with --to tchecker: also add the time-divergence gadget (time diverges on a WTS's "
+                        "runs without it)")
     p.set_defaults(run=run)
 
 

@@ -33,7 +33,8 @@ def add_parser(sub) -> None:
     p.add_argument("--stats", action="store_true", help="print locations, edges, clocks, largest constant, "
                                                           "compile time (on stderr)")
     p.add_argument("--non-zeno", action="store_true",
-                   help="with --to tchecker: add the gadget that makes a Büchi check demand time divergence")
+                   help="with --to tchecker: accepted; a TBA's TChecker export always has the time-divergence "
+                        "gadget")
     p.set_defaults(run=run)
 
 

@@ -294,9 +294,9 @@ def build_wts(wts: WTS, divergence: bool = False, name: str | None = None) -> TA
     props = b.props(wts.ap)
     b.wts(wts, props, None)
     b.net.queries.append(Query("A[] not deadlock",
-                               "Sanity check, expected yes: every state of a WTS has an outgoing transition, so no run "
-                               "dead-ends; the timestamps are the sums of the (scaled) weights. A no would mean a broken "
-                               "export."))
+                               "Sanity check. Yes (expected): no run dead-ends, as every state of a WTS has an outgoing "
+                               "transition; the timestamps are the sums of the (scaled) weights. No: the export is "
+                               "broken."))
     if divergence:
         b.divergence()
     return b.net

@@ -5,7 +5,6 @@
 	<declaration>// F_2_5_green: exported by mitlkit
 // time scale 1: constants are the model's own (all integers)
 const int SCALE = 1;
-// Zeno runs: Env only demands t &gt; 0 between positions, so positions may come ever closer; a Büchi check of this model also accepts runs whose time converges. Export with non_zeno=True (TChecker) to demand time divergence.
 bool green = false; // proposition green
 chan read;</declaration>
 	<template>
@@ -19,7 +18,7 @@ clock Env_t;</declaration>
 		</location>
 		<location id="id1" x="250" y="0">
 			<name x="230" y="-34">set1</name>
-			<label kind="comments" x="230" y="34">letter set: read now</label>
+			<label kind="comments" x="230" y="34">letter set: read now [position]</label>
 			<committed/>
 		</location>
 		<location id="id2" x="250" y="200">
@@ -114,8 +113,8 @@ clock F_2_5_green_c;</declaration>
 	<system>system Env, F_2_5_green;</system>
 	<queries>
 		<query>
-			<formula>E&lt;&gt; (F_2_5_green.q1)</formula>
-			<comment>Every accepting location is absorbing (a self-loop reading any letter with no clock guard, resetting its invariant clocks), and the letter process never dead-ends: reaching one is equivalent to an accepting run with diverging time, so this is the exact Büchi non-emptiness check.</comment>
+			<formula>E&lt;&gt; (F_2_5_green.q1) &amp;&amp; Env.wait &amp;&amp; Env_t &gt; 0</formula>
+			<comment>Exact Büchi non-emptiness. Every accepting location is absorbing (a self-loop reading any letter with no clock guard, resetting every clock of its invariant). Yes: an accepting location is reached and some positive time has passed there (Env waits after the read): reading one position per half of the smallest invariant bound (per time unit without one) from there on is an accepted timed word. No: no run reaches one, so no timed word is accepted.</comment>
 		</query>
 	</queries>
 </nta>

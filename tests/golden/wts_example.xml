@@ -17,17 +17,17 @@ clock paper_fig1_t;</declaration>
 		</location>
 		<location id="id1" x="0" y="200">
 			<name x="-20" y="166">s0</name>
-			<label kind="comments" x="-20" y="234">state s0 {green}</label>
+			<label kind="comments" x="-20" y="234">state s0 {green} [position]</label>
 			<committed/>
 		</location>
 		<location id="id2" x="0" y="400">
 			<name x="-20" y="366">s1</name>
-			<label kind="comments" x="-20" y="434">state s1</label>
+			<label kind="comments" x="-20" y="434">state s1 [position]</label>
 			<committed/>
 		</location>
 		<location id="id3" x="0" y="600">
 			<name x="-20" y="566">s2</name>
-			<label kind="comments" x="-20" y="634">state s2</label>
+			<label kind="comments" x="-20" y="634">state s2 [position]</label>
 			<committed/>
 		</location>
 		<location id="id4" x="250" y="200">
@@ -105,7 +105,7 @@ clock paper_fig1_t;</declaration>
 	<queries>
 		<query>
 			<formula>A[] not deadlock</formula>
-			<comment>Sanity check: every state of a WTS has an outgoing transition, so this holds; the timestamps are the sums of the (scaled) weights.</comment>
+			<comment>Sanity check. Yes (expected): no run dead-ends, as every state of a WTS has an outgoing transition; the timestamps are the sums of the (scaled) weights. No: the export is broken.</comment>
 		</query>
 	</queries>
 </nta>
