@@ -1,16 +1,22 @@
 """The `mitlkit` command line: one module per subcommand in `mitlkit.commands`.
 
-Exit codes: 0 success, 1 a property fails / no plan exists, 2 bad input (one line on stderr,
-naming the place; no traceback).
+Exit codes: 0 success, 1 a property fails / no plan exists, 2 bad input or an exhausted budget
+(one line on stderr naming the place, ending with the statistics of an exhausted budget;
+no traceback), 130 interrupted (Ctrl-C).
+
+Building the parser imports only the command modules' argument definitions; each command imports
+what it needs (lark, the compiler, numpy, ...) when it runs, so `mitlkit parse` stays fast.
 """
 from __future__ import annotations
 
 import argparse
 import sys
+from dataclasses import asdict, is_dataclass
 from importlib import import_module
+from typing import Any
 
 from . import __version__
-from .errors import MitlkitError, MitlSyntaxError
+from .errors import BudgetExceeded, MitlkitError, MitlSyntaxError
 
 # subcommand -> module in mitlkit.commands defining `add_parser(subparsers)` and `run(args) -> int`
 COMMANDS = ("parse", "eval", "check", "compile", "abstract", "plan", "simulate")
@@ -34,6 +40,28 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _value(v: object) -> str:
+    if isinstance(v, int) and not isinstance(v, bool) and abs(v) >= 10**12:
+        return f"about 10^{len(str(abs(v))) - 1}"
+    return str(v)
+
+
+def _statistics(e: BudgetExceeded) -> str:
+    """The second line of a budget error: its limit and the scalar statistics gathered until then."""
+    stats: Any = e.stats
+    if stats is not None and callable(getattr(stats, "to_json", None)):
+        stats = stats.to_json()
+    elif is_dataclass(stats) and not isinstance(stats, type):
+        stats = asdict(stats)
+    parts = [f"{e.budget} budget {_value(e.limit)}"] if e.limit is not None else []
+    if isinstance(stats, dict):
+        parts += [f"{k} {_value(v)}" for k, v in stats.items()
+                  if isinstance(v, (int, float, str)) and not isinstance(v, bool)]
+    elif stats is not None:
+        parts.append(str(stats))
+    return "statistics: " + ", ".join(parts) if parts else ""
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -41,6 +69,10 @@ def main(argv: list[str] | None = None) -> int:
         return int(args.run(args))
     except MitlSyntaxError as e:
         sys.stderr.write(f"mitlkit: error: {e.one_line()}\n  {e.source_line()}\n  {' ' * (e.column - 1)}^\n")
+        return 2
+    except BudgetExceeded as e:
+        stats = _statistics(e)
+        sys.stderr.write(f"mitlkit: error: {e}" + (f"; {stats}\n" if stats else "\n"))
         return 2
     except MitlkitError as e:
         sys.stderr.write(f"mitlkit: error: {e}\n")

@@ -1,10 +1,32 @@
-"""Reading JSON and TOML data files with errors that name the file (and line, where known)."""
+"""Reading JSON and TOML data files: any content gives a parsed document or an `InputError` that
+names the file (and the line or key, where known), never another exception.
+
+Every loader (lasso words, WTSs, scenarios, plans) reads through `read_data`, which enforces
+documented limits so that hostile input cannot exhaust the stack, the CPU or the memory:
+
+- `MAX_FILE_BYTES` (64 MiB): larger files are refused before they are read;
+- the text must be UTF-8 (a leading byte-order mark is allowed);
+- `MAX_DEPTH` (64) levels of nested arrays/tables/objects;
+- integers of at most `MAX_INTEGER_DIGITS` (4300, Python's own limit) digits;
+- numbers must be finite: JSON's `NaN`/`Infinity`, TOML's `nan`/`inf` and literals such as
+  `1e999` that overflow a float are refused, naming the key.
+
+Examples:
+    >>> loads_json('{"a": [1, 2.5]}', "f.json")
+    {'a': [1, 2.5]}
+    >>> loads_json('{"a": [1, NaN]}', "f.json")
+    Traceback (most recent call last):
+    ...
+    mitlkit.errors.InputError: f.json: a[1]: NaN is not supported (numbers must be finite)
+"""
 from __future__ import annotations
 
 import json
+import math
+import re
 import sys
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterable
 
 from .errors import InputError
 
@@ -13,26 +35,142 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - exercised on Python 3.10 only
     import tomli as tomllib
 
+__all__ = ["MAX_FILE_BYTES", "MAX_DEPTH", "MAX_INTEGER_DIGITS", "read_data", "loads_json", "loads_toml",
+           "check_keys"]
+
+MAX_FILE_BYTES = 64 * 2**20
+MAX_DEPTH = 64
+MAX_INTEGER_DIGITS = 4300
+_LONG_DIGITS = re.compile(r"\d{%d,}" % (MAX_INTEGER_DIGITS + 1))
+
+
+class _Oversized:
+    """A JSON integer literal too long to convert; reported with its key by `_check_document`."""
+
+    __slots__ = ("digits",)
+
+    def __init__(self, text: str):
+        self.digits = len(text.lstrip("-"))
+
+
+def _json_int(text: str) -> int | _Oversized:
+    return int(text) if len(text.lstrip("-")) <= MAX_INTEGER_DIGITS else _Oversized(text)
+
+
+def _key_path(path: list[str | int]) -> str:
+    out = ""
+    for part in path:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+    return out or "(top level)"
+
+
+def _check_document(doc: Any, where: str) -> Any:
+    """Walk `doc` (iteratively) and refuse nesting beyond `MAX_DEPTH`, non-finite floats and
+    over-long integers, naming the key path."""
+    stack: list[tuple[Any, list[str | int]]] = [(doc, [])]
+    while stack:
+        value, path = stack.pop()
+        if isinstance(value, float) and not math.isfinite(value):
+            name = "NaN" if value != value else "an infinite number"
+            raise InputError(f"{where}: {_key_path(path)}", f"{name} is not supported (numbers must be finite)")
+        if isinstance(value, _Oversized):
+            raise InputError(f"{where}: {_key_path(path)}", f"an integer of {value.digits} digits; at most "
+                             f"{MAX_INTEGER_DIGITS} digits are supported")
+        if isinstance(value, (dict, list)):
+            if len(path) >= MAX_DEPTH:
+                raise InputError(f"{where}: {_key_path(path[:3])}...", f"nested more than {MAX_DEPTH} levels deep")
+            items = value.items() if isinstance(value, dict) else enumerate(value)
+            stack.extend((v, path + [k]) for k, v in items)
+    return doc
+
+
+def _position(text: str, index: int) -> str:
+    line = text.count("\n", 0, index) + 1
+    return f"{line}:{index - (text.rfind(chr(10), 0, index) + 1) + 1}"
+
+
+def _too_deep(where: str) -> InputError:
+    return InputError(where, f"invalid data: nested more than {MAX_DEPTH} levels deep")
+
+
+def loads_json(text: str, where: str) -> Any:
+    """The JSON document in `text` (read from `where`), checked against the module's limits.
+
+    Raises:
+        InputError: invalid JSON, or a document beyond the limits; names `where` and the line or key.
+    """
+    try:
+        doc = json.loads(text, parse_int=_json_int, parse_constant=float)
+    except json.JSONDecodeError as e:
+        raise InputError(f"{where}:{e.lineno}:{e.colno}", f"invalid JSON: {e.msg}") from None
+    except RecursionError:
+        raise _too_deep(where) from None
+    return _check_document(doc, where)
+
 
 def loads_toml(text: str, where: str) -> dict[str, Any]:
+    """The TOML document in `text` (read from `where`), checked against the module's limits.
+
+    Raises:
+        InputError: invalid TOML, or a document beyond the limits; names `where` and the line or key.
+    """
     try:
-        return tomllib.loads(text)
+        doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise InputError(where, f"invalid TOML: {e}") from None
+    except RecursionError:
+        raise _too_deep(where) from None
+    except ValueError:  # an integer literal beyond Python's conversion limit
+        m = _LONG_DIGITS.search(text)
+        at = f":{_position(text, m.start())}" if m else ""
+        raise InputError(f"{where}{at}", f"an integer of more than {MAX_INTEGER_DIGITS} digits is not supported") from None
+    return _check_document(doc, where)
 
 
 def read_data(path: str | Path) -> Any:
-    """The parsed content of a `.toml` file, or of any other file as JSON."""
+    """The parsed content of a `.toml` file, or of any other file as JSON.
+
+    Raises:
+        InputError: the file cannot be read, is too large, not UTF-8, not valid JSON/TOML, or beyond
+            the module's limits. The message names the file (and line or key).
+    """
+    if str(path) == "":
+        raise InputError("''", "an empty file name; give the path of a JSON or TOML file")
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
-    except UnicodeDecodeError:
-        raise InputError(str(p), "not a UTF-8 text file") from None
+        if p.is_dir():
+            raise InputError(str(p), "is a directory, not a file")
+        with open(p, "rb") as fh:
+            raw = fh.read(MAX_FILE_BYTES + 1)
     except OSError as e:
         raise InputError(str(p), f"cannot read: {e.strerror or e}") from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise InputError(str(p), f"larger than {MAX_FILE_BYTES // 2**20} MiB, the limit for data files")
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as e:
+        raise InputError(str(p), f"not a UTF-8 text file (invalid byte at offset {e.start})") from None
     if p.suffix.lower() == ".toml":
         return loads_toml(text, str(p))
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError as e:
-        raise InputError(f"{p}:{e.lineno}:{e.colno}", f"invalid JSON: {e.msg}") from None
+    return loads_json(text, str(p))
+
+
+
+def check_keys(obj: dict, allowed: Iterable[str], where: str) -> None:
+    """Refuse the first key of `obj` (in file order) that is not in `allowed`; `where` is the key
+    path of `obj` ("" at the top level).
+
+    Raises:
+        InputError: at `where.key`, listing the allowed keys.
+
+    Examples:
+        >>> check_keys({"lower": [0], "uper": [1]}, ("lower", "upper"), "services.p")
+        Traceback (most recent call last):
+        ...
+        mitlkit.errors.InputError: services.p.uper: unknown key (allowed: lower, upper)
+    """
+    allowed = set(allowed)
+    for key in obj:
+        if key not in allowed:
+            raise InputError(f"{where}.{key}" if where else str(key),
+                             f"unknown key (allowed: {', '.join(sorted(allowed))})")

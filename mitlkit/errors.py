@@ -90,6 +90,21 @@ class MemoryBudgetExceeded(BudgetExceeded):
     budget = "memory"
 
 
+class SizeBudgetExceeded(BudgetExceeded):
+    """A size that follows from the input's constants (a scenario's horizon, its time scale, ...)
+    exceeds its documented bound: refused before any work. `where` names the file and key, `budget`
+    the bound (e.g. "horizon", "time scale"), `limit` its value, `stats` the computed sizes."""
+
+    budget = "size"
+
+    def __init__(self, where: str, message: str, stats: object = None, *, limit: object = None,
+                 bound: str = "size"):
+        self.where = where
+        self.message = message
+        self.budget = bound
+        super().__init__(f"{where}: {message}", stats, limit=limit)
+
+
 class SimulationCheckFailed(Exception):
     """A simulated trajectory violated a check (a verdict on a plan, not bad input); carries the report."""
 

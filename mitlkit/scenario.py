@@ -43,16 +43,24 @@ import math
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from .datafiles import read_data
-from .errors import InputError, MitlSyntaxError
-from .logic.ast import Formula
-from .logic.parser import parse
-from .logic.words import to_fraction
+from .datafiles import check_keys, read_data
+from .errors import InputError, MitlSyntaxError, SizeBudgetExceeded
 
+if TYPE_CHECKING:
+    from .logic.ast import Formula
+
+#: how configurations failing the input-bound check are handled (docs/abstraction.md)
 WELL_POSEDNESS_MODES = ("report", "joint", "agent")
-MAX_MAGNITUDE = 1e12  # the abstraction squares and multiplies these in floating point
+#: numbers of a scenario lie in [-MAX_MAGNITUDE, MAX_MAGNITUDE]: the abstraction squares and
+#: multiplies them in floating point
+MAX_MAGNITUDE = 1e12
+#: at most this many steps: the abstraction and the planner store every step up to the horizon
+MAX_HORIZON = 100_000
+#: at most this many clock ticks per time unit: the common denominator of dt and of the formulas'
+#: interval ends, by which the planner scales time to integers (clock values grow with it)
+MAX_TIME_SCALE = 10**6
 
 _TOP_KEYS = {"name", "dimension", "v_max", "lambda", "d_max", "dt", "horizon", "R_selec", "R_bar",
              "well_posedness", "workspace", "agents", "services", "graph", "description"}
@@ -144,9 +152,14 @@ def load_scenario(path: str | Path) -> Scenario:
 
 
 def _number(value: Any, where: str) -> float:
+    if isinstance(value, str):
+        raise InputError(where, f"expected a number, got the string {value!r} (write it without quotes)")
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise InputError(where, f"expected a number, got {value!r}")
-    x = float(value)
+    try:
+        x = float(value)
+    except OverflowError:
+        x = math.inf
     if not math.isfinite(x):
         raise InputError(where, f"expected a finite number, got {value!r}")
     if abs(x) > MAX_MAGNITUDE:
@@ -167,17 +180,10 @@ def _vector(value: Any, n: int, where: str) -> tuple[float, ...]:
     return tuple(_number(v, f"{where}[{k}]") for k, v in enumerate(value))
 
 
-def _unknown(obj: dict, allowed: set[str], where: str) -> None:
-    for key in obj:
-        if key not in allowed:
-            sep = "." if where else ""
-            raise InputError(f"{where}{sep}{key}", f"unknown key (allowed: {', '.join(sorted(allowed))})")
-
-
 def _box(obj: Any, n: int, where: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
     if not isinstance(obj, dict):
         raise InputError(where, "expected a table with lower = [...] and upper = [...]")
-    _unknown(obj, _BOX_KEYS, where)
+    check_keys(obj, _BOX_KEYS, where)
     for key in ("lower", "upper"):
         if key not in obj:
             raise InputError(f"{where}.{key}", "missing")
@@ -201,12 +207,17 @@ def scenario_from_dict(obj: Any, source: str = "scenario", default_name: str = "
         if e.where.startswith(f"{source}: "):
             raise
         raise err(e.where, e.message) from None
+    except SizeBudgetExceeded as e:
+        raise SizeBudgetExceeded(f"{source}: {e.where}", e.message, e.stats, limit=e.limit, bound=e.budget) from None
 
 
 def _build(obj: Any, source: str, default_name: str) -> Scenario:
+    from .logic.parser import parse
+    from .logic.words import to_fraction
+
     if not isinstance(obj, dict):
         raise InputError("(top level)", "expected a table of scenario keys")
-    _unknown(obj, _TOP_KEYS, "")
+    check_keys(obj, _TOP_KEYS, "")
     for key in ("dimension", "v_max", "lambda", "d_max", "dt", "horizon", "workspace", "agents", "services", "graph"):
         if key not in obj:
             raise InputError(key, "missing")
@@ -221,14 +232,15 @@ def _build(obj: Any, source: str, default_name: str) -> Scenario:
     if not 0 < lam < 1:
         raise InputError("lambda", f"λ must lie in (0, 1), got {obj['lambda']!r}")
     d_max = _positive(obj["d_max"], "d_max")
-    if isinstance(obj["dt"], bool) or not isinstance(obj["dt"], (int, float, str)):
-        raise InputError("dt", f"expected a number, got {obj['dt']!r}")
-    dt = to_fraction(obj["dt"], "dt")
-    if not dt > 0:
-        raise InputError("dt", f"must be positive, got {obj['dt']!r}")
+    _positive(obj["dt"], "dt")
+    dt = to_fraction(obj["dt"], "dt")  # exact: 0.1 is 1/10, as written
     horizon = obj["horizon"]
     if isinstance(horizon, bool) or not isinstance(horizon, int) or horizon < 1:
         raise InputError("horizon", f"expected a positive integer number of steps, got {horizon!r}")
+    if horizon > MAX_HORIZON:
+        raise SizeBudgetExceeded("horizon", f"{horizon} steps exceed the horizon budget of {MAX_HORIZON} steps "
+                                 "(the abstraction and the planner store every step)",
+                                 {"horizon": horizon}, limit=MAX_HORIZON, bound="horizon")
     r_selec = obj.get("R_selec")
     if r_selec is not None and (isinstance(r_selec, bool) or not isinstance(r_selec, int) or r_selec < 1):
         raise InputError("R_selec", f"expected a positive integer, got {r_selec!r}")
@@ -262,7 +274,7 @@ def _build(obj: Any, source: str, default_name: str) -> Scenario:
         where = f"agents[{k}]"
         if not isinstance(a, dict):
             raise InputError(where, "expected a table with name, position, services, formula")
-        _unknown(a, _AGENT_KEYS, where)
+        check_keys(a, _AGENT_KEYS, where)
         for key in ("name", "position", "services", "formula"):
             if key not in a:
                 raise InputError(f"{where}.{key}", "missing")
@@ -296,10 +308,12 @@ def _build(obj: Any, source: str, default_name: str) -> Scenario:
             raise InputError(f"{where}.formula", f"proposition {extra[0]!r} is not a service of agent {aname!r}")
         agents.append(Agent(aname, pos, tuple(dict.fromkeys(svc)), text, formula))
 
+    _check_time_scale(dt, agents)
+
     graph = obj["graph"]
     if not isinstance(graph, dict):
         raise InputError("graph", "expected a table with edges = [[a, b], ...]")
-    _unknown(graph, {"edges"}, "graph")
+    check_keys(graph, {"edges"}, "graph")
     if "edges" not in graph:
         raise InputError("graph.edges", "missing")
     raw_edges = graph["edges"]
@@ -328,6 +342,26 @@ def _build(obj: Any, source: str, default_name: str) -> Scenario:
                     agents=tuple(agents), regions=tuple(regions), edges=tuple(sorted(edges)), v_max=v_max,
                     lam=lam, d_max=d_max, dt=dt, horizon=horizon, R_selec=r_selec, R_bar=r_bar,
                     well_posedness=mode)
+
+
+def _count(n: int) -> str:
+    return str(n) if n < 10**6 else f"about 10^{len(str(n)) - 1}"
+
+
+def _check_time_scale(dt: Fraction, agents: list[Agent]) -> None:
+    """Refuse a time scale (ticks per time unit) beyond `MAX_TIME_SCALE`, naming dt or the formula."""
+    scale = dt.denominator
+    if scale > MAX_TIME_SCALE:
+        raise SizeBudgetExceeded("dt", f"{float(dt):g} needs {_count(scale)} clock ticks per time unit (the "
+                                 f"denominator of dt); at most {MAX_TIME_SCALE} are supported",
+                                 {"time_scale": scale}, limit=MAX_TIME_SCALE, bound="time scale")
+    for k, agent in enumerate(agents):
+        scale = math.lcm(scale, agent.formula.denominator_lcm())
+        if scale > MAX_TIME_SCALE:
+            raise SizeBudgetExceeded(f"agents[{k}].formula", f"with dt = {float(dt):g} its interval ends need "
+                                     f"{_count(scale)} clock ticks per time unit (the common denominator); at most "
+                                     f"{MAX_TIME_SCALE} are supported", {"time_scale": scale},
+                                     limit=MAX_TIME_SCALE, bound="time scale")
 
 
 def _check_connected(n_agents: int, edges: set[tuple[int, int]]) -> None:

@@ -289,9 +289,6 @@ def test_cli_text_and_errors(capsys, tmp_path):
 
 
 def test_cli_export_json(tmp_path, capsys):
-    exporters = pytest.importorskip("mitlkit.exporters")
-    if not hasattr(exporters, "write"):
-        pytest.skip("exporters.write not available yet")
     assert main(["abstract", bundled("tiny.toml"), "--steps", "1", "--to", "json", "-o", str(tmp_path)]) == 0
     files = sorted(p.name for p in tmp_path.iterdir())
     assert len(files) == 3 and all(f.startswith("tiny_a") for f in files)

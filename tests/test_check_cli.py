@@ -96,7 +96,7 @@ def test_bad_input_exits_2_with_one_line(capsys, tmp_path):
     code, out, err = run(capsys, "check", "--wts", str(tmp_path / "missing.json"), "F[2,5] green")
     assert code == 2 and out == "" and "missing.json" in err and err.count("\n") == 1
     bad = tmp_path / "bad.json"
-    bad.write_text(json.dumps({"states": ["a"], "initial": ["a"], "transitions": [{"source": "a", "target": "a"}]}))
+    bad.write_text(json.dumps({"states": ["a"], "initial": ["a"], "labels": {}, "transitions": [{"source": "a", "target": "a"}]}))
     code, _, err = run(capsys, "check", "--wts", str(bad), "F[2,5] green")
     assert code == 2 and "transitions[0].weight" in err and err.count("\n") == 1
     code, _, err = run(capsys, "check", "--wts", EXAMPLE, "F[2,5 green")

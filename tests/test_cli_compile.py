@@ -10,7 +10,8 @@ import pytest
 from mitlkit.automata.tba import ClockConstraint as C
 from mitlkit.automata.tba import Edge, TimedBuchiAutomaton
 from mitlkit.cli import main
-from mitlkit.commands.compile import formats, listing
+from mitlkit.automata.compile import compile_tba as _compile_tba
+from mitlkit.commands.compile import COMPILE_FORMATS, listing
 from mitlkit.logic.generate import random_lasso_word
 from mitlkit.logic.parser import parse
 from mitlkit.logic.semantics import evaluate
@@ -18,7 +19,7 @@ from mitlkit.logic.semantics import evaluate
 
 @pytest.fixture(scope="module")
 def compile_tba():
-    return pytest.importorskip("mitlkit.automata.compile").compile_tba
+    return _compile_tba
 
 
 # -- without the compiler: bad input and the text listing ----------------------------------------
@@ -47,7 +48,7 @@ def test_unknown_format_is_a_usage_error(capsys):
 
 
 def test_formats_start_with_text():
-    fs = formats()
+    fs = COMPILE_FORMATS
     assert fs[0] == "text" and len(set(fs)) == len(fs)
 
 
@@ -111,7 +112,7 @@ def test_compile_output_to_missing_directory(tmp_path, capsys, compile_tba):
     assert not target.exists()
 
 
-@pytest.mark.parametrize("fmt", [f for f in formats() if f != "text"])
+@pytest.mark.parametrize("fmt", [f for f in COMPILE_FORMATS if f != "text"])
 def test_compile_to_exporter_formats(tmp_path, capsys, compile_tba, fmt):
     from mitlkit.exporters import export_text
 

@@ -15,6 +15,7 @@ from fractions import Fraction as Fr
 
 import pytest
 
+from mitlkit.automata.compile import compile_tba as _compile_tba
 from mitlkit.logic.ast import Always, Atom, Eventually, Interval, Next, Not, Release, Temporal, Until
 from mitlkit.logic.generate import (
     ENDS, OPERATORS, TimeLimitExceeded, call_with_time_limit, case_seed, random_case, random_formula,
@@ -35,7 +36,7 @@ MAX_SLOW = 0.15
 
 @pytest.fixture(scope="module")
 def compile_tba():
-    return pytest.importorskip("mitlkit.automata.compile").compile_tba
+    return _compile_tba
 
 
 def compile_within(compile_tba, formula, limit: float = COMPILE_LIMIT):

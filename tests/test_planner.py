@@ -232,7 +232,6 @@ def test_pruned_and_product_engines_agree(boxes, feasible):
 @pytest.mark.parametrize("f1, f3", [("G[0,0.2] !p && F[0.2,0.4] p", "F[0.2,0.4] r"),
                                      ("(!p) U[0.1,0.4] p", "G[0,0.3] !r")])
 def test_formulas_beyond_the_paper_fragment(f1, f3):
-    pytest.importorskip("mitlkit.automata.compile")
     d = tiny_dict()
     d["agents"][0]["formula"] = f1
     d["agents"][2]["formula"] = f3

@@ -12,27 +12,24 @@ import re
 import sys
 from pathlib import Path
 
-from ..abstraction.abstraction import Abstraction
-from ..abstraction.report import (PAPER_TABLES, constants_report, format_constants, format_reachability,
-                                  paper_key, reachability_report)
 from ..errors import InputError
-from ..outputs import write_atomic
-from ..scenario import load_scenario
-
-FORMATS = ("uppaal", "tchecker", "dot", "json")
+from ..outputs import check_output_dir, make_output_dir, write_atomic
+from ..scenario import WELL_POSEDNESS_MODES
+from .options import EXTENSIONS, FORMATS, input_file
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser("abstract", help="abstract a scenario into per-agent WTSs and the product WTS",
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("scenario", help="scenario TOML file")
+    p.add_argument("scenario", type=input_file, help="scenario TOML file")
     p.add_argument("--report", action="store_true", help="print graph constants and the paper's conditions")
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
     p.add_argument("--steps", type=int, default=None, metavar="K", help="reachability steps (default: horizon)")
-    p.add_argument("--well-posedness", choices=("report", "joint", "agent"), default=None,
+    p.add_argument("--well-posedness", choices=WELL_POSEDNESS_MODES, default=None,
                    help="override the scenario's handling of configurations failing the input-bound check")
     p.add_argument("--to", choices=FORMATS, default=None, help="export each agent's reachable WTS")
-    p.add_argument("-o", "--output", default=None, metavar="DIR", help="directory for --to")
+    p.add_argument("-o", "--output", default=None, metavar="DIR",
+                   help="directory for --to (created with its missing parents)")
     p.add_argument("--progress", action="store_true", help="show a progress bar even if stderr is not a TTY")
     p.set_defaults(run=run)
 
@@ -40,14 +37,17 @@ def add_parser(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     if args.steps is not None and args.steps < 0:
         raise InputError("--steps", f"must be >= 0, got {args.steps}")
-    if args.to and not args.output:
+    if args.to and args.output is None:
         raise InputError("--to", "needs -o DIR")
-    if args.output and not args.to:
+    if args.output is not None and not args.to:
         raise InputError("-o", "needs --to FORMAT")
-    if args.output and Path(args.output).exists() and not Path(args.output).is_dir():
-        raise InputError(args.output, "exists and is not a directory")
-    if args.output and not Path(args.output).is_dir():
-        raise InputError(args.output, "output directory does not exist")
+    if args.output is not None:
+        check_output_dir(args.output, "-o")
+    from ..abstraction.abstraction import Abstraction
+    from ..abstraction.report import (PAPER_TABLES, constants_report, format_constants, format_reachability,
+                                      paper_key, reachability_report)
+    from ..scenario import load_scenario
+
     scenario = load_scenario(args.scenario)
     ab = Abstraction(scenario, well_posedness=args.well_posedness)
     steps = scenario.horizon if args.steps is None else args.steps
@@ -75,9 +75,9 @@ def run(args: argparse.Namespace) -> int:
         texts = {}  # every export first, then the files: no half-written set on an error
         for i, agent in enumerate(scenario.agents):
             wts = ab.agent_wts(i, steps).to_wts()
-            ext = getattr(exporters, "EXTENSIONS", {}).get(args.to, "." + args.to)
-            path = Path(args.output) / _file_name(f"{scenario.name}_{agent.name}{ext}")
+            path = Path(args.output) / _file_name(f"{scenario.name}_{agent.name}{EXTENSIONS[args.to]}")
             texts[path] = exporters.export_text(wts, args.to)
+        make_output_dir(args.output, "-o")
         for path, text in texts.items():
             write_atomic(path, text)
             written.append(str(path))

@@ -12,16 +12,15 @@ import json
 import sys
 
 from ..errors import InputError
-from ..logic.parser import parse
-from ..outputs import write_atomic
-
-EXPORT_FORMATS = ("uppaal", "tchecker", "dot", "json")
+from ..outputs import check_output_file, write_atomic
+from .options import FORMATS, input_file
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser("check", help="decide whether some run of a WTS satisfies a formula", description=__doc__)
     p.add_argument("formula", help="MITL formula, e.g. 'F[2,5] green'")
-    p.add_argument("--wts", required=True, metavar="FILE", help="weighted transition system, JSON or TOML (DESIGN.md §7)")
+    p.add_argument("--wts", required=True, metavar="FILE", type=input_file,
+                   help="weighted transition system, JSON or TOML (format: README.md, section Files)")
     p.add_argument("--witness", action="store_true", help="print the accepting run position by position")
     p.add_argument("--json", action="store_true", help="print the verdict (and run) as JSON")
     order = p.add_mutually_exclusive_group()
@@ -34,7 +33,7 @@ def add_parser(sub) -> None:
     p.add_argument("--subset-letters", action="store_true",
                    help="the automaton may read any subset of a state's label (services the agent may provide)")
     p.add_argument("--progress", action="store_true", help="show a progress bar on stderr")
-    p.add_argument("--to", choices=EXPORT_FORMATS, help="also export the explicit reachable Büchi WTS")
+    p.add_argument("--to", choices=FORMATS, help="also export the explicit reachable Büchi WTS")
     p.add_argument("-o", "--output", metavar="FILE", help="file for --to (written atomically)")
     p.add_argument("--non-zeno", action="store_true",
                    help="with --to tchecker: add the gadget that makes a Büchi check demand time divergence")
@@ -42,14 +41,15 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..logic.parser import parse
     from ..logic.words import fraction_to_json, to_fraction
     from ..systems.emptiness import search, to_automaton
     from ..systems.product import BuchiWTS
     from ..systems.wts import WTS
 
-    if args.to and not args.output:
+    if args.to and args.output is None:
         raise InputError("--to", "needs -o FILE for the exported Büchi WTS")
-    if args.output and not args.to:
+    if args.output is not None and not args.to:
         raise InputError("-o", "is the output of --to FORMAT; give --to as well")
     if args.non_zeno and args.to != "tchecker":
         raise InputError("--non-zeno", "applies to --to tchecker only")
@@ -62,6 +62,8 @@ def run(args: argparse.Namespace) -> int:
         horizon_time = to_fraction(args.horizon_time, "--horizon-time")
         if horizon_time < 0:
             raise InputError("--horizon-time", f"must be non-negative, got {args.horizon_time}")
+    if args.output is not None:
+        check_output_file(args.output, "-o")
     formula = parse(args.formula)
     wts = WTS.load(args.wts)
     unknown = sorted(formula.atoms() - wts.ap)

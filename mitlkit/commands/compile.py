@@ -9,26 +9,23 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from typing import TYPE_CHECKING
 
-from ..automata.tba import TimedBuchiAutomaton
 from ..errors import InputError
-from ..logic.parser import parse
-from ..outputs import write_atomic
+from ..outputs import check_output_file, write_atomic
+from .options import FORMATS
 
+if TYPE_CHECKING:
+    from ..automata.tba import TimedBuchiAutomaton
 
-def formats() -> tuple[str, ...]:
-    """`text`, then every format the exporters provide (none while they are not installed)."""
-    try:
-        from ..exporters import FORMATS
-    except ImportError:
-        return ("text",)
-    return ("text",) + tuple(f for f in FORMATS if f != "text")
+#: `text`, then every format of the exporters
+COMPILE_FORMATS = ("text",) + FORMATS
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser("compile", help="translate a formula into a timed Büchi automaton", description=__doc__)
     p.add_argument("formula", help="MITL formula, e.g. 'F[1,2] green'")
-    p.add_argument("--to", choices=formats(), default="text", help="output format (default: text)")
+    p.add_argument("--to", choices=COMPILE_FORMATS, default="text", help="output format (default: text)")
     p.add_argument("-o", "--output", metavar="FILE", help="write to FILE (atomically) instead of stdout")
     p.add_argument("--stats", action="store_true", help="print locations, edges, clocks, largest constant, "
                                                           "compile time (on stderr)")
@@ -41,7 +38,7 @@ def _set(names) -> str:
     return "{" + ", ".join(sorted(names)) + "}"
 
 
-def listing(tba: TimedBuchiAutomaton, title: str = "") -> str:
+def listing(tba: "TimedBuchiAutomaton", title: str = "") -> str:
     """A readable listing of `tba`: one section per component, one line per edge."""
     lines = [f"TBA {tba.name}" + (f" for {title}" if title else "")]
     lines.append(f"locations ({len(tba.locations)}): {', '.join(tba.locations)}")
@@ -68,6 +65,10 @@ def listing(tba: TimedBuchiAutomaton, title: str = "") -> str:
 def run(args: argparse.Namespace) -> int:
     if args.non_zeno and args.to != "tchecker":
         raise InputError("--non-zeno", "applies to --to tchecker only")
+    if args.output is not None:
+        check_output_file(args.output, "-o")
+    from ..logic.parser import parse
+
     formula = parse(args.formula)
     from ..automata.compile import compile_tba
 
@@ -80,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
         from ..exporters import export_text
 
         text = export_text(tba, args.to, **({"non_zeno": True} if args.non_zeno else {}))
-    if args.output:
+    if args.output is not None:
         write_atomic(args.output, text)
     else:
         sys.stdout.write(text)

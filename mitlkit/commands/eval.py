@@ -4,9 +4,7 @@ from __future__ import annotations
 import argparse
 
 from ..errors import InputError
-from ..logic.parser import parse
-from ..logic.semantics import evaluate
-from ..logic.words import LassoWord
+from .options import input_file
 
 ENGINES = ("semantics", "automaton")
 
@@ -14,7 +12,8 @@ ENGINES = ("semantics", "automaton")
 def add_parser(sub) -> None:
     p = sub.add_parser("eval", help="decide whether a lasso timed word satisfies a formula", description=__doc__)
     p.add_argument("formula")
-    p.add_argument("--word", required=True, metavar="FILE", help="lasso word, JSON or TOML (DESIGN.md §7)")
+    p.add_argument("--word", required=True, metavar="FILE", type=input_file,
+                   help="lasso word, JSON or TOML (format: README.md, section Files)")
     p.add_argument("--position", type=int, default=0, metavar="I", help="position to evaluate at (default 0)")
     p.add_argument("--engine", choices=ENGINES, default="semantics",
                    help="reference semantics, or acceptance by the compiled TBA (position 0 only)")
@@ -22,6 +21,10 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..logic.parser import parse
+    from ..logic.semantics import evaluate
+    from ..logic.words import LassoWord
+
     f = parse(args.formula)
     word = LassoWord.load(args.word)
     if args.position < 0:

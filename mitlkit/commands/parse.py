@@ -4,10 +4,6 @@ from __future__ import annotations
 import argparse
 import json
 
-from ..logic.normal import to_nnf
-from ..logic.parser import parse
-from ..logic.serialize import formula_to_json
-
 
 def add_parser(sub) -> None:
     p = sub.add_parser("parse", help="parse a formula and print it back", description=__doc__)
@@ -18,10 +14,16 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..logic.parser import parse
+
     f = parse(args.formula)
     if args.nnf:
+        from ..logic.normal import to_nnf
+
         f = to_nnf(f)
     if args.json:
+        from ..logic.serialize import formula_to_json
+
         print(json.dumps({"formula": str(f), "tree": formula_to_json(f), "atoms": sorted(f.atoms()),
                           "largest_constant": str(f.largest_constant()), "denominator_lcm": f.denominator_lcm()},
                          indent=2))

@@ -19,7 +19,8 @@ from importlib import resources
 from pathlib import Path
 
 from ..errors import InputError
-from ..outputs import check_output_path, write_atomic
+from ..outputs import check_output_dir, check_output_file, make_output_dir, write_atomic
+from .options import input_file
 
 DEFAULT_EXAMPLE = "example1.toml"
 EXPORT_FORMATS = {"uppaal": "product.xml", "tchecker": "product.tck"}
@@ -28,9 +29,10 @@ EXPORT_FORMATS = {"uppaal": "product.xml", "tchecker": "product.tck"}
 def add_parser(sub) -> None:
     p = sub.add_parser("plan", help="synthesize consistent runs for every agent of a scenario",
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("scenario", nargs="?", help=f"scenario TOML (default: bundled {DEFAULT_EXAMPLE})")
+    p.add_argument("scenario", nargs="?", type=input_file, help=f"scenario TOML (default: bundled {DEFAULT_EXAMPLE})")
     p.add_argument("-o", "--output-dir", metavar="DIR", default="mitlkit-out",
-                   help="directory for plan.json, summary.txt and exports (default: ./mitlkit-out)")
+                   help="directory for plan.json, summary.txt and exports, created with its missing parents "
+                        "(default: ./mitlkit-out)")
     p.add_argument("--to", action="append", choices=sorted(EXPORT_FORMATS), default=None,
                    help="also export the product network (repeatable)")
     p.add_argument("--max-states", type=int, metavar="N", help="state budget of every search (no verdict beyond it)")
@@ -58,19 +60,13 @@ def _scenario(path: str | None):
 def run(args: argparse.Namespace) -> int:
     if args.max_states is not None and args.max_states < 1:
         raise InputError("--max-states", f"must be a positive integer, got {args.max_states}")
-    if args.plot and not args.simulate:
+    if args.plot is not None and not args.simulate:
         raise InputError("--plot", "needs --simulate")
-    if args.plot and Path(args.plot).suffix.lower() not in (".png", ".svg"):
-        raise InputError("--plot", f"{args.plot}: expected a .png or .svg file name")
-    out = Path(args.output_dir)
-    if out.exists() and not out.is_dir():
-        raise InputError(str(out), "exists and is not a directory")
-    if args.plot:
-        plot_dir = Path(args.plot).resolve().parent
-        if plot_dir != out.resolve() and plot_dir not in out.resolve().parents:  # not created below
-            check_output_path(args.plot)
-        elif Path(args.plot).is_dir():
-            raise InputError(args.plot, "is a directory; give a file name")
+    out = check_output_dir(args.output_dir, "-o")
+    if args.plot is not None:
+        check_output_file(args.plot, "--plot", creates=out)
+        if Path(args.plot).suffix.lower() not in (".png", ".svg"):
+            raise InputError("--plot", f"{args.plot}: expected a .png or .svg file name")
     scenario = _scenario(args.scenario)
 
     from ..synthesis.planner import plan as make_plan
@@ -100,7 +96,7 @@ def run(args: argparse.Namespace) -> int:
             exports[EXPORT_FORMATS[fmt]] = export_text(network, fmt)
     texts["summary.txt"] = summary
     texts.update(exports)
-    out.mkdir(parents=True, exist_ok=True)
+    make_output_dir(out, "-o")
     for name, text in texts.items():
         write_atomic(out / name, text)
     if sim_report is not None and args.plot:

@@ -12,15 +12,15 @@ import argparse
 import json
 
 from ..errors import InputError
-from ..outputs import check_output_path
-from ..scenario import load_scenario
+from ..outputs import check_output_file
+from .options import input_file
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser("simulate", help="simulate a plan's feedback laws on the coupled system and check them",
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("scenario", help="scenario TOML file")
-    p.add_argument("--plan", required=True, help="plan JSON written by `mitlkit plan`")
+    p.add_argument("scenario", type=input_file, help="scenario TOML file")
+    p.add_argument("--plan", required=True, type=input_file, help="plan JSON written by `mitlkit plan`")
     p.add_argument("--plot", metavar="FILE", help="write the figure to FILE (.png or .svg)")
     p.add_argument("--samples", type=int, default=0, metavar="K",
                    help="also start from the corners of the initial cells and K random points in them")
@@ -41,10 +41,12 @@ def run(args: argparse.Namespace) -> int:
         raise InputError("--samples", f"must be >= 0, got {args.samples}")
     if args.grid < 1:
         raise InputError("--grid", f"must be >= 1, got {args.grid}")
-    if args.plot and not args.plot.lower().endswith((".png", ".svg")):
-        raise InputError(args.plot, "unknown plot format (use a .png or .svg file name)")
-    if args.plot:
-        check_output_path(args.plot)
+    if args.plot is not None:
+        check_output_file(args.plot, "--plot")
+        if not args.plot.lower().endswith((".png", ".svg")):
+            raise InputError(args.plot, "unknown plot format (use a .png or .svg file name)")
+    from ..scenario import load_scenario
+
     scenario = load_scenario(args.scenario)
     ab = Abstraction(scenario)
     report = simulate_plan(scenario, args.plan, samples=args.samples, seed=args.seed, abstraction=ab,

@@ -1,20 +1,22 @@
 """Timed words: finite `TimedWord`s and ultimately periodic `LassoWord`s `u · v^ω` with a time shift.
 
-Times are exact `Fraction`s. Loaded from JSON/TOML (DESIGN.md §7) with validation that names the
+Times are exact `Fraction`s. Loaded from JSON/TOML (README.md, section Files) with validation that names the
 offending entry.
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
-from ..datafiles import read_data
+from ..datafiles import check_keys, read_data
 from ..errors import InputError
 
 Letter = frozenset  # a set of atomic propositions
 Entry = tuple[Fraction, frozenset]
+_EXPONENT = re.compile(r"[eE]\s*([+-]?\d{1,5000})")
 
 
 def to_fraction(value: Any, where: str) -> Fraction:
@@ -28,6 +30,9 @@ def to_fraction(value: Any, where: str) -> Fraction:
             raise InputError(where, f"expected a finite number, got {value!r}")
         return Fraction(repr(value))
     if isinstance(value, str):
+        if len(value) > 10_000 or any(abs(int(e)) > 4300 for e in _EXPONENT.findall(value)):
+            raise InputError(where, f"{value[:40]!r}{'...' if len(value) > 40 else ''} is too long (at most "
+                             "10000 characters) or has an exponent beyond ±4300")
         try:
             return Fraction(value.strip())
         except (ValueError, ZeroDivisionError):
@@ -157,9 +162,7 @@ class LassoWord:
     def from_json(cls, obj: Any, where: str = "word") -> "LassoWord":
         if not isinstance(obj, dict):
             raise InputError(where, 'expected an object {"prefix": [...], "loop": [...], "shift": P}')
-        unknown = set(obj) - {"prefix", "loop", "shift"}
-        if unknown:
-            raise InputError(f"{where}.{sorted(unknown)[0]}", "unknown key (allowed: prefix, loop, shift)")
+        check_keys(obj, ("prefix", "loop", "shift"), where)
         for key in ("loop", "shift"):
             if key not in obj:
                 raise InputError(f"{where}.{key}", "missing")

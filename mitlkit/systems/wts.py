@@ -9,7 +9,7 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any, Hashable, Iterable, Protocol, runtime_checkable
 
-from ..datafiles import read_data
+from ..datafiles import check_keys, read_data
 from ..errors import InputError
 from ..logic.words import fraction_to_json, to_fraction
 
@@ -18,10 +18,18 @@ _WTS_KEYS = ("name", "kind", "states", "initial", "ap", "labels", "transitions")
 _TRANSITION_KEYS = ("source", "target", "weight", "action")
 
 
-def _no_unknown_keys(obj: dict, allowed: tuple[str, ...], where: str) -> None:
-    for key in obj:
-        if key not in allowed:
-            raise InputError(f"{where}.{key}", f"unknown key (allowed: {', '.join(allowed)})")
+def _names(value: Any, where: str, what: str) -> list[str]:
+    """A list of distinct, non-empty names (states or propositions) read from a document."""
+    if not isinstance(value, list) or not all(isinstance(x, str) for x in value):
+        raise InputError(where, f"expected a list of {what} names")
+    seen: set[str] = set()
+    for k, x in enumerate(value):
+        if not x:
+            raise InputError(f"{where}[{k}]", f"an empty {what} name")
+        if x in seen:
+            raise InputError(f"{where}[{k}]", f"duplicate {what} {x!r}")
+        seen.add(x)
+    return value
 
 
 @runtime_checkable
@@ -65,7 +73,8 @@ class WTS:
         object.__setattr__(self, "ap", frozenset(self.ap))
         labels = dict(self.labels)
         object.__setattr__(self, "labels", tuple(sorted((s, frozenset(labels.get(s, ()))) for s in self.states)))
-        object.__setattr__(self, "transitions", tuple(self.transitions))
+        # → is a relation: a transition listed twice is one transition (files listing one twice are refused)
+        object.__setattr__(self, "transitions", tuple(dict.fromkeys(self.transitions)))
         self._validate(set(labels))
 
     def _validate(self, labelled: set[str]) -> None:
@@ -159,43 +168,43 @@ class WTS:
             raise InputError(where, "expected an object with states, initial, ap, labels, transitions")
         if obj.get("kind", "wts") != "wts":
             raise InputError(f"{where}.kind", f"expected 'wts' (a weighted transition system), got {obj['kind']!r}")
-        _no_unknown_keys(obj, _WTS_KEYS, where)
-        for key in ("states", "initial", "transitions"):
+        check_keys(obj, _WTS_KEYS, where)
+        for key in ("states", "initial", "labels", "transitions"):
             if key not in obj:
-                raise InputError(f"{where}.{key}", "missing")
-        states = obj["states"]
-        if not isinstance(states, list) or not all(isinstance(s, str) for s in states):
-            raise InputError(f"{where}.states", "expected a list of state names")
-        initial = obj["initial"]
-        if not isinstance(initial, list) or not all(isinstance(s, str) for s in initial):
-            raise InputError(f"{where}.initial", "expected a list of state names")
-        labels = obj.get("labels", {})
+                hint = " (use {} when no state is labelled)" if key == "labels" else ""
+                raise InputError(f"{where}.{key}", f"missing{hint}")
+        states = _names(obj["states"], f"{where}.states", "state")
+        initial = _names(obj["initial"], f"{where}.initial", "state")
+        labels = obj["labels"]
         if not isinstance(labels, dict):
             raise InputError(f"{where}.labels", "expected an object {state: [propositions]}")
         for s, props in labels.items():
-            if not isinstance(props, list) or not all(isinstance(p, str) for p in props):
-                raise InputError(f"{where}.labels.{s}", "expected a list of proposition names")
+            _names(props, f"{where}.labels.{s}", "proposition")
         ap = obj.get("ap")
-        if ap is None:
+        if ap is None:  # optional: the propositions that label some state
             ap = sorted({p for props in labels.values() for p in props})
-        if not isinstance(ap, list) or not all(isinstance(p, str) for p in ap):
-            raise InputError(f"{where}.ap", "expected a list of proposition names")
+        _names(ap, f"{where}.ap", "proposition")
         raw = obj["transitions"]
         if not isinstance(raw, list):
             raise InputError(f"{where}.transitions", "expected a list of transitions")
         transitions = []
+        seen: dict[Transition, int] = {}
         for k, t in enumerate(raw):
             w = f"{where}.transitions[{k}]"
             if not isinstance(t, dict):
                 raise InputError(w, "expected an object {source, target, weight[, action]}")
-            _no_unknown_keys(t, _TRANSITION_KEYS, w)
+            check_keys(t, _TRANSITION_KEYS, w)
             for key in ("source", "target", "weight"):
                 if key not in t:
                     raise InputError(f"{w}.{key}", "missing")
             action = t.get("action")
             if action is not None and not isinstance(action, str):
                 action = json.dumps(action)
-            transitions.append(Transition(str(t["source"]), str(t["target"]), to_fraction(t["weight"], f"{w}.weight"), action))
+            transition = Transition(str(t["source"]), str(t["target"]), to_fraction(t["weight"], f"{w}.weight"), action)
+            if transition in seen:
+                raise InputError(w, f"duplicate transition (same as transitions[{seen[transition]}])")
+            seen[transition] = k
+            transitions.append(transition)
         name = obj.get("name", "T")
         try:
             return cls(tuple(states), frozenset(initial), frozenset(ap),
