@@ -7,6 +7,8 @@ reason. Exposed to tests through the `checks` fixture (tests cannot import each 
 """
 from __future__ import annotations
 
+import itertools
+import operator
 import re
 import types
 import xml.etree.ElementTree as ET
@@ -287,6 +289,301 @@ def parse_tchecker(text: str) -> types.SimpleNamespace:
                                  syncs=syncs, comments=comments)
 
 
+# -- interpreters: explicit-state semantics of the exported networks ----------------------------
+OPS = {"<": operator.lt, "<=": operator.le, ">": operator.gt, ">=": operator.ge, "==": operator.eq, "!=": operator.ne}
+
+
+class Interpreter:
+    """Discrete-time semantics of a parsed TChecker network (clocks capped above every constant).
+
+    Time passes in steps of 1/`granularity` scaled time unit (a delay step adds 1 to every clock,
+    and every clock constant is multiplied by `granularity`), so the runs explored are the runs
+    whose events happen at multiples of that step: exact for WTS-driven networks, a subset of the
+    dense-time runs otherwise (a cycle found here is a real run; granularity 2 also reaches the
+    open intervals between integers). `explore` follows every step: delays, the gadget's moves,
+    steps that read and steps that do not; `buchi(labels)` answers the header's check on that graph.
+    """
+
+    def __init__(self, doc, granularity: int = 1):
+        self.doc = doc
+        self.g = granularity
+        self.procs = list(doc.processes)
+        self.clocks = sorted(doc.clocks)
+        self.ints = sorted(doc.ints)
+        consts = [v for p in doc.processes.values() for e in p.edges for name, _, v in e.guard if name in doc.clocks]
+        consts += [v for p in doc.processes.values() for loc in p.locations.values() for _, _, v in loc.invariant]
+        self.cap = max(consts, default=0) * granularity + 1
+        self.synced = {(p, ev) for s in doc.syncs for p, ev in s}
+
+    def labels(self, config) -> set[str]:
+        """The labels of the configuration's locations."""
+        return {lab for p, q in zip(self.procs, config[0]) for lab in self.doc.processes[p].locations[q].labels}
+
+    def initial(self):
+        locs = tuple(self.doc.processes[p].initial[0] for p in self.procs)
+        return locs, tuple(0 for _ in self.ints), tuple(0 for _ in self.clocks)
+
+    def _val(self, config):
+        _, ints, clocks = config
+        return {**dict(zip(self.ints, ints)), **dict(zip(self.clocks, clocks))}
+
+    def _holds(self, atoms, val) -> bool:
+        return all(OPS[op](val[name], v * self.g if name in self.clocks else v) for name, op, v in atoms)
+
+    def _apply(self, stmts, val) -> bool:
+        for s in stmts:
+            lhs, rhs = s.split("=")
+            val[lhs] = val[rhs[:-2]] + 1 if rhs.endswith("+1") else int(rhs)
+            if lhs in self.doc.ints:
+                lo, hi = self.doc.ints[lhs]
+                if not lo <= val[lhs] <= hi:
+                    return False
+        return True
+
+    def _pack(self, locs, val):
+        return tuple(locs), tuple(val[i] for i in self.ints), tuple(min(val[c], self.cap) for c in self.clocks)
+
+    def _inv_ok(self, locs, val) -> bool:
+        return all(self._holds(self.doc.processes[p].locations[q].invariant, val) for p, q in zip(self.procs, locs))
+
+    def successors(self, config):
+        """(label, successor) pairs: ('sync', event, edges), ('async', process, edge) or ('delay',)."""
+        locs, _, _ = config
+        val = self._val(config)
+        committed = {p for p, q in zip(self.procs, locs) if self.doc.processes[p].locations[q].committed}
+        out = []
+        steps = []
+        for i, p in enumerate(self.procs):
+            for e in self.doc.processes[p].edges:
+                if e.source == locs[i] and (p, e.event) not in self.synced:
+                    steps.append((("async", p, e), [(i, e)]))
+        for s in self.doc.syncs:
+            options = []
+            for p, ev in s:
+                i = self.procs.index(p)
+                options.append([(i, e) for e in self.doc.processes[p].edges if e.source == locs[i] and e.event == ev])
+            for combo in itertools.product(*options):
+                steps.append((("sync", s[0][1], combo), list(combo)))
+        for label, combo in steps:
+            if committed and not any(self.procs[i] in committed for i, _ in combo):
+                continue
+            if not all(self._holds(e.guard, val) for _, e in combo):
+                continue
+            new_val, new_locs = dict(val), list(locs)
+            if not all(self._apply(e.do, new_val) for _, e in combo):
+                continue
+            for i, e in combo:
+                new_locs[i] = e.target
+            if self._inv_ok(new_locs, new_val):
+                out.append((label, self._pack(new_locs, new_val)))
+        if not committed:
+            new_val = {k: (v + 1 if k in self.doc.clocks else v) for k, v in val.items()}
+            if self._inv_ok(locs, new_val):
+                out.append((("delay",), self._pack(locs, new_val)))
+        return out
+
+    def explore(self, limit: int = 200_000):
+        """All reachable configurations and the labelled steps between them."""
+        start = self.initial()
+        seen, stack, steps = {start}, [start], []
+        while stack:
+            c = stack.pop()
+            for label, c2 in self.successors(c):
+                steps.append((c, label, c2))
+                if c2 not in seen:
+                    assert len(seen) < limit, "state space too large for the test"
+                    seen.add(c2)
+                    stack.append(c2)
+        return seen, steps
+
+    def graph(self):
+        """The explored configurations as a networkx DiGraph (edge attribute `label`: the step)."""
+        import networkx as nx
+
+        seen, steps = self.explore()
+        g = nx.DiGraph()
+        g.add_nodes_from(seen)
+        for c, label, c2 in steps:
+            g.add_edge(c, c2, label=label)
+        return g
+
+    def buchi(self, labels) -> bool:
+        """Is there a reachable cycle visiting every label in `labels` (TChecker's couvscc)?"""
+        import networkx as nx
+
+        g = self.graph()
+        for comp in nx.strongly_connected_components(g):
+            if len(comp) == 1 and not any(g.has_edge(c, c) for c in comp):
+                continue
+            carried = set().union(*(self.labels(c) for c in comp))
+            if set(labels) <= carried:
+                return True
+        return False
+
+
+class UppaalInterpreter(Interpreter):
+    """Discrete-time semantics of a UPPAAL document (checked by conftest's `check_uppaal`): internal
+    edges, binary channels (sender's then receiver's assignments), broadcast channels (every process
+    with an enabled receiving edge takes part; all guards read the state before the step), committed
+    locations, invariants, unit delays; an assignment leaving a bounded int's range is an error."""
+
+    def __init__(self, doc, granularity: int = 1):
+        import re
+
+        self.g = granularity
+        self.root = doc.root
+        glob = _strip(self.root.find("declaration").text)
+        self.broadcast = {n.strip() for m in re.finditer(r"broadcast chan ([^;]+);", glob) for n in m.group(1).split(",")}
+        self.ranges = {m.group(3): (int(m.group(1)), int(m.group(2))) for m in re.finditer(r"int\[(-?\d+),(-?\d+)\] (\w+)", glob)}
+        self.ranges.update({m.group(1): (0, 1) for m in re.finditer(r"bool (\w+)", glob)})
+        self.init_vals = {m.group(1): int(m.group(2)) for m in re.finditer(r"int\[[^\]]*\] (\w+) = (-?\d+)", glob)}
+        self.init_vals.update({m.group(1): int(m.group(2) == "true") for m in re.finditer(r"bool (\w+) = (true|false)", glob)})
+        self.procs = doc.system
+        self.ints = sorted(self.ranges)
+        self.tpl = {}
+        clocks = []
+        for t in self.root.findall("template"):
+            name = t.find("name").text
+            ids = {loc.attrib["id"]: loc.find("name").text for loc in t.findall("location")}
+            locs = {}
+            for loc in t.findall("location"):
+                inv = next((lab.text for lab in loc.findall("label") if lab.attrib["kind"] == "invariant"), "")
+                note = next((lab.text for lab in loc.findall("label") if lab.attrib["kind"] == "comments"), "") or ""
+                tags = re.search(r"\[([^\]]*)\]$", note)
+                locs[ids[loc.attrib["id"]]] = (self._atoms(inv), loc.find("committed") is not None,
+                                               {x.strip() for x in tags.group(1).split(",")} if tags else set())
+            edges = []
+            for tr in t.findall("transition"):
+                lab = {x.attrib["kind"]: x.text for x in tr.findall("label")}
+                sync = lab.get("synchronisation")
+                edges.append((ids[tr.find("source").attrib["ref"]], ids[tr.find("target").attrib["ref"]],
+                              self._atoms(lab.get("guard", "")), (sync[:-1], sync[-1]) if sync else None,
+                              [a.strip() for a in (lab.get("assignment") or "").split(",") if a.strip()]))
+            decl = t.find("declaration").text or ""
+            clocks += [c.strip() for m in re.finditer(r"clock ([^;]+);", _strip(decl)) for c in m.group(1).split(",")]
+            self.tpl[name] = (locs, edges, ids[t.find("init").attrib["ref"]])
+        self.clocks = sorted(clocks)
+        consts = [a[2] for locs, edges, _ in self.tpl.values() for e in edges for a in e[2] if a[0] in self.clocks]
+        consts += [a[2] for locs, _, _ in self.tpl.values() for inv, _, _ in locs.values() for a in inv]
+        self.cap = max(consts, default=0) * granularity + 1
+
+    def labels(self, config) -> set[str]:
+        """The labels a location's comment lists in brackets (the exporters' `[accepting, position]`)."""
+        return {lab for p, q in zip(self.procs, config[0]) for lab in self.tpl[p][0][q][2]}
+
+    def query(self, formula: str) -> bool:
+        """Evaluate a query the exporters write: `E[] not deadlock`, `A[] not deadlock` or `E<> φ`
+        with φ built from `P.loc`, `clock op n`, `true`/`false`, `&&`, `||` and parentheses.
+        UPPAAL's meaning: a state is deadlocked when no action step is possible after any delay;
+        `E[] not deadlock` asks for an infinite path of action steps (delays in between) that
+        never meets a deadlocked state."""
+        import re
+
+        import networkx as nx
+
+        g = self.graph()
+        action = lambda u, v: g.edges[u, v]["label"][0] != "delay"  # noqa: E731
+        delay_only = nx.DiGraph([(u, v) for u, v in g.edges if not action(u, v)])
+        delay_only.add_nodes_from(g.nodes)
+        acting = {u for u, v in g.edges if action(u, v)}
+        live = {c for c in g.nodes if c in acting or nx.descendants(delay_only, c) & acting}
+        if formula in ("E[] not deadlock", "A[] not deadlock"):
+            if formula.startswith("A"):
+                return live == set(g.nodes)
+            sub = g.subgraph(live)
+            start = self.initial()
+            if start not in live:
+                return False
+            reach = nx.descendants(sub, start) | {start}
+            for comp in nx.strongly_connected_components(sub.subgraph(reach)):
+                if any(action(u, v) for u in comp for v in sub.successors(u) if v in comp):
+                    return True
+            return False
+        assert formula.startswith("E<> "), formula
+        body = formula[4:]
+        py = re.sub(r"(\w+)\.(\w+)", lambda mm: f"(locs[{self.procs.index(mm.group(1))}] == {mm.group(2)!r})", body)
+        py = re.sub(r"\b([A-Za-z_]\w*) (<=|>=|<|>|==) (\d+)",
+                    lambda mm: f"(val[{mm.group(1)!r}] {mm.group(2)} {int(mm.group(3)) * self.g})", py)
+        py = py.replace("&&", " and ").replace("||", " or ").replace("false", "False").replace("true", "True")
+        return any(eval(py, {}, {"locs": c[0], "val": self._val(c)}) for c in g.nodes)  # noqa: S307
+
+    @staticmethod
+    def _atoms(text: str):
+        import re
+
+        out = []
+        for atom in filter(None, (a.strip() for a in (text or "").split("&&"))):
+            m = re.fullmatch(r"(\w+) (==|!=|<=|>=|<|>) (-?\d+)", atom)
+            if m:
+                out.append((m.group(1), m.group(2), int(m.group(3))))
+            elif atom.startswith("!"):
+                out.append((atom[1:], "==", 0))
+            else:
+                assert re.fullmatch(r"\w+", atom), atom
+                out.append((atom, "==", 1))
+        return out
+
+    def initial(self):
+        return (tuple(self.tpl[p][2] for p in self.procs), tuple(self.init_vals.get(i, 0) for i in self.ints),
+                tuple(0 for _ in self.clocks))
+
+    def _assign(self, stmts, val) -> bool:
+        for a in stmts:
+            lhs, rhs = (x.strip() for x in a.split("=", 1))
+            rhs = {"true": "1", "false": "0"}.get(rhs, rhs)
+            val[lhs] = val[lhs] + 1 if rhs == f"{lhs} + 1" else int(rhs)
+            if lhs in self.ranges and not self.ranges[lhs][0] <= val[lhs] <= self.ranges[lhs][1]:
+                return False
+        return True
+
+    def _inv_ok(self, locs, val) -> bool:
+        return all(self._holds(self.tpl[p][0][q][0], val) for p, q in zip(self.procs, locs))
+
+    def successors(self, config):
+        locs, _, _ = config
+        val = self._val(config)
+        committed = {i for i, (p, q) in enumerate(zip(self.procs, locs)) if self.tpl[p][0][q][1]}
+        enabled = [[e for e in self.tpl[p][1] if e[0] == locs[i] and self._holds(e[2], val)] for i, p in enumerate(self.procs)]
+        steps = []
+        for i, es in enumerate(enabled):
+            for e in es:
+                if e[3] is None:
+                    steps.append((("async", self.procs[i], e), [(i, e)]))
+                elif e[3][1] == "!" and e[3][0] in self.broadcast:
+                    receivers = [[(j, r) for r in enabled[j] if r[3] == (e[3][0], "?")] for j in range(len(self.procs)) if j != i]
+                    for combo in itertools.product(*[r for r in receivers if r]):
+                        steps.append((("sync", e[3][0], combo), [(i, e), *combo]))
+                elif e[3][1] == "!":
+                    for j, es2 in enumerate(enabled):
+                        for r in es2:
+                            if j != i and r[3] == (e[3][0], "?"):
+                                steps.append((("sync", e[3][0], (e, r)), [(i, e), (j, r)]))
+        out = []
+        for label, combo in steps:
+            if committed and not any(i in committed for i, _ in combo):
+                continue
+            new_val, new_locs = dict(val), list(locs)
+            if not all(self._assign(e[4], new_val) for _, e in combo):
+                continue
+            for i, e in combo:
+                new_locs[i] = e[1]
+            if self._inv_ok(new_locs, new_val):
+                out.append((label, self._pack(new_locs, new_val)))
+        if not committed:
+            new_val = {k: (v + 1 if k in self.clocks else v) for k, v in val.items()}
+            if self._inv_ok(locs, new_val):
+                out.append((("delay",), self._pack(locs, new_val)))
+        return out
+
+
+def _strip(text: str) -> str:
+    return "\n".join(line.split("//", 1)[0] for line in (text or "").splitlines())
+
+
+def _strip(text: str) -> str:
+    return "\n".join(line.split("//", 1)[0] for line in (text or "").splitlines())
+
+
 # -- DOT --------------------------------------------------------------------------------------
 DOT_ID = r'"(?:[^"\\]|\\.)*"'
 
@@ -325,7 +622,8 @@ def check_dot(text: str) -> types.SimpleNamespace:
 
 @pytest.fixture
 def checks() -> types.SimpleNamespace:
-    return types.SimpleNamespace(check_uppaal=check_uppaal, parse_tchecker=parse_tchecker, check_dot=check_dot, tokens=tokens)
+    return types.SimpleNamespace(check_uppaal=check_uppaal, parse_tchecker=parse_tchecker, check_dot=check_dot, tokens=tokens,
+                                 Interpreter=Interpreter, UppaalInterpreter=UppaalInterpreter)
 
 
 # -- objects to export ------------------------------------------------------------------------
