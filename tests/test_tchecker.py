@@ -377,9 +377,16 @@ def test_random_wts_check_agrees_with_tchecker(tck):
 
 # -- the worked example of docs/exporters.md ---------------------------------------------------
 def test_worked_example_composition(tck):
+    """examples/lamp_with_spec.tck: a user's Lamp composed with the exported TBA of the negated
+    property G (press -> F[0,2] light), as docs/exporters.md explains."""
     example = (ROOT / "mitlkit" / "examples" / "lamp_with_spec.tck").read_text(encoding="utf-8")
     tck.syntax(example)
     assert tck.labels(example) == ["accepting", "position", "nonzeno"]
-    assert not tck.cycle(example)  # the lamp as modelled violates the specification
-    fixed = example.replace("provided: Lamp_x<=3", "provided: Lamp_x<=1")
-    assert fixed != example and tck.cycle(fixed)  # a faster lamp satisfies it
+    # the automaton and the gadget in the example are today's export, Env replaced by Lamp
+    export = export_text(tba_of("!(G (press -> F[0,2] light))"), "tchecker")
+    tail = export[export.index("# TBA "):].replace("sync:Env@read", "sync:Lamp@read")
+    assert example.endswith(tail)
+    # the lamp may light 3 time units after a press: some run violates the property
+    assert tck.cycle(example)
+    fast = example.replace("Lamp_x<=3", "Lamp_x<=2")
+    assert fast.count("Lamp_x<=2") == 2 and not tck.cycle(fast)  # lighting within 2: every run satisfies it

@@ -45,7 +45,7 @@ from mitlkit.errors import InputError
 from mitlkit.systems.wts import WTS
 
 from .common import Namer, Scale, frac_text
-from .liveness import add_divergence_gadget, declare_empty_sets, mark_positions
+from .liveness import POSITION, add_divergence_gadget, declare_empty_sets, mark_positions
 from .model import BuchiGraph, Network, coupling
 from .ta import (
     BoolAtom, BoolVar, ClockAtom, EdgeTA, Increment, IntAtom, IntVar, Location, Process, Query, Reset, SetBool,
@@ -281,6 +281,13 @@ def build_tba(tba: TimedBuchiAutomaton, divergence: bool = True, name: str | Non
     proc, locs = b.tba(tba, props, read, "accepting")
     b.net.syncs.append(Sync(read, (env.name, proc.name)))
     mark_positions(b.net, env, [chain[-1]], read)
+    b.net.notes.append(f"Composition with your own model: replace the letter process {env.name} by it. Before each "
+                       f"position it sets the proposition variables, then synchronises on {read} with {proc.name} once "
+                       "(the first position at time 0, each later one strictly later). TChecker: hand over from "
+                       f"committed locations labelled {POSITION} whose only exits are {read} edges, keep the time-"
+                       "divergence gadget and the Büchi check above; UPPAAL: replace the Env conditions in the "
+                       "queries by your model's. A yes/CYCLE true then means some run of your model satisfies the "
+                       "formula; export the negation to check that every run satisfies it.")
     b.net.queries.extend(acceptance_queries([(proc, tba, locs)], "env", settle=f" && {env.name}.{wait} && {t} > 0",
                                             scale=b.scale))
     if divergence:

@@ -5,6 +5,7 @@
 	<declaration>// F_2_5_green: exported by mitlkit
 // time scale 1: constants are the model's own (all integers)
 const int SCALE = 1;
+// Composition with your own model: replace the letter process Env by it. Before each position it sets the proposition variables, then synchronises on read with F_2_5_green once (the first position at time 0, each later one strictly later). TChecker: hand over from committed locations labelled position whose only exits are read edges, keep the time-divergence gadget and the Büchi check above; UPPAAL: replace the Env conditions in the queries by your model's. A yes/CYCLE true then means some run of your model satisfies the formula; export the negation to check that every run satisfies it.
 bool green = false; // proposition green
 chan read;</declaration>
 	<template>

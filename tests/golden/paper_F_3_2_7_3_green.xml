@@ -5,6 +5,7 @@
 	<declaration>// F_3_2_7_3_green: exported by mitlkit
 // time scale 6: every constant is the model's rational constant times 6 (LCM of denominators), so 1 model time unit = 6 tool time units
 const int SCALE = 6;
+// Composition with your own model: replace the letter process Env by it. Before each position it sets the proposition variables, then synchronises on read with F_3_2_7_3_green once (the first position at time 0, each later one strictly later). TChecker: hand over from committed locations labelled position whose only exits are read edges, keep the time-divergence gadget and the Büchi check above; UPPAAL: replace the Env conditions in the queries by your model's. A yes/CYCLE true then means some run of your model satisfies the formula; export the negation to check that every run satisfies it.
 bool green = false; // proposition green
 chan read;</declaration>
 	<template>
