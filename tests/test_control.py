@@ -10,12 +10,13 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from mitlkit.abstraction import Abstraction
-from mitlkit.control.feedback import (best_target, box_margin, lift_plan, loop_is_physical, make_law, planned_runs,
-                                      validate_transitions)
+from mitlkit.abstraction.law import best_target, box_margin, transition_law
+from mitlkit.control.feedback import lift_plan
+from mitlkit.control.runs import match_scenario, read_plan, validate_transitions
 from mitlkit.control.simulate import simulate_plan
-from mitlkit.errors import SimulationCheckFailed
 from mitlkit.datafiles import read_data
-from mitlkit.errors import InputError
+from mitlkit.errors import InputError, SimulationCheckFailed
+from mitlkit.logic.semantics import evaluate
 from mitlkit.scenario import load_scenario, scenario_from_dict
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
@@ -28,22 +29,62 @@ def tiny():
     return sc, Abstraction(sc)
 
 
-def greedy_plan(ab, steps: int) -> dict:
-    """A consistent run of the product WTS built by hand: every agent heads for its region's centre."""
+def plan_json(sc, joints, kind: str, start: int, length: int) -> dict:
+    """A plan file in the planner's schema from a list of joint configurations (prefix + one cycle)."""
+    return {"found": True, "dt": str(sc.dt),
+            "loop": {"kind": kind, "start": start, "length": length, "period": str(length * sc.dt)},
+            "agents": [{"name": a.name, "formula": a.formula_text, "cells": [int(j[i]) for j in joints],
+                        "times": [str(k * sc.dt) for k in range(len(joints))]} for i, a in enumerate(sc.agents)]}
+
+
+def greedy_run(ab, steps: int) -> list[tuple[int, ...]]:
+    """A run of the product WTS built by hand: every agent heads for its region's centre."""
     sc = ab.scenario
     goal = [(np.array(sc.region(a.services[0]).lower) + sc.region(a.services[0]).upper) / 2 for a in sc.agents]
-    joint = ab.initial_configuration()
-    cells = [[c] for c in joint]
+    joints = [ab.initial_configuration()]
     for _ in range(steps):
         nxt = []
         for i in range(ab.N):
-            succ = ab.successors_under(i, *ab.configuration(i, joint))
+            succ = ab.successors_under(i, *ab.configuration(i, joints[-1]))
             assert succ, "the hand-built plan needs successors"
             nxt.append(min(succ, key=lambda c: float(np.linalg.norm(ab.cells.centres[c] - goal[i]))))
-        joint = tuple(nxt)
-        for i in range(ab.N):
-            cells[i].append(joint[i])
-    return {"agents": {a.name: {"cells": cells[i], "formula": a.formula_text} for i, a in enumerate(sc.agents)}}
+        joints.append(tuple(nxt))
+    return joints
+
+
+def greedy_plan(ab, steps: int) -> dict:
+    """The greedy run as a horizon-bounded prefix (loop kind "horizon-closure")."""
+    return plan_json(ab.scenario, greedy_run(ab, steps), "horizon-closure", steps, 1)
+
+
+def patrol_cycle(ab, at, exclude_label_of: int = 0) -> list[tuple[int, ...]]:
+    """A shortest cycle of T_p from `at` back to it (≥ 2 moves) on which agent 0 leaves its services."""
+    T = ab.product_wts()
+    frontier = [(at,)]
+    for _ in range(3):
+        nxt = []
+        for path in frontier:
+            for _, t, _ in T.successors(path[-1]):
+                if t == at and len(path) >= 2 and any(not ab.label(exclude_label_of, s[0]) for s in path):
+                    return list(path)
+                nxt.append(path + (t,))
+        frontier = nxt[:5000]
+    raise AssertionError("no short patrol cycle")
+
+
+@pytest.fixture(scope="module")
+def patrol(tiny):
+    """tiny.toml with a recurrence spec for a1 ("p again and again"), and a lasso plan of T_p built by
+    hand: the greedy prefix into p, then a cycle on which a1 leaves p and comes back."""
+    sc, ab = tiny
+    raw = read_data(TINY)
+    raw["agents"][0]["formula"] = "F[0.1,0.4] p && G F[0,0.3] p"
+    sc2 = scenario_from_dict(raw, "patrol-tiny.toml")
+    ab2 = Abstraction(sc2)
+    prefix = greedy_run(ab2, 2)
+    cycle = patrol_cycle(ab2, prefix[-1])
+    joints = prefix[:-1] + cycle                     # cycle[0] = prefix[-1]
+    return sc2, ab2, plan_json(sc2, joints, "wts-cycle", len(prefix) - 1, len(cycle))
 
 
 @pytest.fixture(scope="module")
@@ -77,7 +118,7 @@ def test_law_reaches_y_from_every_start_whatever_the_neighbours_do(tiny):
     joint = ab.initial_configuration()
     cell, nbs = ab.configuration(i, joint)
     for target in ab.successors_under(i, cell, nbs):
-        law = make_law(ab, i, 0, cell, nbs, target)
+        law = transition_law(ab, i, cell, nbs, target)
         assert law.reachable and law.w_norm <= 1 + 1e-12
         lo, hi = ab.cells.box(target)
         assert box_margin(law.y, lo, hi) == pytest.approx(law.target_margin) and law.target_margin > 0
@@ -108,7 +149,7 @@ def test_law_matches_the_paper_formula(tiny):
     sc, ab = tiny
     cell, nbs = ab.configuration(1, ab.initial_configuration())
     target = ab.successors_under(1, cell, nbs)[0]
-    law = make_law(ab, 1, 0, cell, nbs, target)
+    law = transition_law(ab, 1, cell, nbs, target)
     c = ab.cells.centres
     f_c = np.sum(c[list(nbs)] - c[cell], axis=0)
     assert np.allclose(law.f_c, f_c)
@@ -143,7 +184,7 @@ def test_best_target_maximises_the_margin_over_the_ball():
 # -- plan loading and validation -------------------------------------------------------------------
 def test_hand_plan_is_consistent_and_lifts(tiny, tiny_plan):
     sc, ab = tiny
-    runs = planned_runs(sc, tiny_plan, ncell=len(ab.cells), initial_cells=ab.initial_configuration())
+    runs = match_scenario(read_plan(tiny_plan), sc, len(ab.cells), ab.initial_configuration())
     validate_transitions(ab, runs)
     ctrl = lift_plan(ab, runs)
     assert ctrl.steps == sc.horizon
@@ -151,16 +192,21 @@ def test_hand_plan_is_consistent_and_lifts(tiny, tiny_plan):
 
 
 @pytest.mark.parametrize("edit, key", [
-    (lambda p: p["agents"].pop("a2"), "agents"),
-    (lambda p: p["agents"].__setitem__("zz", p["agents"]["a1"]), "agents.zz"),
-    (lambda p: p["agents"]["a1"]["cells"].__setitem__(2, 10 ** 6), "agents.a1.cells[2]"),
-    (lambda p: p["agents"]["a3"]["cells"].pop(), "agents.a3.cells"),
-    (lambda p: p["agents"]["a1"]["cells"].__setitem__(0, 0), "agents.a1.cells[0]"),
-    (lambda p: p["agents"]["a1"]["cells"].__setitem__(1, "cell7"), "agents.a1.cells[1]"),
-    (lambda p: p["agents"]["a2"].__setitem__("formula", "G p"), "agents.a2.formula"),
-    (lambda p: p["agents"]["a2"].__setitem__("times", [0, 1]), "agents.a2.times"),
-    (lambda p: p.__setitem__("dt", 0.2), "dt"),
+    (lambda p: p["agents"].pop(1), "agents"),
+    (lambda p: p["agents"].append(dict(p["agents"][0], name="zz")), "agents[3].name"),
+    (lambda p: p["agents"][0]["cells"].__setitem__(2, 10 ** 6), "agents[0].cells[2]"),
+    (lambda p: p["agents"][2]["cells"].pop(), "agents[2].cells"),
+    (lambda p: p["agents"][0]["cells"].__setitem__(0, 0), "agents[0].cells[0]"),
+    (lambda p: p["agents"][0]["cells"].__setitem__(1, "cell7"), "agents[0].cells[1]"),
+    (lambda p: p["agents"][1].__setitem__("formula", "G p"), "agents[1].formula"),
+    (lambda p: p["agents"][1].__setitem__("times", [0, 1]), "agents[1].times"),
+    (lambda p: p["agents"][1]["times"].__setitem__(2, "3/10"), "agents[1].times[2]"),
+    (lambda p: [p.__setitem__("dt", 0.2), p["loop"].pop("period")] + [e.pop("times") for e in p["agents"]], "dt"),
+    (lambda p: p.__setitem__("dt", 0.2), "agents[0].times[1]"),
     (lambda p: p.__setitem__("found", False), "found"),
+    (lambda p: p.pop("loop"), "loop"),
+    (lambda p: p["loop"].__setitem__("kind", "forever"), "loop.kind"),
+    (lambda p: p["loop"].__setitem__("start", 9), "loop.start"),
 ])
 def test_plans_not_matching_the_scenario_are_rejected(tiny, tiny_plan, edit, key):
     sc, ab = tiny
@@ -175,12 +221,12 @@ def test_tampered_jump_is_rejected_by_validation_and_by_the_simulation(tiny, tin
     sc, ab = tiny
     bad = copy.deepcopy(tiny_plan)
     k = 2
-    cells = bad["agents"]["a1"]["cells"]
-    joint = tuple(bad["agents"][a.name]["cells"][k - 1] for a in sc.agents)
+    cells = bad["agents"][0]["cells"]
+    joint = tuple(e["cells"][k - 1] for e in bad["agents"])
     cells[k] = far_cell(ab, 0, *ab.configuration(0, joint))
     with pytest.raises(InputError) as e:
         simulate_plan(sc, bad, abstraction=ab, source="p.json")
-    assert e.value.where == f"p.json: agents.a1.cells[{k}]" and "not a successor" in e.value.message
+    assert e.value.where == f"p.json: agents[0].cells[{k}]" and "not a successor" in e.value.message
     report = simulate_plan(sc, bad, abstraction=ab, validate=False)
     assert not report.ok
     cell_fail = [c for c in report.failures if c.check == "cell"]
@@ -196,7 +242,8 @@ def test_tiny_hand_plan_simulates_and_passes_every_check(tiny, tiny_plan):
     report = simulate_plan(sc, tiny_plan, samples=6, abstraction=ab, seed=5)
     assert report.ok, report.summary()
     assert report.samples == 1 + 4 + 6                       # nominal, 2^n corners, K random
-    K = report.runs.steps
+    K = report.steps
+    assert K == sc.horizon and report.periods == 0            # a horizon closure: its planned steps only
     assert report.x_k.shape == (report.samples, K + 1, 3, 2)
     assert {c.check for c in report.checks} >= {"cell", "target", "input", "formula"}
     # every agent lands in its planned cell with positive margin, on the law's end point
@@ -204,6 +251,7 @@ def test_tiny_hand_plan_simulates_and_passes_every_check(tiny, tiny_plan):
         for i in range(3):
             for k in range(1, K + 1):
                 assert int(ab.cells.locate(report.x_k[s, k, i])[0]) == report.runs.cells[i][k]
+                assert report.controller.law(i, k - 1).target == report.runs.cells[i][k]
                 assert np.allclose(report.x_k[s, k, i], report.controller.law(i, k - 1).y, atol=1e-9)
     assert report.v_norm.max() <= sc.v_max
     assert report.worst("input") > 0 and report.worst("cell", from_step=1) > 0
@@ -217,9 +265,9 @@ def test_piecewise_controller_and_input_maximum_at_step_ends(tiny, tiny_plan):
     sc, ab = tiny
     report = simulate_plan(sc, tiny_plan, samples=1, abstraction=ab, grid=10)
     ctrl, dt, G = report.controller, float(sc.dt), 11
-    assert len(report.t) == report.runs.steps * G
+    assert len(report.t) == report.steps * G
     for s in range(report.samples):
-        held = [report.x_k[s, k] for k in range(report.runs.steps + 1)]
+        held = [report.x_k[s, k] for k in range(report.steps + 1)]
         for j in range(len(report.t)):
             k = j // G
             if j % G == G - 1:
@@ -227,23 +275,24 @@ def test_piecewise_controller_and_input_maximum_at_step_ends(tiny, tiny_plan):
             V = ctrl.input(report.t[j], report.x[s, j], held)
             assert np.allclose(np.linalg.norm(V, axis=-1), report.v_norm[s, j], atol=1e-9)
             assert np.allclose(ctrl.step_input(k, held[k])(report.t[j], report.x[s, j]), V)
-        for k in range(report.runs.steps):
+        for k in range(report.steps):
             seg = report.v_norm[s, k * G:(k + 1) * G]      # step k, both ends included
             assert np.all(seg.max(axis=0) <= np.maximum(seg[0], seg[-1]) + 1e-9)
 
 
 def test_planner_plan_simulates_with_its_self_loop(tiny, planner_plan):
+    """The planner's tiny plan ends in a self-loop of T_p: prefix + 3 periods of the 1-step cycle."""
     sc, ab = tiny
-    runs = planned_runs(sc, planner_plan, ncell=len(ab.cells))
+    assert planner_plan["loop"]["kind"] == "wts-self-loop"
     report = simulate_plan(sc, planner_plan, samples=4, abstraction=ab)
     assert report.ok, report.summary()
-    assert report.loop_physical == (planner_plan["loop"]["kind"] == "wts-self-loop") == loop_is_physical(ab, runs)
-    if report.loop_physical:
-        assert [c for c in report.checks if c.check == "periodic"]
-        assert report.runs.steps > report.planned_steps
+    runs = report.runs
+    assert runs.is_cycle and runs.loop_length == 1 and report.periods == 3
+    assert report.steps == runs.loop_start + 3
+    assert [c for c in report.checks if c.check == "periodic"]
     for i, a in enumerate(sc.agents):
         w = report.words[0][i]
-        assert w.shift > 0 and len(w.prefix) >= report.planned_steps
+        assert w.shift == sc.dt and len(w.prefix) == runs.loop_start + 1
 
 
 def test_a_violated_formula_fails_the_formula_check(tiny, tiny_plan):
@@ -252,8 +301,7 @@ def test_a_violated_formula_fails_the_formula_check(tiny, tiny_plan):
     raw["agents"][0]["formula"] = "G[0,0.4] !p"                  # a1 enters p within the plan
     sc2 = scenario_from_dict(raw, "tiny2.toml")
     plan = copy.deepcopy(tiny_plan)
-    for e in plan["agents"].values():
-        e.pop("formula")
+    plan["agents"][0]["formula"] = "G[0,0.4] !p"
     report = simulate_plan(sc2, plan, abstraction=Abstraction(sc2))
     fails = report.failures
     assert fails and {(c.agent, c.check) for c in fails} == {("a1", "formula")}
@@ -274,8 +322,111 @@ def test_paper_examples_land_in_their_cells_and_input_excess_is_predicted(name):
     assert all(c.ok for c in report.checks if c.check == "formula")
     for c in report.failures:
         joint = report.runs.joint(c.step)
+        assert c.step < report.steps
         margin = ab.joint_input_bound_margins(joint)[report.agents.index(c.agent)]
         assert margin < 0, f"{c} violates the bound where the joint check holds ({margin})"
+
+
+# -- lasso plans: prefix and K periods of a cycle of T_p -----------------------------------------
+@pytest.mark.parametrize("periods", [3, 4])
+def test_lasso_plan_simulated_over_k_periods_passes(patrol, periods):
+    sc, ab, plan = patrol
+    report = simulate_plan(sc, plan, samples=3, periods=periods, abstraction=ab, seed=2)
+    assert report.ok, report.summary()
+    runs = report.runs
+    k0, c = runs.loop_start, runs.loop_length
+    assert runs.loop_kind == "wts-cycle" and c >= 2
+    assert report.steps == k0 + periods * c and report.x_k.shape[1] == k0 + periods * c + 1
+    # every kδt of every period is checked against the cycle's cell, landing on the law's end point
+    cells = {(c_.sample, c_.agent, c_.step) for c_ in report.checks if c_.check == "cell"}
+    assert len(cells) == report.samples * 3 * (report.steps + 1)
+    for s in range(report.samples):
+        for i in range(3):
+            for k in range(1, report.steps + 1):
+                assert int(ab.cells.locate(report.x_k[s, k, i])[0]) == runs.cells[i][k0 + (k - k0) % c if k >= k0 else k]
+    periodic = [c_ for c_ in report.checks if c_.check == "periodic"]
+    assert len(periodic) == report.samples * 3 and all(c_.ok for c_ in periodic)
+    # the checked lasso word is the sampled word at every simulated position (and beyond, by periodicity)
+    for s in range(report.samples):
+        for i in range(3):
+            w = report.words[s][i]
+            assert w.shift == c * sc.dt and len(w.loop) == c
+            for k in range(report.steps + 1):
+                letter = frozenset(x for x in sc.agents[i].services if sc.region(x).contains(report.x_k[s, k, i]))
+                assert w.letter(k) == letter and w.time(k) == k * sc.dt
+    assert report.to_json()["loop"] == {"kind": "wts-cycle", "start": k0, "length": c,
+                                        "period": str(c * sc.dt), "periods": periods}
+
+
+def test_the_recurrence_holds_only_with_the_cycle(patrol):
+    """The same runs read as a horizon closure (the last letter repeated) violate a1's G F p: the
+    formula check judges the sampled lasso, not the prefix."""
+    sc, ab, plan = patrol
+    closure = copy.deepcopy(plan)
+    P = len(plan["agents"][0]["cells"])
+    closure["loop"] = {"kind": "horizon-closure", "start": P - 1, "length": 1, "period": str(sc.dt)}
+    report = simulate_plan(sc, closure, abstraction=ab)
+    assert report.steps == P - 1 and not [c for c in report.checks if c.check == "periodic"]
+    assert {(c.agent, c.check) for c in report.failures} == {("a1", "formula")}
+    assert not evaluate(sc.agents[0].formula, report.words[0][0])
+
+
+def _bad_wrap(ab, plan):
+    """The patrol plan with one more real move appended to its cycle, after which the wrap-around is not one."""
+    T = ab.product_wts()
+    joints = [tuple(e["cells"][k] for e in plan["agents"]) for k in range(len(plan["agents"][0]["cells"]))]
+    first = joints[plan["loop"]["start"]]
+    for _, t, _ in T.successors(joints[-1]):
+        if first not in {u for _, u, _ in T.successors(t)}:
+            bad = copy.deepcopy(plan)
+            for i, e in enumerate(bad["agents"]):
+                e["cells"].append(int(t[i]))
+                e.pop("times")
+            bad["loop"]["length"] += 1
+            bad["loop"]["period"] = str(bad["loop"]["length"] * ab.dt)
+            return bad
+    raise AssertionError("every successor closes the cycle")
+
+
+def test_tampered_cycle_is_rejected(patrol):
+    sc, ab, plan = patrol
+    bad = _bad_wrap(ab, plan)
+    start, P = bad["loop"]["start"], len(bad["agents"][0]["cells"])
+    with pytest.raises(InputError) as e:
+        simulate_plan(sc, bad, abstraction=ab, source="p.json")
+    assert e.value.where.startswith("p.json: agents[") and e.value.where.endswith(f".cells[{start}]")
+    assert f"wrap-around from position {P - 1} back to {start}" in e.value.message
+    # simulated anyway, an agent leaves the cycle at the wrap-around: the first failure is there
+    report = simulate_plan(sc, bad, abstraction=ab, validate=False)
+    assert not report.ok and min(c.step for c in report.failures if c.check == "cell") == P
+    # a wrong period, a cycle not matching the cells, a word that does not loop with the plan
+    for edit, key in [(lambda p: p["loop"].__setitem__("period", str(3 * sc.dt)), "loop.period"),
+                      (lambda p: p["loop"].__setitem__("period", "a while"), "loop.period"),
+                      (lambda p: p["loop"].__setitem__("length", p["loop"]["length"] + 1), "loop.length"),
+                      (lambda p: p["loop"].__setitem__("start", 0), "loop.length"),
+                      (lambda p: p["loop"].__setitem__("length", 0), "loop.length")]:
+        tampered = copy.deepcopy(plan)
+        edit(tampered)
+        with pytest.raises(InputError) as e:
+            simulate_plan(sc, tampered, abstraction=ab, source="p.json")
+        assert e.value.where == f"p.json: {key}"
+    worded = copy.deepcopy(plan)
+    k0, c = plan["loop"]["start"], plan["loop"]["length"]
+    entries = [[str(k * sc.dt), []] for k in range(k0 + c)]
+    worded["agents"][1]["word"] = {"prefix": entries[:k0], "loop": entries[k0:], "shift": str(sc.dt)}
+    with pytest.raises(InputError) as e:
+        simulate_plan(sc, worded, abstraction=ab, source="p.json")
+    assert e.value.where == "p.json: agents[1].word.shift"
+    worded["agents"][1]["word"]["shift"] = str(c * sc.dt)
+    assert simulate_plan(sc, worded, abstraction=ab).ok
+
+
+@pytest.mark.parametrize("periods", [0, -1, 2.5, True])
+def test_periods_must_be_a_positive_integer(patrol, periods):
+    sc, ab, plan = patrol
+    with pytest.raises(InputError) as e:
+        simulate_plan(sc, plan, periods=periods, abstraction=ab)
+    assert e.value.where == "periods"
 
 
 # -- plots ---------------------------------------------------------------------------------------

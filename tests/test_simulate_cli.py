@@ -94,9 +94,49 @@ def test_bad_arguments_exit_2(tmp_path, plan_file, capsys):
     assert main(["simulate", TINY, "--plan", str(plan_file), "--plot", str(tmp_path / "x.jpg")]) == 2
     assert not (tmp_path / "x.jpg").exists()
     assert main(["simulate", TINY, "--plan", str(plan_file), "--samples", "-1"]) == 2
+    capsys.readouterr()
+    for k in ("0", "-2"):
+        assert main(["simulate", TINY, "--plan", str(plan_file), "--periods", k]) == 2
+        err = capsys.readouterr().err
+        assert "--periods" in err and "positive" in err and len(err.strip().splitlines()) == 1
+        assert main(["plan", TINY, "-o", str(tmp_path / "p"), "--simulate", "--periods", k]) == 2
+        assert "--periods" in capsys.readouterr().err and not (tmp_path / "p").exists()
     (tmp_path / "broken.json").write_text("{not json")
     assert main(["simulate", TINY, "--plan", str(tmp_path / "broken.json")]) == 2
     assert "broken.json" in capsys.readouterr().err
+
+
+def test_cycle_plan_runs_the_asked_periods(plan_file, capsys):
+    """The planner's tiny plan ends in a self-loop of T_p: prefix + K periods of its 1-step cycle."""
+    plan = json.loads(plan_file.read_text())
+    assert plan["loop"]["kind"] == "wts-self-loop"
+    H = len(plan["agents"][0]["cells"]) - 1
+    assert main(["simulate", TINY, "--plan", str(plan_file), "--periods", "5", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["loop"]["periods"] == 5 and out["loop"]["length"] == 1 and out["simulated_steps"] == H + 5
+    assert len(out["nominal"]["a1"]["states"]) == H + 6
+    assert main(["simulate", TINY, "--plan", str(plan_file)]) == 0
+    assert "3 period(s) of the 1-step cycle" in capsys.readouterr().out
+
+
+def test_a_cycle_whose_wrap_around_is_no_move_exits_2(tmp_path, plan_file, capsys):
+    """Claiming the whole run l(0..H) as a cycle: its wrap-around l(H) -> l(0) is not a transition."""
+    plan = json.loads(plan_file.read_text())
+    H = len(plan["agents"][0]["cells"]) - 1
+    for a in plan["agents"]:
+        a.pop("word")
+    plan["loop"] = {"kind": "wts-cycle", "start": 0, "length": H + 1, "period": "1/2"}
+    bad = _write(tmp_path, plan)
+    assert main(["simulate", TINY, "--plan", bad]) == 2
+    err = capsys.readouterr().err
+    assert f"wrap-around from position {H} back to 0" in err and ".cells[0]" in err
+    assert len(err.strip().splitlines()) == 1
+    plan["loop"]["period"] = "1/10"
+    assert main(["simulate", TINY, "--plan", _write(tmp_path, plan, "period.json")]) == 2
+    assert "loop.period" in capsys.readouterr().err
+    # simulated anyway, the agents cannot return to their initial cells in one step
+    assert main(["simulate", TINY, "--plan", bad, "--no-validate"]) == 1
+    assert f"step {H + 1}, cell check failed" in capsys.readouterr().out
 
 
 def test_installed_entry_point_exit_code(tmp_path, plan_file):

@@ -51,33 +51,13 @@ from ..scenario import Scenario
 from ..systems.wts import WTS, Transition
 from .cells import GridDecomposition
 from .dynamics import GraphConstants, conditions, coupling
+from .law import TransitionLaw, transition_law
 
 HORIZON_ACTION = "horizon"
 
 
 def _key(cell: int, neighbour_cells: Sequence[int]) -> tuple:
     return (int(cell), tuple(sorted(int(c) for c in neighbour_cells)))
-
-
-@dataclass(frozen=True)
-class TransitionLaw:
-    """The feedback of one transition of agent i: target point y and v_i(t) as a function of states."""
-
-    c_i: np.ndarray
-    f_c: np.ndarray          # f_i(c_i, c_J)
-    y: np.ndarray            # x_i(δt) for every start point
-    dt: float
-
-    def velocity(self, x_i0) -> np.ndarray:
-        """The constant closed-loop velocity ẋ_i from start point x_i(0)."""
-        return (self.y - np.asarray(x_i0, dtype=float)) / self.dt
-
-    def input(self, x_i0, x_i, x_J: np.ndarray) -> np.ndarray:
-        """v_i(t) = f_i(c) − f_i(x_i, x_J) + (c_i − x_i(0))/δt + λ v_max w."""
-        x_i = np.asarray(x_i, dtype=float)
-        f_x = np.sum(np.asarray(x_J, dtype=float) - x_i, axis=0) if len(x_J) else np.zeros_like(x_i)
-        lam_w = (self.y - self.c_i) / self.dt - self.f_c
-        return self.f_c - f_x + (self.c_i - np.asarray(x_i0, dtype=float)) / self.dt + lam_w
 
 
 @dataclass(frozen=True)
@@ -278,18 +258,11 @@ class Abstraction:
         return float(np.max(np.maximum(need0, need1)))
 
     def transition_law(self, i: int, cell: int, neighbour_cells: Sequence[int], target: int) -> TransitionLaw:
-        """The feedback realising `cell → target`: y is a point of int(target) inside the ball."""
-        p, r = self.ball(cell, neighbour_cells)
-        lo, hi = self.cells.box(target)
-        q = np.clip(p, lo, hi)
-        dist = float(np.linalg.norm(q - p))
-        if not dist < r:
+        """The feedback realising `cell → target` (mitlkit.abstraction.law): y deepest inside int(target) ∩ ball."""
+        law = transition_law(self, i, cell, neighbour_cells, target)
+        if not law.reachable:
             raise ValueError(f"cell {target} is not a successor of configuration {(cell, tuple(neighbour_cells))}")
-        ct = (lo + hi) / 2
-        span = float(np.linalg.norm(ct - q))
-        alpha = 0.5 if span == 0 else min(0.5, (r - dist) / (2 * span))
-        y = q + alpha * (ct - q)
-        return TransitionLaw(self.cells.centres[cell].copy(), self.drift(cell, neighbour_cells), y, self._dt)
+        return law
 
     # -- transition systems ------------------------------------------------------------------------
     def product_wts(self) -> "ProductWTS":

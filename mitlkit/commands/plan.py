@@ -36,6 +36,8 @@ def add_parser(sub) -> None:
     p.add_argument("--max-states", type=int, metavar="N", help="state budget of every search (no verdict beyond it)")
     p.add_argument("--seed", type=int, default=0, help="seed of Step 3's random selections (default 0)")
     p.add_argument("--simulate", action="store_true", help="lift the plan to feedback laws and simulate it")
+    p.add_argument("--periods", type=int, default=3, metavar="K",
+                   help="with --simulate: periods of a cycle plan's cycle simulated after its prefix (default 3)")
     p.add_argument("--plot", metavar="FILE", help="with --simulate: draw the simulation (.png or .svg)")
     p.add_argument("--no-progress", action="store_true", help="no progress bars on stderr")
     p.set_defaults(run=run)
@@ -58,6 +60,8 @@ def _scenario(path: str | None):
 def run(args: argparse.Namespace) -> int:
     if args.max_states is not None and args.max_states < 1:
         raise InputError("--max-states", f"must be a positive integer, got {args.max_states}")
+    if args.periods < 1:
+        raise InputError("--periods", f"must be a positive integer, got {args.periods}")
     if args.plot and not args.simulate:
         raise InputError("--plot", "needs --simulate")
     if args.plot and Path(args.plot).suffix.lower() not in (".png", ".svg"):
@@ -85,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
         from ..control.simulate import simulate_plan
 
         ab = result.source[0] if result.source else None
-        sim_report = simulate_plan(scenario, result, abstraction=ab)
+        sim_report = simulate_plan(scenario, result, periods=args.periods, abstraction=ab)
         texts["simulation.json"] = json.dumps(sim_report.to_json(), indent=2, ensure_ascii=False, default=str) + "\n"
         summary += "simulation:\n" + sim_report.summary().rstrip("\n") + "\n"
         if not sim_report.ok:

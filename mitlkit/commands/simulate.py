@@ -1,5 +1,9 @@
-"""`mitlkit simulate SCENARIO --plan PLAN.json [--plot FILE] [--samples K] [--json]`: lift a plan to
-feedback laws, simulate the coupled system and check it.
+"""`mitlkit simulate SCENARIO --plan PLAN.json [--periods K] [--plot FILE] [--samples K] [--json]`: lift a
+plan to feedback laws, simulate the coupled system and check it.
+
+A plan whose runs end in a cycle of the product WTS (loop kind "wts-cycle" or "wts-self-loop") is
+simulated over its prefix and K periods of the cycle (--periods, default 3), and every agent's
+sampled lasso word is checked against its formula; a horizon-closure plan over its planned steps.
 
 Exit 0 when every check passes (each agent in its planned cell at every kδt, ||v_i|| ≤ v_max, the
 sampled service words satisfy the formulas), 1 when one fails (the agent, step and check are
@@ -22,6 +26,8 @@ def add_parser(sub) -> None:
     p.add_argument("scenario", help="scenario TOML file")
     p.add_argument("--plan", required=True, help="plan JSON written by `mitlkit plan`")
     p.add_argument("--plot", metavar="FILE", help="write the figure to FILE (.png or .svg)")
+    p.add_argument("--periods", type=int, default=3, metavar="K",
+                   help="periods of a cycle plan's cycle simulated after its prefix (default 3)")
     p.add_argument("--samples", type=int, default=0, metavar="K",
                    help="also start from the corners of the initial cells and K random points in them")
     p.add_argument("--seed", type=int, default=0, help="seed of the random initial points (default 0)")
@@ -39,6 +45,8 @@ def run(args: argparse.Namespace) -> int:
 
     if args.samples < 0:
         raise InputError("--samples", f"must be >= 0, got {args.samples}")
+    if args.periods < 1:
+        raise InputError("--periods", f"must be a positive integer, got {args.periods}")
     if args.grid < 1:
         raise InputError("--grid", f"must be >= 1, got {args.grid}")
     if args.plot and not args.plot.lower().endswith((".png", ".svg")):
@@ -47,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
         check_output_path(args.plot)
     scenario = load_scenario(args.scenario)
     ab = Abstraction(scenario)
-    report = simulate_plan(scenario, args.plan, samples=args.samples, seed=args.seed, abstraction=ab,
+    report = simulate_plan(scenario, args.plan, samples=args.samples, periods=args.periods, seed=args.seed, abstraction=ab,
                            source=args.plan, validate=not args.no_validate, grid=args.grid)
     if args.plot:
         from ..control.plot import plot_simulation

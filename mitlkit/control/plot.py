@@ -8,8 +8,9 @@ Public interface (stable; `mitlkit plan --simulate --plot FILE` calls it)::
 Left panel: the workspace with the service regions coloured by service, the agents' initial
 positions and the zoom window. Middle panel (zoomed on the agents' motion): the cell grid, each
 agent's reachable cells up to the horizon (the projection of the reachable product WTS, from the
-abstraction's reachability), the planned runs as arrows between cell centres, and the simulated
-trajectories (nominal solid, other initial points thin). Right panel: ||v_i(t)|| against v_max.
+abstraction's reachability), the planned runs as arrows between cell centres (a cycle plan's cycle in the agent's
+colour, its start starred) and the simulated trajectories (nominal solid — a cycle plan's
+prefix dashed, its patrol loop thick —, other initial points thin). Right panel: ||v_i(t)|| against v_max.
 """
 from __future__ import annotations
 
@@ -85,7 +86,7 @@ def _reachable_cells(ab, horizon: int) -> list[list[int]]:
 
 def _window(report, ab, reach: list[list[int]]) -> tuple[np.ndarray, np.ndarray]:
     pts = [report.x.reshape(-1, report.x.shape[-1])[:, :2]]
-    for cells in [*reach, *report.runs.cells]:
+    for cells in [*reach, *(report.cells(i) for i in range(len(report.agents)))]:
         if len(cells):
             c = np.asarray(cells, dtype=int)
             pts.append(ab.cells.lower[c][:, :2])
@@ -106,6 +107,27 @@ def _grid(ax, ab, lo, hi) -> None:
     ax.add_collection(LineCollection(segs, colors="0.6", linewidths=0.35, zorder=2))
 
 
+def _plan_arrows(ax, ab, runs, i: int, col: str) -> None:
+    """Agent i's planned moves between cell centres: the prefix in black, the cycle (wrap-around
+    included) in the agent's colour, its start cell starred; a self-loop is a ring around the centre."""
+    cents = ab.cells.centres[list(runs.cells[i])][:, :2]
+    cycle = runs.is_cycle
+    for k, k_next in runs.moves():
+        on_cycle = cycle and k >= runs.loop_start
+        colour, width = (col, 2.2) if on_cycle else ("k", 1.0)
+        if runs.cells[i][k] == runs.cells[i][k_next]:
+            ax.plot(*cents[k], "o", markersize=9, markerfacecolor="none", markeredgecolor=colour,
+                    markeredgewidth=width, zorder=7)
+            continue
+        ax.annotate("", xy=cents[k_next], xytext=cents[k], zorder=7,
+                    arrowprops=dict(arrowstyle="-|>", color=colour, linewidth=width, shrinkA=1, shrinkB=1,
+                                    mutation_scale=9 + 3 * on_cycle,
+                                    connectionstyle="arc3,rad=0.25" if on_cycle and k_next != k + 1 else "arc3"))
+    ax.plot(cents[:, 0], cents[:, 1], "s", color="k", markersize=2.5, zorder=7)
+    if cycle:
+        ax.plot(*cents[runs.loop_start], "*", color=col, markeredgecolor="k", markersize=13, zorder=8)
+
+
 def plot_simulation(scenario: Scenario, report, path, *, abstraction=None, reachable: bool = True,
                     max_samples: int = 12):
     """Draw the workspace, cells, reachable cells, planned runs, trajectories and input norms to `path`."""
@@ -118,7 +140,8 @@ def plot_simulation(scenario: Scenario, report, path, *, abstraction=None, reach
     if scenario.dimension < 2:
         raise InputError(str(p), "plots need a workspace of dimension >= 2 (the first two axes are drawn)")
     ab = abstraction if abstraction is not None else Abstraction(scenario)
-    K = report.runs.steps
+    K = report.steps
+    runs = report.runs
     H = scenario.horizon
     reach = _reachable_cells(ab, H) if reachable else [[] for _ in range(ab.N)]
 
@@ -156,25 +179,33 @@ def plot_simulation(scenario: Scenario, report, path, *, abstraction=None, reach
                      label=f"{report.agents[i]} reachable cells ({len(c)})")
     _grid(ax1, ab, lo, hi)
     S = report.x.shape[0]
+    G = len(report.t) // K if K else 1                 # grid points per step
+    k0 = runs.loop_start if runs.is_cycle else K       # the nominal trajectory from step k0 on is the patrol loop
     for i, name in enumerate(report.agents):
         col = AGENT_COLOURS[i % len(AGENT_COLOURS)]
         for s in range(1, min(S, max_samples + 1)):
             ax1.plot(report.x[s, :, i, 0], report.x[s, :, i, 1], "-", color=col, linewidth=0.6, alpha=0.55, zorder=4)
-        ax1.plot(report.x[0, :, i, 0], report.x[0, :, i, 1], "-", color=col, linewidth=2.0, zorder=5,
-                 label=f"{name} simulated")
+        pre = report.x[0, :k0 * G + 1, i] if runs.is_cycle else report.x[0, :, i]
+        ax1.plot(pre[:, 0], pre[:, 1], "--" if runs.is_cycle else "-", color=col, linewidth=1.4 if runs.is_cycle
+                 else 2.0, zorder=5, label=f"{name} simulated" + (" prefix" if runs.is_cycle else ""))
+        if runs.is_cycle:
+            cyc = report.x[0, k0 * G:, i]
+            ax1.plot(cyc[:, 0], cyc[:, 1], "-", color=col, linewidth=3.0, zorder=5,
+                     label=f"{name} patrol loop ({report.periods} periods)")
         ax1.plot(report.x_k[0, :, i, 0], report.x_k[0, :, i, 1], "o", color=col, markersize=3.5,
                  markeredgecolor="k", markeredgewidth=0.4, zorder=6)
-        cents = ab.cells.centres[list(report.runs.cells[i])][:, :2]
-        for k in range(K):
-            ax1.annotate("", xy=cents[k + 1], xytext=cents[k], zorder=7,
-                         arrowprops=dict(arrowstyle="-|>", color="k", linewidth=1.0, shrinkA=1, shrinkB=1,
-                                         mutation_scale=9))
-        ax1.plot(cents[:, 0], cents[:, 1], "s", color="k", markersize=2.5, zorder=7)
-    ax1.plot([], [], "s-", color="k", markersize=2.5, linewidth=1.0, label="planned run (arrows between cell centres)")
+        _plan_arrows(ax1, ab, runs, i, col)
+    ax1.plot([], [], "s-", color="k", markersize=2.5, linewidth=1.0, label="planned prefix (cell centres)")
+    if runs.is_cycle:
+        ax1.plot([], [], "-", color="0.2", linewidth=2.2, label=f"planned cycle ({runs.loop_length} steps, "
+                 f"period {runs.period})")
+        ax1.plot([], [], "*", color="w", markeredgecolor="k", markersize=11, label="cycle start")
     ax1.set_xlim(lo[0], hi[0])
     ax1.set_ylim(lo[1], hi[1])
     ax1.set_aspect("equal")
-    ax1.set_title(f"cells, reachable cells up to step {H}, plan and trajectories")
+    ax1.set_title(f"cells, reachable cells up to step {H}, plan and trajectories"
+                  + (f"\npatrol loop: prefix {runs.loop_start} steps, cycle {runs.loop_length} steps"
+                     if runs.is_cycle else ""))
     ax1.legend(loc="upper center", bbox_to_anchor=(0.5, -0.07), ncol=3, fontsize=7, framealpha=0.85)
 
     # inputs
@@ -184,10 +215,13 @@ def plot_simulation(scenario: Scenario, report, path, *, abstraction=None, reach
             ax2.plot(report.t, report.v_norm[s, :, i], "-", color=col, linewidth=0.5, alpha=0.45)
         ax2.plot(report.t, report.v_norm[0, :, i], "-", color=col, linewidth=1.6, label=f"||v_{name}(t)||")
     ax2.axhline(report.v_max, color="k", linestyle="--", linewidth=1.2, label="v_max")
-    H_plan = getattr(report, "planned_steps", K)
-    if 0 < H_plan < K:
-        ax2.axvline(H_plan * float(report.dt), color="0.35", linestyle=":", linewidth=1.2,
-                    label="end of plan; loop steps after")
+    if runs.is_cycle:
+        dt = float(report.dt)
+        for m in range(report.periods):
+            a, b = (k0 + m * runs.loop_length) * dt, (k0 + (m + 1) * runs.loop_length) * dt
+            ax2.axvspan(a, b, color="0.5" if m % 2 else "0.75", alpha=0.18, zorder=0,
+                        label="cycle periods" if m == 0 else None)
+        ax2.axvline(k0 * dt, color="0.35", linestyle=":", linewidth=1.2, label="end of prefix")
     for k in range(K + 1):
         ax2.axvline(k * float(report.dt), color="0.85", linewidth=0.6, zorder=0)
     ax2.set_xlabel("t")
