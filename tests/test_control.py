@@ -449,6 +449,18 @@ def test_plots_render_headless(tmp_path, tiny, tiny_plan, suffix):
         assert text.lstrip().startswith("<?xml") and "<svg" in text and text.count("<path") > 50
 
 
+def test_cycle_plan_plot_renders(tmp_path, patrol):
+    import matplotlib.image
+
+    from mitlkit.control.plot import plot_simulation
+
+    sc, ab, plan = patrol
+    report = simulate_plan(sc, plan, samples=1, abstraction=ab)
+    out = plot_simulation(sc, report, tmp_path / "patrol.png", abstraction=ab, reachable=False)
+    img = matplotlib.image.imread(out)
+    assert img.shape[1] > 1000 and float(img[..., :3].std()) > 0.05
+
+
 def test_plot_rejects_unknown_formats(tmp_path, tiny, tiny_plan):
     from mitlkit.control.plot import plot_simulation
 

@@ -122,7 +122,7 @@ def _plan_arrows(ax, ab, runs, i: int, col: str) -> None:
         ax.annotate("", xy=cents[k_next], xytext=cents[k], zorder=7,
                     arrowprops=dict(arrowstyle="-|>", color=colour, linewidth=width, shrinkA=1, shrinkB=1,
                                     mutation_scale=9 + 3 * on_cycle,
-                                    connectionstyle="arc3,rad=0.25" if on_cycle and k_next != k + 1 else "arc3"))
+                                    connectionstyle="arc3,rad=0.3" if on_cycle else "arc3"))
     ax.plot(cents[:, 0], cents[:, 1], "s", color="k", markersize=2.5, zorder=7)
     if cycle:
         ax.plot(*cents[runs.loop_start], "*", color=col, markeredgecolor="k", markersize=13, zorder=8)
@@ -190,16 +190,16 @@ def plot_simulation(scenario: Scenario, report, path, *, abstraction=None, reach
                  else 2.0, zorder=5, label=f"{name} simulated" + (" prefix" if runs.is_cycle else ""))
         if runs.is_cycle:
             cyc = report.x[0, k0 * G:, i]
-            ax1.plot(cyc[:, 0], cyc[:, 1], "-", color=col, linewidth=3.0, zorder=5,
+            ax1.plot(cyc[:, 0], cyc[:, 1], "-", color=col, linewidth=3.0, alpha=0.7, zorder=5,
                      label=f"{name} patrol loop ({report.periods} periods)")
         ax1.plot(report.x_k[0, :, i, 0], report.x_k[0, :, i, 1], "o", color=col, markersize=3.5,
                  markeredgecolor="k", markeredgewidth=0.4, zorder=6)
         _plan_arrows(ax1, ab, runs, i, col)
     ax1.plot([], [], "s-", color="k", markersize=2.5, linewidth=1.0, label="planned prefix (cell centres)")
     if runs.is_cycle:
-        ax1.plot([], [], "-", color="0.2", linewidth=2.2, label=f"planned cycle ({runs.loop_length} steps, "
-                 f"period {runs.period})")
-        ax1.plot([], [], "*", color="w", markeredgecolor="k", markersize=11, label="cycle start")
+        ax1.plot([], [], "-", color=AGENT_COLOURS[0], linewidth=2.2, label=f"planned cycle, agent's colour "
+                 f"({runs.loop_length} steps, period {runs.period})")
+        ax1.plot([], [], "*", color="w", markeredgecolor="k", markersize=11, label=f"cycle start l(k0), k0 = {k0}")
     ax1.set_xlim(lo[0], hi[0])
     ax1.set_ylim(lo[1], hi[1])
     ax1.set_aspect("equal")
