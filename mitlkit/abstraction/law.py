@@ -1,4 +1,4 @@
-"""The feedback law of one transition of an agent's WTS (Def. indiv_WTS; DESIGN.md §6).
+"""The feedback law of one transition of an agent's WTS (Def. indiv_WTS).
 
 One law serves both sides: the abstraction (`Abstraction.transition_law`, whose input-bound checks
 bound exactly this law's ||v_i||) and the controllers lifted from plans (`mitlkit.control`).

@@ -1,4 +1,4 @@
-"""Lifting planned runs to the paper's feedback laws (Sec. "Abstraction", Step 5; DESIGN.md §6).
+"""Lifting planned runs to the paper's feedback laws (Sec. "Abstraction", Step 5).
 
 Public interface (stable; `mitlkit plan --simulate` and `mitlkit simulate` build on it)::
 

@@ -1,4 +1,4 @@
-"""Closed-loop simulation of the coupled system under a lifted plan, with the checks of DESIGN.md §6.
+"""Closed-loop simulation of the coupled system under a lifted plan and its checks.
 
 Public interface (stable; `mitlkit plan --simulate` calls it)::
 
