@@ -12,7 +12,7 @@ from scipy.integrate import solve_ivp
 from mitlkit.abstraction import Abstraction
 from mitlkit.abstraction.law import best_target, box_margin, transition_law
 from mitlkit.control.feedback import lift_plan
-from mitlkit.control.runs import match_scenario, read_plan, validate_transitions
+from mitlkit.control.runs import load_plan, validate_transitions
 from mitlkit.control.simulate import simulate_plan
 from mitlkit.datafiles import read_data
 from mitlkit.errors import InputError, SimulationCheckFailed
@@ -29,12 +29,25 @@ def tiny():
     return sc, Abstraction(sc)
 
 
-def plan_json(sc, joints, kind: str, start: int, length: int) -> dict:
-    """A plan file in the planner's schema from a list of joint configurations (prefix + one cycle)."""
-    return {"found": True, "dt": str(sc.dt),
-            "loop": {"kind": kind, "start": start, "length": length, "period": str(length * sc.dt)},
-            "agents": [{"name": a.name, "formula": a.formula_text, "cells": [int(j[i]) for j in joints],
-                        "times": [str(k * sc.dt) for k in range(len(joints))]} for i, a in enumerate(sc.agents)]}
+def plan_json(ab, joints, kind: str, start: int, length: int) -> dict:
+    """A plan file in the planner's schema (docs/synthesis.md) from joint configurations l(0..k0+c−1)
+    built by hand: each agent's word is its cells' services; its automaton run is a placeholder
+    following the cells (the controllers do not read it)."""
+    sc, dt = ab.scenario, ab.scenario.dt
+
+    def agent(i, a):
+        ent = [[str(k * dt), sorted(ab.label(i, j[i]))] for k, j in enumerate(joints)]
+        return {"name": a.name, "formula": a.formula_text, "cells": [int(j[i]) for j in joints],
+                "times": [str(k * dt) for k in range(len(joints))],
+                "automaton_run": {"loop_start": start, "positions": [
+                    {"time": str(k * dt), "cell": int(j[i]), "location": "hand-built", "clocks": []}
+                    for k, j in enumerate(joints)]},
+                "word": {"prefix": ent[:start], "loop": ent[start:], "shift": str(length * dt)}}
+
+    return {"scenario": sc.name, "found": True, "mode": "horizon", "horizon": len(joints) - 1, "dt": str(dt),
+            "produced_by": "selection",
+            "loop": {"kind": kind, "start": start, "length": length, "period": str(length * dt)},
+            "agents": [agent(i, a) for i, a in enumerate(sc.agents)]}
 
 
 def greedy_run(ab, steps: int) -> list[tuple[int, ...]]:
@@ -54,7 +67,7 @@ def greedy_run(ab, steps: int) -> list[tuple[int, ...]]:
 
 def greedy_plan(ab, steps: int) -> dict:
     """The greedy run as a horizon-bounded prefix (loop kind "horizon-closure")."""
-    return plan_json(ab.scenario, greedy_run(ab, steps), "horizon-closure", steps, 1)
+    return plan_json(ab, greedy_run(ab, steps), "horizon-closure", steps, 1)
 
 
 def patrol_cycle(ab, at, exclude_label_of: int = 0) -> list[tuple[int, ...]]:
@@ -84,7 +97,7 @@ def patrol(tiny):
     prefix = greedy_run(ab2, 2)
     cycle = patrol_cycle(ab2, prefix[-1])
     joints = prefix[:-1] + cycle                     # cycle[0] = prefix[-1]
-    return sc2, ab2, plan_json(sc2, joints, "wts-cycle", len(prefix) - 1, len(cycle))
+    return sc2, ab2, plan_json(ab2, joints, "wts-cycle", len(prefix) - 1, len(cycle))
 
 
 @pytest.fixture(scope="module")
@@ -184,29 +197,38 @@ def test_best_target_maximises_the_margin_over_the_ball():
 # -- plan loading and validation -------------------------------------------------------------------
 def test_hand_plan_is_consistent_and_lifts(tiny, tiny_plan):
     sc, ab = tiny
-    runs = match_scenario(read_plan(tiny_plan), sc, len(ab.cells), ab.initial_configuration())
-    validate_transitions(ab, runs)
-    ctrl = lift_plan(ab, runs)
+    plan = load_plan(sc, tiny_plan, ab)
+    validate_transitions(ab, plan)
+    ctrl = lift_plan(ab, plan)
     assert ctrl.steps == sc.horizon
     assert all(law.reachable and law.target_margin > 0 for row in ctrl.laws for law in row)
 
 
+def set_cell(plan: dict, i: int, k: int, cell) -> dict:
+    """Agent i's listed cell k replaced, in its cells and in its automaton run (tampering consistently)."""
+    plan["agents"][i]["cells"][k] = cell
+    for p in plan["agents"][i]["automaton_run"]["positions"]:
+        if p["time"] == plan["agents"][i]["times"][k]:
+            p["cell"] = cell
+    return plan
+
+
+def joints_of(plan: dict) -> list[tuple[int, ...]]:
+    return [tuple(e["cells"][k] for e in plan["agents"]) for k in range(len(plan["agents"][0]["cells"]))]
+
+
 @pytest.mark.parametrize("edit, key", [
     (lambda p: p["agents"].pop(1), "agents"),
-    (lambda p: p["agents"].append(dict(p["agents"][0], name="zz")), "agents[3].name"),
-    (lambda p: p["agents"][0]["cells"].__setitem__(2, 10 ** 6), "agents[0].cells[2]"),
-    (lambda p: p["agents"][2]["cells"].pop(), "agents[2].cells"),
-    (lambda p: p["agents"][0]["cells"].__setitem__(0, 0), "agents[0].cells[0]"),
-    (lambda p: p["agents"][0]["cells"].__setitem__(1, "cell7"), "agents[0].cells[1]"),
-    (lambda p: p["agents"][1].__setitem__("formula", "G p"), "agents[1].formula"),
-    (lambda p: p["agents"][1].__setitem__("times", [0, 1]), "agents[1].times"),
+    (lambda p: p["agents"].append(dict(p["agents"][0], name="zz")), "agents"),
+    (lambda p: set_cell(p, 0, 2, 10 ** 6), "agents[0].cells[2]"),
+    (lambda p: set_cell(p, 0, 0, 0), "agents[0].cells[0]"),
+    (lambda p: set_cell(p, 0, 1, "cell7"), "agents[0].cells[1]"),
+    (lambda p: p["agents"][1].__setitem__("formula", "G q"), "agents[1].formula"),
     (lambda p: p["agents"][1]["times"].__setitem__(2, "3/10"), "agents[1].times[2]"),
-    (lambda p: [p.__setitem__("dt", 0.2), p["loop"].pop("period")] + [e.pop("times") for e in p["agents"]], "dt"),
-    (lambda p: p.__setitem__("dt", 0.2), "agents[0].times[1]"),
     (lambda p: p.__setitem__("found", False), "found"),
     (lambda p: p.pop("loop"), "loop"),
     (lambda p: p["loop"].__setitem__("kind", "forever"), "loop.kind"),
-    (lambda p: p["loop"].__setitem__("start", 9), "loop.start"),
+    (lambda p: p["loop"].__setitem__("start", 9), "agents[0].cells"),
 ])
 def test_plans_not_matching_the_scenario_are_rejected(tiny, tiny_plan, edit, key):
     sc, ab = tiny
@@ -221,9 +243,8 @@ def test_tampered_jump_is_rejected_by_validation_and_by_the_simulation(tiny, tin
     sc, ab = tiny
     bad = copy.deepcopy(tiny_plan)
     k = 2
-    cells = bad["agents"][0]["cells"]
-    joint = tuple(e["cells"][k - 1] for e in bad["agents"])
-    cells[k] = far_cell(ab, 0, *ab.configuration(0, joint))
+    joint = joints_of(bad)[k - 1]
+    set_cell(bad, 0, k, far_cell(ab, 0, *ab.configuration(0, joint)))
     with pytest.raises(InputError) as e:
         simulate_plan(sc, bad, abstraction=ab, source="p.json")
     assert e.value.where == f"p.json: agents[0].cells[{k}]" and "not a successor" in e.value.message
@@ -250,8 +271,8 @@ def test_tiny_hand_plan_simulates_and_passes_every_check(tiny, tiny_plan):
     for s in range(report.samples):
         for i in range(3):
             for k in range(1, K + 1):
-                assert int(ab.cells.locate(report.x_k[s, k, i])[0]) == report.runs.cells[i][k]
-                assert report.controller.law(i, k - 1).target == report.runs.cells[i][k]
+                assert int(ab.cells.locate(report.x_k[s, k, i])[0]) == report.plan.agents[i].cells[k]
+                assert report.controller.law(i, k - 1).target == report.plan.agents[i].cells[k]
                 assert np.allclose(report.x_k[s, k, i], report.controller.law(i, k - 1).y, atol=1e-9)
     assert report.v_norm.max() <= sc.v_max
     assert report.worst("input") > 0 and report.worst("cell", from_step=1) > 0
@@ -286,13 +307,13 @@ def test_planner_plan_simulates_with_its_self_loop(tiny, planner_plan):
     assert planner_plan["loop"]["kind"] == "wts-self-loop"
     report = simulate_plan(sc, planner_plan, samples=4, abstraction=ab)
     assert report.ok, report.summary()
-    runs = report.runs
-    assert runs.is_cycle and runs.loop_length == 1 and report.periods == 3
-    assert report.steps == runs.loop_start + 3
+    loop = report.plan.loop
+    assert loop.real and loop.length == 1 and report.periods == 3
+    assert report.steps == loop.start + 3
     assert [c for c in report.checks if c.check == "periodic"]
     for i, a in enumerate(sc.agents):
         w = report.words[0][i]
-        assert w.shift == sc.dt and len(w.prefix) == runs.loop_start + 1
+        assert w.shift == sc.dt and len(w.prefix) == loop.start + 1
 
 
 def test_a_violated_formula_fails_the_formula_check(tiny, tiny_plan):
@@ -321,7 +342,7 @@ def test_paper_examples_land_in_their_cells_and_input_excess_is_predicted(name):
     assert {c.check for c in report.failures} <= {"input"}, report.summary()
     assert all(c.ok for c in report.checks if c.check == "formula")
     for c in report.failures:
-        joint = report.runs.joint(c.step)
+        joint = report.plan.cells_at(c.step)
         assert c.step < report.steps
         margin = ab.joint_input_bound_margins(joint)[report.agents.index(c.agent)]
         assert margin < 0, f"{c} violates the bound where the joint check holds ({margin})"
@@ -333,9 +354,9 @@ def test_lasso_plan_simulated_over_k_periods_passes(patrol, periods):
     sc, ab, plan = patrol
     report = simulate_plan(sc, plan, samples=3, periods=periods, abstraction=ab, seed=2)
     assert report.ok, report.summary()
-    runs = report.runs
-    k0, c = runs.loop_start, runs.loop_length
-    assert runs.loop_kind == "wts-cycle" and c >= 2
+    loop = report.plan.loop
+    k0, c = loop.start, loop.length
+    assert loop.kind == "wts-cycle" and c >= 2
     assert report.steps == k0 + periods * c and report.x_k.shape[1] == k0 + periods * c + 1
     # every kδt of every period is checked against the cycle's cell, landing on the law's end point
     cells = {(c_.sample, c_.agent, c_.step) for c_ in report.checks if c_.check == "cell"}
@@ -343,7 +364,8 @@ def test_lasso_plan_simulated_over_k_periods_passes(patrol, periods):
     for s in range(report.samples):
         for i in range(3):
             for k in range(1, report.steps + 1):
-                assert int(ab.cells.locate(report.x_k[s, k, i])[0]) == runs.cells[i][k0 + (k - k0) % c if k >= k0 else k]
+                cells = report.plan.agents[i].cells
+                assert int(ab.cells.locate(report.x_k[s, k, i])[0]) == cells[k0 + (k - k0) % c if k >= k0 else k]
     periodic = [c_ for c_ in report.checks if c_.check == "periodic"]
     assert len(periodic) == report.samples * 3 and all(c_.ok for c_ in periodic)
     # the checked lasso word is the sampled word at every simulated position (and beyond, by periodicity)
@@ -362,9 +384,8 @@ def test_the_recurrence_holds_only_with_the_cycle(patrol):
     """The same runs read as a horizon closure (the last letter repeated) violate a1's G F p: the
     formula check judges the sampled lasso, not the prefix."""
     sc, ab, plan = patrol
-    closure = copy.deepcopy(plan)
     P = len(plan["agents"][0]["cells"])
-    closure["loop"] = {"kind": "horizon-closure", "start": P - 1, "length": 1, "period": str(sc.dt)}
+    closure = plan_json(ab, joints_of(plan), "horizon-closure", P - 1, 1)
     report = simulate_plan(sc, closure, abstraction=ab)
     assert report.steps == P - 1 and not [c for c in report.checks if c.check == "periodic"]
     assert {(c.agent, c.check) for c in report.failures} == {("a1", "formula")}
@@ -374,17 +395,11 @@ def test_the_recurrence_holds_only_with_the_cycle(patrol):
 def _bad_wrap(ab, plan):
     """The patrol plan with one more real move appended to its cycle, after which the wrap-around is not one."""
     T = ab.product_wts()
-    joints = [tuple(e["cells"][k] for e in plan["agents"]) for k in range(len(plan["agents"][0]["cells"]))]
+    joints = joints_of(plan)
     first = joints[plan["loop"]["start"]]
     for _, t, _ in T.successors(joints[-1]):
         if first not in {u for _, u, _ in T.successors(t)}:
-            bad = copy.deepcopy(plan)
-            for i, e in enumerate(bad["agents"]):
-                e["cells"].append(int(t[i]))
-                e.pop("times")
-            bad["loop"]["length"] += 1
-            bad["loop"]["period"] = str(bad["loop"]["length"] * ab.dt)
-            return bad
+            return plan_json(ab, joints + [t], "wts-cycle", plan["loop"]["start"], plan["loop"]["length"] + 1)
     raise AssertionError("every successor closes the cycle")
 
 
@@ -402,8 +417,9 @@ def test_tampered_cycle_is_rejected(patrol):
     # a wrong period, a cycle not matching the cells, a word that does not loop with the plan
     for edit, key in [(lambda p: p["loop"].__setitem__("period", str(3 * sc.dt)), "loop.period"),
                       (lambda p: p["loop"].__setitem__("period", "a while"), "loop.period"),
-                      (lambda p: p["loop"].__setitem__("length", p["loop"]["length"] + 1), "loop.length"),
-                      (lambda p: p["loop"].__setitem__("start", 0), "loop.length"),
+                      (lambda p: p["loop"].update(length=p["loop"]["length"] + 1,
+                                                  period=str((p["loop"]["length"] + 1) * sc.dt)), "agents[0].cells"),
+                      (lambda p: p["loop"].__setitem__("start", 0), "agents[0].cells"),
                       (lambda p: p["loop"].__setitem__("length", 0), "loop.length")]:
         tampered = copy.deepcopy(plan)
         edit(tampered)
@@ -417,6 +433,10 @@ def test_tampered_cycle_is_rejected(patrol):
     with pytest.raises(InputError) as e:
         simulate_plan(sc, worded, abstraction=ab, source="p.json")
     assert e.value.where == "p.json: agents[1].word.shift"
+    worded["agents"][1]["word"]["shift"] = str(3 * c * sc.dt)            # a lasso, but not the plan's period
+    with pytest.raises(InputError) as e:
+        simulate_plan(sc, worded, abstraction=ab, source="p.json")
+    assert e.value.where == "p.json: agents[1].word" and "shift" in e.value.message
     worded["agents"][1]["word"]["shift"] = str(c * sc.dt)
     assert simulate_plan(sc, worded, abstraction=ab).ok
 

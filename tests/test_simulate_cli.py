@@ -5,6 +5,7 @@ import copy
 import json
 import subprocess
 import sys
+from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
@@ -26,6 +27,15 @@ def plan_file(tmp_path_factory):
     path = out / "plan.json"
     assert json.loads(path.read_text())["found"] is True
     return path
+
+
+def set_cell(plan: dict, i: int, k: int, cell: int) -> dict:
+    """Agent i's cell at step k replaced in its cells and its automaton run (a consistent tampering)."""
+    plan["agents"][i]["cells"][k] = cell
+    for p in plan["agents"][i]["automaton_run"]["positions"]:
+        if p["time"] == plan["agents"][i]["times"][k]:
+            p["cell"] = cell
+    return plan
 
 
 def _write(tmp_path, obj, name="bad.json") -> str:
@@ -62,7 +72,7 @@ def test_failed_check_exits_1_naming_agent_step_and_check(tmp_path, plan_file, c
     joint = tuple(a["cells"][k - 1] for a in plan["agents"])
     p, r = ab.ball(*ab.configuration(2, joint))
     far = int(np.flatnonzero(np.linalg.norm(ab.cells.centres - p, axis=1) - ab.cells.radii > 2 * r)[0])
-    plan["agents"][2]["cells"][k] = far
+    set_cell(plan, 2, k, far)
     bad = _write(tmp_path, plan)
     assert main(["simulate", TINY, "--plan", bad, "--no-validate"]) == 1
     text = capsys.readouterr().out
@@ -75,9 +85,9 @@ def test_failed_check_exits_1_naming_agent_step_and_check(tmp_path, plan_file, c
 
 @pytest.mark.parametrize("edit, needle", [
     (lambda p: p["agents"].pop(1), "missing agent 'a2'"),
-    (lambda p: p["agents"][0].__setitem__("name", "robot"), "agents[0]"),
-    (lambda p: p["agents"][1]["cells"].__setitem__(1, 99999), "agents[1].cells[1]"),
-    (lambda p: p["agents"][0]["cells"].pop(), "agents[0].cells"),
+    (lambda p: p["agents"][0].__setitem__("name", "robot"), "agent 'robot' is not an agent"),
+    (lambda p: set_cell(p, 1, 1, 99999), "agents[1].cells[1]"),
+    (lambda p: [p["agents"][0][key].pop() for key in ("cells", "times")], "agents[0].cells"),
     (lambda p: p.__setitem__("found", False), "found"),
 ])
 def test_plans_not_matching_the_scenario_exit_2(tmp_path, plan_file, capsys, edit, needle):
@@ -119,20 +129,29 @@ def test_cycle_plan_runs_the_asked_periods(plan_file, capsys):
     assert "3 period(s) of the 1-step cycle" in capsys.readouterr().out
 
 
+def reloop(plan: dict, kind: str, start: int, length: int, period: str | None = None) -> dict:
+    """The plan's listed runs claimed as another lasso (word and automaton run re-split to match)."""
+    dt = Fraction(plan["dt"])
+    P = start + length
+    plan["loop"] = {"kind": kind, "start": start, "length": length, "period": period or str(length * dt)}
+    for a in plan["agents"]:
+        entries = (a["word"]["prefix"] + a["word"]["loop"])[:P]
+        a["word"] = {"prefix": entries[:start], "loop": entries[start:], "shift": str(length * dt)}
+        a["automaton_run"] = {"loop_start": start, "positions": a["automaton_run"]["positions"][:P]}
+    return plan
+
+
 def test_a_cycle_whose_wrap_around_is_no_move_exits_2(tmp_path, plan_file, capsys):
     """Claiming the whole run l(0..H) as a cycle: its wrap-around l(H) -> l(0) is not a transition."""
     plan = json.loads(plan_file.read_text())
     H = len(plan["agents"][0]["cells"]) - 1
-    for a in plan["agents"]:
-        a.pop("word")
-    plan["loop"] = {"kind": "wts-cycle", "start": 0, "length": H + 1, "period": "1/2"}
-    bad = _write(tmp_path, plan)
+    bad = _write(tmp_path, reloop(plan, "wts-cycle", 0, H + 1))
     assert main(["simulate", TINY, "--plan", bad]) == 2
     err = capsys.readouterr().err
     assert f"wrap-around from position {H} back to 0" in err and ".cells[0]" in err
     assert len(err.strip().splitlines()) == 1
-    plan["loop"]["period"] = "1/10"
-    assert main(["simulate", TINY, "--plan", _write(tmp_path, plan, "period.json")]) == 2
+    wrong = _write(tmp_path, reloop(plan, "wts-cycle", 0, H + 1, period="1/10"), "period.json")
+    assert main(["simulate", TINY, "--plan", wrong]) == 2
     assert "loop.period" in capsys.readouterr().err
     # simulated anyway, the agents cannot return to their initial cells in one step
     assert main(["simulate", TINY, "--plan", bad, "--no-validate"]) == 1

@@ -19,7 +19,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ..abstraction.law import TransitionLaw, transition_law
-from .runs import PlannedRuns
+from ..synthesis.result import Plan
 
 
 @dataclass(frozen=True, eq=False)
@@ -58,22 +58,22 @@ class PlanController:
         return self.step_input(k, held[k])(t, x)
 
 
-def lift_plan(ab, runs: PlannedRuns, steps: int | None = None) -> PlanController:
+def lift_plan(ab, plan: Plan, steps: int | None = None) -> PlanController:
     """One `TransitionLaw` per agent and step k = 0..steps−1 (Step 5 of the synthesis procedure).
 
-    `steps` defaults to the runs' listed moves along the list (P − 1); a cycle plan can be lifted
-    beyond it (its cells repeat the cycle). Laws of repeated moves are built once.
+    `steps` defaults to the moves along the listed positions (k0 + c − 1); a real cycle can be
+    lifted beyond them (`Plan.cells_at` unrolls the lasso). Laws of repeated moves are built once.
     """
-    K = runs.positions - 1 if steps is None else steps
+    loop = plan.loop
+    K = loop.positions - 1 if steps is None else steps
     made: dict[tuple[int, int], tuple[TransitionLaw, ...]] = {}
     laws = []
     for k in range(K):
-        key = (runs.index(k), runs.index(k + 1))
+        key = (loop.canonical(k), loop.canonical(k + 1))
         row = made.get(key)
         if row is None:
-            joint = runs.joint(k)
-            row = tuple(transition_law(ab, i, *ab.configuration(i, joint), runs.cell(i, k + 1))
-                        for i in range(runs.N))
+            joint, nxt = plan.cells_at(k), plan.cells_at(k + 1)
+            row = tuple(transition_law(ab, i, *ab.configuration(i, joint), nxt[i]) for i in range(len(joint)))
             made[key] = row
         laws.append(row)
     return PlanController(tuple(laws), ab.graph.laplacian.copy(), float(ab.dt))

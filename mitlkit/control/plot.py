@@ -28,6 +28,7 @@ import numpy as np  # noqa: E402
 from ..errors import InputError  # noqa: E402
 from ..outputs import write_atomic  # noqa: E402
 from ..scenario import Scenario  # noqa: E402
+from .runs import moves  # noqa: E402
 
 AGENT_COLOURS = ("tab:purple", "tab:cyan", "tab:olive", "tab:red", "tab:blue", "tab:brown", "tab:pink", "tab:gray")
 SERVICE_COLOURS = ("#66c2a5", "#fc8d62", "#8da0cb", "#e78ac3", "#a6d854", "#ffd92f", "#e5c494", "#b3b3b3")
@@ -107,15 +108,16 @@ def _grid(ax, ab, lo, hi) -> None:
     ax.add_collection(LineCollection(segs, colors="0.6", linewidths=0.35, zorder=2))
 
 
-def _plan_arrows(ax, ab, runs, i: int, col: str) -> None:
+def _plan_arrows(ax, ab, plan, i: int, col: str) -> None:
     """Agent i's planned moves between cell centres: the prefix in black, the cycle (wrap-around
     included) in the agent's colour, its start cell starred; a self-loop is a ring around the centre."""
-    cents = ab.cells.centres[list(runs.cells[i])][:, :2]
-    cycle = runs.is_cycle
-    for k, k_next in runs.moves():
-        on_cycle = cycle and k >= runs.loop_start
+    cells = plan.agents[i].cells
+    cents = ab.cells.centres[list(cells)][:, :2]
+    cycle = plan.loop.real
+    for k, k_next in moves(plan):
+        on_cycle = cycle and k >= plan.loop.start
         colour, width = (col, 2.2) if on_cycle else ("k", 1.0)
-        if runs.cells[i][k] == runs.cells[i][k_next]:
+        if cells[k] == cells[k_next]:
             ax.plot(*cents[k], "o", markersize=9, markerfacecolor="none", markeredgecolor=colour,
                     markeredgewidth=width, zorder=7)
             continue
@@ -125,7 +127,7 @@ def _plan_arrows(ax, ab, runs, i: int, col: str) -> None:
                                     connectionstyle="arc3,rad=0.3" if on_cycle else "arc3"))
     ax.plot(cents[:, 0], cents[:, 1], "s", color="k", markersize=2.5, zorder=7)
     if cycle:
-        ax.plot(*cents[runs.loop_start], "*", color=col, markeredgecolor="k", markersize=13, zorder=8)
+        ax.plot(*cents[plan.loop.start], "*", color=col, markeredgecolor="k", markersize=13, zorder=8)
 
 
 def plot_simulation(scenario: Scenario, report, path, *, abstraction=None, reachable: bool = True,
@@ -141,7 +143,8 @@ def plot_simulation(scenario: Scenario, report, path, *, abstraction=None, reach
         raise InputError(str(p), "plots need a workspace of dimension >= 2 (the first two axes are drawn)")
     ab = abstraction if abstraction is not None else Abstraction(scenario)
     K = report.steps
-    runs = report.runs
+    plan = report.plan
+    cycle = plan.loop.real
     H = scenario.horizon
     reach = _reachable_cells(ab, H) if reachable else [[] for _ in range(ab.N)]
 
@@ -180,32 +183,32 @@ def plot_simulation(scenario: Scenario, report, path, *, abstraction=None, reach
     _grid(ax1, ab, lo, hi)
     S = report.x.shape[0]
     G = len(report.t) // K if K else 1                 # grid points per step
-    k0 = runs.loop_start if runs.is_cycle else K       # the nominal trajectory from step k0 on is the patrol loop
+    k0 = plan.loop.start if cycle else K               # the nominal trajectory from step k0 on is the patrol loop
     for i, name in enumerate(report.agents):
         col = AGENT_COLOURS[i % len(AGENT_COLOURS)]
         for s in range(1, min(S, max_samples + 1)):
             ax1.plot(report.x[s, :, i, 0], report.x[s, :, i, 1], "-", color=col, linewidth=0.6, alpha=0.55, zorder=4)
-        pre = report.x[0, :k0 * G + 1, i] if runs.is_cycle else report.x[0, :, i]
-        ax1.plot(pre[:, 0], pre[:, 1], "--" if runs.is_cycle else "-", color=col, linewidth=1.4 if runs.is_cycle
-                 else 2.0, zorder=5, label=f"{name} simulated" + (" prefix" if runs.is_cycle else ""))
-        if runs.is_cycle:
+        pre = report.x[0, :k0 * G + 1, i] if cycle else report.x[0, :, i]
+        ax1.plot(pre[:, 0], pre[:, 1], "--" if cycle else "-", color=col, linewidth=1.4 if cycle else 2.0,
+                 zorder=5, label=f"{name} simulated" + (" prefix" if cycle else ""))
+        if cycle:
             cyc = report.x[0, k0 * G:, i]
             ax1.plot(cyc[:, 0], cyc[:, 1], "-", color=col, linewidth=3.0, alpha=0.7, zorder=5,
                      label=f"{name} patrol loop ({report.periods} periods)")
         ax1.plot(report.x_k[0, :, i, 0], report.x_k[0, :, i, 1], "o", color=col, markersize=3.5,
                  markeredgecolor="k", markeredgewidth=0.4, zorder=6)
-        _plan_arrows(ax1, ab, runs, i, col)
+        _plan_arrows(ax1, ab, plan, i, col)
     ax1.plot([], [], "s-", color="k", markersize=2.5, linewidth=1.0, label="planned prefix (cell centres)")
-    if runs.is_cycle:
+    if cycle:
         ax1.plot([], [], "-", color=AGENT_COLOURS[0], linewidth=2.2, label=f"planned cycle, agent's colour "
-                 f"({runs.loop_length} steps, period {runs.period})")
+                 f"({plan.loop.length} steps, period {plan.period})")
         ax1.plot([], [], "*", color="w", markeredgecolor="k", markersize=11, label=f"cycle start l(k0), k0 = {k0}")
     ax1.set_xlim(lo[0], hi[0])
     ax1.set_ylim(lo[1], hi[1])
     ax1.set_aspect("equal")
     ax1.set_title(f"cells, reachable cells up to step {H}, plan and trajectories"
-                  + (f"\npatrol loop: prefix {runs.loop_start} steps, cycle {runs.loop_length} steps"
-                     if runs.is_cycle else ""))
+                  + (f"\npatrol loop: prefix {plan.loop.start} steps, cycle {plan.loop.length} steps"
+                     if cycle else ""))
     ax1.legend(loc="upper center", bbox_to_anchor=(0.5, -0.07), ncol=3, fontsize=7, framealpha=0.85)
 
     # inputs
@@ -215,10 +218,10 @@ def plot_simulation(scenario: Scenario, report, path, *, abstraction=None, reach
             ax2.plot(report.t, report.v_norm[s, :, i], "-", color=col, linewidth=0.5, alpha=0.45)
         ax2.plot(report.t, report.v_norm[0, :, i], "-", color=col, linewidth=1.6, label=f"||v_{name}(t)||")
     ax2.axhline(report.v_max, color="k", linestyle="--", linewidth=1.2, label="v_max")
-    if runs.is_cycle:
+    if cycle:
         dt = float(report.dt)
         for m in range(report.periods):
-            a, b = (k0 + m * runs.loop_length) * dt, (k0 + (m + 1) * runs.loop_length) * dt
+            a, b = (k0 + m * plan.loop.length) * dt, (k0 + (m + 1) * plan.loop.length) * dt
             ax2.axvspan(a, b, color="0.5" if m % 2 else "0.75", alpha=0.18, zorder=0,
                         label="cycle periods" if m == 0 else None)
         ax2.axvline(k0 * dt, color="0.35", linestyle=":", linewidth=1.2, label="end of prefix")

@@ -15,7 +15,7 @@ import numpy as np
 from ..errors import SimulationCheckFailed
 from ..logic.words import LassoWord, fraction_to_json
 from .feedback import PlanController
-from .runs import PlannedRuns
+from ..synthesis.result import Plan
 
 CHECKS = ("cell", "target", "input", "periodic", "formula")
 
@@ -47,7 +47,7 @@ class Check:
 class SimulationReport:
     """What a simulation did and found: trajectories of every sample and the outcome of every check.
 
-    `runs` is the plan as listed; `steps` the simulated steps (a cycle plan: its prefix and
+    `plan` is the plan simulated; `steps` the simulated steps (a real cycle: its prefix and
     `periods` periods of its cycle; a horizon closure: its listed moves, `periods` = 0). `t` (T,)
     is the time grid (grid+1 points per step: every inner kδt appears twice, as the end of step
     k−1 and the start of step k, so the inputs' jumps show), `x` (S, T, N, n) the states on it,
@@ -59,7 +59,7 @@ class SimulationReport:
     agents: tuple[str, ...]
     v_max: float
     dt: Fraction
-    runs: PlannedRuns
+    plan: Plan
     controller: PlanController
     labels: tuple[str, ...]
     t: np.ndarray
@@ -91,7 +91,7 @@ class SimulationReport:
 
     def cells(self, i: int) -> list[int]:
         """Agent i's planned cell at every simulated position 0..steps."""
-        return [self.runs.cell(i, k) for k in range(self.steps + 1)]
+        return [self.plan.cells_at(k)[i] for k in range(self.steps + 1)]
 
     def worst(self, check: str, agent: str | None = None, from_step: int = 0) -> float | None:
         """The smallest margin of one kind of check (over samples, steps ≥ from_step, agents unless given)."""
@@ -127,10 +127,10 @@ class SimulationReport:
         return float(np.max(np.linalg.norm(self.x_k[:, 1:, i, :] - ys[None], axis=-1)))
 
     def describe_run(self) -> str:
-        r = self.runs
-        if r.is_cycle:
-            return (f"prefix of {r.loop_start} step(s) and {self.periods} period(s) of the {r.loop_length}-step "
-                    f"cycle ({r.loop_kind}, period {r.period}) of δt = {self.dt}")
+        lp = self.plan.loop
+        if lp.real:
+            return (f"prefix of {lp.start} step(s) and {self.periods} period(s) of the {lp.length}-step "
+                    f"cycle ({lp.kind}, period {lp.period(self.dt)}) of δt = {self.dt}")
         return f"{self.steps} planned steps of δt = {self.dt} (horizon closure after them)"
 
     def summary(self) -> str:
@@ -155,14 +155,14 @@ class SimulationReport:
         return "\n".join(lines)
 
     def to_json(self) -> dict:
-        r = self.runs
+        lp = self.plan.loop
         return {
             "scenario": self.scenario,
             "ok": self.ok,
-            "planned_steps": r.positions - 1,
+            "planned_steps": lp.positions - 1,
             "simulated_steps": self.steps,
-            "loop": {"kind": r.loop_kind, "start": r.loop_start, "length": r.loop_length,
-                     "period": fraction_to_json(r.period), "periods": self.periods},
+            "loop": {"kind": lp.kind, "start": lp.start, "length": lp.length,
+                     "period": fraction_to_json(lp.period(self.dt)), "periods": self.periods},
             "dt": fraction_to_json(self.dt),
             "v_max": self.v_max,
             "samples": list(self.labels),

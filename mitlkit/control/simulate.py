@@ -4,8 +4,8 @@ Public interface (stable; `mitlkit plan --simulate` calls it)::
 
     report = simulate_plan(scenario, plan, samples=0, periods=3)   # -> SimulationReport (never raises on a failed check)
 
-`plan` is the plan JSON written by `mitlkit plan` (a dict, or a path to the file), the planner's
-`Plan` (anything with `to_json()`), or `PlannedRuns`. Keyword options: `periods` (cycle periods
+`plan` is the plan JSON written by `mitlkit plan` (a dict, or a path to the file) or the planner's
+`Plan`, read by `Plan.from_json`. Keyword options: `periods` (cycle periods
 simulated after a cycle plan's prefix), `seed` (random initial points), `abstraction` (reuse
 one), `validate` (reject plans whose moves are not product-WTS transitions with an InputError;
 False simulates them anyway so the checks show what goes wrong), `grid` (input-check points per
@@ -39,7 +39,6 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
@@ -47,7 +46,6 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..abstraction.law import box_margin
-from ..datafiles import read_data
 from ..errors import InputError
 from ..logic.parser import parse
 from ..logic.semantics import evaluate
@@ -55,7 +53,8 @@ from ..logic.words import LassoWord
 from ..scenario import Scenario
 from .feedback import PlanController, lift_plan
 from .report import Check, SimulationReport
-from .runs import PlannedRuns, match_scenario, read_plan, validate_transitions
+from ..synthesis.result import Plan
+from .runs import load_plan, validate_transitions
 
 
 @dataclass(frozen=True, eq=False)
@@ -134,16 +133,17 @@ def integrate(ctrl: PlanController, X0: np.ndarray, laplacian: np.ndarray, dt: f
 
 
 # -- check -------------------------------------------------------------------------------------
-def check_steps(ab, runs: PlannedRuns, ctrl: PlanController, traj: Trajectories, v_max: float) -> list[Check]:
+def check_steps(ab, plan: Plan, ctrl: PlanController, traj: Trajectories, v_max: float) -> list[Check]:
     """At every kδt of every sample and agent: planned cell, the law's end point, and ||v_i|| ≤ v_max."""
     checks: list[Check] = []
-    dt = float(runs.dt)
+    dt = float(plan.dt)
     tol_cell = 1e-9 * max(1.0, float(np.max(np.abs(ab.cells.upper))))
     S, K = traj.x_k.shape[0], ctrl.steps
+    cells = [plan.cells_at(k) for k in range(K + 1)]
     for s in range(S):
-        for i, a in enumerate(runs.agents):
+        for i, a in enumerate(ag.name for ag in plan.agents):
             for k in range(K + 1):
-                cell = runs.cell(i, k)
+                cell = cells[k][i]
                 p = traj.x_k[s, k, i]
                 m = box_margin(p, *ab.cells.box(cell))
                 checks.append(Check(s, a, k, "cell", m >= -tol_cell, m, "" if m >= -tol_cell else
@@ -165,16 +165,16 @@ def check_steps(ab, runs: PlannedRuns, ctrl: PlanController, traj: Trajectories,
     return checks
 
 
-def check_periodic(runs: PlannedRuns, traj: Trajectories) -> list[Check]:
-    """Cycle plans: x(kδt) = x((k−c)δt) for every simulated k ≥ k0 + 1 + c (one check per sample and agent)."""
-    k0, c = runs.loop_start, runs.loop_length
+def check_periodic(plan: Plan, traj: Trajectories) -> list[Check]:
+    """Real cycles: x(kδt) = x((k−c)δt) for every simulated k ≥ k0 + 1 + c (one check per sample and agent)."""
+    k0, c = plan.loop.start, plan.loop.length
     K = traj.x_k.shape[1] - 1
     ks = np.arange(k0 + 1 + c, K + 1)
-    if not runs.is_cycle or not len(ks):
+    if not plan.loop.real or not len(ks):
         return []
     checks = []
     for s in range(traj.x_k.shape[0]):
-        for i, a in enumerate(runs.agents):
+        for i, a in enumerate(ag.name for ag in plan.agents):
             cur, prev = traj.x_k[s, ks, i], traj.x_k[s, ks - c, i]
             err = np.linalg.norm(cur - prev, axis=-1)
             j = int(np.argmax(err))
@@ -185,28 +185,25 @@ def check_periodic(runs: PlannedRuns, traj: Trajectories) -> list[Check]:
     return checks
 
 
-def sampled_words(scenario: Scenario, runs: PlannedRuns, traj: Trajectories, sample: int) -> tuple[LassoWord, ...]:
+def sampled_words(scenario: Scenario, plan: Plan, traj: Trajectories, sample: int) -> tuple[LassoWord, ...]:
     """Each agent's sampled service word of one sample, as a lasso (see the module doc)."""
-    dt = runs.dt
+    dt = plan.dt
     K = traj.x_k.shape[1] - 1
     out = []
-    for i in range(runs.N):
+    for i, agent in enumerate(plan.agents):
         letters = [services_at(scenario, i, traj.x_k[sample, k, i]) for k in range(K + 1)]
-        if runs.is_cycle:
-            k0, c = runs.loop_start, runs.loop_length
+        if plan.loop.real:
+            k0, c = plan.loop.start, plan.loop.length
             ent = [(k * dt, letters[k]) for k in range(k0 + 1 + c)]
             out.append(LassoWord(tuple(ent[:k0 + 1]), tuple(ent[k0 + 1:]), c * dt))
         else:
-            out.append(closure_word(runs.words[i], letters, dt))
+            out.append(closure_word(agent.word, letters))
     return tuple(out)
 
 
-def closure_word(planned: LassoWord | None, letters: list[frozenset], dt: Fraction) -> LassoWord:
+def closure_word(planned: LassoWord, letters: list[frozenset]) -> LassoWord:
     """A horizon closure's sampled word: the planned word's prefix/loop split, times and shift, the
     positions beyond the sampled letters repeating the last sampled letter (as the planner's do)."""
-    if planned is None:
-        entries = [(k * dt, a) for k, a in enumerate(letters)]
-        return LassoWord(tuple(entries[:-1]), (entries[-1],), dt)
     m, n = len(planned.prefix), len(planned.loop)
 
     def letter(j: int) -> frozenset:
@@ -217,34 +214,27 @@ def closure_word(planned: LassoWord | None, letters: list[frozenset], dt: Fracti
     return LassoWord(prefix, loop, planned.shift)
 
 
-def check_formulas(runs: PlannedRuns, words: list[tuple[LassoWord, ...]]) -> list[Check]:
+def check_formulas(plan: Plan, words: list[tuple[LassoWord, ...]]) -> list[Check]:
     """Each sample's sampled lasso word of each agent against φ_i (the reference semantics)."""
-    formulas = [parse(f) for f in runs.formulas]
-    return [Check(s, a, 0, "formula", ok, None, "" if ok else
-                  f"the sampled service word does not satisfy {runs.formulas[i]}")
-            for s, row in enumerate(words) for i, a in enumerate(runs.agents)
+    formulas = [parse(a.formula) for a in plan.agents]
+    return [Check(s, a.name, 0, "formula", ok, None, "" if ok else
+                  f"the sampled service word does not satisfy {a.formula}")
+            for s, row in enumerate(words) for i, a in enumerate(plan.agents)
             for ok in [evaluate(formulas[i], row[i])]]
 
 
 # -- report ------------------------------------------------------------------------------------
-def _notes(runs: PlannedRuns, periods: int) -> tuple[str, ...]:
-    if runs.is_cycle:
+def _notes(plan: Plan, periods: int) -> tuple[str, ...]:
+    loop = plan.loop
+    if loop.real:
         extra = ("; with a single period there is no repetition to compare" if periods < 2 else "")
-        return (f"loop: {runs.loop_kind}, the cycle's {runs.loop_length} move(s) (wrap-around included) are "
-                f"product-WTS transitions; simulated {periods} period(s): the laws' end points depend only on "
-                f"the moves, so from step {runs.loop_start + 1} on the states repeat every period and the "
-                f"checked words are the exact infinite sampled words{extra}",)
-    return (f"loop: horizon closure, the steps after position {runs.positions - 1} are not product-WTS "
-            f"transitions: the system is checked up to {(runs.positions - 1) * runs.dt}; later positions of "
+        return (f"loop: {loop.kind}, the cycle's {loop.length} move(s) (wrap-around included) are product-WTS "
+                f"transitions; simulated {periods} period(s): the laws' end points depend only on the moves, so "
+                f"from step {loop.start + 1} on the states repeat every period and the checked words are the "
+                f"exact infinite sampled words{extra}",)
+    return (f"loop: horizon closure, the steps after position {loop.positions - 1} are not product-WTS "
+            f"transitions: the system is checked up to {(loop.positions - 1) * plan.dt}; later positions of "
             f"the word repeat the last sampled letter",)
-
-
-def load_runs(scenario: Scenario, plan: Any, ab, source: str = "plan") -> PlannedRuns:
-    """The plan's runs in the scenario's agent order, checked against the scenario (InputError)."""
-    if isinstance(plan, (str, Path)):
-        plan, source = read_data(plan), str(plan)
-    runs = plan if isinstance(plan, PlannedRuns) else read_plan(plan, source)
-    return match_scenario(runs, scenario, len(ab.cells), ab.initial_configuration())
 
 
 def simulate_plan(scenario: Scenario, plan: Any, samples: int = 0, *, periods: int = 3, seed: int = 0,
@@ -256,7 +246,7 @@ def simulate_plan(scenario: Scenario, plan: Any, samples: int = 0, *, periods: i
     ------
     InputError
         A plan that does not match the scenario, `periods` < 1, or (with `validate`) a move that is
-        not a product-WTS transition (for cycle plans, the wrap-around included).
+        not a product-WTS transition (for real cycles, the wrap-around included).
     """
     from ..abstraction.abstraction import Abstraction
 
@@ -264,17 +254,20 @@ def simulate_plan(scenario: Scenario, plan: Any, samples: int = 0, *, periods: i
         raise InputError("periods", f"must be a positive integer, got {periods!r}")
     t_start = time.perf_counter()
     ab = abstraction if abstraction is not None else Abstraction(scenario)
-    runs = load_runs(scenario, plan, ab, source)
+    if isinstance(plan, (str, Path)):
+        source = str(plan)
+    plan = load_plan(scenario, plan, ab, source)
     if validate:
-        validate_transitions(ab, runs)
-    steps = runs.loop_start + periods * runs.loop_length if runs.is_cycle else runs.positions - 1
-    ctrl = lift_plan(ab, runs, steps)
+        validate_transitions(ab, plan, source)
+    loop = plan.loop
+    steps = loop.start + periods * loop.length if loop.real else loop.positions - 1
+    ctrl = lift_plan(ab, plan, steps)
     X0, labels = initial_points(ab, scenario, samples, seed)
     traj = integrate(ctrl, X0, ab.graph.laplacian, float(scenario.dt), grid, rtol, atol)
-    checks = check_steps(ab, runs, ctrl, traj, scenario.v_max) + check_periodic(runs, traj)
-    words = [sampled_words(scenario, runs, traj, s) for s in range(len(labels))]
-    checks += check_formulas(runs, words)
-    return SimulationReport(scenario.name, runs.agents, scenario.v_max, scenario.dt, runs, ctrl, labels, traj.t,
-                            traj.x, traj.v_norm, traj.x_k, tuple(words), tuple(checks),
-                            time.perf_counter() - t_start, periods if runs.is_cycle else 0, _notes(runs, periods),
+    checks = check_steps(ab, plan, ctrl, traj, scenario.v_max) + check_periodic(plan, traj)
+    words = [sampled_words(scenario, plan, traj, s) for s in range(len(labels))]
+    checks += check_formulas(plan, words)
+    return SimulationReport(scenario.name, tuple(a.name for a in plan.agents), scenario.v_max, scenario.dt, plan,
+                            ctrl, labels, traj.t, traj.x, traj.v_norm, traj.x_k, tuple(words), tuple(checks),
+                            time.perf_counter() - t_start, periods if loop.real else 0, _notes(plan, periods),
                             {"method": "DOP853", "rtol": rtol, "atol": atol, "nfev": traj.nfev, "grid": grid})
