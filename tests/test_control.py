@@ -285,7 +285,7 @@ def test_piecewise_controller_and_input_maximum_at_step_ends(tiny, tiny_plan):
     """PlanController.input (the whole plan) reproduces the simulated inputs; ||v|| peaks at step ends."""
     sc, ab = tiny
     report = simulate_plan(sc, tiny_plan, samples=1, abstraction=ab, grid=10)
-    ctrl, dt, G = report.controller, float(sc.dt), 11
+    ctrl, G = report.controller, 11
     assert len(report.t) == report.steps * G
     for s in range(report.samples):
         held = [report.x_k[s, k] for k in range(report.steps + 1)]

@@ -1,7 +1,6 @@
 """`mitlkit simulate SCENARIO --plan PLAN.json [--plot FILE] [--samples K] [--json]`: exit codes and output."""
 from __future__ import annotations
 
-import copy
 import json
 import subprocess
 import sys

@@ -198,7 +198,8 @@ def plot_simulation(scenario: Scenario, report, path, *, abstraction=None, reach
         ax1.plot(report.x_k[0, :, i, 0], report.x_k[0, :, i, 1], "o", color=col, markersize=3.5,
                  markeredgecolor="k", markeredgewidth=0.4, zorder=6)
         _plan_arrows(ax1, ab, plan, i, col)
-    ax1.plot([], [], "s-", color="k", markersize=2.5, linewidth=1.0, label="planned prefix (cell centres)")
+    ax1.plot([], [], "s-", color="k", markersize=2.5, linewidth=1.0,
+             label=f"planned {'prefix' if cycle else 'run'} (cell centres)")
     if cycle:
         ax1.plot([], [], "-", color=AGENT_COLOURS[0], linewidth=2.2, label=f"planned cycle, agent's colour "
                  f"({plan.loop.length} steps, period {plan.period})")
