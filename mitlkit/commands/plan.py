@@ -1,4 +1,4 @@
-"""`mitlkit plan [SCENARIO] [-o DIR] [--to uppaal|tchecker] [--max-states N] [--simulate] [--plot FILE]`.
+"""`mitlkit plan [SCENARIO] [-o DIR] [--to uppaal|tchecker] [--max-states N] [--simulate [--periods K]] [--plot FILE]`.
 
 Runs the five-step synthesis (docs/synthesis.md) on SCENARIO (default: the bundled paper Example 1,
 λ = 0.14, with v_max chosen so that every transition is well-posed: examples/example1.toml) and writes, atomically, into DIR (default ./mitlkit-out, created if missing):
