@@ -202,6 +202,13 @@ def test_hand_plan_is_consistent_and_lifts(tiny, tiny_plan):
     ctrl = lift_plan(ab, plan)
     assert ctrl.steps == sc.horizon
     assert all(law.reachable and law.target_margin > 0 for row in ctrl.laws for law in row)
+    # one law: the abstraction's (whose input bounds its checks certify) is the controller's
+    for k in range(ctrl.steps):
+        joint, nxt = plan.cells_at(k), plan.cells_at(k + 1)
+        for i in range(ab.N):
+            law = ab.transition_law(i, *ab.configuration(i, joint), nxt[i])
+            assert type(law) is type(ctrl.law(i, k))
+            assert np.array_equal(law.y, ctrl.law(i, k).y) and np.array_equal(law.lam_w, ctrl.law(i, k).lam_w)
 
 
 def set_cell(plan: dict, i: int, k: int, cell) -> dict:
