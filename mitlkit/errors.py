@@ -53,6 +53,11 @@ class InputError(MitlkitError):
         super().__init__(f"{where}: {message}")
 
 
+class FormulaError(MitlkitError):
+    """A formula value built from wrong parts (an operand that is not a formula, an interval that
+    is not an `Interval`, a bad proposition name or interval end): raised on construction."""
+
+
 class AutomatonError(MitlkitError):
     """An automaton that is not well formed (unknown location or clock, bad invariant, ...)."""
 

@@ -29,41 +29,80 @@ def _disj(parts: list[Formula]) -> Formula:
     return out
 
 
-def to_nnf(f: Formula, negate: bool = False) -> Formula:
-    """`f` (or `!f` when `negate`) in negation normal form; truth is preserved at every position."""
+def _needs(f: Formula, negate: bool) -> tuple[tuple[Formula, bool], ...]:
+    """The (subformula, negated?) normal forms that the normal form of (`f`, `negate`) is built from."""
+    if isinstance(f, (Const, Atom)):
+        return ()
+    if isinstance(f, Not):
+        return ((f.arg, not negate),)
+    if isinstance(f, (And, Or, Until, Release)):
+        return ((f.left, negate), (f.right, negate))
+    if isinstance(f, Implies):  # a -> b = !a || b
+        return ((f.left, not negate), (f.right, negate))
+    if isinstance(f, Iff):  # (a && b) || (!a && !b), negated (!a || !b) && (a || b)
+        return ((f.left, False), (f.left, True), (f.right, False), (f.right, True))
+    if isinstance(f, Next):
+        return ((f.arg, negate),)
+    if isinstance(f, (Eventually, Always)):  # true U_I a, false R_I a
+        return ((f.arg, negate),)
+    raise TypeError(f"unknown formula node {type(f).__name__}")
+
+
+def _build(f: Formula, negate: bool, got: list[Formula]) -> Formula:
+    """The normal form of (`f`, `negate`) from the normal forms `got` of `_needs(f, negate)`."""
     if isinstance(f, Const):
         return Const(f.value != negate)
     if isinstance(f, Atom):
         return Not(f) if negate else f
     if isinstance(f, Not):
-        return to_nnf(f.arg, not negate)
+        return got[0]
     if isinstance(f, And):
-        cls = Or if negate else And
-        return cls(to_nnf(f.left, negate), to_nnf(f.right, negate))
-    if isinstance(f, Or):
-        cls = And if negate else Or
-        return cls(to_nnf(f.left, negate), to_nnf(f.right, negate))
-    if isinstance(f, Implies):
-        return to_nnf(Or(Not(f.left), f.right), negate)
+        return (Or if negate else And)(*got)
+    if isinstance(f, (Or, Implies)):
+        return (And if negate else Or)(*got)
     if isinstance(f, Iff):
-        return to_nnf(Or(And(f.left, f.right), And(Not(f.left), Not(f.right))), negate)
+        pos_l, neg_l, pos_r, neg_r = got
+        if negate:
+            return And(Or(neg_l, neg_r), Or(pos_l, pos_r))
+        return Or(And(pos_l, pos_r), And(neg_l, neg_r))
     if isinstance(f, Next):
         if not negate:
-            return Next(to_nnf(f.arg), f.interval)
+            return Next(got[0], f.interval)
         parts: list[Formula] = [Next(TRUE, j) for j in complement_pieces(f.interval)]
-        parts.append(Next(to_nnf(f.arg, True), Interval()))
+        parts.append(Next(got[0], Interval()))
         return _disj(parts)
     if isinstance(f, Eventually):
-        return to_nnf(Until(TRUE, f.arg, f.interval), negate)
+        return Release(FALSE, got[0], f.interval) if negate else Until(TRUE, got[0], f.interval)
     if isinstance(f, Always):
-        return to_nnf(Release(FALSE, f.arg, f.interval), negate)
+        return Until(TRUE, got[0], f.interval) if negate else Release(FALSE, got[0], f.interval)
     if isinstance(f, Until):
-        cls = Release if negate else Until
-        return cls(to_nnf(f.left, negate), to_nnf(f.right, negate), f.interval)
-    if isinstance(f, Release):
-        cls = Until if negate else Release
-        return cls(to_nnf(f.left, negate), to_nnf(f.right, negate), f.interval)
-    raise TypeError(f"unknown formula node {type(f).__name__}")
+        return (Release if negate else Until)(*got, f.interval)
+    assert isinstance(f, Release)
+    return (Until if negate else Release)(*got, f.interval)
+
+
+def to_nnf(f: Formula, negate: bool = False) -> Formula:
+    """`f` (or `!f` when `negate`) in negation normal form; truth is preserved at every position.
+
+    Iterative, and memoized on (subformula, polarity): shared subformulas are normalized once, so
+    the result has at most a few times as many distinct subformulas as `f` (its tree, printed, can
+    be exponentially larger: `<->` repeats both operands).
+    """
+    memo: dict[tuple[Formula, bool], Formula] = {}
+    stack = [(f, negate)]
+    while stack:
+        key = stack[-1]
+        if key in memo:
+            stack.pop()
+            continue
+        needs = _needs(*key)
+        missing = [n for n in needs if n not in memo]
+        if missing:
+            stack.extend(missing)
+            continue
+        stack.pop()
+        memo[key] = _build(key[0], key[1], [memo[n] for n in needs])
+    return memo[(f, negate)]
 
 
 def _always_some_position(interval: Interval) -> bool:

@@ -1,17 +1,19 @@
-"""Parse MITL text into a `Formula` with the one lark grammar (`grammars/mitl.lark`).
+"""Parse MITL text into a `Formula` with the one lark grammar (`mitlkit/grammars/mitl.lark`).
 
 Every failure is a `MitlSyntaxError` with line, column, caret and what was expected; a raw lark
-exception never escapes.
+exception never escapes. The LALR parser is built once per process, from lark's cache of the
+analysed grammar when it is there, and builds formula nodes as it reduces (no parse tree, no
+recursion), checking the limits of `mitlkit.logic.limits` at each node: the first node past
+`MAX_FORMULA_SIZE` or `MAX_FORMULA_DEPTH` stops the parse with the column of its operator.
 """
 from __future__ import annotations
 
-from fractions import Fraction
 from functools import lru_cache
 from importlib import resources
 
 from lark import Lark, Token, Transformer, UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
-from ..errors import MitlSyntaxError
+from ..errors import InputError, MitlSyntaxError
 from .ast import (
     FALSE,
     TRUE,
@@ -29,6 +31,10 @@ from .ast import (
     Release,
     Until,
 )
+from .limits import MAX_FORMULA_DEPTH, MAX_FORMULA_LENGTH, MAX_FORMULA_SIZE, depth_error, size_error
+from .numbers import rational_from_text
+
+__all__ = ["grammar_text", "parse"]
 
 _TERMINAL_NAMES = {
     "LSQB": '"["', "RSQB": '"]"', "LPAR": '"("', "RPAR": '")"', "COMMA": '","',
@@ -44,29 +50,41 @@ def grammar_text() -> str:
     return resources.files("mitlkit.grammars").joinpath("mitl.lark").read_text(encoding="utf-8")
 
 
-@lru_cache(maxsize=1)
-def _parser() -> Lark:
-    return Lark(grammar_text(), parser="lalr", lexer="contextual", maybe_placeholders=False)
+class _Refused(Exception):
+    """Raised by a reduction: `message` about the text at `token` (turned into a MitlSyntaxError)."""
+
+    def __init__(self, message: str, token: Token):
+        super().__init__(message)
+        self.message = message
+        self.token = token
 
 
-def _const(tok: Token, text: str) -> Fraction:
+def _checked(node: Formula, token: Token) -> Formula:
+    if node.size > MAX_FORMULA_SIZE:
+        raise _Refused(size_error(node.size), token)
+    if node.depth > MAX_FORMULA_DEPTH:
+        raise _Refused(depth_error(node.depth), token)
+    return node
+
+
+def _const(tok: Token):
     try:
-        return Fraction(str(tok))
-    except ZeroDivisionError:
-        raise MitlSyntaxError(f"zero denominator in {tok!s}", text, tok.line, tok.column) from None
+        return rational_from_text(str(tok))
+    except ValueError as e:
+        raise _Refused(str(e), tok) from None
 
 
 class _Interval:
-    """A parsed interval, wrapped so the transformer tells it apart from the tokens beside it."""
+    """A parsed interval, wrapped so that the reductions tell it apart from the tokens beside it."""
+
+    __slots__ = ("interval",)
 
     def __init__(self, interval: Interval):
         self.interval = interval
 
 
-class _ToAst(Transformer):
-    def __init__(self, text: str):
-        super().__init__()
-        self.text = text
+class _Build(Transformer):
+    """The reductions of the grammar's rules: each builds one formula node (children are built)."""
 
     def atom(self, c):
         return Atom(str(c[0]))
@@ -81,57 +99,52 @@ class _ToAst(Transformer):
         return c[1]
 
     def not_(self, c):
-        return Not(c[1])
+        return _checked(Not(c[1]), c[0])
 
     def and_(self, c):
-        return And(c[0], c[2])
+        return _checked(And(c[0], c[2]), c[1])
 
     def or_(self, c):
-        return Or(c[0], c[2])
+        return _checked(Or(c[0], c[2]), c[1])
 
     def implies(self, c):
-        return Implies(c[0], c[2])
+        return _checked(Implies(c[0], c[2]), c[1])
 
     def iff(self, c):
-        return Iff(c[0], c[2])
+        return _checked(Iff(c[0], c[2]), c[1])
 
     def upper(self, c):
         if c[0].type == "INF":
-            return (None, False)
-        return (_const(c[0], self.text), c[1].type == "RSQB")
+            return (None, False, c[0])
+        return (_const(c[0]), c[1].type == "RSQB", c[0])
 
     def interval(self, c):
-        left, lo_tok, _comma, (hi, hi_closed) = c
-        lo = _const(lo_tok, self.text)
+        left, lo_tok, _comma, (hi, hi_closed, _hi_tok) = c
+        lo = _const(lo_tok)
         if hi is not None and not lo < hi:
-            kind = "punctual" if lo == hi else "empty"
-            raise MitlSyntaxError(
-                f"{kind} interval: MITL needs lower < upper bound", self.text, left.line, left.column
-            )
+            raise _Refused(f"{'punctual' if lo == hi else 'empty'} interval: MITL needs lower < upper bound", left)
         return _Interval(Interval(lo, hi, left.type == "LSQB", hi_closed))
 
     @staticmethod
-    def _split(c):
+    def _unary(cls, c):
         if len(c) == 3:
-            return c[1].interval, c[2]
-        return Interval(), c[1]
+            return _checked(cls(c[2], c[1].interval), c[0])
+        return _checked(cls(c[1]), c[0])
 
     def next_(self, c):
-        i, a = self._split(c)
-        return Next(a, i)
+        return self._unary(Next, c)
 
     def eventually(self, c):
-        i, a = self._split(c)
-        return Eventually(a, i)
+        return self._unary(Eventually, c)
 
     def always(self, c):
-        i, a = self._split(c)
-        return Always(a, i)
+        return self._unary(Always, c)
 
-    def _binary(self, cls, c):
+    @staticmethod
+    def _binary(cls, c):
         if len(c) == 4:
-            return cls(c[0], c[3], c[2].interval)
-        return cls(c[0], c[2], Interval())
+            return _checked(cls(c[0], c[3], c[2].interval), c[1])
+        return _checked(cls(c[0], c[2]), c[1])
 
     def until(self, c):
         return self._binary(Until, c)
@@ -140,17 +153,53 @@ class _ToAst(Transformer):
         return self._binary(Release, c)
 
 
+@lru_cache(maxsize=1)
+def _parser() -> Lark:
+    # cache=True: lark keeps the analysed LALR tables in a file of the temporary directory, named
+    # after the grammar, the options, lark's and Python's versions and the user; a stale or
+    # unreadable cache is ignored and rebuilt.
+    return Lark(grammar_text(), parser="lalr", lexer="contextual", maybe_placeholders=False,
+                transformer=_Build(), cache=True)
+
+
 def _expected(e: UnexpectedInput) -> tuple[str, ...]:
     names = getattr(e, "expected", None) or getattr(e, "allowed", None) or ()
     return tuple(sorted({_TERMINAL_NAMES.get(n, n) for n in names}))
 
 
+def _position(text: str, index: int) -> tuple[int, int]:
+    """1-based line and column of `text[index]`."""
+    line = text.count("\n", 0, index) + 1
+    return line, index - (text.rfind("\n", 0, index) + 1) + 1
+
+
 def parse(text: str) -> Formula:
-    """Parse MITL `text`; raise `MitlSyntaxError` pointing at the first problem."""
+    """Parse MITL `text` into a `Formula`.
+
+    Raises
+    ------
+    MitlSyntaxError
+        Pointing at the first problem: a syntax error, a punctual or empty interval, a number
+        past `MAX_CONSTANT_DIGITS`, or a formula past `MAX_FORMULA_LENGTH`, `MAX_FORMULA_SIZE` or
+        `MAX_FORMULA_DEPTH` (`mitlkit.logic.limits`), naming the limit.
+    InputError
+        When `text` is not a string.
+
+    Examples
+    --------
+    >>> str(parse("G[0,5] (p -> F[1,2] q)"))
+    'G[0,5] (p -> F[1,2] q)'
+    """
     if not isinstance(text, str):
-        raise TypeError("parse() takes the formula as a string")
+        raise InputError("formula", f"expected the formula as text (a str), got {type(text).__name__}")
+    if len(text) > MAX_FORMULA_LENGTH:
+        line, col = _position(text, MAX_FORMULA_LENGTH)
+        raise MitlSyntaxError(f"formula too long: {len(text):,} characters, more than the limit "
+                              f"MAX_FORMULA_LENGTH = {MAX_FORMULA_LENGTH:,}", text, line, col)
     try:
-        tree = _parser().parse(text)
+        return _parser().parse(text)
+    except _Refused as e:
+        raise MitlSyntaxError(e.message, text, e.token.line, e.token.column) from None
     except UnexpectedToken as e:
         if e.token.type == "$END":
             line, col = _end_position(text)
@@ -162,13 +211,6 @@ def parse(text: str) -> Formula:
     except UnexpectedEOF as e:
         line, col = _end_position(text)
         raise MitlSyntaxError("unexpected end of formula", text, line, col, _expected(e)) from None
-    try:
-        return _ToAst(text).transform(tree)
-    except Exception as e:  # lark wraps transformer errors in VisitError
-        inner = getattr(e, "orig_exc", e)
-        if isinstance(inner, MitlSyntaxError):
-            raise inner from None
-        raise
 
 
 def _end_position(text: str) -> tuple[int, int]:

@@ -13,6 +13,7 @@ from __future__ import annotations
 from .ast import (
     Always, And, Atom, Const, Eventually, Formula, Iff, Implies, Interval, Next, Not, Or, Release, Until,
 )
+from ..errors import InputError
 from .words import LassoWord
 
 Vector = tuple[bool, ...]
@@ -95,6 +96,6 @@ def truth_vector(formula: Formula, word: LassoWord) -> Vector:
 
 def evaluate(formula: Formula, word: LassoWord, position: int = 0) -> bool:
     """Whether `(word, position) ⊨ formula` under the point-wise semantics."""
-    if position < 0:
-        raise ValueError("position must be non-negative")
+    if isinstance(position, bool) or not isinstance(position, int) or position < 0:
+        raise InputError("position", f"expected a non-negative integer, got {position!r}")
     return truth_vector(formula, word)[word.canonical(position)]

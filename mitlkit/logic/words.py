@@ -1,6 +1,6 @@
 """Timed words: finite `TimedWord`s and ultimately periodic `LassoWord`s `u · v^ω` with a time shift.
 
-Times are exact `Fraction`s. Loaded from JSON/TOML (DESIGN.md §7) with validation that names the
+Times are exact `Fraction`s. Loaded from JSON/TOML (the README's Files section) with validation that names the
 offending entry.
 """
 from __future__ import annotations
@@ -12,13 +12,18 @@ from typing import Any, Iterable, Sequence
 
 from ..datafiles import read_data
 from ..errors import InputError
+from .numbers import fraction_to_json, rational_from_text
 
 Letter = frozenset  # a set of atomic propositions
 Entry = tuple[Fraction, frozenset]
 
 
 def to_fraction(value: Any, where: str) -> Fraction:
-    """An exact rational from an int, a decimal number (read as written) or a string like "1/3"."""
+    """An exact rational from an int, a decimal number (read as written) or a string like "1/3" or "1e-3".
+
+    Strings are read by `mitlkit.logic.numbers.rational_from_text` (with a sign), so their size is
+    bounded by `MAX_CONSTANT_DIGITS`.
+    """
     if isinstance(value, bool):
         raise InputError(where, f"expected a number, got {value!r}")
     if isinstance(value, (int, Fraction)):
@@ -29,15 +34,11 @@ def to_fraction(value: Any, where: str) -> Fraction:
         return Fraction(repr(value))
     if isinstance(value, str):
         try:
-            return Fraction(value.strip())
-        except (ValueError, ZeroDivisionError):
-            raise InputError(where, f"expected a rational number like 3, 0.5 or 1/3, got {value!r}") from None
+            return rational_from_text(value.strip(), signed=True)
+        except ValueError as e:
+            shown = value if len(value) <= 40 else value[:37] + "..."
+            raise InputError(where, f"expected a rational number like 3, 0.5 or 1/3, got {shown!r} ({e})") from None
     raise InputError(where, f"expected a number, got {type(value).__name__}")
-
-
-def fraction_to_json(q: Fraction) -> int | str:
-    """Integers as JSON numbers, other rationals as exact strings "p/q"."""
-    return q.numerator if q.denominator == 1 else f"{q.numerator}/{q.denominator}"
 
 
 def _entries(raw: Any, where: str) -> tuple[Entry, ...]:

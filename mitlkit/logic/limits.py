@@ -1,0 +1,65 @@
+"""The size limits of formulas: what `parse` accepts and what the compiler may be given.
+
+Every pass over formulas in `mitlkit.logic` is iterative, so these limits are not about Python's
+recursion limit: they bound the time and memory a formula can cost before any real work starts.
+They are checked while parsing (`parse` stops at the first node past a limit, with the column of
+its operator) and by `check_limits` for formulas built in Python, e.g. at the compiler's entry.
+
+- `MAX_FORMULA_LENGTH` = 1,000,000 characters of formula text (checked before parsing);
+- `MAX_FORMULA_SIZE` = 50,000 nodes of the syntax tree (propositions, constants and operators,
+  as written: a chain of 10,000 `&&` has 20,001);
+- `MAX_FORMULA_DEPTH` = 15,000 nested operators on a root-to-leaf path (parentheses do not count:
+  `p && q && ... ` with 10,000 `&&` has depth 10,000, `F F F p` has depth 3);
+- `MAX_CONSTANT_DIGITS` = 1,000 digits for an interval end (`mitlkit.logic.numbers`).
+"""
+from __future__ import annotations
+
+from ..errors import InputError
+from .ast import Formula
+from .numbers import MAX_CONSTANT_DIGITS, within_constant_limit
+
+__all__ = ["MAX_CONSTANT_DIGITS", "MAX_FORMULA_DEPTH", "MAX_FORMULA_LENGTH", "MAX_FORMULA_SIZE",
+           "check_limits", "depth_error", "size_error"]
+
+MAX_FORMULA_LENGTH = 1_000_000
+MAX_FORMULA_SIZE = 50_000
+MAX_FORMULA_DEPTH = 15_000
+
+
+def size_error(size: int) -> str:
+    return (f"formula too large: {size:,} propositions and operators, more than the limit "
+            f"MAX_FORMULA_SIZE = {MAX_FORMULA_SIZE:,}")
+
+
+def depth_error(depth: int) -> str:
+    return (f"formula nested too deeply: {depth:,} operators inside each other, more than the limit "
+            f"MAX_FORMULA_DEPTH = {MAX_FORMULA_DEPTH:,}")
+
+
+def check_limits(formula: Formula, where: str = "formula") -> Formula:
+    """`formula` itself if it is within `MAX_FORMULA_SIZE`, `MAX_FORMULA_DEPTH` and `MAX_CONSTANT_DIGITS`.
+
+    Size and depth are cached on every node, so this is O(1) for them and one pass over the
+    distinct intervals for the constants. Call it where formulas enter from Python rather than
+    from `parse` (which checks as it goes).
+
+    Raises
+    ------
+    InputError
+        At `where`, naming the limit that is exceeded.
+
+    Examples
+    --------
+    >>> from mitlkit.logic.ast import Atom, Not
+    >>> check_limits(Not(Atom("p"))) == Not(Atom("p"))
+    True
+    """
+    if formula.size > MAX_FORMULA_SIZE:
+        raise InputError(where, size_error(formula.size))
+    if formula.depth > MAX_FORMULA_DEPTH:
+        raise InputError(where, depth_error(formula.depth))
+    for c in formula.constants():
+        if not within_constant_limit(c):
+            raise InputError(where, f"an interval end has more than MAX_CONSTANT_DIGITS = {MAX_CONSTANT_DIGITS:,} "
+                                    "digits in its numerator or denominator")
+    return formula

@@ -1,0 +1,99 @@
+"""Exact rationals as text: the one reader (decimals, exponents, ratios) and the one writer.
+
+Every interval end, timestamp and weight in mitlkit is a `Fraction`. `rational_from_text` reads
+what a user writes (`3`, `0.25`, `1e308`, `2.5E-3`, `1/3`) exactly, refusing numbers whose
+numerator or denominator would need more than `MAX_CONSTANT_DIGITS` decimal digits before it
+builds them (so `1e999999999` is an error, not minutes of arithmetic). `fraction_text` writes a
+rational back as `3` or `1/3`; `fraction_to_json` keeps integers as JSON numbers.
+"""
+from __future__ import annotations
+
+import re
+from fractions import Fraction
+
+__all__ = ["MAX_CONSTANT_DIGITS", "fraction_text", "fraction_to_json", "rational_from_text", "within_constant_limit"]
+
+#: Most significant digits a written constant may have, and most digits of its numerator and of its
+#: denominator in lowest terms (`1e999` is fine, `1e1000` and `1e-1000` are not).
+MAX_CONSTANT_DIGITS = 1000
+
+_DECIMAL = re.compile(r"([+-]?)([0-9]*)(?:\.([0-9]*))?(?:[eE]([+-]?)([0-9]+))?")
+_RATIO = re.compile(r"([+-]?)([0-9]+)/([0-9]+)")
+_LIMIT = 10 ** MAX_CONSTANT_DIGITS
+
+
+def fraction_text(q: Fraction | int) -> str:
+    """`q` as exact text: `3`, `-2`, `1/3` (what the grammar and the file readers accept back).
+
+    Examples
+    --------
+    >>> fraction_text(Fraction(6, 4)), fraction_text(Fraction(3))
+    ('3/2', '3')
+    """
+    q = Fraction(q)
+    return str(q.numerator) if q.denominator == 1 else f"{q.numerator}/{q.denominator}"
+
+
+def fraction_to_json(q: Fraction | int) -> int | str:
+    """Integers as JSON numbers, other rationals as exact strings "p/q"."""
+    q = Fraction(q)
+    return q.numerator if q.denominator == 1 else f"{q.numerator}/{q.denominator}"
+
+
+def _too_long() -> ValueError:
+    return ValueError(f"number too large or too precise: at most {MAX_CONSTANT_DIGITS} digits "
+                      f"(MAX_CONSTANT_DIGITS) in its numerator and denominator")
+
+
+def rational_from_text(text: str, *, signed: bool = False) -> Fraction:
+    """The exact rational written as `text`: an integer, a decimal with an optional exponent, or `p/q`.
+
+    Decimals are read as written (`0.1` is 1/10, `1e308` is 10**308, exactly). A sign is
+    accepted only when `signed`. Raises `ValueError` with a one-line reason (not a number, zero
+    denominator, more than `MAX_CONSTANT_DIGITS` significant digits as written, or a numerator or
+    denominator in lowest terms of more than `MAX_CONSTANT_DIGITS` digits); callers add where the
+    text came from.
+
+    Examples
+    --------
+    >>> rational_from_text("2.5e-1"), rational_from_text("4/6")
+    (Fraction(1, 4), Fraction(2, 3))
+    """
+    m = _RATIO.fullmatch(text)
+    if m is not None:
+        sign, num, den = m.group(1), m.group(2).lstrip("0"), m.group(3).lstrip("0")
+        if sign and not signed:
+            raise ValueError("a sign is not allowed here")
+        if not den:
+            raise ValueError("zero denominator")
+        if len(num) > MAX_CONSTANT_DIGITS or len(den) > MAX_CONSTANT_DIGITS:
+            raise _too_long()
+        return _checked(Fraction(int(num or "0"), int(den)), sign)
+    m = _DECIMAL.fullmatch(text)
+    if m is None or not (m.group(2) or m.group(3)):
+        raise ValueError("not a number (expected an integer, a decimal like 0.25 or 1e3, or a ratio like 1/3)")
+    sign, whole, frac, exp_sign, exp = m.group(1), m.group(2), (m.group(3) or "").rstrip("0"), m.group(4), m.group(5)
+    if sign and not signed:
+        raise ValueError("a sign is not allowed here")
+    digits = (whole + frac).lstrip("0")
+    if not digits:
+        return Fraction(0)
+    exp = (exp or "0").lstrip("0") or "0"
+    if len(exp) > len(str(4 * MAX_CONSTANT_DIGITS)):
+        raise _too_long()
+    shift = (-int(exp) if exp_sign == "-" else int(exp)) - len(frac)  # value = digits * 10**shift
+    if len(digits) > MAX_CONSTANT_DIGITS or abs(shift) > 2 * MAX_CONSTANT_DIGITS:
+        raise _too_long()  # (with |shift| that large, the lowest terms are past the limit too)
+    q = Fraction(int(digits) * 10 ** shift) if shift >= 0 else Fraction(int(digits), 10 ** -shift)
+    return _checked(q, sign)
+
+
+def _checked(q: Fraction, sign: str) -> Fraction:
+    if not within_constant_limit(q):
+        raise _too_long()
+    return -q if sign == "-" else q
+
+
+def within_constant_limit(q: Fraction) -> bool:
+    """Whether `q`'s numerator and denominator (in lowest terms) have at most `MAX_CONSTANT_DIGITS` digits."""
+    return abs(q.numerator) < _LIMIT and q.denominator < _LIMIT
