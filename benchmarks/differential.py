@@ -1,14 +1,14 @@
 """Differential benchmark: `compile_tba(φ).accepts(w) == evaluate(φ, w)` on many seeded random pairs.
 
     python3 benchmarks/differential.py [--pairs 100000] [--seed 1] [--depths 1,2,3,4] [--words 10]
-                                       [--max-temporal 2] [--compile-limit 2]
+                                       [--max-temporal 2] [--max-locations 2000]
                                        [--max-configurations 300000] [--jobs 2]
 
 Pairs are split evenly over the depths; each formula
 (`random_case(case_seed(seed, depth, n), depth, words, max_temporal=...)`) is compiled once and
 checked on `--words` words. Prints a table by formula depth (pairs, disagreements, compile/accept/
 semantics time, pairs per second) and, for every disagreement or compiler error, the replay
-information. Compilations over `--compile-limit` CPU seconds are counted as slow and skipped,
+information. Compilations needing over `--max-locations` product locations are counted as slow and skipped,
 pairs whose acceptance check needs more than `--max-configurations` configurations as big (both
 listed at the end, neither hides a disagreement: they are simply not decided). Exit status 0 iff there is no disagreement and no error.
 """
@@ -21,11 +21,14 @@ import sys
 import time
 from dataclasses import dataclass, field
 from multiprocessing import Pool
+from pathlib import Path
 
-from mitlkit.logic.generate import TimeLimitExceeded, call_with_time_limit, case_seed, random_case
-from mitlkit.automata.acceptance import accepts
-from mitlkit.errors import SearchBudgetExceeded
-from mitlkit.logic.semantics import evaluate
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # the repository root: mitlkit, tests.support
+
+from mitlkit.automata.acceptance import accepts  # noqa: E402
+from mitlkit.errors import CompileBudgetExceeded, SearchBudgetExceeded  # noqa: E402
+from mitlkit.logic.semantics import evaluate  # noqa: E402
+from tests.support.generate import case_seed, random_case  # noqa: E402
 
 
 @dataclass
@@ -57,17 +60,17 @@ def run_case(task: tuple[int, int, int, int, int | None, float, int]) -> tuple[i
     """Compile one random formula and compare acceptance with the semantics on its words."""
     from mitlkit.automata.compile import compile_tba
 
-    seed, depth, n_words, index, max_temporal, limit, max_configurations = task
+    seed, depth, n_words, index, max_temporal, max_locations, max_configurations = task
     formula, words = random_case(seed, depth, n_words, max_temporal=max_temporal)
     replay = (f"random_case({seed}, {depth}, {n_words}, max_temporal={max_temporal})"
               f"  # case {index} at depth {depth}")
     t = Tally(formulas=1)
     t0 = time.process_time()
     try:
-        tba = call_with_time_limit(limit, compile_tba, formula)
-    except TimeLimitExceeded:
+        tba = compile_tba(formula, max_locations=max_locations)
+    except CompileBudgetExceeded:
         t.slow += 1
-        t.reports.append(f"SLOW (> {limit} CPU s to compile)\n  formula: {formula}\n  replay: {replay}")
+        t.reports.append(f"SLOW (> {max_locations} product locations to compile)\n  formula: {formula}\n  replay: {replay}")
         return depth, t
     except Exception as e:  # a compiler crash is a finding, not the end of the run
         t.errors += 1
@@ -108,8 +111,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--words", type=int, default=10, help="words per formula (default 10)")
     ap.add_argument("--max-temporal", type=int, default=2,
                     help="bound on temporal nesting, -1 for none (default 2)")
-    ap.add_argument("--compile-limit", type=float, default=2.0,
-                    help="CPU seconds a compilation may take before the case is skipped as slow (default 2)")
+    ap.add_argument("--max-locations", type=int, default=2000,
+                    help="product locations a compilation may explore before the case is skipped as slow (default 2000)")
     ap.add_argument("--max-configurations", type=int, default=300_000,
                     help="configurations an acceptance check may explore before the pair is set aside "
                          "(bounds memory; default 300000)")
@@ -120,7 +123,7 @@ def main(argv: list[str] | None = None) -> int:
         ap.error("--pairs, --words, --jobs must be positive and --depths non-negative")
     per_depth = -(-args.pairs // (len(depths) * args.words))  # formulas per depth, rounded up
     max_temporal = None if args.max_temporal < 0 else args.max_temporal
-    tasks = [(case_seed(args.seed, d, n), d, args.words, n, max_temporal, args.compile_limit, args.max_configurations)
+    tasks = [(case_seed(args.seed, d, n), d, args.words, n, max_temporal, args.max_locations, args.max_configurations)
              for n in range(per_depth) for d in depths]
     tallies = {d: Tally() for d in depths}
     start = time.perf_counter()

@@ -15,7 +15,7 @@ from mitlkit.automata.acceptance import accepting_run, accepts, live_clocks, str
 from mitlkit.automata.tba import ClockConstraint as C
 from mitlkit.automata.tba import Edge, TimedBuchiAutomaton
 from mitlkit.logic.ast import Always, And, Atom, Eventually, Interval, Next, Until
-from mitlkit.logic.generate import random_interval, random_lasso_word
+from tests.support.generate import random_interval, random_lasso_word
 from mitlkit.logic.semantics import evaluate
 from mitlkit.logic.words import LassoWord
 

@@ -11,7 +11,7 @@ from mitlkit.automata.tba import ClockConstraint as C
 from mitlkit.automata.tba import Edge, TimedBuchiAutomaton
 from mitlkit.cli import main
 from mitlkit.commands.compile import formats, listing
-from mitlkit.logic.generate import random_lasso_word
+from tests.support.generate import random_lasso_word
 from mitlkit.logic.parser import parse
 from mitlkit.logic.semantics import evaluate
 

@@ -59,7 +59,7 @@ def edge_set(tba: TimedBuchiAutomaton) -> set[tuple]:
 def test_location_labelled_form_keeps_the_language():
     import random
 
-    from mitlkit.logic.generate import random_lasso_word
+    from tests.support.generate import random_lasso_word
 
     rng = random.Random(3)
     for text in ["F[1,2] green", "G (p -> F[0,1] q)", "X[1,2] q", "p U(1,3] q", "G F p", "!X[1,2] p"]:
@@ -345,7 +345,7 @@ def test_release_bound_is_reached_and_needed(l, u):
 def test_reductions_keep_the_language():
     import random
 
-    from mitlkit.logic.generate import random_formula, random_lasso_word
+    from tests.support.generate import random_formula, random_lasso_word
 
     rng = random.Random(11)
     for _ in range(40):

@@ -2,7 +2,7 @@
 
 `compile_tba(φ).accepts(w) == evaluate(φ, w)` on seeded random pairs (at least 3,000, by depth) and
 on hand-picked adversarial families. A failure prints the formula, the word as JSON and the seed;
-replay with `mitlkit.logic.generate.random_case(seed, depth)`. Tests needing the compiler are
+replay with `tests.support.generate.random_case(seed, depth)`. Tests needing the compiler are
 skipped only while `mitlkit.automata.compile` does not import.
 """
 from __future__ import annotations
@@ -16,9 +16,9 @@ from fractions import Fraction as Fr
 import pytest
 
 from mitlkit.logic.ast import Always, Atom, Eventually, Interval, Next, Not, Release, Temporal, Until
-from mitlkit.logic.generate import (
-    ENDS, OPERATORS, TimeLimitExceeded, call_with_time_limit, case_seed, random_case, random_formula,
-    random_interval, random_lasso_word,
+from mitlkit.errors import CompileBudgetExceeded
+from tests.support.generate import (
+    ENDS, OPERATORS, case_seed, random_case, random_formula, random_interval, random_lasso_word,
 )
 from mitlkit.logic.parser import parse
 from mitlkit.logic.semantics import evaluate
@@ -27,8 +27,8 @@ from mitlkit.logic.words import LassoWord
 SEED = 20261212
 #: formulas per depth × words per formula: 1000 + 900 + 800 + 640 = 3340 pairs
 CASES = {1: (250, 4), 2: (150, 6), 3: (100, 8), 4: (80, 8)}
-#: CPU seconds one compilation may take before its case is set aside as too slow (reported, not failed)
-COMPILE_LIMIT = 1.0
+#: product locations one compilation may explore before its case is set aside as too big (reported, not failed)
+COMPILE_LOCATIONS = 600
 #: fraction of formulas that may be set aside as too slow before a test fails anyway
 MAX_SLOW = 0.15
 
@@ -38,21 +38,21 @@ def compile_tba():
     return pytest.importorskip("mitlkit.automata.compile").compile_tba
 
 
-def compile_within(compile_tba, formula, limit: float = COMPILE_LIMIT):
-    """`compile_tba(formula)`, or None when it takes more than `limit` CPU seconds.
+def compile_within(compile_tba, formula, max_locations: int = COMPILE_LOCATIONS):
+    """`compile_tba(formula)`, or None when its product needs more than `max_locations` locations.
 
     The suite checks the compiler's answers, not its speed, within a ~60 s budget: the few
     formulas whose automata explode are reported by `_report_slow` and skipped.
     """
     try:
-        return call_with_time_limit(limit, compile_tba, formula)
-    except TimeLimitExceeded:
+        return compile_tba(formula, max_locations=max_locations)
+    except CompileBudgetExceeded:
         return None
 
 
 def _report_slow(slow: list[str], total: int) -> None:
     if slow:
-        warnings.warn(f"{len(slow)} of {total} formulas took over {COMPILE_LIMIT} CPU s to compile and were "
+        warnings.warn(f"{len(slow)} of {total} formulas needed over {COMPILE_LOCATIONS} locations and were "
                       f"skipped: " + "; ".join(slow[:10]))
     assert len(slow) <= MAX_SLOW * total, f"too many slow compilations ({len(slow)} of {total}): {slow[:10]}"
 
@@ -115,23 +115,6 @@ def test_generated_words_hit_interval_ends_and_vary_density():
         assert all(isinstance(t, Fr) for t in times)
     assert min(on_end, dense, sparse, short_loop, long_loop, late_start) >= 15, (
         on_end, dense, sparse, short_loop, long_loop, late_start)
-
-
-def test_time_limit_stops_a_long_call_and_restores_the_handler():
-    import signal
-    import time
-
-    def spin(seconds):  # burns CPU time (the limit is on CPU time, so sleeping would not count)
-        end = time.process_time() + seconds
-        while time.process_time() < end:
-            pass
-
-    before = signal.getsignal(signal.SIGVTALRM)
-    assert call_with_time_limit(1.0, lambda x: x + 1, 1) == 2
-    with pytest.raises(TimeLimitExceeded):
-        call_with_time_limit(0.05, spin, 5)
-    assert signal.getsignal(signal.SIGVTALRM) is before
-    assert call_with_time_limit(None, sum, [1, 2]) == 3
 
 
 # -- random pairs ----------------------------------------------------------------------------------

@@ -413,7 +413,7 @@ def _horizon_of(f) -> F | None:
 
 @pytest.mark.parametrize("seed", range(30))
 def test_compiled_bounded_formulas_match_brute_force(seed):
-    from mitlkit.logic.generate import random_formula
+    from tests.support.generate import random_formula
 
     rng = random.Random(1000 + seed)
     while True:

@@ -10,7 +10,7 @@ from mitlkit.logic.ast import (
     FALSE, TRUE, Always, And, Atom, Eventually, Iff, Implies, Interval, Next, Not, Or, Release, Until,
 )
 from mitlkit.logic.parser import parse
-from mitlkit.logic.strategies import formulas
+from tests.support.strategies import formulas
 
 p, q, r, s = Atom("p"), Atom("q"), Atom("r"), Atom("s")
 

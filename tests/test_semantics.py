@@ -8,7 +8,7 @@ from mitlkit.logic.ast import TRUE, Always, Eventually, Not, Release, Until, Or,
 from mitlkit.logic.normal import simplify, to_nnf
 from mitlkit.logic.parser import parse
 from mitlkit.logic.semantics import evaluate, truth_vector
-from mitlkit.logic.strategies import formulas, intervals, lasso_words
+from tests.support.strategies import formulas, intervals, lasso_words
 from mitlkit.logic.words import LassoWord
 
 W = LassoWord.periodic

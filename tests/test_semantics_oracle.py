@@ -57,9 +57,9 @@ from mitlkit.logic.ast import (
     Release, Until,
 )
 from mitlkit.logic.normal import complement_pieces, simplify, to_nnf
-from mitlkit.logic.generate import case_seed, random_case, random_formula, random_lasso_word
+from tests.support.generate import case_seed, random_case, random_formula, random_lasso_word
 from mitlkit.logic.semantics import evaluate
-from mitlkit.logic.strategies import formulas, intervals, lasso_words
+from tests.support.strategies import formulas, intervals, lasso_words
 from mitlkit.logic.words import LassoWord
 
 F = Fraction

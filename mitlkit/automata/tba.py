@@ -17,6 +17,7 @@ from fractions import Fraction
 from typing import Iterable, Mapping
 
 from ..errors import AutomatonError
+from ..logic.numbers import fraction_text
 
 OPS = ("<", "<=", ">", ">=", "==")
 
@@ -45,8 +46,7 @@ class ClockConstraint:
         return self.op in ("<", "<=")
 
     def __str__(self) -> str:
-        b = self.bound
-        return f"{self.clock} {self.op} {b.numerator if b.denominator == 1 else f'{b.numerator}/{b.denominator}'}"
+        return f"{self.clock} {self.op} {fraction_text(self.bound)}"
 
 
 @dataclass(frozen=True, order=True)

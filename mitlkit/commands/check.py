@@ -12,6 +12,7 @@ import json
 import sys
 
 from ..errors import InputError
+from ..logic.numbers import fraction_text
 from ..logic.parser import parse
 from ..outputs import write_atomic
 
@@ -89,20 +90,17 @@ def run(args: argparse.Namespace) -> int:
         if args.horizon_steps is not None:
             within = f" within {args.horizon_steps} step{'s' if args.horizon_steps != 1 else ''}"
         elif horizon_time is not None:
-            within = f" within time {_num(horizon_time)}"
+            within = f" within time {fraction_text(horizon_time)}"
         print(f"no run satisfies {formula}{within}")
     else:
         print(f"a run satisfies {formula}: {len(result.prefix)} prefix + {len(result.cycle)} cycle positions, "
-              f"cycle period {_num(result.period)}")
+              f"cycle period {fraction_text(result.period)}")
         if args.witness:
             print(result.pretty())
         else:
-            steps = " ".join(f"({s},{_num(t)})" for s, t in result.timed_run())
+            steps = " ".join(f"({s},{fraction_text(t)})" for s, t in result.timed_run())
             print(f"timed run: {steps} ... (loop from position {result.loop_start})")
     if args.progress:
         sys.stderr.flush()
     return 0 if result is not None else 1
 
-
-def _num(q) -> str:
-    return str(q.numerator) if q.denominator == 1 else f"{q.numerator}/{q.denominator}"

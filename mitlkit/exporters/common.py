@@ -15,6 +15,7 @@ from fractions import Fraction
 from typing import Iterable
 
 from mitlkit.errors import InputError
+from mitlkit.logic.numbers import fraction_text as frac_text  # noqa: F401  (`p` or `p/q`, for comments and DOT labels)
 
 # UPPAAL (and C-like) keywords plus TChecker's reserved words: never used as generated names.
 RESERVED = frozenset(
@@ -91,8 +92,3 @@ class Namer:
         self._given[key] = ident
         return ident
 
-
-def frac_text(q: Fraction) -> str:
-    """A rational as `p` or `p/q` (for comments and DOT labels)."""
-    q = Fraction(q)
-    return str(q.numerator) if q.denominator == 1 else f"{q.numerator}/{q.denominator}"

@@ -71,7 +71,7 @@ def rational_from_text(text: str, *, signed: bool = False) -> Fraction:
         return _checked(Fraction(int(num or "0"), int(den)), sign)
     m = _DECIMAL.fullmatch(text)
     if m is None or not (m.group(2) or m.group(3)):
-        raise ValueError("not a number (expected an integer, a decimal like 0.25 or 1e3, or a ratio like 1/3)")
+        raise ValueError("not a number")
     sign, whole, frac, exp_sign, exp = m.group(1), m.group(2), (m.group(3) or "").rstrip("0"), m.group(4), m.group(5)
     if sign and not signed:
         raise ValueError("a sign is not allowed here")

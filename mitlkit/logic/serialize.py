@@ -134,7 +134,11 @@ def _build(node: Any, children: list[Formula], frame: int, path) -> Formula:
             raise InputError(path(frame), str(e)) from None
     cls = _CLASSES[node["op"]]
     if issubclass(cls, Temporal):
-        return cls(*children, interval_from_json(node.get("interval", {"lo": 0}), f"{path(frame)}.interval"))
+        try:  # the path is spelled out only for an error (building it for every node is quadratic)
+            interval = interval_from_json(node.get("interval", {"lo": 0}), ".interval")
+        except InputError as e:
+            raise InputError(path(frame) + e.where, e.message) from None
+        return cls(*children, interval)
     return cls(*children)
 
 

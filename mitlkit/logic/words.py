@@ -37,7 +37,7 @@ def to_fraction(value: Any, where: str) -> Fraction:
             return rational_from_text(value.strip(), signed=True)
         except ValueError as e:
             shown = value if len(value) <= 40 else value[:37] + "..."
-            raise InputError(where, f"expected a rational number like 3, 0.5 or 1/3, got {shown!r} ({e})") from None
+            raise InputError(where, f"expected a rational number like 3, 0.5, 1e-3 or 1/3, got {shown!r}: {e}") from None
     raise InputError(where, f"expected a number, got {type(value).__name__}")
 
 

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any
 
+from ..logic.numbers import fraction_text
 from ..logic.words import LassoWord, fraction_to_json
 
 PRODUCERS = {
@@ -135,7 +136,7 @@ class Plan:
 
     def summary(self) -> str:
         """A human summary: verdict, producing step, per-agent cells and satisfaction, per-step statistics."""
-        lines = [f"scenario {self.scenario}: horizon {self.horizon} steps of δt = {_num(self.dt)}"]
+        lines = [f"scenario {self.scenario}: horizon {self.horizon} steps of δt = {fraction_text(self.dt)}"]
         if self.found:
             lines.append(f"plan found by {PRODUCERS[self.produced_by]}")
             lines.append(f"after the horizon: {LOOP_KINDS[self.loop_kind]}")
@@ -157,6 +158,3 @@ class Plan:
                      f"total {self.total_seconds:.2f} s")
         return "\n".join(lines) + "\n"
 
-
-def _num(q: Fraction) -> str:
-    return str(q.numerator) if q.denominator == 1 else f"{q.numerator}/{q.denominator}"

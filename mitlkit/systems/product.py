@@ -60,6 +60,7 @@ from typing import Callable, Hashable, Iterable, Sequence
 
 from ..automata.tba import Edge, TimedBuchiAutomaton
 from ..errors import InputError, SearchBudgetExceeded
+from ..logic.numbers import fraction_text
 from .wts import TransitionSystem
 
 INF = math.inf  # the paper's "∞" clock value in decoded product states
@@ -576,7 +577,7 @@ class BuchiWTS:
     def state_name(self, code: int) -> str:
         s, auts = self.decode(code)
         def num(v):
-            return "inf" if v == INF else (str(v.numerator) if v.denominator == 1 else f"{v.numerator}/{v.denominator}")
+            return "inf" if v == INF else fraction_text(v)
         parts = []
         for aut, (q, nu) in zip(self.automata, auts):
             cl = ",".join(f"{c}={num(v)}" for c, v in zip(aut.clocks, nu))

@@ -5,6 +5,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Hashable
 
+from ..logic.numbers import fraction_text
 from ..logic.words import LassoWord, fraction_to_json
 from .product import INF, ProductState
 
@@ -111,10 +112,7 @@ class Run:
             locs = " ".join(self.locations[i][j] for i in range(len(self.locations)))
             lab = "{" + ",".join(sorted(self.word.letter(j))) + "}" if self.word.letter(j) else "∅"
             act = "" if self.actions[j] is None else f"  --{self.actions[j]}-->"
-            lines.append(f"{mark} {j:>3}  t={_num(tm):>8}  {str(s):<14} {lab:<12} [{locs}]{act}")
-        lines.append(f"      then back to position {self.loop_start}, every {_num(self.period)} time units")
+            lines.append(f"{mark} {j:>3}  t={fraction_text(tm):>8}  {str(s):<14} {lab:<12} [{locs}]{act}")
+        lines.append(f"      then back to position {self.loop_start}, every {fraction_text(self.period)} time units")
         return "\n".join(lines)
 
-
-def _num(q: Fraction) -> str:
-    return str(q.numerator) if q.denominator == 1 else f"{q.numerator}/{q.denominator}"

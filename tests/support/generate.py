@@ -1,5 +1,8 @@
 """Seeded random MITL formulas and lasso timed words, for differential tests and benchmarks.
 
+Test support, not part of the installed package: tests import `tests.support.generate` (pytest
+puts the repository root on the path, see pyproject.toml), benchmarks add the root themselves.
+
 Everything takes a `random.Random` and uses no global state, so `(seed, parameters)` replays a case.
 Interval ends and timestamps share one grid of small rationals (multiples of 1/2, with some 1/3 and
 1/4): timestamp differences then often fall exactly on interval ends, where strict and non-strict
@@ -8,18 +11,15 @@ bounds differ — the boundary cases a translator most easily gets wrong.
 from __future__ import annotations
 
 import random
-import signal
-import threading
 from fractions import Fraction
-from typing import Callable, Sequence, TypeVar
+from typing import Sequence
 
-from .ast import (
+from mitlkit.logic.ast import (
     FALSE, TRUE, Always, And, Atom, Eventually, Formula, Iff, Implies, Interval, Next, Not, Or, Release, Until,
 )
-from .words import LassoWord
+from mitlkit.logic.words import LassoWord
 
 F = Fraction
-T = TypeVar("T")
 
 #: Interval ends: integers, halves and values equal to typical timestamp differences.
 ENDS: tuple[Fraction, ...] = (F(0), F(1, 2), F(1), F(3, 2), F(2), F(5, 2), F(3), F(4))
@@ -158,37 +158,3 @@ def random_case(
     rng = random.Random(seed)
     formula = random_formula(rng, atoms, depth, max_temporal=max_temporal)
     return formula, tuple(random_lasso_word(rng, atoms) for _ in range(n_words))
-
-
-class TimeLimitExceeded(Exception):
-    """`call_with_time_limit` stopped a call that ran longer than its limit."""
-
-
-def call_with_time_limit(limit: float | None, fn: Callable[..., T], *args, **kwargs) -> T:
-    """`fn(*args, **kwargs)`, stopped with `TimeLimitExceeded` after `limit` seconds of CPU time.
-
-    For the differential harness (tests, benchmarks): a few random formulas compile to huge
-    automata and are set aside rather than stalling a run. The limit is on this process's CPU
-    time (ITIMER_VIRTUAL), so a busy machine does not change which calls are stopped. Without a
-    limit, off the main thread or without the timer, `fn` simply runs. An alarm that fires while
-    the call is returning is reported as exceeded too; the previous handler is always restored.
-    """
-    if (limit is None or not hasattr(signal, "setitimer") or not hasattr(signal, "SIGVTALRM")
-            or threading.current_thread() is not threading.main_thread()):
-        return fn(*args, **kwargs)
-    armed = [True]
-
-    def alarm(_signum, _frame):
-        if armed[0]:
-            raise TimeLimitExceeded(f"took more than {limit} s of CPU time")
-
-    old = signal.signal(signal.SIGVTALRM, alarm)
-    try:
-        try:
-            signal.setitimer(signal.ITIMER_VIRTUAL, limit)
-            return fn(*args, **kwargs)
-        finally:
-            armed[0] = False  # an alarm before this line still raises TimeLimitExceeded; none after
-    finally:
-        signal.setitimer(signal.ITIMER_VIRTUAL, 0)
-        signal.signal(signal.SIGVTALRM, old)

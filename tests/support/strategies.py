@@ -1,4 +1,4 @@
-"""Hypothesis strategies for formulas, intervals and lasso words (needs the `test` extra).
+"""Hypothesis strategies for formulas, intervals and lasso words (test support; needs the `test` extra).
 
 Reusable by any test: `formulas()` covers every operator and interval kind; `lasso_words()` makes
 words whose timestamps often fall on small rationals, so interval ends are hit exactly.
@@ -9,10 +9,10 @@ from fractions import Fraction
 
 from hypothesis import strategies as st
 
-from .ast import (
+from mitlkit.logic.ast import (
     FALSE, TRUE, Always, And, Atom, Eventually, Formula, Iff, Implies, Interval, Next, Not, Or, Release, Until,
 )
-from .words import LassoWord
+from mitlkit.logic.words import LassoWord
 
 ATOMS = ("p", "q", "r")
 
