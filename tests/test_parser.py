@@ -5,11 +5,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mitlkit.errors import MitlkitError, MitlSyntaxError
+from mitlkit.errors import InputError, MitlkitError, MitlSyntaxError
 from mitlkit.logic.ast import (
-    FALSE, TRUE, Always, And, Atom, Eventually, Iff, Implies, Interval, Next, Not, Or, Release, Until,
+    FALSE, TRUE, Always, And, Atom, Eventually, Formula, Iff, Implies, Interval, Next, Not, Or, Release, Until,
 )
-from mitlkit.logic.parser import parse
+from mitlkit.logic.limits import MAX_FORMULA_DEPTH
+from mitlkit.logic.parser import _parser, parse
 from tests.support.strategies import formulas
 
 p, q, r, s = Atom("p"), Atom("q"), Atom("r"), Atom("s")
@@ -54,6 +55,9 @@ p, q, r, s = Atom("p"), Atom("q"), Atom("r"), Atom("s")
         ("G[1/3,2/3) x_1.y", Always(Atom("x_1.y"), Interval(Fraction(1, 3), Fraction(2, 3), True, False))),
         ("p U[0,3] q", Until(p, q, Interval(0, 3, True, True))),
         ("X[0,1) q", Next(q, Interval(0, 1, True, False))),
+        ("F[0,1e3] p", Eventually(p, Interval(0, 1000, True, True))),
+        ("F[1.5E-1,2e+0) p", Eventually(p, Interval(Fraction(3, 20), 2, True, False))),
+        ("F[.5,7.) p", Eventually(p, Interval(Fraction(1, 2), 7, True, False))),
     ],
 )
 def test_syntax(text, expected):
@@ -109,6 +113,10 @@ def test_default_interval_is_printed_as_nothing():
         ("F[1,inf] p", 8, "unexpected"),
         ("(p", 3, "end of formula"),
         ("p q", 3, "unexpected"),
+        ("F[0,1e1000] p", 5, "MAX_CONSTANT_DIGITS"),
+        ("F[1/0,2] p", 3, "zero denominator"),
+        ("F[0,1/3e2] p", 8, "unexpected"),
+        ("F[0,1e] p", 6, "unexpected e"),
     ],
 )
 def test_syntax_errors_point_at_the_problem(text, column, fragment):
@@ -150,3 +158,58 @@ def test_random_unicode_raises_only_syntax_errors(text):
 @given(formulas())
 def test_print_parse_round_trip(f):
     assert parse(str(f)) == f
+
+
+def test_non_text_is_an_input_error():
+    with pytest.raises(InputError):
+        parse(123)
+
+
+def test_the_parser_is_built_once():
+    parse("p")
+    parse("q U r")
+    assert _parser.cache_info().currsize == 1 and _parser.cache_info().misses <= 1
+
+
+# -- fuzz: any text gives a Formula or a MitlkitError, never another exception ------------------
+
+def _parses_or_refuses(text: str) -> None:
+    try:
+        f = parse(text)
+    except MitlkitError:
+        return
+    assert isinstance(f, Formula)
+    assert parse(str(f)) is f
+
+
+PIECES = ["p", "q", "x_1.y", "true", "false", " ", "\n", "(", ")", "[", "]", ",", "!", "~", "&&", "||", "->", "<->",
+          "X", "F", "G", "U", "R", "inf", "∞", "◇", "1", "0", "2.5", "1e3", "e", "E-7", "/", ".", "+", "-", "9" * 60]
+
+
+@settings(max_examples=400, deadline=None)
+@given(st.lists(st.sampled_from(PIECES), max_size=30).map(" ".join))
+def test_fuzz_token_soup(text):
+    _parses_or_refuses(text)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.text(max_size=40))
+def test_fuzz_any_unicode(text):
+    _parses_or_refuses(text)
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.sampled_from(["(", "!", "F ", "G[1,2) ", "X[0,1] ", "p U ", "p && ", "q <-> ", "p -> "]),
+       st.integers(0, 1_000) | st.sampled_from([MAX_FORMULA_DEPTH - 1, MAX_FORMULA_DEPTH, MAX_FORMULA_DEPTH + 1]),
+       st.sampled_from(["p", "p)", "(p", ""]))
+def test_fuzz_deep_nesting(prefix, n, core):
+    closing = ")" * n if prefix == "(" else ""
+    _parses_or_refuses(prefix * n + core + closing)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.text("0123456789", min_size=1, max_size=3000), st.sampled_from(["", "e", "e-", "E+", ".", "/"]),
+       st.text("0123456789", max_size=2000))
+def test_fuzz_huge_numbers(digits, joint, tail):
+    _parses_or_refuses(f"F[0,{digits}{joint}{tail}] p")
+    _parses_or_refuses(f"G({digits}{joint}{tail},inf) p")
