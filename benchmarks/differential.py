@@ -56,7 +56,7 @@ class Tally:
         self.reports.extend(other.reports)
 
 
-def run_case(task: tuple[int, int, int, int, int | None, float, int]) -> tuple[int, Tally]:
+def run_case(task: tuple[int, int, int, int, int | None, int, int]) -> tuple[int, Tally]:
     """Compile one random formula and compare acceptance with the semantics on its words."""
     from mitlkit.automata.compile import compile_tba
 

@@ -1,6 +1,6 @@
 """Timed words: finite `TimedWord`s and ultimately periodic `LassoWord`s `u · v^ω` with a time shift.
 
-Times are exact `Fraction`s. Loaded from JSON/TOML (the README's Files section) with validation that names the
+Times are exact `Fraction`s. Loaded from JSON/TOML (README.md, section Files) with validation that names the
 offending entry.
 """
 from __future__ import annotations
@@ -10,7 +10,7 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
-from ..datafiles import read_data
+from ..datafiles import check_keys, read_data
 from ..errors import InputError
 from .numbers import fraction_to_json, rational_from_text
 
@@ -158,9 +158,7 @@ class LassoWord:
     def from_json(cls, obj: Any, where: str = "word") -> "LassoWord":
         if not isinstance(obj, dict):
             raise InputError(where, 'expected an object {"prefix": [...], "loop": [...], "shift": P}')
-        unknown = set(obj) - {"prefix", "loop", "shift"}
-        if unknown:
-            raise InputError(f"{where}.{sorted(unknown)[0]}", "unknown key (allowed: prefix, loop, shift)")
+        check_keys(obj, ("prefix", "loop", "shift"), where)
         for key in ("loop", "shift"):
             if key not in obj:
                 raise InputError(f"{where}.{key}", "missing")
