@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 
 
 def add_parser(sub) -> None:
@@ -18,15 +17,16 @@ def run(args: argparse.Namespace) -> int:
 
     f = parse(args.formula)
     if args.nnf:
+        from ..logic.limits import check_limits
         from ..logic.normal import to_nnf
 
-        f = to_nnf(f)
+        f = check_limits(to_nnf(f), "negation normal form")  # its tree can be exponentially larger
     if args.json:
-        from ..logic.serialize import formula_to_json
+        from ..logic.serialize import formula_to_json, json_text
 
-        print(json.dumps({"formula": str(f), "tree": formula_to_json(f), "atoms": sorted(f.atoms()),
-                          "largest_constant": str(f.largest_constant()), "denominator_lcm": f.denominator_lcm()},
-                         indent=2))
+        print(json_text({"formula": str(f), "tree": formula_to_json(f), "atoms": sorted(f.atoms()),
+                         "largest_constant": str(f.largest_constant()), "denominator_lcm": f.denominator_lcm()},
+                        indent=2))
     else:
         print(f)
     return 0

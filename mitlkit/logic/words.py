@@ -5,7 +5,6 @@ offending entry.
 """
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
@@ -13,14 +12,18 @@ from typing import Any, Iterable, Sequence
 
 from ..datafiles import check_keys, read_data
 from ..errors import InputError
+from .numbers import fraction_to_json, rational_from_text
 
 Letter = frozenset  # a set of atomic propositions
 Entry = tuple[Fraction, frozenset]
-_EXPONENT = re.compile(r"[eE]\s*([+-]?\d{1,5000})")
 
 
 def to_fraction(value: Any, where: str) -> Fraction:
-    """An exact rational from an int, a decimal number (read as written) or a string like "1/3"."""
+    """An exact rational from an int, a decimal number (read as written) or a string like "1/3" or "1e-3".
+
+    Strings are read by `mitlkit.logic.numbers.rational_from_text` (with a sign), so their size is
+    bounded by `MAX_CONSTANT_DIGITS`.
+    """
     if isinstance(value, bool):
         raise InputError(where, f"expected a number, got {value!r}")
     if isinstance(value, (int, Fraction)):
@@ -30,19 +33,12 @@ def to_fraction(value: Any, where: str) -> Fraction:
             raise InputError(where, f"expected a finite number, got {value!r}")
         return Fraction(repr(value))
     if isinstance(value, str):
-        if len(value) > 10_000 or any(abs(int(e)) > 4300 for e in _EXPONENT.findall(value)):
-            raise InputError(where, f"{value[:40]!r}{'...' if len(value) > 40 else ''} is too long (at most "
-                             "10000 characters) or has an exponent beyond ±4300")
         try:
-            return Fraction(value.strip())
-        except (ValueError, ZeroDivisionError):
-            raise InputError(where, f"expected a rational number like 3, 0.5 or 1/3, got {value!r}") from None
+            return rational_from_text(value.strip(), signed=True)
+        except ValueError as e:
+            shown = value if len(value) <= 40 else value[:37] + "..."
+            raise InputError(where, f"expected a rational number like 3, 0.5, 1e-3 or 1/3, got {shown!r}: {e}") from None
     raise InputError(where, f"expected a number, got {type(value).__name__}")
-
-
-def fraction_to_json(q: Fraction) -> int | str:
-    """Integers as JSON numbers, other rationals as exact strings "p/q"."""
-    return q.numerator if q.denominator == 1 else f"{q.numerator}/{q.denominator}"
 
 
 def _entries(raw: Any, where: str) -> tuple[Entry, ...]:
