@@ -15,6 +15,10 @@ Public interface (stable; the planner builds on it)::
     ab.input_bound_margin(i, cell, neighbour_cells) -> float    # DESIGN §6 check (≥ 0: holds)
     ab.joint_input_bound_margins(joint) -> np.ndarray          # joint check, one margin per agent
     ab.transition_law(i, cell, neighbour_cells, target) -> TransitionLaw   # feedback of a step
+    ab.successor_cover(i, cells, neighbour_cell_sets) -> tuple[int, ...]   # over sets, never enumerated
+    ab.reachable_cells_by_step(horizon) -> tuple[tuple[frozenset[int], ...], ...]  # [k][i] ⊇ R_i(k)
+    ab.reachable_cover() -> tuple[frozenset[int], ...]    # per agent, ⊇ every cell of any run of T_p
+    ab.neighbour_moves(i, cells, neighbour_cell_sets) -> {cell: [(configuration, target), ...]}
 
 Transition (Def. indiv_WTS): from configuration (l_i, l_J) with reference points c (cell centres),
 `l_i → l'` iff int(S_l') meets B(c_i + δt f_i(c_i, c_J), λ v_max δt), duration δt. The feedback
@@ -50,6 +54,7 @@ from ..errors import InputError
 from ..scenario import Scenario
 from ..systems.wts import WTS, Transition
 from .cells import GridDecomposition
+from .cover import SuccessorCover
 from .dynamics import GraphConstants, conditions, coupling
 
 HORIZON_ACTION = "horizon"
@@ -139,6 +144,8 @@ class Abstraction:
         np.fill_diagonal(self._adjacency, 0.0)
         self._observed: dict[int, dict[tuple, tuple[int, ...]]] | None = None
         self._observed_horizon: int | None = None
+        self._cover: SuccessorCover | None = None
+        self._fixpoint: tuple[frozenset[int], ...] | None = None
         self.build_seconds = time.perf_counter() - t0
 
     # -- basic accessors ---------------------------------------------------------------------------
@@ -290,6 +297,88 @@ class Abstraction:
         alpha = 0.5 if span == 0 else min(0.5, (r - dist) / (2 * span))
         y = q + alpha * (ct - q)
         return TransitionLaw(self.cells.centres[cell].copy(), self.drift(cell, neighbour_cells), y, self._dt)
+
+    # -- successor covers over sets of neighbour cells (cover.py) ------------------------------------
+    @property
+    def cover(self) -> SuccessorCover:
+        """The Minkowski-sum machinery behind `successor_cover` (built on first use)."""
+        if self._cover is None:
+            self._cover = SuccessorCover(self)
+        return self._cover
+
+    def successor_cover(self, i: int, cells: int | Iterable[int], neighbour_cell_sets: Sequence[Iterable[int]],
+                        method: str = "exact") -> tuple[int, ...]:
+        """Agent i's successor cells from `cells` over every configuration drawn from the per-neighbour sets.
+
+        Sound: contains `geometric_successors(l_i, l_J)` (hence `successors_under`) for every l_i in
+        `cells` and l_j in `neighbour_cell_sets[j]` (in `neighbours(i)` order), without enumerating
+        those configurations. method "exact" (Minkowski sum of the neighbours' centre sets by mask
+        convolution; exact on grids whose cell centres lie on a lattice, else larger by the rounding
+        bound) or "hull" (interval hull of the sum; coarser, O(cells)). See `cover.py`.
+
+        Raises:
+            ValueError: wrong number of neighbour sets or unknown method.
+            MemoryBudgetExceeded: the Minkowski-sum mask would be too large.
+
+        Examples:
+            >>> ab.successor_cover(1, ab.initial_cell(1), [{ab.initial_cell(0)}, {ab.initial_cell(2)}])  # doctest: +SKIP
+        """
+        own = [int(cells)] if isinstance(cells, (int, np.integer)) else list(cells)
+        sets = [list(s) for s in neighbour_cell_sets]
+        return tuple(int(c) for c in self.cover.successor_cover(i, own, sets, method))
+
+    def neighbour_moves(self, i: int, cells: Iterable[int], neighbour_cell_sets: Sequence[Iterable[int]]
+                        ) -> dict[int, list[tuple[tuple[int, ...], int]]]:
+        """Per own cell, each geometric successor over the sets once with a configuration producing it."""
+        return self.cover.neighbour_moves(i, list(cells), [list(s) for s in neighbour_cell_sets])
+
+    def reachable_cells_by_step(self, horizon: int, method: str = "exact", progress: Callable[[int], None] | None = None
+                                ) -> tuple[tuple[frozenset[int], ...], ...]:
+        """Per step k = 0..horizon and agent i a set ⊇ R_i(k), the cells agent i occupies at step k of runs of T_p.
+
+        R_i(0) = {initial cell}, R_i(k+1) = successor_cover(i, R_i(k), [R_j(k)]_j): by induction every
+        joint state reachable in k steps has l_i ∈ R_i(k). Cost per step polynomial in the set sizes.
+        """
+        layers = [tuple(frozenset({c}) for c in self._init)]
+        for k in range(horizon):
+            cur = layers[-1]
+            layers.append(tuple(frozenset(self.successor_cover(i, cur[i], [cur[j] for j in self._nbrs[i]], method))
+                                for i in range(self.N)))
+            if progress is not None:
+                progress(k + 1)
+        return tuple(layers)
+
+    def reachable_cover(self, method: str = "exact", progress: Callable[[int], None] | None = None
+                        ) -> tuple[frozenset[int], ...]:
+        """Per agent a time-invariant set of cells containing every cell it occupies at any step of any run of T_p.
+
+        The least fixpoint of X_i ⊇ {initial cell} ∪ successor_cover(i, X_i, [X_j]_j): closed under
+        every agent's successors, so (by induction on the step) no run of T_p leaves X_1 × … × X_N.
+        Monotone over finitely many cells, so it terminates; only agents whose own or neighbours'
+        sets grew are recomputed. Cached for method "exact".
+        """
+        if method == "exact" and self._fixpoint is not None:
+            return self._fixpoint
+        X = [frozenset({c}) for c in self._init]
+        changed = set(range(self.N))
+        rounds = 0
+        while changed:
+            todo = sorted({i for i in range(self.N) if i in changed or any(j in changed for j in self._nbrs[i])})
+            changed = set()
+            new = list(X)
+            for i in todo:
+                grown = X[i].union(self.successor_cover(i, X[i], [X[j] for j in self._nbrs[i]], method))
+                if len(grown) > len(X[i]):
+                    new[i] = grown
+                    changed.add(i)
+            X = new
+            rounds += 1
+            if progress is not None:
+                progress(rounds)
+        out = tuple(X)
+        if method == "exact":
+            self._fixpoint = out
+        return out
 
     # -- transition systems ------------------------------------------------------------------------
     def product_wts(self) -> "ProductWTS":

@@ -60,15 +60,12 @@ def neighbour_reachable_cells(ab: Abstraction, horizon: int) -> tuple[list[list[
     cells): allowed[i][k] maps a cell to [(configuration, (target,))], one configuration per target
     (the first found), and cells[k][i] = R_i(k). By induction on k, every joint state reachable in
     T_p in k steps has l_i ∈ R_i(k), and its moves are allowed: an over-approximation of agent i's
-    projection of T_p that never builds T_p. Successor cells come from one batched ball query per
-    agent and step (`GridDecomposition.cells_meeting_balls`) with the radius enlarged by 1e-9
-    relative, so rounding can only add cells; in "agent" well-posedness mode `successors_under`
-    is called per configuration instead (its input-bound check removes transitions).
+    projection of T_p that never builds T_p. The moves come from `Abstraction.neighbour_moves`
+    (Minkowski sums of the neighbours' cell sets, never enumerating their combinations; each
+    listed configuration is checked); in "agent" well-posedness mode `successors_under` is called
+    per configuration instead (its input-bound check removes transitions).
     """
     N = ab.N
-    centres = ab.cells.centres
-    dt = float(ab.dt)
-    radius = ab.ball_radius * (1 + 1e-9) + 1e-12
     cells: list[list[set[int]]] = [[{ab.initial_cell(i)} for i in range(N)]]
     per_agent: list[list[dict[int, list]]] = [[] for _ in range(N)]
     for k in range(horizon):
@@ -76,10 +73,10 @@ def neighbour_reachable_cells(ab: Abstraction, horizon: int) -> tuple[list[list[
         for i in range(N):
             nbrs = ab.neighbours(i)
             own = np.array(sorted(cells[k][i]), dtype=np.int64)
-            combos = np.array(list(itertools.product(*(sorted(cells[k][j]) for j in nbrs))), dtype=np.int64)
-            combos = combos.reshape(len(combos), len(nbrs))
             layer: dict[int, list] = {}
             if ab.well_posedness == "agent":
+                combos = np.array(list(itertools.product(*(sorted(cells[k][j]) for j in nbrs))), dtype=np.int64)
+                combos = combos.reshape(len(combos), len(nbrs))
                 for cell in own.tolist():
                     seen: dict[int, tuple] = {}
                     for combo in combos.tolist():
@@ -88,22 +85,11 @@ def neighbour_reachable_cells(ab: Abstraction, horizon: int) -> tuple[list[list[
                     if seen:
                         layer[cell] = [(a, (t,)) for t, a in sorted(seen.items())]
                         nxt[i].update(seen)
-            else:
-                m = len(combos)
-                S = centres[combos].sum(axis=1) if len(nbrs) else np.zeros((1, centres.shape[1]))
-                C = centres[own]                                            # (a, n)
-                P = C[:, None, :] + dt * (S[None, :, :] - len(nbrs) * C[:, None, :])
-                ids, counts = ab.cells.cells_meeting_balls(P.reshape(-1, centres.shape[1]), radius)
-                rows = np.repeat(np.arange(len(counts)), counts)
-                if len(rows):
-                    cell_of = own[rows // m]
-                    key = cell_of * len(centres) + ids
-                    _, first = np.unique(key, return_index=True)
-                    for r in first.tolist():
-                        cell, t = int(own[rows[r] // m]), int(ids[r])
-                        action = (cell, *combos[rows[r] % m].tolist())
-                        layer.setdefault(cell, []).append((action, (t,)))
-                        nxt[i].add(t)
+            else:  # Minkowski sums of the neighbours' cell sets: no enumeration (abstraction/cover.py)
+                moves = ab.neighbour_moves(i, own.tolist(), [cells[k][j] for j in nbrs])
+                for cell, lst in moves.items():
+                    layer[cell] = [(a, (t,)) for a, t in lst]
+                    nxt[i].update(t for _, t in lst)
             per_agent[i].append(layer)
         cells.append(nxt)
     return per_agent, cells

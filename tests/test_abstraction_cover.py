@@ -1,0 +1,146 @@
+"""Successor covers over sets of neighbour cells (mitlkit/abstraction/cover.py) against brute-force enumeration."""
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+from mitlkit.abstraction import Abstraction
+from mitlkit.abstraction.cover import minkowski
+from mitlkit.scenario import scenario_from_dict
+
+
+def scenario(edges, n_agents, *, v_max=8.0, lam=0.5, d_max=0.4, cuts=(), size=2.0, dt="0.1"):
+    """A small scenario; `cuts` adds service boxes whose edges refine (and unevenly split) the grid."""
+    agents = [{"name": f"a{i}", "position": [0.2 + 1.5 * size * i / (3 * n_agents), 0.3 + 0.1 * i],
+               "services": [f"h{i}"], "formula": f"F[0,1] h{i}"} for i in range(n_agents)]
+    services = {f"h{i}": {"lower": [0.0, 0.0], "upper": [size / 4, size / 4]} for i in range(n_agents)}  # grid lines
+    services.update({f"s{i}": {"lower": list(lo), "upper": list(hi)} for i, (lo, hi) in enumerate(cuts)})
+    return scenario_from_dict({
+        "name": "cover", "dimension": 2, "v_max": v_max, "lambda": lam, "d_max": d_max, "dt": dt, "horizon": 3,
+        "workspace": {"lower": [0.0, 0.0], "upper": [size, size]}, "agents": agents, "services": services,
+        "graph": {"edges": [list(e) for e in edges]}})
+
+
+UNIFORM = scenario([(0, 1), (1, 2)], 3)
+UNEVEN = scenario([(0, 1), (1, 2)], 3, cuts=[((0.0, 1.45), (0.55, 1.85)), ((0.85, 1.05), (1.15, 1.35))])
+STAR = scenario([(0, k) for k in range(1, 5)], 5, v_max=4.0, lam=0.4, d_max=0.36)
+
+
+def enumerate_successors(ab, i, own, sets):
+    """The definition: the union of geometric successors over every configuration drawn from the sets."""
+    out = set()
+    for cell in own:
+        for combo in itertools.product(*[sorted(s) for s in sets]):
+            out.update(ab.geometric_successors(cell, combo))
+    return out
+
+
+def cell_sets(ab, k):
+    return st.lists(st.sets(st.integers(0, len(ab.cells) - 1), min_size=1, max_size=6), min_size=k, max_size=k)
+
+
+@pytest.mark.parametrize("sc", [UNIFORM, UNEVEN], ids=["uniform", "uneven"])
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(data=st.data())
+def test_cover_contains_every_enumerated_successor(sc, data):
+    ab = Abstraction(sc)
+    i = data.draw(st.sampled_from(range(ab.N)))
+    own = data.draw(st.sets(st.integers(0, len(ab.cells) - 1), min_size=1, max_size=3))
+    sets = data.draw(cell_sets(ab, len(ab.neighbours(i))))
+    brute = enumerate_successors(ab, i, own, sets)
+    exact = set(ab.successor_cover(i, own, sets))
+    hull = set(ab.successor_cover(i, own, sets, method="hull"))
+    assert brute <= exact and brute <= hull
+    if ab.cover.lattice.error.max() == 0 and len(own) == 1:
+        # exact on a lattice grid: nothing beyond balls enlarged by the 1e-9 rounding slack
+        wide = set()
+        for combo in itertools.product(*[sorted(s) for s in sets]):
+            p, r = ab.ball(next(iter(own)), combo)
+            wide.update(ab.cells.cells_meeting_ball(p, r * (1 + 1e-6)).tolist())
+        assert exact <= wide
+
+
+def test_uniform_grid_is_an_exact_lattice_and_uneven_one_is_not():
+    assert Abstraction(UNIFORM).cover.lattice.error.max() == 0
+    assert Abstraction(UNEVEN).cover.lattice.error.max() > 0
+
+
+def test_star_centre_with_four_neighbour_sets_matches_enumeration():
+    ab = Abstraction(STAR)
+    rng = np.random.default_rng(3)
+    sets = [set(rng.choice(len(ab.cells), 5, replace=False).tolist()) for _ in range(4)]
+    own = {ab.initial_cell(0)}
+    assert set(ab.successor_cover(0, own, sets)) == enumerate_successors(ab, 0, own, sets)
+
+
+def test_folded_cover_of_many_own_cells_is_sound():
+    """Many own cells and sums take the folded (distance-transform) path; still a superset."""
+    ab = Abstraction(UNEVEN)
+    all_cells = range(len(ab.cells))
+    sets = [set(all_cells), set(all_cells)]
+    own = set(range(0, len(ab.cells), 3))
+    assert len(own) * len(minkowski(ab.cover._factors(sets), 2).points) > 4096
+    got = set(ab.successor_cover(1, own, sets))
+    sample = [tuple(x) for x in np.random.default_rng(0).integers(0, len(ab.cells), (300, 2))]
+    brute = set()
+    for cell in own:
+        for combo in sample:
+            brute.update(ab.geometric_successors(cell, combo))
+    assert brute <= got
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.lists(st.sets(st.tuples(st.integers(0, 6), st.integers(0, 6)), min_size=1, max_size=5), min_size=1, max_size=4))
+def test_minkowski_sum_of_masks_and_witnesses(point_sets):
+    factors = [(np.arange(len(s)), np.array(sorted(s), dtype=np.int64)) for s in point_sets]
+    total = minkowski(factors, 2)
+    expected = {tuple(map(int, np.sum(c, axis=0))) for c in itertools.product(*[f[1] for f in factors])}
+    assert {tuple(p) for p in total.points.tolist()} == expected
+    wit = total.witnesses()
+    for p, w in zip(total.points, wit):
+        assert np.array_equal(sum(f[1][k] for f, k in zip(factors, w)), p)
+
+
+@pytest.mark.parametrize("sc", [UNIFORM, UNEVEN], ids=["uniform", "uneven"])
+def test_neighbour_moves_are_real_and_complete(sc):
+    ab = Abstraction(sc)
+    rng = np.random.default_rng(1)
+    own = set(rng.choice(len(ab.cells), 4, replace=False).tolist())
+    sets = [set(rng.choice(len(ab.cells), 4, replace=False).tolist()) for _ in ab.neighbours(1)]
+    moves = ab.neighbour_moves(1, own, sets)
+    for cell in own:
+        got = {t for _, t in moves.get(cell, [])}
+        assert got == enumerate_successors(ab, 1, {cell}, sets)
+        for conf, t in moves.get(cell, []):
+            assert conf[0] == cell and all(c in s for c, s in zip(conf[1:], sets))
+            assert t in ab.geometric_successors(cell, conf[1:])
+
+
+def test_per_step_covers_contain_the_exact_reachable_layers():
+    ab = Abstraction(scenario([(0, 1), (1, 2)], 3, v_max=4.0, lam=0.3, d_max=0.5))
+    layers = ab.reachable_cells_by_step(3)
+    frontier = {ab.initial_configuration()}
+    pw = ab.product_wts()
+    for k in range(1, 4):
+        frontier = {t for s in frontier for _, t, _ in pw.successors(s)}
+        for i in range(ab.N):
+            assert {s[i] for s in frontier} <= layers[k][i]
+    cover = ab.reachable_cover()
+    for k in range(4):
+        for i in range(ab.N):
+            assert layers[k][i] <= cover[i]
+    # closed: no agent leaves its cover from any combination of covered cells
+    for i in range(ab.N):
+        assert set(ab.successor_cover(i, cover[i], [cover[j] for j in ab.neighbours(i)])) <= cover[i]
+
+
+def test_cover_argument_errors():
+    ab = Abstraction(UNIFORM)
+    with pytest.raises(ValueError, match="neighbours"):
+        ab.successor_cover(1, 0, [{0}])
+    with pytest.raises(ValueError, match="method"):
+        ab.successor_cover(0, 0, [{0}], method="magic")
+    assert ab.successor_cover(0, 0, [set()]) == ()
