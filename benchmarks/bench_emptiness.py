@@ -1,6 +1,8 @@
 """Benchmark: exhaustive emptiness search of a grid WTS × the TBA of a nested formula.
 
     python3 benchmarks/bench_emptiness.py [--n 160] [--bound 12] [--repeat 1] [--compiled]
+    python3 benchmarks/bench_emptiness.py --graphs      # SCC implementations of mitlkit.graphs
+    python3 benchmarks/bench_emptiness.py --chain 100000 [--baseline OLD_CHECKOUT]
 
 The WTS is an n×n grid (moves to the 4 neighbours and staying, weight 1); cells on every 7th
 diagonal are labelled `p` (a request), cells in every 6th column `q` (service). The formula is the
@@ -11,6 +13,12 @@ exhaustive Couvreur search and its on-the-fly "first", a plain Python breadth-fi
 "first" search of an EMPTY product of the same size (the response TBA together with a Büchi
 automaton for "infinitely often r", r labelling no cell: generalized Büchi with two automata), by
 every engine, which must explore everything to prove emptiness.
+`--graphs` times the strongly-connected-component implementations `mitlkit.graphs` chose between
+(its iterative Tarjan, networkx, scipy's csgraph including the sparse-matrix construction) on
+random successor lists of 100 to 300,000 ids. `--chain N` times `mitlkit check --wts chainN.json
+'F goal'` (a chain s0 → … → s(N−1) with `goal` at the end: building, re-checking and printing a
+witness of N positions) in a fresh process, and with `--baseline DIR` the same command run from
+another checkout (e.g. the main branch before a change), printing the ratio.
 Reports product states/second (by wall clock and by the process's CPU time, which stays
 meaningful when other jobs share the cores), peak traced memory (tracemalloc) and bytes per stored state, plus
 the maximum resident set size of the process (resource).
@@ -85,7 +93,14 @@ def main(argv=None) -> int:
     ap.add_argument("--compiled", action="store_true", help="use compile_tba('G (p -> F[0,b] q)')")
     ap.add_argument("--no-memory", action="store_true", help="skip the tracemalloc run (it slows Python down)")
     ap.add_argument("--skip-dfs", action="store_true", help="skip the (slower) exhaustive dfs-engine run")
+    ap.add_argument("--graphs", action="store_true", help="time the SCC implementations instead")
+    ap.add_argument("--chain", type=int, metavar="N", help="time `check` on a chain WTS of N states instead")
+    ap.add_argument("--baseline", metavar="DIR", help="with --chain: also time the checkout DIR")
     args = ap.parse_args(argv)
+    if args.graphs:
+        return bench_graphs()
+    if args.chain:
+        return bench_chain(args.chain, args.baseline)
     if args.compiled:
         from mitlkit.automata.compile import compile_tba
         from mitlkit.logic.parser import parse
@@ -152,6 +167,42 @@ def main(argv=None) -> int:
     print(f"# max resident set size {rss / 1024:.1f} MiB")
     return 0
 
+
+def bench_graphs() -> int:
+    """SCCs of random successor lists: mitlkit.graphs' Tarjan and scipy paths vs networkx."""
+    import random
+
+    import networkx as nx
+
+    from mitlkit.graphs import SCIPY_FROM, scipy_components, tarjan_components
+
+    def with_networkx(adj):
+        g = nx.DiGraph()
+        g.add_nodes_from(range(len(adj)))
+        g.add_edges_from((v, t) for v, a in enumerate(adj) for t in a)
+        return list(nx.strongly_connected_components(g))
+
+    print(f"# python {sys.version.split()[0]}, {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f}; "
+          f"random successor lists, 3 per id (30% random, else the next id); CPU ms per call; "
+          f"mitlkit.graphs switches to scipy from {SCIPY_FROM} ids")
+    print(f"{'ids':>9}{'tarjan':>10}{'networkx':>10}{'scipy':>10}{'nx/tarjan':>11}{'scipy/tarjan':>14}")
+    for n in (100, 300, 1_000, 3_000, 10_000, 300_000):
+        rng = random.Random(1)
+        adj = [sorted({rng.randrange(n) if rng.random() < 0.3 else min(n - 1, v + 1) for _ in range(3)})
+               for v in range(n)]
+        reps = max(1, 30_000 // n)
+        times, counts = [], []
+        for fn in (tarjan_components, with_networkx, scipy_components):
+            fn(adj)  # warm-up (imports)
+            t0 = time.process_time()
+            for _ in range(reps):
+                out = fn(adj)
+            times.append((time.process_time() - t0) / reps * 1e3)
+            counts.append(len(out))
+        assert len(set(counts)) == 1, f"the implementations disagree: {counts}"
+        t, x, c = times
+        print(f"{n:>9}{t:>10.2f}{x:>10.2f}{c:>10.2f}{x / t:>11.1f}{c / t:>14.2f}")
+    return 0
 
 if __name__ == "__main__":
     raise SystemExit(main())

@@ -9,21 +9,24 @@ of the compiler's pruning and of the planner share one implementation each:
   accepting SCC or listing all of them), `shortest_path` (breadth-first or Dijkstra inside a
   predicate), `accepting_cycle` (legs through every acceptance set and back), `closure`
   (everything reachable from a set);
-- explicit graphs as successor lists over ids `0..n-1`: `strongly_connected_components`,
-  `accepting_components` (non-trivial SCCs meeting every acceptance set);
+- explicit graphs as successor lists over ids `0..n-1`: `strongly_connected_components`
+  (iterative Tarjan or scipy by size), `accepting_components` (non-trivial SCCs meeting every acceptance set);
 - sparse matrices (the batch engine's numpy graphs): `csr_accepting_sccs` (scipy's SCCs),
   `csr_bfs_path`, `csr_accepting_cycle`, `unwind_predecessors`.
 
-Why not networkx/scipy everywhere: `benchmarks/bench_emptiness.py --graphs` measures them. On the
-explicit graphs the package builds (successor lists of a few thousand to a million ids) scipy's C
-SCC, including building its CSR matrix, is the fastest and is used for
-`strongly_connected_components`; networkx is 5–10 times slower than both. The on-the-fly
-searches cannot use either library (the graph does not exist before the search, and the first
-accepting SCC usually ends the search long before the whole graph is known), hence one iterative
-Couvreur search. Nothing here recurses: graphs with millions of states are fine.
+Why not networkx/scipy everywhere: `benchmarks/bench_emptiness.py --graphs` measures them on
+random successor lists (CPU time, 2-core machine): networkx is 5–11 times slower than the
+iterative Tarjan below at every size; scipy's C SCCs, including building the sparse matrix from
+Python lists, are 2.2 times slower than it at 100 ids, even at 300, 2.5 times faster at 10,000
+and 4.5 times faster at 300,000. So explicit graphs use Tarjan under `SCIPY_FROM` ids and scipy above, and the batch
+engine, whose graph already is a sparse matrix, uses scipy directly. The on-the-fly searches
+cannot use either library (the graph does not exist before the search, and the first accepting
+SCC usually ends the search long before the whole graph is known), hence one iterative Couvreur
+search. Nothing here recurses: graphs with millions of states are fine.
 
 Acceptance is given by masks: `mask_of(state)` is an int whose bit j says the state belongs to
-acceptance set j, and `full` has one bit per set (0: no sets, every infinite run accepts).
+acceptance set j, and `full` has one bit per set (0: no sets, every infinite run accepts);
+masks hold no bits outside `full`.
 
 Examples:
     >>> succ = {0: [1], 1: [2], 2: [1, 3], 3: []}
@@ -45,7 +48,7 @@ from typing import Callable, Hashable, Iterable, Sequence
 from .errors import InternalCheckError, SearchBudgetExceeded
 
 __all__ = ["SCCSearch", "couvreur_search", "shortest_path", "accepting_cycle", "closure",
-           "strongly_connected_components", "accepting_components", "csr_accepting_sccs", "csr_bfs_path", "csr_accepting_cycle",
+           "strongly_connected_components", "tarjan_components", "scipy_components", "accepting_components", "csr_accepting_sccs", "csr_bfs_path", "csr_accepting_cycle",
            "unwind_predecessors"]
 
 State = Hashable
@@ -306,28 +309,90 @@ def closure(start: Iterable[State], succ: Successors) -> set:
 
 
 # -- explicit graphs -------------------------------------------------------------------------------
-def strongly_connected_components(adj: Sequence[Sequence[int]]) -> list[list[int]]:
-    """The SCCs of the graph with successor lists `adj` over ids `0..n-1` (scipy's C implementation).
+SCIPY_FROM = 500  # ids from which scipy's SCCs (with the matrix build) beat the Python Tarjan
 
-    Components are lists of ids in increasing order; the list of components follows scipy's
-    labelling (deterministic for a given graph).
+
+def strongly_connected_components(adj: Sequence[Sequence[int]]) -> list[list[int]]:
+    """The SCCs of the graph with successor lists `adj` over ids `0..n-1`, in no particular order:
+    the iterative Tarjan below for graphs under `SCIPY_FROM` ids, scipy's C implementation above
+    (`benchmarks/bench_emptiness.py --graphs`).
+
+    Examples:
+        >>> sorted(sorted(c) for c in strongly_connected_components([[1], [0, 2], []]))
+        [[0, 1], [2]]
     """
-    n = len(adj)
-    if n == 0:
-        return []
+    if len(adj) < SCIPY_FROM:
+        return tarjan_components(adj)
+    return scipy_components(adj)
+
+
+def scipy_components(adj: Sequence[Sequence[int]]) -> list[list[int]]:
+    """`strongly_connected_components` by `scipy.sparse.csgraph.connected_components` (each
+    component in increasing order)."""
     import numpy as np
     from scipy.sparse import csr_matrix
     from scipy.sparse.csgraph import connected_components
 
-    lens = np.fromiter((len(a) for a in adj), dtype=np.int64, count=n)
+    n = len(adj)
+    if n == 0:
+        return []
     indptr = np.zeros(n + 1, dtype=np.int64)
-    np.cumsum(lens, out=indptr[1:])
+    np.cumsum(np.fromiter(map(len, adj), dtype=np.int64, count=n), out=indptr[1:])
     indices = np.fromiter((t for a in adj for t in a), dtype=np.int64, count=int(indptr[-1]))
     g = csr_matrix((np.ones(len(indices), dtype=np.int8), indices, indptr), shape=(n, n))
     ncomp, labels = connected_components(g, directed=True, connection="strong")
     order = np.argsort(labels, kind="stable")
     bounds = np.cumsum(np.bincount(labels, minlength=ncomp))[:-1]
     return [part.tolist() for part in np.split(order, bounds)]
+
+
+def tarjan_components(adj: Sequence[Sequence[int]]) -> list[list[int]]:
+    """Tarjan's SCCs, iteratively (no recursion limit), in reverse topological order (a component
+    comes before the components that reach it)."""
+    n = len(adj)
+    index = [-1] * n
+    low = [0] * n
+    on_stack = [False] * n
+    stack: list[int] = []
+    comps: list[list[int]] = []
+    counter = 0
+    for root in range(n):
+        if index[root] != -1:
+            continue
+        work = [(root, 0)]
+        index[root] = low[root] = counter
+        counter += 1
+        stack.append(root)
+        on_stack[root] = True
+        while work:
+            v, k = work[-1]
+            if k < len(adj[v]):
+                work[-1] = (v, k + 1)
+                w = adj[v][k]
+                if index[w] == -1:
+                    index[w] = low[w] = counter
+                    counter += 1
+                    stack.append(w)
+                    on_stack[w] = True
+                    work.append((w, 0))
+                elif on_stack[w] and index[w] < low[v]:
+                    low[v] = index[w]
+                continue
+            work.pop()
+            if work:
+                u = work[-1][0]
+                if low[v] < low[u]:
+                    low[u] = low[v]
+            if low[v] == index[v]:
+                comp = []
+                while True:
+                    w = stack.pop()
+                    on_stack[w] = False
+                    comp.append(w)
+                    if w == v:
+                        break
+                comps.append(comp)
+    return comps
 
 
 def accepting_components(adj: Sequence[Sequence[int]], mask_of: Callable[[int], int], full: int) -> list[list[int]]:

@@ -51,9 +51,11 @@ import math
 from collections import deque
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Callable, Sequence
+from typing import Callable
 
 from ..errors import SearchBudgetExceeded
+from ..graphs import accepting_components, accepting_cycle, couvreur_search, shortest_path
+from ..graphs import strongly_connected_components  # noqa: F401 - re-exported: the compiler imports it from here
 from ..logic.words import LassoWord
 from .tba import Edge, TimedBuchiAutomaton
 
@@ -311,138 +313,30 @@ class _Graph:
         return Configuration(position, node[1], vals)
 
 
-def strongly_connected_components(adj: Sequence[Sequence[int]]) -> list[list[int]]:
-    """Tarjan's SCCs of the graph `adj` (node ids 0..n-1), iteratively (no recursion limit)."""
-    n = len(adj)
-    index = [-1] * n
-    low = [0] * n
-    on_stack = [False] * n
-    stack: list[int] = []
-    comps: list[list[int]] = []
-    counter = 0
-    for root in range(n):
-        if index[root] != -1:
-            continue
-        work = [(root, 0)]
-        index[root] = low[root] = counter
-        counter += 1
-        stack.append(root)
-        on_stack[root] = True
-        while work:
-            v, k = work[-1]
-            if k < len(adj[v]):
-                work[-1] = (v, k + 1)
-                w = adj[v][k]
-                if index[w] == -1:
-                    index[w] = low[w] = counter
-                    counter += 1
-                    stack.append(w)
-                    on_stack[w] = True
-                    work.append((w, 0))
-                elif on_stack[w] and index[w] < low[v]:
-                    low[v] = index[w]
-                continue
-            work.pop()
-            if work:
-                u = work[-1][0]
-                if low[v] < low[u]:
-                    low[u] = low[v]
-            if low[v] == index[v]:
-                comp = []
-                while True:
-                    w = stack.pop()
-                    on_stack[w] = False
-                    comp.append(w)
-                    if w == v:
-                        break
-                comps.append(comp)
-    return comps
-
-
 def _accepting_components(graph: _Graph, nodes: list[Node], adj: list[list[int]]) -> list[list[int]]:
-    full = (1 << len(graph.acc_sets)) - 1
-    found = []
-    for comp in strongly_connected_components(adj):
-        if len(comp) == 1 and comp[0] not in adj[comp[0]]:
-            continue  # a single node without a self-loop carries no infinite run
-        seen = 0
-        for v in comp:
-            seen |= graph.marks(nodes[v])
-            if seen == full:
-                break
-        if seen == full:
-            found.append(comp)
-    return found
+    return accepting_components(adj, lambda v: graph.marks(nodes[v]), (1 << len(graph.acc_sets)) - 1)
 
 
 def accepts(tba: TimedBuchiAutomaton, word: LassoWord, *, max_configurations: int | None = None) -> bool:
     """Whether `tba` accepts the lasso timed word `word` (exact: a finite-graph decision).
 
-    Tarjan's algorithm on the fly: the graph is generated while it is searched, and the search
-    stops at the first completed strongly connected component that is accepting. The graph is
-    finite but can be large for big nondeterministic automata on dense words: with
+    Couvreur's SCC search on the fly (`mitlkit.graphs.couvreur_search`): the graph is generated
+    while it is searched, and the search stops as soon as a strongly connected component is
+    known to be accepting. The graph is finite but can be large for big nondeterministic
+    automata on dense words: with
     `max_configurations` the search raises `SearchBudgetExceeded` instead of exploring more.
     """
     graph = _Graph(tba, word)
     full = (1 << len(graph.acc_sets)) - 1
     mark_of = {q: graph.marks((0, q, ())) for q in tba.locations}
-    successors = graph.successors
-    ids: dict[Node, int] = {}  # a node's id is its DFS index
-    low: list[int] = []
-    on_stack: list[bool] = []
-    nodes: list[Node] = []
-    stack: list[int] = []
-    budget = -1 if max_configurations is None else max_configurations
-
-    def discover(n: Node) -> int:
-        if len(nodes) == budget:
-            raise SearchBudgetExceeded(
-                f"acceptance check of automaton {tba.name}: more than {max_configurations} configurations",
-                {"configurations": len(nodes)})
-        i = ids[n] = len(nodes)
-        nodes.append(n)
-        low.append(i)
-        on_stack.append(True)
-        stack.append(i)
-        return i
-
-    for root in graph.initial():
-        if root in ids:
-            continue
-        r = discover(root)
-        work = [(r, successors(root), 0)]
-        while work:
-            v, succ, k = work[-1]
-            if k < len(succ):
-                work[-1] = (v, succ, k + 1)
-                w_node = succ[k]
-                w = ids.get(w_node)
-                if w is None:
-                    w = discover(w_node)
-                    work.append((w, successors(w_node), 0))
-                elif on_stack[w] and w < low[v]:
-                    low[v] = w
-                continue
-            work.pop()
-            lv = low[v]
-            if work:
-                u = work[-1][0]
-                if lv < low[u]:
-                    low[u] = lv
-            if lv != v:
-                continue
-            comp_marks, size = 0, 0
-            cyclic = any(ids.get(n) == v for n in succ)
-            while True:
-                w = stack.pop()
-                on_stack[w] = False
-                size += 1
-                comp_marks |= mark_of[nodes[w][1]]
-                if w == v:
-                    break
-            if (size > 1 or cyclic) and comp_marks == full:
-                return True
-    return False
+    try:
+        found = couvreur_search(graph.initial(), graph.successors, lambda n: mark_of[n[1]], full,
+                                stop_first=True, max_states=max_configurations)
+    except SearchBudgetExceeded as e:
+        raise SearchBudgetExceeded(
+            f"acceptance check of automaton {tba.name}: more than {max_configurations} configurations",
+            {"configurations": e.stats["states"]}, limit=max_configurations) from None
+    return found.path is not None
 
 
 def accepting_run(tba: TimedBuchiAutomaton, word: LassoWord) -> AcceptingRun | None:
@@ -452,41 +346,15 @@ def accepting_run(tba: TimedBuchiAutomaton, word: LassoWord) -> AcceptingRun | N
     comps = _accepting_components(graph, nodes, adj)
     if not comps:
         return None
-    comp = comps[0]
-    members = set(comp)
+    members = set(comps[0])
+    wsucc = lambda v: [(w, 1) for w in adj[v]]  # noqa: E731 - unit weights: fewest steps
     # shortest path from an initial node into the component
-    parent: dict[int, int | None] = {i: None for i in init}
-    queue = deque(init)
-    entry = None
-    while queue:
-        v = queue.popleft()
-        if v in members:
-            entry = v
-            break
-        for w in adj[v]:
-            if w not in parent:
-                parent[w] = v
-                queue.append(w)
-    assert entry is not None, "an accepting component is reachable by construction"
-    path = [entry]
-    while parent[path[-1]] is not None:
-        path.append(parent[path[-1]])  # type: ignore[arg-type]
-    path.reverse()
+    path = min((p for p in (shortest_path(i, members.__contains__, wsucc, _anywhere, False, False) for i in init)
+                if p is not None), key=len)
+    entry = path[-1]
     # a cycle inside the component from `entry` through every acceptance set and back
-    full = (1 << len(graph.acc_sets)) - 1
-    cycle: list[int] = []
-    current, seen = entry, graph.marks(nodes[entry])
-    targets = [(lambda v, k=k: bool(graph.marks(nodes[v]) >> k & 1)) for k in range(len(graph.acc_sets))]
-    for k, is_target in enumerate(targets):
-        if seen >> k & 1:
-            continue
-        leg = _path_within(adj, members, current, is_target)
-        cycle.extend(leg[:-1])
-        current = leg[-1]
-        seen |= graph.marks(nodes[current])
-    assert seen == full
-    back = _path_within(adj, members, current, lambda v: v == entry, at_least_one_step=True)
-    cycle.extend(back[:-1])
+    cycle = accepting_cycle(entry, members.__contains__, wsucc, lambda v: graph.marks(nodes[v]),
+                            (1 << len(graph.acc_sets)) - 1, False)
     confs = []
     for position, v in enumerate(path + cycle[1:]):
         confs.append(graph.configuration(nodes[v], position))
@@ -494,28 +362,5 @@ def accepting_run(tba: TimedBuchiAutomaton, word: LassoWord) -> AcceptingRun | N
     return AcceptingRun(tuple(confs[:cut]), tuple(confs[cut:]))
 
 
-def _path_within(adj, members: set[int], start: int, is_target, at_least_one_step: bool = False) -> list[int]:
-    """A shortest path start → target inside `members` (BFS); at least one edge when asked."""
-    parent: dict[int, int | None] = {}
-    queue: deque[int] = deque()
-    if not at_least_one_step and is_target(start):
-        return [start]
-    for w in adj[start]:
-        if w in members and w not in parent:
-            parent[w] = start
-            queue.append(w)
-    while queue:
-        v = queue.popleft()
-        if is_target(v):
-            path = [v]
-            while path[-1] != start or len(path) == 1:
-                p = parent[path[-1]]
-                path.append(p)  # type: ignore[arg-type]
-                if p == start:
-                    break
-            return path[::-1]
-        for w in adj[v]:
-            if w in members and w not in parent:
-                parent[w] = v
-                queue.append(w)
-    raise AssertionError("members of one strongly connected component reach each other")
+def _anywhere(v: int) -> bool:
+    return True

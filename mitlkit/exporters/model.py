@@ -10,7 +10,8 @@ product's `explore()`): any object with
 - `label(state)` or `labels` (a mapping or `(state, props)` pairs): the propositions of a state,
 - `acceptance` (a sequence of state sets, generalized Büchi) or `accepting` (one set).
 
-`as_buchi_graph(obj)` turns it into the frozen `BuchiGraph` the writers use.
+`as_buchi_graph(obj)` turns it into the frozen `BuchiGraph` (= `mitlkit.systems.product.BuchiWTSGraph`)
+the writers use.
 
 **Multi-agent network** (paper Def. product_TS with one TBA per agent): any object with `agents`,
 each having `name`, `wts` (an explicit `WTS` or any `TransitionSystem`, explored here), `tba` (a
@@ -25,35 +26,17 @@ are ready-made values of this interface; a `(WTS, TBA)` pair is the one-agent ne
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any, Hashable, Mapping
 
 from mitlkit.automata.tba import TimedBuchiAutomaton
 from mitlkit.errors import InputError
+from mitlkit.systems.product.graph import BuchiWTSGraph, GraphEdge
 from mitlkit.systems.wts import WTS, Transition
 
 
-@dataclass(frozen=True)
-class BuchiGraph:
-    """An explicit Büchi WTS: weighted edges between states, labels and generalized acceptance."""
-
-    states: tuple[Hashable, ...]
-    initial: frozenset
-    edges: tuple[tuple[Hashable, Hashable, Fraction, Any], ...]  # (source, target, weight, action)
-    labels: Mapping[Hashable, frozenset] = field(compare=False)
-    acceptance: tuple[frozenset, ...]
-    name: str = "BuchiWTS"
-
-    def label(self, state: Hashable) -> frozenset:
-        return self.labels.get(state, frozenset())
-
-    @property
-    def ap(self) -> frozenset[str]:
-        return frozenset(p for s in self.states for p in self.label(s))
-
-    def weights(self) -> tuple[Fraction, ...]:
-        return tuple(w for _, _, w, _ in self.edges)
+BuchiGraph = BuchiWTSGraph  # the one explicit Büchi WTS class (mitlkit.systems.product.graph)
 
 
 def _edge(item: Any, where: str) -> tuple[Hashable, Hashable, Fraction, Any]:
@@ -68,10 +51,10 @@ def _edge(item: Any, where: str) -> tuple[Hashable, Hashable, Fraction, Any]:
 
 def as_buchi_graph(obj: Any) -> BuchiGraph:
     """Read an explicit Büchi WTS through the interface in the module docstring."""
-    if isinstance(obj, BuchiGraph):
-        return obj
     if callable(getattr(obj, "explore", None)) and not hasattr(obj, "states"):
         obj = obj.explore()
+    if isinstance(obj, BuchiGraph):
+        return obj
     states = tuple(obj.states)
     initial = obj.initial_states() if callable(getattr(obj, "initial_states", None)) else obj.initial
     raw = getattr(obj, "edges", None)
@@ -98,7 +81,8 @@ def as_buchi_graph(obj: Any) -> BuchiGraph:
     for s in initial:
         if s not in known:
             raise InputError("initial", f"{s!r} is not a state")
-    return BuchiGraph(states, frozenset(initial), edges, labels, acceptance, str(getattr(obj, "name", "BuchiWTS")))
+    return BuchiGraph(states, frozenset(initial), tuple(GraphEdge(*e) for e in edges), tuple(labels.items()),
+                      acceptance, str(getattr(obj, "name", "BuchiWTS")))
 
 
 @dataclass(frozen=True)

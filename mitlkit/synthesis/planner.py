@@ -28,16 +28,15 @@ from collections import deque
 from fractions import Fraction
 from typing import Callable, Sequence
 
-import networkx as nx
-
 from ..abstraction.abstraction import Abstraction
 from ..automata.tba import TimedBuchiAutomaton
 from ..errors import InternalCheckError, SearchBudgetExceeded
+from ..graphs import accepting_components, accepting_cycle, closure, shortest_path
 from ..logic.ast import Formula
 from ..logic.semantics import evaluate
 from ..logic.words import LassoWord
 from ..scenario import Scenario
-from ..systems.emptiness import accepting_cycle, build_run, search, shortest_path
+from ..systems.emptiness import build_run, search
 from ..systems.product import BuchiWTS
 from ..systems.run import Run, SearchStats
 from .automata import agent_automaton
@@ -77,35 +76,21 @@ class IndividualProduct:
                                                    "(raise --max-states)", SearchStats(len(seen), transitions))
                     queue.append(t)
         self.transitions = transitions
-        g = nx.DiGraph()
-        g.add_nodes_from(self.succ)
-        g.add_edges_from((c, t) for c, ts_ in self.succ.items() for t in ts_)
-        mask, full = p.acceptance_mask, p.full_mask
+        order = list(self.succ)
+        index = {c: k for k, c in enumerate(order)}
+        adj = [[index[t] for t in self.succ[c]] for c in order]
+        mask = p.acceptance_mask
         self.component: dict[int, int] = {}
         self.members: list[frozenset[int]] = []
-        for comp in nx.strongly_connected_components(g):
-            if len(comp) == 1:
-                (c,) = comp
-                if c not in self.succ[c]:
-                    continue
-            m = 0
-            for c in comp:
-                m |= mask(c)
-            if m == full:
-                self.members.append(frozenset(comp))
-                for c in comp:
-                    self.component[c] = len(self.members) - 1
+        for comp in accepting_components(adj, lambda v: mask(order[v]), p.full_mask):
+            self.members.append(frozenset(order[v] for v in comp))
+            for v in comp:
+                self.component[order[v]] = len(self.members) - 1
         pred: dict[int, list[int]] = {}
         for c, out in self.succ.items():
             for t in out:
                 pred.setdefault(t, []).append(c)
-        self.good = set(self.component)
-        stack = list(self.good)
-        while stack:  # everything that reaches an accepting SCC
-            for c in pred.get(stack.pop(), ()):
-                if c not in self.good:
-                    self.good.add(c)
-                    stack.append(c)
+        self.good = closure(self.component, lambda c: pred.get(c, ()))  # everything that reaches an accepting SCC
         self.seconds = time.perf_counter() - t0
 
     @property

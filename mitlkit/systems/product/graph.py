@@ -1,10 +1,11 @@
-"""The explicit reachable Büchi WTS (`BuchiWTSGraph`), its edges, JSON form, and the exploration
-that builds it from an on-the-fly `BuchiWTS`."""
+"""The explicit Büchi WTS (`BuchiWTSGraph`: the one class for the reachable product and for the
+explicit graphs the exporters read), its edges, JSON form, and the exploration that builds it
+from an on-the-fly `BuchiWTS`."""
 from __future__ import annotations
 
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Hashable, NamedTuple
 
 from ...errors import InputError, SearchBudgetExceeded
 from ...logic.words import fraction_to_json
@@ -15,56 +16,104 @@ if TYPE_CHECKING:
     from ...budget import MemoryBudget
     from .buchi_wts import BuchiWTS
 
-@dataclass(frozen=True, order=True)
-class GraphEdge:
-    """One edge of an explicit Büchi WTS: state names, exact unscaled weight, WTS action."""
+class GraphEdge(NamedTuple):
+    """One edge of an explicit Büchi WTS: source and target states, exact unscaled weight, WTS
+    action (a named tuple, so `for s, t, w, a in graph.edges` works too)."""
 
-    source: str
-    target: str
+    source: Hashable
+    target: Hashable
     weight: Fraction
     action: object = None
 
 
 @dataclass(frozen=True)
 class BuchiWTSGraph:
-    """The explicit reachable Büchi WTS, for exporters and inspection (immutable).
+    """An explicit Büchi WTS (paper Def. def: buchi_WTS): the one class for the reachable product
+    (`BuchiWTS.explore()`) and for every explicit graph the exporters read (immutable).
 
-    Fields (the interface of `mitlkit.exporters.model`): `states` (unique readable names such as
-    "s0|q1,c=3/2", in breadth-first order from the initial states), `product_states` (the decoded
-    `(s, ((q, ν), ...))` per name, same order), `initial` (names), `edges` (`GraphEdge`s: source and
-    target names, exact unscaled weight, WTS action), `labels` ((name, L(s)) pairs; also `label(name)`),
-    `acceptance` (one frozenset of names per product acceptance set, automaton by automaton; the
-    empty tuple means every infinite run accepts), `automata` (automaton names), `clocks` (clock
-    names per automaton), `ap`, `time_scale` (clock values are unscaled; times this scale they are
-    the integers the search used; ∞ is `INF`), `name`.
+    Fields: `states` (unique hashable states; the product's are readable names such as
+    "s0|q1,c=3/2", in breadth-first order from the initial states), `initial`, `edges`
+    (`GraphEdge`s), `labels` ((state, L(s)) pairs; also `label(state)`), `acceptance` (one
+    frozenset of states per acceptance set, generalized Büchi; the empty tuple means every
+    infinite run accepts), `name`, `ap` (default: the union of the labels). Filled for the product
+    only: `product_states` (the decoded `(s, ((q, ν), ...))` per state, same order), `automata`
+    (automaton names), `clocks` (clock names per automaton), `time_scale` (clock values are
+    unscaled; times this scale they are the integers the search used; ∞ is `INF`).
+
+    Raises:
+        InputError: an edge, initial state, label or acceptance set names an unknown state, a
+            weight is not positive, or states repeat.
+
+    Examples:
+        >>> g = BuchiWTSGraph(("a", "b"), frozenset({"a"}), (GraphEdge("a", "b", Fraction(1)),
+        ...                   GraphEdge("b", "b", Fraction(1, 2))), (("b", frozenset({"p"})),), (frozenset({"b"}),))
+        >>> g.label("a"), g.label("b"), sorted(g.ap), g.weights()
+        (frozenset(), frozenset({'p'}), ['p'], (Fraction(1, 1), Fraction(1, 2)))
     """
 
-    states: tuple[str, ...]
-    product_states: tuple[ProductState, ...]
-    initial: frozenset[str]
+    states: tuple[Hashable, ...]
+    initial: frozenset
     edges: tuple[GraphEdge, ...]
-    labels: tuple[tuple[str, frozenset[str]], ...]
-    acceptance: tuple[frozenset[str], ...]
-    automata: tuple[str, ...]
-    clocks: tuple[tuple[str, ...], ...]
-    ap: frozenset[str]
-    time_scale: int
+    labels: tuple[tuple[Hashable, frozenset[str]], ...]
+    acceptance: tuple[frozenset, ...]
     name: str = "T⊗A"
+    ap: frozenset[str] | None = None
+    product_states: tuple[ProductState, ...] = ()
+    automata: tuple[str, ...] = ()
+    clocks: tuple[tuple[str, ...], ...] = ()
+    time_scale: int = 1
 
-    def label(self, state: str) -> frozenset[str]:
+    def __post_init__(self) -> None:
+        put = object.__setattr__
+        put(self, "states", tuple(self.states))
+        put(self, "initial", frozenset(self.initial))
+        put(self, "edges", tuple(e if isinstance(e, GraphEdge) else GraphEdge(*e) for e in self.edges))
+        put(self, "labels", tuple((s, frozenset(lab)) for s, lab in self.labels))
+        put(self, "acceptance", tuple(frozenset(a) for a in self.acceptance))
+        if self.ap is None:
+            put(self, "ap", frozenset().union(*(lab for _, lab in self.labels)))
+        where = f"Büchi WTS {self.name}"
+        known = set(self.states)
+        if len(known) != len(self.states):
+            raise InputError(where, "states repeat")
+        if self.product_states and len(self.product_states) != len(self.states):
+            raise InputError(where, "product_states must match states one to one")
+        for k, e in enumerate(self.edges):
+            if e.source not in known or e.target not in known:
+                raise InputError(f"{where}: edges[{k}]", f"{e.source!r} -> {e.target!r} names an unknown state")
+            if not e.weight > 0:
+                raise InputError(f"{where}: edges[{k}].weight", f"weights must be positive, got {e.weight}")
+        for what, group in (("initial", self.initial), ("labels", [s for s, _ in self.labels]),
+                            *((f"acceptance[{j}]", a) for j, a in enumerate(self.acceptance))):
+            bad = [s for s in group if s not in known]
+            if bad:
+                raise InputError(f"{where}: {what}", f"{bad[0]!r} is not a state")
+
+    def label(self, state: Hashable) -> frozenset[str]:
+        """L(state) (empty for a state without labels)."""
         cache = self.__dict__.get("_labels")
         if cache is None:
             cache = dict(self.labels)
             self.__dict__["_labels"] = cache
-        return cache[state]
+        return cache.get(state, frozenset())
 
     def weights(self) -> tuple[Fraction, ...]:
         return tuple(e.weight for e in self.edges)
 
     def to_json(self) -> dict:
-        """A JSON-ready dict (weights as exact numbers/strings "p/q", ∞ clocks as "inf")."""
+        """A JSON-ready dict (weights as exact numbers/strings "p/q", ∞ clocks as "inf"); states
+        are written with `str`, the product's with their WTS state and automaton configurations."""
         def val(v):
             return "inf" if v == INF else fraction_to_json(v)
+
+        def state(k: int, n) -> dict:
+            out = {"name": str(n)}
+            if self.product_states:
+                st = self.product_states[k]
+                out["wts_state"] = str(st[0])
+                out["automata"] = [{"location": q, "clocks": [val(v) for v in nu]} for q, nu in st[1]]
+            out["label"] = sorted(self.label(n))
+            return out
 
         return {
             "name": self.name,
@@ -72,16 +121,11 @@ class BuchiWTSGraph:
             "automata": list(self.automata),
             "clocks": [list(c) for c in self.clocks],
             "ap": sorted(self.ap),
-            "states": [
-                {"name": n, "wts_state": str(st[0]),
-                 "automata": [{"location": q, "clocks": [val(v) for v in nu]} for q, nu in st[1]],
-                 "label": sorted(lab)}
-                for n, st, (_, lab) in zip(self.states, self.product_states, self.labels)
-            ],
-            "initial": sorted(self.initial),
-            "edges": [{"source": e.source, "target": e.target, "weight": fraction_to_json(e.weight),
+            "states": [state(k, n) for k, n in enumerate(self.states)],
+            "initial": sorted(map(str, self.initial)),
+            "edges": [{"source": str(e.source), "target": str(e.target), "weight": fraction_to_json(e.weight),
                        **({"action": str(e.action)} if e.action is not None else {})} for e in self.edges],
-            "acceptance": [sorted(acc) for acc in self.acceptance],
+            "acceptance": [sorted(map(str, acc)) for acc in self.acceptance],
         }
 
     def to_wts(self):

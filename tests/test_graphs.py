@@ -1,0 +1,137 @@
+"""mitlkit.graphs against networkx on random graphs: SCCs, accepting SCCs, paths, cycles, closures."""
+from __future__ import annotations
+
+import random
+
+import networkx as nx
+import pytest
+
+from mitlkit.errors import InternalCheckError, SearchBudgetExceeded
+from mitlkit.graphs import (accepting_components, accepting_cycle, closure, couvreur_search, scipy_components,
+                            shortest_path, strongly_connected_components, tarjan_components)
+
+
+def _random_graph(rng: random.Random, n: int | None = None):
+    n = rng.randint(1, 30) if n is None else n
+    adj = [sorted({rng.randrange(n) for _ in range(rng.randint(0, 3))}) for _ in range(n)]
+    masks = [rng.getrandbits(2) if rng.random() < 0.4 else 0 for _ in range(n)]
+    return adj, masks
+
+
+def _nx(adj) -> nx.DiGraph:
+    g = nx.DiGraph()
+    g.add_nodes_from(range(len(adj)))
+    g.add_edges_from((v, t) for v, out in enumerate(adj) for t in out)
+    return g
+
+
+def _reference_accepting(adj, masks, full, start) -> set[int]:
+    """States of reachable non-trivial SCCs covering `full`, by networkx."""
+    g = _nx(adj)
+    reach = nx.descendants(g, start) | {start}
+    out: set[int] = set()
+    for comp in nx.strongly_connected_components(g.subgraph(reach)):
+        if len(comp) == 1 and not g.has_edge(next(iter(comp)), next(iter(comp))):
+            continue
+        m = 0
+        for v in comp:
+            m |= masks[v]
+        if m & full == full:
+            out |= comp
+    return out
+
+
+@pytest.mark.parametrize("seed", range(60))
+def test_sccs_agree_with_networkx(seed):
+    rng = random.Random(seed)
+    adj, _ = _random_graph(rng, rng.choice([rng.randint(1, 30), rng.randint(500, 700)]))
+    want = sorted(sorted(c) for c in nx.strongly_connected_components(_nx(adj)))
+    for fn in (strongly_connected_components, tarjan_components, scipy_components):
+        assert sorted(sorted(c) for c in fn(adj)) == want
+
+
+def test_tarjan_lists_components_in_reverse_topological_order():
+    comps = tarjan_components([[1], [2], [1, 3], []])
+    assert comps == [[3], [2, 1], [0]]
+    assert tarjan_components([]) == [] and scipy_components([]) == []
+
+
+@pytest.mark.parametrize("seed", range(80))
+def test_couvreur_and_accepting_components_match_the_reference(seed):
+    rng = random.Random(seed)
+    adj, masks = _random_graph(rng)
+    full = rng.choice([0, 1, 3])
+    masks = [m & full for m in masks]  # masks name acceptance sets among `full`'s
+    want = _reference_accepting(adj, masks, full, 0)
+    every = couvreur_search([0], adj.__getitem__, masks.__getitem__, full, stop_first=False)
+    assert set(every.accepting) == want
+    assert every.states == len(nx.descendants(_nx(adj), 0)) + 1 == sum(every.depth_counts)
+    assert every.transitions == sum(len(adj[v]) for v in nx.descendants(_nx(adj), 0) | {0})
+    first = couvreur_search([0], adj.__getitem__, masks.__getitem__, full, stop_first=True)
+    assert (first.path is not None) == bool(want)
+    if want:
+        # the path is a path from 0, its last state the root of an accepting SCC held in `scc`
+        assert first.path[0] == 0 and all(b in adj[a] for a, b in zip(first.path, first.path[1:]))
+        assert first.path[-1] in first.scc and first.scc <= want
+        wsucc = lambda v: [(t, 1) for t in adj[v]]  # noqa: E731
+        cyc = accepting_cycle(first.path[-1], first.scc.__contains__, wsucc, masks.__getitem__, full, False)
+        loop = cyc + [cyc[0]]
+        assert all(b in adj[a] and b in first.scc for a, b in zip(loop, loop[1:]))
+        m = 0
+        for v in cyc:
+            m |= masks[v]
+        assert m & full == full
+    comps = accepting_components(adj, masks.__getitem__, full)
+    reach = nx.descendants(_nx(adj), 0) | {0}
+    assert {v for c in comps for v in c} & reach == want
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_shortest_paths_match_networkx(seed):
+    rng = random.Random(seed)
+    adj, _ = _random_graph(rng)
+    weights = {(v, t): rng.randint(1, 5) for v, out in enumerate(adj) for t in out}
+    g = _nx(adj)
+    nx.set_edge_attributes(g, weights, "w")
+    target = rng.randrange(len(adj))
+    wsucc = lambda v: [(t, weights[v, t]) for t in adj[v]]  # noqa: E731
+    for weighted in (False, True):
+        p = shortest_path(0, lambda v: v == target, wsucc, lambda v: True, weighted, min_one=False)
+        if not nx.has_path(g, 0, target):
+            assert p is None
+            continue
+        assert p[0] == 0 and p[-1] == target and all(b in adj[a] for a, b in zip(p, p[1:]))
+        if weighted:
+            assert sum(weights[a, b] for a, b in zip(p, p[1:])) == nx.shortest_path_length(g, 0, target, weight="w")
+        else:
+            assert len(p) - 1 == nx.shortest_path_length(g, 0, target)
+    back = shortest_path(0, lambda v: v == 0, wsucc, lambda v: True, False, min_one=True)
+    on_cycle = any(nx.has_path(g, t, 0) for t in adj[0])
+    assert (back is not None) == on_cycle
+    if back is not None:
+        assert back[0] == back[-1] == 0 and len(back) >= 2
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_closure_is_descendants(seed):
+    rng = random.Random(seed)
+    adj, _ = _random_graph(rng)
+    start = {rng.randrange(len(adj)) for _ in range(2)}
+    want = set(start).union(*(nx.descendants(_nx(adj), s) for s in start))
+    assert closure(start, adj.__getitem__) == want
+
+
+def test_couvreur_budget_and_progress():
+    succ = lambda v: [v + 1]  # noqa: E731 - an infinite chain
+    seen = []
+    with pytest.raises(SearchBudgetExceeded) as e:
+        couvreur_search([0], succ, lambda v: 0, 1, stop_first=True, max_states=10,
+                        on_progress=lambda r: seen.append(r.states), every=4)
+    assert e.value.stats["states"] == 10 and e.value.limit == 10
+    assert seen == [4, 8]
+
+
+def test_accepting_cycle_outside_an_accepting_scc_is_an_internal_error():
+    adj = [[1], [0]]
+    with pytest.raises(InternalCheckError):
+        accepting_cycle(0, {0, 1}.__contains__, lambda v: [(t, 1) for t in adj[v]], lambda v: 0, 1, False)
