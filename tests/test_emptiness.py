@@ -453,3 +453,68 @@ def test_auto_engine_avoids_batch_when_codes_would_overflow(fig1):
     assert run is not None and len(run.locations) == 12
     with pytest.raises(InputError, match="64 bits"):
         search(BuchiWTS(fig1, automata), strategy="fewest_steps", engine="batch")
+
+
+# -- the linear witness semantics (sweep) against the reference semantics -----------------------------
+def _sweep_formula(rng: random.Random, depth: int):
+    """A random formula over p, q with every operator and intervals on a grid of 1/2 and 1/3."""
+    from mitlkit.logic.ast import Const, Iff, Implies, Next, Or, Release, Until
+
+    def interval():
+        lo = F(rng.choice([0, 0, 1, 2, 3, 5]), rng.choice([1, 2, 3]))
+        if rng.random() < 0.35:
+            return Interval(lo, None, rng.random() < 0.7, False)
+        return Interval(lo, lo + F(rng.randint(1, 8), rng.choice([1, 2, 3])), rng.random() < 0.7, rng.random() < 0.5)
+
+    if depth == 0:
+        r = rng.random()
+        return Const(r < 0.5) if r < 0.06 else Atom(rng.choice("pq"))
+    sub = lambda: _sweep_formula(rng, rng.randint(0, depth - 1))  # noqa: E731
+    op = rng.choice(["not", "and", "or", "implies", "iff", "X", "F", "G", "U", "R", "U", "F"])
+    if op == "not":
+        return Not(sub())
+    if op in ("and", "or", "implies", "iff"):
+        return {"and": And, "or": Or, "implies": Implies, "iff": Iff}[op](sub(), sub())
+    if op in ("X", "F", "G"):
+        return {"X": Next, "F": Eventually, "G": Always}[op](sub(), interval())
+    return (Until if op == "U" else Release)(sub(), sub(), interval())
+
+
+def _sweep_word(rng: random.Random) -> LassoWord:
+    t, entries = F(rng.choice([0, 0, 1])), []
+    m, k = rng.randint(0, 6), rng.randint(1, 4)
+    scale = rng.choice([F(1, 3), F(1, 2), F(1), F(2)])
+    for n in range(m + k):
+        if n:
+            t += rng.choice([F(1, 2), F(1), F(3, 2), F(2), F(1, 3)]) * scale
+        entries.append((t, frozenset(a for a in "pq" if rng.random() < 0.5)))
+    shift = entries[-1][0] - entries[m][0] + rng.choice([F(1, 2), F(1), F(5, 2)]) * scale
+    return LassoWord(tuple(entries[:m]), tuple(entries[m:]), shift)
+
+
+@pytest.mark.parametrize("seed", range(60))
+def test_sweep_semantics_matches_the_reference_semantics(seed):
+    """The witness re-check's linear evaluation gives the reference semantics' truth vector."""
+    from mitlkit.logic.semantics import truth_vector as reference
+    from mitlkit.systems.emptiness.sweep import truth_vector
+
+    rng = random.Random(seed)
+    for _ in range(15):
+        f = _sweep_formula(rng, rng.randint(1, 4))
+        w = _sweep_word(rng)
+        assert truth_vector(f, w) == reference(f, w), f"{f} on {w.to_json()}"
+
+
+def test_sweep_semantics_on_a_long_chain_and_a_small_period():
+    """Hand-computed: goal only at the last of 3,000 positions; a bound far beyond the period."""
+    from mitlkit.systems.emptiness.sweep import truth_at_zero, truth_vector
+
+    n = 3000
+    w = LassoWord(tuple((i, frozenset()) for i in range(n)), ((n, frozenset({"goal"})),), 1)
+    assert truth_at_zero(parse("F goal"), w) and truth_at_zero(parse(f"F[{n},{n + 1}) goal"), w)
+    assert not truth_at_zero(parse(f"F[0,{n}) goal"), w) and not truth_at_zero(parse("G !goal"), w)
+    assert truth_vector(parse("G F goal"), w) == (True,) * (n + 1)
+    loop = LassoWord((), ((0, frozenset({"p"})), (F(1, 10), frozenset())), F(1, 5))
+    # p at times 0, 1/5, 2/5, ...: within [1000, 1000 + 1/20] there is p exactly at 1000
+    assert truth_at_zero(parse("F[1000,1000.05] p"), loop) is evaluate(parse("F[1000,1000.05] p"), loop) is True
+    assert truth_at_zero(parse("F(1000,1000.05] p"), loop) is False
