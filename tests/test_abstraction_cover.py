@@ -12,7 +12,7 @@ from mitlkit.abstraction.cover import minkowski
 from mitlkit.scenario import scenario_from_dict
 
 
-def scenario(edges, n_agents, *, v_max=8.0, lam=0.5, d_max=0.4, cuts=(), size=2.0, dt="0.1"):
+def scenario(edges, n_agents, *, v_max=8.0, lam=0.5, d_max=0.4, cuts=(), size=2.0, dt=0.1):
     """A small scenario; `cuts` adds service boxes whose edges refine (and unevenly split) the grid."""
     agents = [{"name": f"a{i}", "position": [0.2 + 1.5 * size * i / (3 * n_agents), 0.3 + 0.1 * i],
                "services": [f"h{i}"], "formula": f"F[0,1] h{i}"} for i in range(n_agents)]
