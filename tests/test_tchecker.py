@@ -29,7 +29,7 @@ import pytest
 from mitlkit.automata.compile import compile_tba
 from mitlkit.exporters import export_text
 from mitlkit.logic import ast as A
-from mitlkit.logic.generate import random_formula, random_lasso_word
+from tests.support.generate import random_formula, random_lasso_word
 from mitlkit.logic.normal import to_nnf
 from mitlkit.logic.parser import parse
 from mitlkit.logic.printer import to_text
