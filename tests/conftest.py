@@ -1,9 +1,12 @@
-"""Independent structural checkers for the exporters' outputs (UPPAAL XML, TChecker, DOT).
+"""Independent checkers and interpreters of the exporters' outputs (UPPAAL XML, TChecker, DOT).
 
 Written from the formats' documentation, not from the exporters' code, so a wrong export fails:
 `check_uppaal(text)`, `parse_tchecker(text)` and `check_dot(text)` raise AssertionError with the
-reason. Exposed to tests through the `checks` fixture (tests cannot import each other here); the
-`paper` fixture builds the paper's F[c1,c2] green TBA.
+reason. `Interpreter` (TChecker) and `UppaalInterpreter` give the parsed networks their
+discrete-time semantics and explore every step (delays, reads, the gadget's moves), so a Büchi
+check (`buchi(labels)`) or a UPPAAL query (`query(formula)`) ranges over all runs, not only
+those that read. Exposed to tests through the `checks` fixture (tests cannot import each other
+here); the `paper` fixture builds the paper's F[c1,c2] green TBA.
 """
 from __future__ import annotations
 
