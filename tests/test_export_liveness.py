@@ -122,3 +122,30 @@ def test_uppaal_queries_mean_what_their_comments_say(k, checks):
             assert sat or not yes, (formula, comment)
         else:
             raise AssertionError(f"query comment states no kind: {comment}")
+
+
+# -- the shared mechanism refuses markers that would not mean a position -------------------------
+def test_mark_positions_refuses_locations_that_are_not_hand_overs():
+    from mitlkit.exporters.liveness import check_command, declare_empty_sets, mark_positions
+    from mitlkit.exporters.ta import EdgeTA, Location, Process, TANetwork
+
+    def network():
+        net = TANetwork("n", "time scale 1", 1, liveness_labels=("accepting",))
+        env = Process("Env", "set", [Location("set", committed=True), Location("wait"), Location("other", committed=True)])
+        env.edges += [EdgeTA("set", "wait", event="read"), EdgeTA("wait", "set"), EdgeTA("other", "wait")]
+        net.processes.append(env)
+        return net, env
+
+    net, env = network()
+    with pytest.raises(ValueError, match="committed"):
+        mark_positions(net, env, ["wait"], None)  # time may pass there
+    with pytest.raises(ValueError, match="hand-over"):
+        mark_positions(net, env, ["set", "other"], "read")  # 'other' leaves without reading
+    with pytest.raises(ValueError, match="no location"):
+        mark_positions(net, env, ["nowhere"], "read")
+    net, env = network()
+    mark_positions(net, env, ["set"], "read")
+    assert env.locations[0].labels == [POSITION] and check_command(net) == "tck-liveness -a couvscc -l accepting,position FILE"
+    declare_empty_sets(net, env)  # nothing carries 'accepting': an unreachable location does
+    (empty,) = [loc for loc in env.locations if "accepting" in loc.labels]
+    assert not any(e.target == empty.name for e in env.edges)
