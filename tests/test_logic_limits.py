@@ -16,10 +16,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import mitlkit.logic.ast as ast_module
 from mitlkit.cli import main
 from mitlkit.errors import FormulaError, InputError, MitlkitError, MitlSyntaxError
 from mitlkit.logic.ast import (
-    FALSE, TRUE, Always, And, Atom, Const, Eventually, Formula, Iff, Implies, Interval, Next, Not, Or, Release,
+    FALSE, TRUE, Always, And, Atom, Const, Eventually, Formula, Iff, Interval, Next, Not, Or, Release,
     Temporal, Until,
 )
 from mitlkit.logic.limits import (
@@ -98,7 +99,7 @@ def test_formulas_are_immutable_interned_values():
         del f.arg
     assert copy.copy(f) is f and copy.deepcopy(f) is f
     assert pickle.loads(pickle.dumps(f)) is f
-    assert eval(repr(f), {**globals(), "Fraction": Fraction}) is f
+    assert eval(repr(f), vars(ast_module)) is f  # repr is the constructor call
     assert (f.size, f.depth, f.temporal_depth()) == (5, 3, 2)
 
 
@@ -313,3 +314,12 @@ def test_evaluate_refuses_a_bad_position():
     with pytest.raises(InputError):
         evaluate(p, WORD, 1.5)
     assert evaluate(TRUE, WORD, 7) and not evaluate(FALSE, WORD) and evaluate(Always(TRUE), WORD)
+
+
+def test_the_compiler_refuses_a_formula_past_the_limits():
+    from mitlkit.automata.compile import compile_tba
+
+    with pytest.raises(InputError, match="MAX_FORMULA_DEPTH"):
+        compile_tba(_not_chain(MAX_FORMULA_DEPTH + 1))
+    with pytest.raises(MitlSyntaxError, match="MAX_FORMULA_DEPTH"):
+        compile_tba("F " * (MAX_FORMULA_DEPTH + 1) + "p")

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from ...errors import CompileBudgetExceeded, MitlkitError
 from ...logic.ast import Formula
+from ...logic.limits import check_limits
 from ..tba import TimedBuchiAutomaton
 from .build import build
 from .normal import prepare
@@ -58,6 +59,7 @@ def compile_tba(formula: Formula | str, *, name: str = "A", reduce: bool = True,
         formula = parse(formula)
     if not isinstance(formula, Formula):
         raise MitlkitError(f"compile_tba needs a formula, got {type(formula).__name__}")
+    check_limits(formula)  # the limits parse enforces, for formulas built in Python
     nnf = prepare(formula)
     product = Product(nnf, _max_groups, max_locations)
     if reduce and len(product.clusters) > 1 and product.independent():
