@@ -10,7 +10,7 @@ from mitlkit.logic.ast import (
     FALSE, TRUE, Always, And, Atom, Eventually, Formula, Iff, Implies, Interval, Next, Not, Or, Release, Until,
 )
 from mitlkit.logic.limits import MAX_FORMULA_DEPTH
-from mitlkit.logic.parser import _parser, parse
+from mitlkit.logic.parser import _cache_file, _parser, parse
 from tests.support.strategies import formulas
 
 p, q, r, s = Atom("p"), Atom("q"), Atom("r"), Atom("s")
@@ -163,6 +163,26 @@ def test_print_parse_round_trip(f):
 def test_non_text_is_an_input_error():
     with pytest.raises(InputError):
         parse(123)
+
+
+def test_the_parser_tables_are_cached_in_the_users_cache_directory(tmp_path, monkeypatch):
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    try:
+        written = []
+        for _ in range(2):  # the first build writes the cache, the second reads it (and leaves it alone)
+            _parser.cache_clear()
+            assert parse("F[1,2] p") == Eventually(p, Interval(1, 2, True, True))
+            assert _cache_file().startswith(str(tmp_path / "mitlkit"))
+            (cache,) = (tmp_path / "mitlkit").iterdir()
+            written.append((cache.name, cache.stat().st_mtime_ns))
+        assert written[0] == written[1] and written[0][0] == _cache_file().rsplit("/", 1)[1]
+        blocked = tmp_path / "file"
+        blocked.write_text("")
+        monkeypatch.setenv("XDG_CACHE_HOME", str(blocked))  # a file, not a directory: no cache, still parses
+        _parser.cache_clear()
+        assert _cache_file() is False and parse("G p") == Always(p)
+    finally:
+        _parser.cache_clear()
 
 
 def test_the_parser_is_built_once():

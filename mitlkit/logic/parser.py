@@ -2,15 +2,18 @@
 
 Every failure is a `MitlSyntaxError` with line, column, caret and what was expected; a raw lark
 exception never escapes. The LALR parser is built once per process, from lark's cache of the
-analysed grammar when it is there, and builds formula nodes as it reduces (no parse tree, no
+analysed grammar (in the user's cache directory) when it is there, and builds formula nodes as it reduces (no parse tree, no
 recursion), checking the limits of `mitlkit.logic.limits` at each node: the first node past
 `MAX_FORMULA_SIZE` or `MAX_FORMULA_DEPTH` stops the parse with the column of its operator.
 """
 from __future__ import annotations
 
+import os
+import sys
 from functools import lru_cache
 from importlib import resources
 
+import lark
 from lark import Lark, Token, Transformer, UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from ..errors import InputError, MitlSyntaxError
@@ -153,13 +156,29 @@ class _Build(Transformer):
         return self._binary(Release, c)
 
 
+def _cache_file() -> str | bool:
+    """Where lark keeps the analysed tables: a file in the user's own cache directory, or False.
+
+    Not lark's `cache=True`, whose file in the shared temporary directory has a predictable name
+    that another user could plant a pickle at. Lark checks the grammar's and its own digest in
+    the file and rebuilds a stale one; a directory that cannot be made, or that belongs to
+    someone else, means no cache (the tables are then analysed in every process, ~30 ms).
+    """
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    folder = os.path.join(base, "mitlkit")
+    try:
+        os.makedirs(folder, mode=0o700, exist_ok=True)
+        if hasattr(os, "getuid") and os.stat(folder).st_uid != os.getuid():
+            return False
+    except OSError:
+        return False
+    return os.path.join(folder, f"mitl-grammar-lark{lark.__version__}-py{sys.version_info[0]}.{sys.version_info[1]}.cache")
+
+
 @lru_cache(maxsize=1)
 def _parser() -> Lark:
-    # cache=True: lark keeps the analysed LALR tables in a file of the temporary directory, named
-    # after the grammar, the options, lark's and Python's versions and the user; a stale or
-    # unreadable cache is ignored and rebuilt.
     return Lark(grammar_text(), parser="lalr", lexer="contextual", maybe_placeholders=False,
-                transformer=_Build(), cache=True)
+                transformer=_Build(), cache=_cache_file())
 
 
 def _expected(e: UnexpectedInput) -> tuple[str, ...]:
