@@ -243,6 +243,8 @@ def test_deep_json_round_trip_and_errors_name_the_node():
     ({"op": "not", "args": ["F"]}, "formula.args[0]"),
     ({"op": "not", "args": [3]}, "formula.args[0]"),
     ({"op": "nope"}, "formula"),
+    ({"op": ["not"], "args": ["p"]}, "formula"),
+    ([1, 2], "formula"),
     ({"op": "not", "args": ["p"], "interval": {"lo": 0}}, "formula.interval"),
     ({"op": "eventually", "args": ["p"], "interval": {"lo": 2, "hi": 1}}, "formula.args[0].interval"),
     ({"op": "eventually", "args": ["p"], "interval": {"lo": 0, "lo_closed": "yes"}}, "formula.interval.lo_closed"),
@@ -323,3 +325,28 @@ def test_the_compiler_refuses_a_formula_past_the_limits():
         compile_tba(_not_chain(MAX_FORMULA_DEPTH + 1))
     with pytest.raises(MitlSyntaxError, match="MAX_FORMULA_DEPTH"):
         compile_tba("F " * (MAX_FORMULA_DEPTH + 1) + "p")
+
+
+json_trees = st.recursive(
+    st.none() | st.booleans() | st.integers() | st.sampled_from(["p", "q", "F", "", "x.1"]),
+    lambda inner: st.lists(inner, max_size=3)
+    | st.fixed_dictionaries({"op": st.sampled_from(["not", "and", "until", "next", "eventually", "x", 3])},
+                            optional={"args": st.lists(inner, max_size=3) | inner,
+                                      "interval": st.fixed_dictionaries({}, optional={
+                                          "lo": st.integers(-1, 3) | st.sampled_from(["1/2", "1e999", "x", None]),
+                                          "hi": st.integers(0, 4) | st.none(),
+                                          "lo_closed": st.booleans() | st.none(),
+                                          "hi_closed": st.booleans()}) | inner,
+                                      "extra": inner}),
+    max_leaves=10,
+)
+
+
+@settings(max_examples=300, deadline=None)
+@given(json_trees)
+def test_fuzz_formula_from_json(tree):
+    try:
+        f = formula_from_json(tree)
+    except InputError:
+        return
+    assert formula_from_json(formula_to_json(f)) is f

@@ -111,7 +111,7 @@ def _shape(node: Any, frame: int, path) -> list:
     """The arguments of an operator node, after checking its keys and arity (leaves: none)."""
     if isinstance(node, (bool, str)):
         return []
-    if not isinstance(node, dict) or node.get("op") not in _CLASSES:
+    if not isinstance(node, dict) or not isinstance(node.get("op"), str) or node["op"] not in _CLASSES:
         raise InputError(path(frame), f"expected a proposition, a boolean or an operator node ({', '.join(_CLASSES)})")
     cls = _CLASSES[node["op"]]
     allowed = {"op", "args", "interval"} if issubclass(cls, Temporal) else {"op", "args"}
