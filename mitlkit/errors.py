@@ -53,6 +53,17 @@ class InputError(MitlkitError):
         super().__init__(f"{where}: {message}")
 
 
+class ArgumentError(InputError, ValueError):
+    """A value passed to mitlkit's Python API that it cannot accept (an empty interval, a negative
+    position, a cell that is no successor, ...). Also a `ValueError`, so code catching the builtin
+    keeps working; `where` names the argument."""
+
+
+class ArgumentTypeError(InputError, TypeError):
+    """An argument of the wrong type passed to mitlkit's Python API (e.g. `parse(123)`). Also a
+    `TypeError`; `where` names the argument."""
+
+
 class AutomatonError(MitlkitError):
     """An automaton that is not well formed (unknown location or clock, bad invariant, ...)."""
 

@@ -46,8 +46,8 @@ from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
-from ..errors import InputError
-from ..scenario import Scenario
+from ..errors import ArgumentError, InputError
+from ..scenario import WELL_POSEDNESS_MODES, Scenario
 from ..systems.wts import WTS, Transition
 from .cells import GridDecomposition
 from .dynamics import GraphConstants, conditions, coupling
@@ -113,7 +113,7 @@ class Abstraction:
         t0 = time.perf_counter()
         self.scenario = scenario
         self.well_posedness = well_posedness or scenario.well_posedness
-        if self.well_posedness not in ("report", "joint", "agent"):
+        if self.well_posedness not in WELL_POSEDNESS_MODES:
             raise InputError("well_posedness", f"unknown mode {self.well_posedness!r}")
         self.N = scenario.N
         self.dt: Fraction = scenario.dt
@@ -178,7 +178,7 @@ class Abstraction:
     def successors_under(self, i: int, cell: int, neighbour_cells: Sequence[int]) -> tuple[int, ...]:
         """Post_i(l_i, (l_i, l_J)): agent i's successor cells given its neighbours' cells (cached)."""
         if len(neighbour_cells) != len(self._nbrs[i]):
-            raise ValueError(f"agent {i} has {len(self._nbrs[i])} neighbours, got {len(neighbour_cells)} cells")
+            raise ArgumentError("neighbour_cells", f"agent {i} has {len(self._nbrs[i])} neighbours, got {len(neighbour_cells)} cells")
         key = _key(cell, neighbour_cells)
         out = self._succ.get(key)
         if out is None:
@@ -284,7 +284,7 @@ class Abstraction:
         q = np.clip(p, lo, hi)
         dist = float(np.linalg.norm(q - p))
         if not dist < r:
-            raise ValueError(f"cell {target} is not a successor of configuration {(cell, tuple(neighbour_cells))}")
+            raise ArgumentError("target", f"cell {target} is not a successor of configuration {(cell, tuple(neighbour_cells))}")
         ct = (lo + hi) / 2
         span = float(np.linalg.norm(ct - q))
         alpha = 0.5 if span == 0 else min(0.5, (r - dist) / (2 * span))

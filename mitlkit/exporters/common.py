@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Iterable
 
-from mitlkit.errors import InputError
+from mitlkit.errors import ArgumentError, InputError
 
 # UPPAAL (and C-like) keywords plus TChecker's reserved words: never used as generated names.
 RESERVED = frozenset(
@@ -70,7 +70,7 @@ class Namer:
     def reserve(self, ident: str) -> str:
         """Claim an exact identifier the generator needs (fails if it is already taken)."""
         if ident in self._taken:
-            raise ValueError(f"identifier {ident!r} is already taken")
+            raise ArgumentError("export", f"identifier {ident!r} is already taken")
         self._taken.add(ident)
         return ident
 

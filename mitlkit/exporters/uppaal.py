@@ -15,6 +15,8 @@ from __future__ import annotations
 import math
 from xml.sax.saxutils import escape
 
+from mitlkit.errors import ArgumentError
+
 from .model import as_buchi_graph, as_network
 from .networks import build_buchi, build_network, build_tba, build_wts
 from .ta import BoolAtom, BoolVar, ClockAtom, Increment, IntAtom, IntVar, Reset, SetBool, SetInt, TANetwork
@@ -111,7 +113,7 @@ def render(net: TANetwork) -> str:
             if e.event is not None:
                 role = roles.get((p.name, e.event))
                 if role is None:
-                    raise ValueError(f"event {e.event} of {p.name} is in no synchronisation")
+                    raise ArgumentError("export", f"event {e.event} of {p.name} is in no synchronisation")
                 labels.append(("synchronisation", f"{e.event}{role}"))
             if e.updates:
                 labels.append(("assignment", ", ".join(_update(u) for u in e.updates)))

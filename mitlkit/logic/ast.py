@@ -9,6 +9,8 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Iterator, Optional, Union
 
+from ..errors import ArgumentError
+
 Number = Union[int, Fraction]
 
 
@@ -26,12 +28,12 @@ class Interval:
         if self.hi is not None:
             object.__setattr__(self, "hi", Fraction(self.hi))
         if self.lo < 0:
-            raise ValueError(f"interval lower bound {self.lo} is negative")
+            raise ArgumentError("interval", f"lower bound {self.lo} is negative")
         if self.hi is None:
             if self.hi_closed:
-                raise ValueError("an interval unbounded above cannot be closed at infinity")
+                raise ArgumentError("interval", "an interval unbounded above cannot be closed at infinity")
         elif not self.lo < self.hi:
-            raise ValueError(f"interval {self} is punctual or empty (MITL needs lo < hi)")
+            raise ArgumentError("interval", f"{self} is punctual or empty (MITL needs lo < hi)")
 
     @property
     def bounded(self) -> bool:

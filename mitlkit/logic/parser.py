@@ -11,7 +11,7 @@ from importlib import resources
 
 from lark import Lark, Token, Transformer, UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
-from ..errors import MitlSyntaxError
+from ..errors import ArgumentTypeError, MitlSyntaxError
 from .ast import (
     FALSE,
     TRUE,
@@ -148,7 +148,7 @@ def _expected(e: UnexpectedInput) -> tuple[str, ...]:
 def parse(text: str) -> Formula:
     """Parse MITL `text`; raise `MitlSyntaxError` pointing at the first problem."""
     if not isinstance(text, str):
-        raise TypeError("parse() takes the formula as a string")
+        raise ArgumentTypeError("formula", f"parse() takes the formula as a string, got {type(text).__name__}")
     try:
         tree = _parser().parse(text)
     except UnexpectedToken as e:

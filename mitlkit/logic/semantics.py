@@ -10,6 +10,7 @@ intervals unbounded above—once the lower bound holds and a whole loop iteratio
 """
 from __future__ import annotations
 
+from ..errors import ArgumentError
 from .ast import (
     Always, And, Atom, Const, Eventually, Formula, Iff, Implies, Interval, Next, Not, Or, Release, Until,
 )
@@ -96,5 +97,5 @@ def truth_vector(formula: Formula, word: LassoWord) -> Vector:
 def evaluate(formula: Formula, word: LassoWord, position: int = 0) -> bool:
     """Whether `(word, position) ⊨ formula` under the point-wise semantics."""
     if position < 0:
-        raise ValueError("position must be non-negative")
+        raise ArgumentError("position", f"must be non-negative, got {position}")
     return truth_vector(formula, word)[word.canonical(position)]

@@ -32,7 +32,7 @@ import networkx as nx
 
 from ..abstraction.abstraction import Abstraction
 from ..automata.tba import TimedBuchiAutomaton
-from ..errors import InternalCheckError, SearchBudgetExceeded
+from ..errors import ArgumentError, InternalCheckError, SearchBudgetExceeded
 from ..logic.ast import Formula
 from ..logic.semantics import evaluate
 from ..logic.words import LassoWord
@@ -382,7 +382,7 @@ def plan(scenario: Scenario, *, abstraction: Abstraction | None = None, max_stat
                                 "accepting run found" if run is not None else "no accepting run within the horizon",
                                 {"engine": "product"}))
     else:
-        raise ValueError(f"unknown centralized engine {centralized!r} (pruned | product)")
+        raise ArgumentError("centralized", f"unknown engine {centralized!r} (pruned | product)")
     if runs is None:
         return finish(False, reason=(f"every agent's formula can be met alone, but not all together: the product "
                                      f"WTS has no run meeting {' and '.join(a.formula_text for a in scenario.agents)} "
