@@ -30,12 +30,14 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The argument parser: of every subcommand, or only of `command` (what `main` does when the
+    command line names one: the other commands' modules are not even imported)."""
     parser = _Parser(prog="mitlkit", description="MITL planning for coupled multi-agent systems")
     parser.add_argument("--version", action="version", version=f"mitlkit {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
-    for name in COMMANDS:
+    for name in COMMANDS if command not in COMMANDS else (command,):
         import_module(f"mitlkit.commands.{name}").add_parser(sub)
     return parser
 
@@ -63,7 +65,8 @@ def _statistics(e: BudgetExceeded) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(argv[0] if argv else None)
     args = parser.parse_args(argv)
     try:
         return int(args.run(args))

@@ -25,7 +25,6 @@ Examples:
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
 from .errors import InputError
@@ -117,6 +116,8 @@ def write_atomic(path: str | Path, data: str | bytes) -> Path:
     Raises:
         InputError: the path is not a writable file location (see `check_output_file`).
     """
+    import tempfile  # here: building the CLI's parser does not need it
+
     p = check_output_path(path)
     directory = p.parent
     mode = "wb" if isinstance(data, bytes) else "w"

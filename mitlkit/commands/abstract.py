@@ -7,7 +7,6 @@ each agent's reachable explicit WTS (states "c123") with `mitlkit.exporters.writ
 from __future__ import annotations
 
 import argparse
-import json
 import re
 import sys
 from pathlib import Path
@@ -43,6 +42,8 @@ def run(args: argparse.Namespace) -> int:
         raise InputError("-o", "needs --to FORMAT")
     if args.output is not None:
         check_output_dir(args.output, "-o")
+    import json
+
     from ..abstraction.abstraction import Abstraction
     from ..abstraction.report import (PAPER_TABLES, constants_report, format_constants, format_reachability,
                                       paper_key, reachability_report)

@@ -8,7 +8,6 @@ satisfies" when none does, exit 2 on bad input or an exhausted `--max-states` bu
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
 from ..errors import InputError
@@ -41,6 +40,8 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    import json
+
     from ..logic.parser import parse
     from ..logic.words import fraction_to_json, to_fraction
     from ..systems.emptiness import search, to_automaton

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 
 
 def add_parser(sub) -> None:
@@ -22,6 +21,8 @@ def run(args: argparse.Namespace) -> int:
 
         f = to_nnf(f)
     if args.json:
+        import json
+
         from ..logic.serialize import formula_to_json
 
         print(json.dumps({"formula": str(f), "tree": formula_to_json(f), "atoms": sorted(f.atoms()),

@@ -13,9 +13,7 @@ failed; 2: bad input or an exhausted --max-states budget.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
-from importlib import resources
 from pathlib import Path
 
 from ..errors import InputError
@@ -44,6 +42,8 @@ def add_parser(sub) -> None:
 
 
 def _scenario(path: str | None):
+    from importlib import resources
+
     from ..scenario import load_scenario
 
     if path is not None:
@@ -68,6 +68,8 @@ def run(args: argparse.Namespace) -> int:
         if Path(args.plot).suffix.lower() not in (".png", ".svg"):
             raise InputError("--plot", f"{args.plot}: expected a .png or .svg file name")
     scenario = _scenario(args.scenario)
+
+    import json
 
     from ..synthesis.planner import plan as make_plan
 

@@ -9,7 +9,6 @@ of the product WTS unless --no-validate).
 from __future__ import annotations
 
 import argparse
-import json
 
 from ..errors import InputError
 from ..outputs import check_output_file
@@ -34,6 +33,8 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    import json
+
     from ..abstraction.abstraction import Abstraction
     from ..control.simulate import simulate_plan
 

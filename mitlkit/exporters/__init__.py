@@ -16,10 +16,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from mitlkit.automata.tba import TimedBuchiAutomaton
 from mitlkit.errors import InputError
 from mitlkit.outputs import write_atomic
-from mitlkit.systems.wts import WTS
 
 FORMATS = ("json", "uppaal", "tchecker", "dot")
 EXTENSIONS = {"json": ".json", "uppaal": ".xml", "tchecker": ".tck", "dot": ".dot"}
@@ -27,6 +25,9 @@ EXTENSIONS = {"json": ".json", "uppaal": ".xml", "tchecker": ".tck", "dot": ".do
 
 def kind_of(obj: Any) -> str:
     """'tba', 'wts', 'buchi' or 'network': what an object is, by type or by duck typing."""
+    from mitlkit.automata.tba import TimedBuchiAutomaton  # here: `FORMATS` alone stays cheap to import
+    from mitlkit.systems.wts import WTS
+
     if isinstance(obj, TimedBuchiAutomaton):
         return "tba"
     if isinstance(obj, WTS):
@@ -49,6 +50,8 @@ def export_text(obj: Any, fmt: str, **options: Any) -> str:
     if fmt not in FORMATS:
         raise InputError("--to", f"unknown export format {fmt!r}; expected one of {', '.join(FORMATS)}")
     from importlib import import_module
+
+    from mitlkit.systems.wts import WTS
 
     module = import_module(f"mitlkit.exporters.{fmt}")
     kind = kind_of(obj)

@@ -33,8 +33,6 @@ from __future__ import annotations
 
 from fractions import Fraction
 
-import networkx as nx
-
 from mitlkit.automata.tba import TimedBuchiAutomaton
 from mitlkit.errors import InputError
 from mitlkit.systems.wts import WTS
@@ -275,6 +273,8 @@ def build_wts(wts: WTS, non_zeno: bool = False, name: str | None = None) -> TANe
 def _good_states(g: BuchiGraph) -> set:
     """States of non-trivial SCCs that meet every acceptance set: an accepting lasso exists through
     a reachable one of them, and only then (a finite graph)."""
+    import networkx as nx  # here: exporting a TBA or WTS does not need it
+
     dg = nx.DiGraph()
     dg.add_nodes_from(g.states)
     dg.add_edges_from((s, t) for s, t, _, _ in g.edges)

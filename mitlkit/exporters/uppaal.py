@@ -13,13 +13,18 @@ it (UPPAAL queries cannot demand time divergence); it matters for TChecker's liv
 from __future__ import annotations
 
 import math
-from xml.sax.saxutils import escape
+from html import escape as _html_escape
 
 from mitlkit.errors import ArgumentError
 
 from .model import as_buchi_graph, as_network
 from .networks import build_buchi, build_network, build_tba, build_wts
 from .ta import BoolAtom, BoolVar, ClockAtom, Increment, IntAtom, IntVar, Reset, SetBool, SetInt, TANetwork
+
+
+def escape(text: str) -> str:
+    """`&`, `<` and `>` as XML entities (what `xml.sax.saxutils.escape` does, without importing urllib)."""
+    return _html_escape(text, quote=False)
 
 HEADER = ("<?xml version=\"1.0\" encoding=\"utf-8\"?>\n"
           "<!DOCTYPE nta PUBLIC '-//Uppaal Team//DTD Flat System 1.1//EN' "
