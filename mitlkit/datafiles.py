@@ -30,6 +30,11 @@ from typing import Any, Iterable
 
 from .errors import InputError
 
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - exercised on Python 3.10 only
+    import tomli as tomllib
+
 __all__ = ["MAX_FILE_BYTES", "MAX_DEPTH", "MAX_INTEGER_DIGITS", "read_data", "loads_json", "loads_toml",
            "check_keys"]
 
@@ -109,10 +114,6 @@ def loads_toml(text: str, where: str) -> dict[str, Any]:
     Raises:
         InputError: invalid TOML, or a document beyond the limits; names `where` and the line or key.
     """
-    if sys.version_info >= (3, 11):  # imported here: JSON-only commands need not load it
-        import tomllib
-    else:  # pragma: no cover - exercised on Python 3.10 only
-        import tomli as tomllib
     try:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
