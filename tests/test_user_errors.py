@@ -208,3 +208,264 @@ def test_huge_upper_bound_keeps_its_clock_guard():
 def test_abstract_with_no_steps_still_says_something(capsys):
     code, out, _ = run(capsys, "abstract", TINY, "--steps", "0")
     assert code == 0 and "cells" in out and "--steps 0" in out
+
+
+# -- hostile data files (issue 14.2): every loader, exit 2 naming the file and key ----------------
+
+WORD = EXAMPLES / "word_r1.json"
+HOSTILE_JSON = [  # (content, words the one error line must contain)
+    ("[" * 100_000 + "]" * 100_000, ["nested more than 64"]),
+    ('{"shift": ' + "[" * 70 + "]" * 70 + "}", ["shift[0][0]", "nested more than 64"]),
+    ('{"shift": 1' + "0" * 5000 + "}", ["shift", "5001 digits"]),
+    ('{"shift": NaN}', ["shift", "NaN"]),
+    ('{"shift": Infinity}', ["shift", "infinite"]),
+    ('{"loop": [[-Infinity, []]]}', ["loop[0][0]", "infinite"]),
+    ('{"shift": 1e999}', ["shift", "infinite"]),
+    (b'\xff\xfe{"shift": 1}', ["UTF-8"]),
+    ("", ["invalid JSON"]),
+]
+
+
+def _loader_argv(kind: str, path: Path) -> list:
+    return {"word": ["eval", "p", "--word", path], "wts": ["check", "--wts", path, "F p"],
+            "scenario": ["abstract", path, "--steps", "1"], "plan": ["simulate", TINY, "--plan", path]}[kind]
+
+
+@pytest.mark.parametrize("kind", ["word", "wts", "scenario", "plan"])
+@pytest.mark.parametrize("content, says", HOSTILE_JSON, ids=range(len(HOSTILE_JSON)))
+def test_hostile_json_is_one_error_line_naming_the_file(capsys, tmp_path, kind, content, says):
+    p = tmp_path / "data.json"
+    p.write_bytes(content if isinstance(content, bytes) else content.encode())
+    code, out, err = run(capsys, *_loader_argv(kind, p))
+    line = one_error_line(err)
+    assert code == 2 and out == "" and len(err.splitlines()) == 1
+    assert str(p) in line and all(s in line for s in says), line
+
+
+@pytest.mark.parametrize("text, says", [
+    ("a = " + "[" * 100_000 + "]" * 100_000, ["nested more than 64"]),
+    ("v_max = 1" + "0" * 5000, [":1:9", "4300 digits"]),
+    ("[x]\nv_max = nan", ["x.v_max", "NaN"]),
+    ("v_max = -inf", ["v_max", "infinite"]),
+    ("v_max = ", ["invalid TOML"]),
+])
+def test_hostile_toml_is_one_error_line_naming_the_file(capsys, tmp_path, text, says):
+    p = tmp_path / "s.toml"
+    p.write_text(text)
+    code, _, err = run(capsys, "abstract", p)
+    line = one_error_line(err)
+    assert code == 2 and str(p) in line and all(s in line for s in says), line
+
+
+def test_data_files_beyond_the_size_limit_are_refused_unread(capsys, tmp_path, monkeypatch):
+    import mitlkit.datafiles
+
+    monkeypatch.setattr(mitlkit.datafiles, "MAX_FILE_BYTES", 1000)
+    p = tmp_path / "big.json"
+    p.write_text(" " * 2000 + json.dumps(json.loads(WORD.read_text())))
+    code, _, err = run(capsys, "eval", "p", "--word", p)
+    assert code == 2 and "larger than" in one_error_line(err)
+    monkeypatch.setattr(mitlkit.datafiles, "MAX_FILE_BYTES", 10_000)
+    assert run(capsys, "eval", "F green", "--word", p)[0] == 0
+
+
+def test_a_byte_order_mark_is_accepted(capsys, tmp_path):
+    p = tmp_path / "w.json"
+    p.write_bytes(b"\xef\xbb\xbf" + WORD.read_bytes())
+    assert run(capsys, "eval", "F green", "--word", p)[0] == 0
+
+
+@pytest.mark.parametrize("option", [["eval", "p", "--word"], ["check", "F p", "--wts"], ["abstract"],
+                                    ["plan"], ["simulate", TINY, "--plan"]])
+def test_an_empty_input_file_name_is_a_usage_error(capsys, option):
+    with pytest.raises(SystemExit) as e:
+        main([str(a) for a in option] + [""])
+    err = capsys.readouterr().err
+    assert e.value.code == 2 and "empty file name" in one_error_line(err) and "directory" not in err
+
+
+# -- one output-path policy (issue 14.3) -----------------------------------------------------------
+
+def _afile(tmp_path) -> Path:
+    f = tmp_path / "afile"
+    f.write_text("keep")
+    return f
+
+
+OUTPUT_COMMANDS = {  # command line writing to PATH
+    "plan -o": ["plan", TINY, "--no-progress", "-o", "PATH"],
+    "abstract -o": ["abstract", TINY, "--steps", "1", "--to", "json", "-o", "PATH"],
+    "compile -o": ["compile", "F p", "-o", "PATH"],
+    "check -o": ["check", "--wts", WTS_EXAMPLE, "F green", "--to", "json", "-o", "PATH"],
+    "plan --plot": ["plan", TINY, "--no-progress", "-o", "OUT", "--simulate", "--plot", "PATH"],
+    "simulate --plot": ["simulate", TINY, "--plan", "PLAN", "--plot", "PATH"],
+}
+
+
+def _argv(name: str, path, tmp_path) -> list:
+    subst = {"PATH": str(path), "OUT": str(tmp_path / "out"), "PLAN": str(tmp_path / "plan.json")}
+    return [subst.get(a, a) for a in OUTPUT_COMMANDS[name]]
+
+
+@pytest.mark.parametrize("name", OUTPUT_COMMANDS)
+def test_a_path_under_a_regular_file_fails_at_once_naming_it(capsys, tmp_path, name):
+    f = _afile(tmp_path)
+    code, out, err = run(capsys, *_argv(name, f / ("d.png" if "plot" in name else "d"), tmp_path))
+    line = one_error_line(err)
+    assert code == 2 and out == "" and len(err.splitlines()) == 1
+    assert f"{f} is a file, not a directory" in line, line
+    assert f.read_text() == "keep" and sorted(p.name for p in tmp_path.iterdir()) == ["afile"]
+
+
+@pytest.mark.parametrize("name", OUTPUT_COMMANDS)
+def test_an_empty_output_path_is_an_error_not_stdout(capsys, tmp_path, name):
+    code, out, err = run(capsys, *_argv(name, "", tmp_path))
+    assert code == 2 and out == "" and "empty path" in one_error_line(err)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_the_issue_command_plan_into_afile_d(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    _afile(tmp_path)
+    code, _, err = run(capsys, "plan", TINY, "-o", "afile/d")
+    assert code == 2 and one_error_line(err) == "mitlkit: error: -o afile/d: afile is a file, not a directory"
+
+
+@pytest.mark.parametrize("name", ["plan -o", "abstract -o"])
+def test_output_directories_are_created_with_their_parents(capsys, tmp_path, name):
+    target = tmp_path / "a" / "b" / "c"
+    code, _, err = run(capsys, *_argv(name, target, tmp_path))
+    assert code == 0, err
+    assert target.is_dir() and any(target.iterdir())
+
+
+@pytest.mark.parametrize("name", ["plan -o", "abstract -o"])
+def test_an_output_directory_that_is_a_file_is_refused(capsys, tmp_path, name):
+    f = _afile(tmp_path)
+    code, _, err = run(capsys, *_argv(name, f, tmp_path))
+    assert code == 2 and "exists and is not a directory" in one_error_line(err) and f.read_text() == "keep"
+
+
+@pytest.mark.parametrize("name", ["compile -o", "check -o", "simulate --plot"])
+def test_output_files_need_an_existing_directory(capsys, tmp_path, name):
+    target = tmp_path / "missing" / ("x.png" if "plot" in name else "x")
+    code, _, err = run(capsys, *_argv(name, target, tmp_path))
+    assert code == 2 and f"directory {target.parent} does not exist" in one_error_line(err)
+    assert not target.parent.exists()
+
+
+# -- scenario numbers and sizes (issue 14.7, 14.5) ---------------------------------------------------
+
+@pytest.mark.parametrize("old, new, key, says", [
+    ("dt = 0.1", 'dt = "0.1"', "dt", "string"),
+    ("v_max = 8.0", 'v_max = "8"', "v_max", "string"),
+    ("dt = 0.1", "dt = 1e300", "dt", "too large"),
+    ("dt = 0.1", "dt = -0.1", "dt", "positive"),
+    ("horizon = 4", "horizon = 1000000", "horizon", "horizon budget of 100000 steps"),
+    ("dt = 0.1", "dt = 1e-300", "dt", "about 10^300 clock ticks"),
+    ('formula = "F[0.1,0.4] p"', 'formula = "F[0.0000001,0.4] p"', "agents[0].formula", "clock ticks"),
+])
+def test_scenario_numbers_and_sizes_are_checked_before_any_work(capsys, tmp_path, old, new, key, says):
+    p = tiny_variant(tmp_path, old, new)
+    for argv in (["abstract", p], ["plan", p, "-o", tmp_path / "out", "--no-progress"]):
+        code, _, err = run(capsys, *argv)
+        line = one_error_line(err)
+        assert code == 2 and f"{p}: {key}:" in line and says in line, line
+    assert not (tmp_path / "out").exists()
+
+
+def test_size_budget_errors_are_budget_errors_with_statistics(tmp_path):
+    from mitlkit.errors import BudgetExceeded
+    from mitlkit.scenario import load_scenario
+
+    with pytest.raises(BudgetExceeded) as e:
+        load_scenario(tiny_variant(tmp_path, "horizon = 4", "horizon = 1000000"))
+    assert e.value.budget == "horizon" and e.value.limit == 100_000 and e.value.stats == {"horizon": 1_000_000}
+
+
+def test_a_budget_error_prints_its_statistics_on_the_same_line(capsys):
+    code, out, err = run(capsys, "check", "--wts", WTS_EXAMPLE, "F[2,5] green", "--max-states", "3")
+    line = one_error_line(err)
+    assert code == 2 and out == "" and len(err.splitlines()) == 1
+    assert "statistics:" in line and "states 3" in line
+
+
+# -- WTS files (issue 14.7) -------------------------------------------------------------------------
+
+@pytest.mark.parametrize("change, key, says", [
+    ({"labels": None}, "labels", "missing (use {} when no state is labelled)"),
+    ({"ap": ["green", "green"]}, "ap[1]", "duplicate proposition 'green'"),
+    ({"ap": ["", "green"]}, "ap[0]", "an empty proposition name"),
+    ({"labels": {"s0": ["green", ""], "s1": [], "s2": []}}, "labels.s0[1]", "an empty proposition name"),
+    ({"labels": {"s0": ["green", "green"], "s1": [], "s2": []}}, "labels.s0[1]", "duplicate"),
+    ({"states": ["s0", "s1", "s2", "s1"]}, "states[3]", "duplicate state 's1'"),
+    ({"transitions_extra": True}, "transitions[4]", "duplicate transition (same as transitions[1])"),
+])
+def test_wts_file_mistakes_are_named(capsys, tmp_path, change, key, says):
+    obj = json.loads(Path(WTS_EXAMPLE).read_text())
+    if "transitions_extra" in change:
+        obj["transitions"].append(dict(obj["transitions"][1]))
+    else:
+        obj.update(change)
+    obj = {k: v for k, v in obj.items() if v is not None}
+    p = tmp_path / "w.json"
+    p.write_text(json.dumps(obj))
+    code, _, err = run(capsys, "check", "--wts", p, "F green")
+    assert code == 2 and f"{p}.{key}: {says}" in one_error_line(err), err
+
+
+def test_wts_with_explicit_empty_labels_and_no_ap_loads(capsys, tmp_path):
+    from mitlkit.systems.wts import WTS
+
+    obj = json.loads(Path(WTS_EXAMPLE).read_text())
+    del obj["ap"]
+    assert WTS.from_json(obj).ap == {"green"}
+    obj["labels"] = {}
+    p = tmp_path / "w.json"
+    p.write_text(json.dumps(obj))
+    code, out, err = run(capsys, "check", "--wts", p, "F green")
+    assert code == 1 and "'green' not in the WTS's ap" in err and out.startswith("no run satisfies")
+
+
+# -- help texts, interrupts, API errors (issue 14.7, 15.6) ------------------------------------------
+
+@pytest.mark.parametrize("command", ["parse", "eval", "check", "compile", "abstract", "plan", "simulate"])
+def test_help_texts_cite_no_design_notes(capsys, command):
+    with pytest.raises(SystemExit) as e:
+        main([command, "--help"])
+    out = capsys.readouterr().out
+    assert e.value.code == 0 and "usage: mitlkit" in out and "DESIGN" not in out
+
+
+def test_user_docs_cite_no_design_notes():
+    root = EXAMPLES.parent
+    for doc in [root / "README.md", *sorted((root / "docs").glob("*.md"))]:
+        assert "DESIGN" not in doc.read_text(encoding="utf-8"), doc
+
+
+def test_ctrl_c_exits_130_as_the_readme_says(capsys, monkeypatch):
+    import mitlkit.commands.parse as parse_command
+
+    def interrupted(args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(parse_command, "run", interrupted)
+    assert main(["parse", "p"]) == 130
+    assert capsys.readouterr().err == "mitlkit: interrupted\n"
+    readme = (EXAMPLES.parent / "README.md").read_text(encoding="utf-8")
+    assert "130 interrupted" in readme
+
+
+def test_api_value_and_type_errors_are_mitlkit_errors():
+    from fractions import Fraction
+
+    from mitlkit import Interval, LassoWord, MitlkitError, evaluate, parse
+
+    with pytest.raises(MitlkitError, match="interval") as e:
+        Interval(Fraction(2), Fraction(1))
+    assert isinstance(e.value, ValueError)
+    with pytest.raises(MitlkitError, match="as a string") as e:
+        parse(123)
+    assert isinstance(e.value, TypeError)
+    with pytest.raises(MitlkitError, match="position"):
+        evaluate(parse("p"), LassoWord.load(WORD), -1)
