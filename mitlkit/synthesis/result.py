@@ -345,7 +345,7 @@ def _read_plan(obj: Any) -> Plan:
     if not dt > 0:
         raise InputError("dt", f"expected a positive step, got {d['dt']!r}")
     produced_by = d.get("produced_by")
-    if produced_by is not None and produced_by not in PRODUCERS:
+    if produced_by is not None and _typed(produced_by, str, "produced_by") not in PRODUCERS:
         raise InputError("produced_by", f"unknown step {produced_by!r} (one of {', '.join(PRODUCERS)})")
     reason = d.get("reason")
     if reason is not None:
@@ -354,7 +354,7 @@ def _read_plan(obj: Any) -> Plan:
     loop = None
     if d.get("loop") is not None:
         ld = _table(d["loop"], "loop", _LOOP_KEYS, required=("kind", "start", "length", "period"))
-        if ld["kind"] not in LOOP_KINDS:
+        if _typed(ld["kind"], str, "loop.kind") not in LOOP_KINDS:
             raise InputError("loop.kind", f"unknown loop kind {ld['kind']!r} (one of {', '.join(LOOP_KINDS)})")
         loop = Loop(ld["kind"], _int(ld["start"], "loop.start", 0), _int(ld["length"], "loop.length", 1))
         period = to_fraction(ld["period"], "loop.period")

@@ -197,10 +197,13 @@ class WTS:
             for key in ("source", "target", "weight"):
                 if key not in t:
                     raise InputError(f"{w}.{key}", "missing")
+            for key in ("source", "target"):
+                if not isinstance(t[key], str):
+                    raise InputError(f"{w}.{key}", f"expected a state name, got {t[key]!r:.40}")
             action = t.get("action")
             if action is not None and not isinstance(action, str):
                 action = json.dumps(action)
-            transition = Transition(str(t["source"]), str(t["target"]), to_fraction(t["weight"], f"{w}.weight"), action)
+            transition = Transition(t["source"], t["target"], to_fraction(t["weight"], f"{w}.weight"), action)
             if transition in seen:
                 raise InputError(w, f"duplicate transition (same as transitions[{seen[transition]}])")
             seen[transition] = k
