@@ -1,10 +1,11 @@
-"""`mitlkit plan [SCENARIO] [-o DIR] [--to uppaal|tchecker] [--max-states N] [--simulate] [--plot FILE]`.
+"""`mitlkit plan [SCENARIO] [-o DIR] [--to FORMAT] [--max-states N] [--simulate] [--plot FILE]`.
 
 Runs the five-step synthesis (docs/synthesis.md) on SCENARIO (default: the bundled paper Example 1,
-λ = 0.14, with v_max chosen so that every transition is well-posed: examples/example1.toml) and writes, atomically, into DIR (default ./mitlkit-out, created if missing):
+λ = 0.14, with v_max chosen so that every transition is well-posed: examples/example1.toml) and
+writes, atomically, into DIR (default ./mitlkit-out, created with its missing parents):
 plan.json (per agent: formula, cells per step, times, automaton run, timed word under "word"; the
-producing step and per-step statistics), summary.txt (also printed), product.xml / product.tck
-with --to (the network of the agents' WTSs and TBAs whose product the plan came from), and with
+producing step and per-step statistics), summary.txt (also printed), product.xml / .tck / .dot /
+.json with --to uppaal / tchecker / dot / json (the network of the agents' WTSs and TBAs whose product the plan came from), and with
 --simulate simulation.json (closed-loop checks of the lifted plan; --plot FILE draws it).
 Exit 0: a plan exists (and, with --simulate, every check passed); 1: no plan (the summary names the
 agent whose formula cannot be met alone, or says it fails only jointly) or a simulation check
@@ -18,10 +19,9 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..outputs import check_output_dir, check_output_file, make_output_dir, write_atomic
-from .options import input_file
+from .options import EXTENSIONS, FORMATS, input_file
 
 DEFAULT_EXAMPLE = "example1.toml"
-EXPORT_FORMATS = {"uppaal": "product.xml", "tchecker": "product.tck"}
 
 
 def add_parser(sub) -> None:
@@ -31,7 +31,7 @@ def add_parser(sub) -> None:
     p.add_argument("-o", "--output-dir", metavar="DIR", default="mitlkit-out",
                    help="directory for plan.json, summary.txt and exports, created with its missing parents "
                         "(default: ./mitlkit-out)")
-    p.add_argument("--to", action="append", choices=sorted(EXPORT_FORMATS), default=None,
+    p.add_argument("--to", action="append", choices=FORMATS, default=None,
                    help="also export the product network (repeatable)")
     p.add_argument("--max-states", type=int, metavar="N", help="state budget of every search (no verdict beyond it)")
     p.add_argument("--seed", type=int, default=0, help="seed of Step 3's random selections (default 0)")
@@ -95,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
 
         network = product_network(result)
         for fmt in dict.fromkeys(args.to):
-            exports[EXPORT_FORMATS[fmt]] = export_text(network, fmt)
+            exports[f"product{EXTENSIONS[fmt]}"] = export_text(network, fmt)
     texts["summary.txt"] = summary
     texts.update(exports)
     make_output_dir(out, "-o")
