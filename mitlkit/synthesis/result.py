@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any, Mapping, Sequence
 
+from ..datafiles import check_keys
 from ..errors import InputError, MitlSyntaxError
 from ..logic.words import LassoWord, fraction_to_json, to_fraction
 
@@ -460,10 +461,7 @@ def _table(obj: Any, where: str, keys: set[str] | None, required: Sequence[str] 
     if not isinstance(obj, Mapping):
         raise InputError(where, f"expected an object, got {type(obj).__name__}")
     if keys is not None:
-        unknown = sorted(set(obj) - keys)
-        if unknown:
-            prefix = "" if where == "plan" else f"{where}."
-            raise InputError(f"{prefix}{unknown[0]}", f"unknown key (allowed: {', '.join(sorted(keys))})")
+        check_keys(obj, keys, "" if where == "plan" else where)
     for k in required:
         if k not in obj:
             raise InputError(k if where == "plan" else f"{where}.{k}", "missing")
