@@ -64,6 +64,11 @@ class ArgumentTypeError(InputError, TypeError):
     `TypeError`; `where` names the argument."""
 
 
+class FormulaError(MitlkitError):
+    """A formula value built from wrong parts (an operand that is not a formula, an interval that
+    is not an `Interval`, a bad proposition name or interval end): raised on construction."""
+
+
 class AutomatonError(MitlkitError):
     """An automaton that is not well formed (unknown location or clock, bad invariant, ...)."""
 

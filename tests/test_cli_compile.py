@@ -12,7 +12,7 @@ from mitlkit.automata.tba import Edge, TimedBuchiAutomaton
 from mitlkit.cli import main
 from mitlkit.automata.compile import compile_tba as _compile_tba
 from mitlkit.commands.compile import COMPILE_FORMATS, listing
-from mitlkit.logic.generate import random_lasso_word
+from tests.support.generate import random_lasso_word
 from mitlkit.logic.parser import parse
 from mitlkit.logic.semantics import evaluate
 

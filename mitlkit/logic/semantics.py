@@ -10,10 +10,10 @@ intervals unbounded above—once the lower bound holds and a whole loop iteratio
 """
 from __future__ import annotations
 
-from ..errors import ArgumentError
 from .ast import (
     Always, And, Atom, Const, Eventually, Formula, Iff, Implies, Interval, Next, Not, Or, Release, Until,
 )
+from ..errors import InputError
 from .words import LassoWord
 
 Vector = tuple[bool, ...]
@@ -96,6 +96,6 @@ def truth_vector(formula: Formula, word: LassoWord) -> Vector:
 
 def evaluate(formula: Formula, word: LassoWord, position: int = 0) -> bool:
     """Whether `(word, position) ⊨ formula` under the point-wise semantics."""
-    if position < 0:
-        raise ArgumentError("position", f"must be non-negative, got {position}")
+    if isinstance(position, bool) or not isinstance(position, int) or position < 0:
+        raise InputError("position", f"expected a non-negative integer, got {position!r}")
     return truth_vector(formula, word)[word.canonical(position)]

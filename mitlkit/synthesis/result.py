@@ -17,6 +17,7 @@ from typing import Any, Mapping, Sequence
 
 from ..datafiles import check_keys
 from ..errors import InputError, MitlSyntaxError
+from ..logic.numbers import fraction_text
 from ..logic.words import LassoWord, fraction_to_json, to_fraction
 
 PRODUCERS = {
@@ -303,14 +304,14 @@ class Plan:
         """A human summary: verdict, producing step, per-agent prefix and cycle, per-step statistics."""
         if self.mode == "lasso":
             bound = "unbounded" if self.horizon is None else f"prefix + cycle ≤ {self.horizon} steps"
-            lines = [f"scenario {self.scenario}: lasso plans over the product WTS ({bound}), δt = {_num(self.dt)}"]
+            lines = [f"scenario {self.scenario}: lasso plans over the product WTS ({bound}), δt = {fraction_text(self.dt)}"]
         else:
-            lines = [f"scenario {self.scenario}: horizon {self.horizon} steps of δt = {_num(self.dt)}"]
+            lines = [f"scenario {self.scenario}: horizon {self.horizon} steps of δt = {fraction_text(self.dt)}"]
         if self.found:
             lp = self.loop
             lines.append(f"plan found by {PRODUCERS[self.produced_by]}")
             lines.append(f"lasso: prefix of {lp.start} steps, cycle of {_count(lp.length, 'step')} "
-                         f"(period {_num(lp.period(self.dt))}), {lp.kind}: {LOOP_KINDS[lp.kind]}")
+                         f"(period {fraction_text(lp.period(self.dt))}), {lp.kind}: {LOOP_KINDS[lp.kind]}")
             for a in self.agents:
                 verdict = "holds" if a.holds else "VIOLATED"
                 extra = "" if a.continuation_independent else " (depends on the letters after the horizon)"
@@ -505,9 +506,6 @@ def _seconds(obj: Any, where: str) -> float:
 def _text(q: Fraction) -> int | str:
     return fraction_to_json(Fraction(q))
 
-
-def _num(q: Fraction) -> str:
-    return str(q.numerator) if q.denominator == 1 else f"{q.numerator}/{q.denominator}"
 
 
 def _count(k: int, noun: str) -> str:
