@@ -54,14 +54,9 @@ class InputError(MitlkitError):
 
 
 class ArgumentError(InputError, ValueError):
-    """A value passed to mitlkit's Python API that it cannot accept (an empty interval, a negative
-    position, a cell that is no successor, ...). Also a `ValueError`, so code catching the builtin
-    keeps working; `where` names the argument."""
-
-
-class ArgumentTypeError(InputError, TypeError):
-    """An argument of the wrong type passed to mitlkit's Python API (e.g. `parse(123)`). Also a
-    `TypeError`; `where` names the argument."""
+    """A value passed to mitlkit's Python API that it cannot accept (a cell that is no successor, an
+    unknown engine, an identifier an export already uses, ...). Also a `ValueError`, so code
+    catching the builtin keeps working; `where` names the argument."""
 
 
 class FormulaError(MitlkitError):

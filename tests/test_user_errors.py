@@ -461,11 +461,20 @@ def test_api_value_and_type_errors_are_mitlkit_errors():
 
     from mitlkit import Interval, LassoWord, MitlkitError, evaluate, parse
 
-    with pytest.raises(MitlkitError, match="interval") as e:
+    with pytest.raises(MitlkitError, match="interval"):
         Interval(Fraction(2), Fraction(1))
-    assert isinstance(e.value, ValueError)
-    with pytest.raises(MitlkitError, match="as a string") as e:
+    with pytest.raises(MitlkitError, match="formula"):
         parse(123)
-    assert isinstance(e.value, TypeError)
     with pytest.raises(MitlkitError, match="position"):
         evaluate(parse("p"), LassoWord.load(WORD), -1)
+
+
+def test_abstraction_argument_errors_are_mitlkit_errors_and_value_errors():
+    from mitlkit.abstraction.abstraction import Abstraction
+    from mitlkit.errors import ArgumentError
+    from mitlkit.scenario import load_scenario
+
+    ab = Abstraction(load_scenario(TINY))
+    with pytest.raises(ArgumentError, match="neighbour_cells") as e:
+        ab.successors_under(1, 0, (0,))
+    assert isinstance(e.value, ValueError)
