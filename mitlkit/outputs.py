@@ -84,8 +84,9 @@ def make_output_dir(path: str | Path, option: str = "-o") -> Path:
 
 
 def check_output_file(path: str | Path, option: str = "-o", *, creates: str | Path | None = None) -> Path:
-    """`path` as a Path if a file can be written there: its directory exists (or is `creates` or lies
-    inside `creates`, an output directory the same command makes) and it is no directory.
+    """`path` as a Path if a file can be written there: its directory exists (or is `creates`, an
+    output directory the same command makes, or one of the parents made with it) and it is no
+    directory.
 
     Raises:
         InputError: `path` is empty or a directory, its directory is missing, or a component of it is
@@ -95,9 +96,9 @@ def check_output_file(path: str | Path, option: str = "-o", *, creates: str | Pa
     if p.is_dir():
         raise InputError(_where(option, p), "is a directory; give a file name")
     directory = p.parent
-    if creates is not None:
+    if creates is not None:  # `creates` and its missing parents are made before the file is written
         made = Path(creates).resolve()
-        if directory.resolve() == made or made in directory.resolve().parents:
+        if directory.resolve() == made or directory.resolve() in made.parents:
             return p
     if not directory.is_dir():
         _check_ancestors(p, option)

@@ -31,3 +31,27 @@ def test_failed_write_leaves_nothing(tmp_path):
         write_atomic(target, 12345)  # not str/bytes: the write fails half way
     assert target.read_text() == "old"
     assert [f.name for f in tmp_path.iterdir()] == ["out.txt"]
+
+
+def test_output_file_policy(tmp_path):
+    from mitlkit.outputs import check_output_dir, check_output_file, make_output_dir
+
+    (tmp_path / "afile").write_text("x")
+    with pytest.raises(InputError, match="afile is a file, not a directory"):
+        check_output_file(tmp_path / "afile" / "deeper" / "x.png", "--plot")
+    with pytest.raises(InputError, match="empty path"):
+        check_output_file("", "-o")
+    with pytest.raises(InputError, match="is a directory"):
+        check_output_file(tmp_path, "-o")
+    out = tmp_path / "new" / "out"
+    check_output_dir(out)
+    assert not (tmp_path / "new").exists()  # checked, not yet made
+    # a file in the directory the command creates, or in one of its parents, is fine ...
+    assert check_output_file(out / "x.png", "--plot", creates=out) == out / "x.png"
+    assert check_output_file(tmp_path / "new" / "x.png", "--plot", creates=out)
+    # ... but not in a subdirectory that nothing creates
+    with pytest.raises(InputError, match="does not exist"):
+        check_output_file(out / "sub" / "x.png", "--plot", creates=out)
+    assert make_output_dir(out).is_dir()
+    with pytest.raises(InputError, match="exists and is not a directory"):
+        check_output_dir(tmp_path / "afile")
