@@ -64,9 +64,31 @@ def _key_path(path: list[str | int]) -> str:
     return out or "(top level)"
 
 
+def _needs_report(doc: Any) -> bool:
+    """Whether `doc` nests deeper than `MAX_DEPTH` or holds a non-finite float or an over-long
+    integer: one fast iterative pass without key paths (those are found only when needed)."""
+    stack: list[tuple[Any, int]] = [([doc], -1)]
+    while stack:
+        value, depth = stack.pop()
+        if depth >= MAX_DEPTH:
+            return True
+        for child in value.values() if type(value) is dict else value:
+            kind = type(child)
+            if kind is dict or kind is list:
+                stack.append((child, depth + 1))
+            elif kind is float:
+                if child - child != 0:  # NaN or ±inf
+                    return True
+            elif kind is _Oversized:
+                return True
+    return False
+
+
 def _check_document(doc: Any, where: str) -> Any:
-    """Walk `doc` (iteratively) and refuse nesting beyond `MAX_DEPTH`, non-finite floats and
-    over-long integers, naming the key path."""
+    """Refuse nesting beyond `MAX_DEPTH`, non-finite floats and over-long integers in `doc`,
+    naming the key path of the first one."""
+    if not _needs_report(doc):
+        return doc
     stack: list[tuple[Any, list[str | int]]] = [(doc, [])]
     while stack:
         value, path = stack.pop()

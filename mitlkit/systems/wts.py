@@ -10,12 +10,27 @@ from pathlib import Path
 from typing import Any, Hashable, Iterable, Protocol, runtime_checkable
 
 from ..datafiles import check_keys, read_data
-from ..errors import InputError
+from ..errors import InputError, InternalCheckError
 from ..logic.words import fraction_to_json, to_fraction
 
 
 _WTS_KEYS = ("name", "kind", "states", "initial", "ap", "labels", "transitions")
 _TRANSITION_KEYS = ("source", "target", "weight", "action")
+_TRANSITION_KEYSET = frozenset(_TRANSITION_KEYS)
+
+
+def _refuse_transition(t: Any, where: str) -> None:
+    """Raise the error of a transition entry that is not {source, target, weight[, action]}."""
+    if not isinstance(t, dict):
+        raise InputError(where, "expected an object {source, target, weight[, action]}")
+    check_keys(t, _TRANSITION_KEYS, where)
+    for key in ("source", "target", "weight"):
+        if key not in t:
+            raise InputError(f"{where}.{key}", "missing")
+    for key in ("source", "target"):
+        if not isinstance(t[key], str):
+            raise InputError(f"{where}.{key}", f"expected a state name, got {t[key]!r:.40}")
+    raise InternalCheckError(f"{where}: transition entry refused for no reason")  # pragma: no cover
 
 
 def _names(value: Any, where: str, what: str) -> list[str]:
@@ -53,7 +68,8 @@ class Transition:
     action: str | None = None
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "weight", Fraction(self.weight))
+        if type(self.weight) is not Fraction:
+            object.__setattr__(self, "weight", Fraction(self.weight))
 
 
 @dataclass(frozen=True)
@@ -74,7 +90,10 @@ class WTS:
         labels = dict(self.labels)
         object.__setattr__(self, "labels", tuple(sorted((s, frozenset(labels.get(s, ()))) for s in self.states)))
         # → is a relation: a transition listed twice is one transition (files listing one twice are refused)
-        object.__setattr__(self, "transitions", tuple(dict.fromkeys(self.transitions)))
+        transitions = tuple(self.transitions)
+        keys = {(t.source, t.target, t.weight.numerator, t.weight.denominator, t.action) for t in transitions}
+        object.__setattr__(self, "transitions", transitions if len(keys) == len(transitions)
+                           else tuple(dict.fromkeys(transitions)))
         self._validate(set(labels))
 
     def _validate(self, labelled: set[str]) -> None:
@@ -188,26 +207,21 @@ class WTS:
         if not isinstance(raw, list):
             raise InputError(f"{where}.transitions", "expected a list of transitions")
         transitions = []
-        seen: dict[Transition, int] = {}
+        seen: dict[tuple, int] = {}  # (source, target, weight as integers, action) -> index
         for k, t in enumerate(raw):
-            w = f"{where}.transitions[{k}]"
-            if not isinstance(t, dict):
-                raise InputError(w, "expected an object {source, target, weight[, action]}")
-            check_keys(t, _TRANSITION_KEYS, w)
-            for key in ("source", "target", "weight"):
-                if key not in t:
-                    raise InputError(f"{w}.{key}", "missing")
-            for key in ("source", "target"):
-                if not isinstance(t[key], str):
-                    raise InputError(f"{w}.{key}", f"expected a state name, got {t[key]!r:.40}")
+            if not (isinstance(t, dict) and t.keys() <= _TRANSITION_KEYSET and isinstance(t.get("source"), str)
+                    and isinstance(t.get("target"), str) and "weight" in t):
+                _refuse_transition(t, f"{where}.transitions[{k}]")
+            weight = t["weight"]
+            weight = Fraction(weight) if type(weight) is int else to_fraction(weight, f"{where}.transitions[{k}].weight")
             action = t.get("action")
             if action is not None and not isinstance(action, str):
                 action = json.dumps(action)
-            transition = Transition(t["source"], t["target"], to_fraction(t["weight"], f"{w}.weight"), action)
-            if transition in seen:
-                raise InputError(w, f"duplicate transition (same as transitions[{seen[transition]}])")
-            seen[transition] = k
-            transitions.append(transition)
+            key = (t["source"], t["target"], weight.numerator, weight.denominator, action)
+            if key in seen:
+                raise InputError(f"{where}.transitions[{k}]", f"duplicate transition (same as transitions[{seen[key]}])")
+            seen[key] = k
+            transitions.append(Transition(t["source"], t["target"], weight, action))
         name = obj.get("name", "T")
         try:
             return cls(tuple(states), frozenset(initial), frozenset(ap),
