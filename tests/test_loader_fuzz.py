@@ -12,11 +12,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from mitlkit.datafiles import loads_json, loads_toml, read_data
+from mitlkit.datafiles import loads_json, loads_toml, read_data, tomllib
 from mitlkit.errors import MitlkitError
 from mitlkit.logic.words import LassoWord
 from mitlkit.scenario import load_scenario, scenario_from_dict
-from mitlkit.datafiles import tomllib
 from mitlkit.synthesis.result import Plan
 from mitlkit.systems.wts import WTS
 

@@ -3,7 +3,6 @@ no traceback and nothing (half-)written; honest wording for verdicts and summari
 from __future__ import annotations
 
 import json
-import shutil
 from pathlib import Path
 
 import pytest
