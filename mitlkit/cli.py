@@ -66,9 +66,8 @@ def _statistics(e: BudgetExceeded) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
-    parser = build_parser(argv[0] if argv else None)
-    args = parser.parse_args(argv)
     try:
+        args = build_parser(argv[0] if argv else None).parse_args(argv)
         return int(args.run(args))
     except MitlSyntaxError as e:
         sys.stderr.write(f"mitlkit: error: {e.one_line()}\n  {e.source_line()}\n  {' ' * (e.column - 1)}^\n")
