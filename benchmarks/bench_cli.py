@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import resource
 import statistics
 import subprocess
 import sys
@@ -37,23 +38,27 @@ CASES = [
 ]
 
 
-def wall(tree: Path, args: list[str], runs: int, pycache: Path) -> float:
-    """Median wall seconds of `python ARGS` run in `tree` with `tree` first on the import path.
+def wall(tree: Path, args: list[str], runs: int, pycache: Path) -> tuple[float, float]:
+    """Median wall and CPU (user + system) seconds of `python ARGS` run in `tree` with `tree` first
+    on the import path; CPU time is the steadier figure on a loaded machine.
 
     Bytecode is cached under `pycache` (as an installed package has it; nothing is written into
     the tree) and one warm-up run fills it."""
     env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
     env.update(PYTHONPATH=str(tree), PYTHONPYCACHEPREFIX=str(pycache))
-    times = []
+    times, cpu = [], []
     for k in range(runs + 1):
+        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         done = subprocess.run([sys.executable, *args], cwd=tree, env=env, stdout=subprocess.DEVNULL,
                               stderr=subprocess.PIPE, timeout=120)
+        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
         if k:
             times.append(time.perf_counter() - t0)
+            cpu.append(r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime)
         if done.returncode not in (0, 1):
             raise SystemExit(f"{args} failed in {tree}: {done.stderr.decode()[-500:]}")
-    return statistics.median(times)
+    return statistics.median(times), statistics.median(cpu)
 
 
 def unpack(rev: str, into: Path) -> Path | None:
@@ -85,17 +90,18 @@ def main() -> None:
         pycache = Path(tmp) / "pycache"
         if base is None and not args.no_baseline:
             print(f"note: revision {args.baseline} not available; no 'before' column")
-        head = f"{'command':<48} {'now (s)':>9}"
-        print(f"\n{head}" + (f" {'before (s)':>11} {'before/now':>11}" if base else ""))
-        print("-" * (len(head) + (24 if base else 0)))
+        head = f"{'command':<46} {'wall (s)':>9} {'cpu (s)':>8}"
+        print(f"\n{head}" + (f" {'before wall':>12} {'before cpu':>11} {'ratio cpu':>10}" if base else ""))
+        print("-" * (len(head) + (36 if base else 0)))
         for name, argv in CASES:
-            now = wall(ROOT, argv, args.runs, pycache)
-            row = f"{name:<48} {now:>9.3f}"
+            now, now_cpu = wall(ROOT, argv, args.runs, pycache)
+            row = f"{name:<46} {now:>9.3f} {now_cpu:>8.3f}"
             if base is not None:
-                before = wall(base, argv, args.runs, pycache)
-                row += f" {before:>11.3f} {before / now:>11.2f}"
+                before, before_cpu = wall(base, argv, args.runs, pycache)
+                row += f" {before:>12.3f} {before_cpu:>11.3f} {before_cpu / max(now_cpu, 1e-9):>10.2f}"
             print(row)
-    print(f"\nmedian of {args.runs} runs, wall time of the whole process; goal: parse/compile <= 0.15 s")
+    print(f"\nmedian of {args.runs} runs of the whole process (cpu = user + system); ratio = before / now; "
+          "goal: parse/compile <= 0.15 s wall")
 
 
 if __name__ == "__main__":
