@@ -373,6 +373,11 @@ def test_scenario_numbers_and_sizes_are_checked_before_any_work(capsys, tmp_path
     assert not (tmp_path / "out").exists()
 
 
+def test_abstract_steps_beyond_the_horizon_budget_fail_at_once(capsys):
+    code, _, err = run(capsys, "abstract", TINY, "--steps", "1000000000")
+    assert code == 2 and "--steps: 1000000000 steps exceed the horizon budget" in one_error_line(err)
+
+
 def test_size_budget_errors_are_budget_errors_with_statistics(tmp_path):
     from mitlkit.errors import BudgetExceeded
     from mitlkit.scenario import load_scenario

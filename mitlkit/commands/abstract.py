@@ -11,9 +11,9 @@ import re
 import sys
 from pathlib import Path
 
-from ..errors import InputError
+from ..errors import InputError, SizeBudgetExceeded
 from ..outputs import check_output_dir, make_output_dir, write_atomic
-from ..scenario import WELL_POSEDNESS_MODES
+from ..scenario import MAX_HORIZON, WELL_POSEDNESS_MODES
 from .options import EXTENSIONS, FORMATS, input_file
 
 
@@ -36,6 +36,9 @@ def add_parser(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     if args.steps is not None and args.steps < 0:
         raise InputError("--steps", f"must be >= 0, got {args.steps}")
+    if args.steps is not None and args.steps > MAX_HORIZON:
+        raise SizeBudgetExceeded("--steps", f"{args.steps} steps exceed the horizon budget of {MAX_HORIZON} steps",
+                                 {"steps": args.steps}, limit=MAX_HORIZON, bound="horizon")
     if args.to and args.output is None:
         raise InputError("--to", "needs -o DIR")
     if args.output is not None and not args.to:
