@@ -53,6 +53,12 @@ class InputError(MitlkitError):
         super().__init__(f"{where}: {message}")
 
 
+class ArgumentError(InputError, ValueError):
+    """A value passed to mitlkit's Python API that it cannot accept (a cell that is no successor, an
+    unknown engine, an identifier an export already uses, ...). Also a `ValueError`, so code
+    catching the builtin keeps working; `where` names the argument."""
+
+
 class FormulaError(MitlkitError):
     """A formula value built from wrong parts (an operand that is not a formula, an interval that
     is not an `Interval`, a bad proposition name or interval end): raised on construction."""

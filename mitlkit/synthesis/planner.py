@@ -30,7 +30,7 @@ from typing import Callable, Sequence
 
 from ..abstraction.abstraction import Abstraction
 from ..automata.tba import TimedBuchiAutomaton
-from ..errors import InternalCheckError, SearchBudgetExceeded
+from ..errors import ArgumentError, InternalCheckError, SearchBudgetExceeded
 from ..graphs import accepting_components, accepting_cycle, closure, shortest_path
 from ..logic.ast import Formula
 from ..logic.semantics import evaluate
@@ -352,7 +352,7 @@ def plan(scenario: Scenario, *, abstraction: Abstraction | None = None, max_stat
                                 "accepting run found" if run is not None else "no accepting run within the horizon",
                                 {"engine": "product"}))
     else:
-        raise ValueError(f"unknown centralized engine {centralized!r} (pruned | product)")
+        raise ArgumentError("centralized", f"unknown engine {centralized!r} (pruned | product)")
     if runs is None:
         return finish(False, reason=(f"every agent's formula can be met alone, but not all together: the product "
                                      f"WTS has no run meeting {' and '.join(a.formula_text for a in scenario.agents)} "
