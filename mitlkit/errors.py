@@ -84,6 +84,12 @@ class CompileBudgetExceeded(BudgetExceeded):
     budget = "locations"
 
 
+class CompileTimeExceeded(CompileBudgetExceeded):
+    """The compilation of a formula ran past its time budget (seconds)."""
+
+    budget = "seconds"
+
+
 class MemoryBudgetExceeded(BudgetExceeded):
     """A command's resident memory grew beyond its budget (`--max-memory`)."""
 

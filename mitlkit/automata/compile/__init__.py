@@ -18,10 +18,12 @@ position 0, for every future MITL formula of the grammar. One module per step:
 """
 from __future__ import annotations
 
-from ...errors import CompileBudgetExceeded, MitlkitError
+from ...budget import MemoryBudget
+from ...errors import MitlkitError
 from ...logic.ast import Formula
 from ..tba import TimedBuchiAutomaton
 from .build import build
+from .effort import Effort
 from .normal import prepare
 from .product import Product
 from .reduce import ReducibleAutomaton, compose
@@ -33,19 +35,24 @@ MAX_LOCATIONS = 200_000
 
 
 def compile_tba(formula: Formula | str, *, name: str = "A", reduce: bool = True,
-                max_locations: int = MAX_LOCATIONS, _max_groups: int | None = None) -> TimedBuchiAutomaton:
+                max_locations: int = MAX_LOCATIONS, max_seconds: float | None = None,
+                memory: MemoryBudget | None = None, _max_groups: int | None = None) -> TimedBuchiAutomaton:
     """The timed Büchi automaton accepting exactly the timed words that satisfy `formula`.
 
     `formula` is a `Formula` or formula text. The automaton is edge-labelled (see
     `mitlkit.automata.tba`); `tba.to_location_labelled()` gives the paper's location-labelled form.
     `reduce=False` skips the language-preserving reductions (for inspection and tests).
+    The work is bounded by `max_locations` (explored product locations; a component whose group
+    count alone exceeds it is refused before any exploration), `max_seconds` of wall time and the
+    resident `memory` (None: unbounded). `compile_network` never builds the product.
     `_max_groups` caps the number of groups per component below the proven bound: the automaton is
     then incomplete in general; it exists only so that tests can show the bounds are needed.
 
     Raises
     ------
     CompileBudgetExceeded
-        (a `MitlkitError`) when the product exceeds `max_locations`.
+        (a `MitlkitError`) when the product exceeds `max_locations`; `CompileTimeExceeded`, a
+        subclass, past `max_seconds`; `MemoryBudgetExceeded` past `memory`.
 
     Examples
     --------
@@ -59,7 +66,9 @@ def compile_tba(formula: Formula | str, *, name: str = "A", reduce: bool = True,
     if not isinstance(formula, Formula):
         raise MitlkitError(f"compile_tba needs a formula, got {type(formula).__name__}")
     nnf = prepare(formula)
-    product = Product(nnf, _max_groups, max_locations)
+    effort = Effort(max_locations, max_seconds, memory, str(formula),
+                    "; the network of components (compile_network) does not build this product")
+    product = Product(nnf, _max_groups, effort)
     if reduce and len(product.clusters) > 1 and product.independent():
         init = product.initial()
         parts = []
@@ -67,17 +76,14 @@ def compile_tba(formula: Formula | str, *, name: str = "A", reduce: bool = True,
             states, edges = product.cluster_states(k, init[1 + k])
             names = {i: product.describe_cluster(k, s) for i, s in enumerate(states)}
             part = ReducibleAutomaton(len(states), edges, {0}, product.cluster_acceptance(k, states), names)
-            part.reduce()
+            part.reduce(effort)
             parts.append(part)
-        auto = compose(parts)
-        if len(auto.locs) > max_locations:
-            raise CompileBudgetExceeded(f"the automaton for {nnf} exceeds {max_locations} locations",
-                                        {"locations": len(auto.locs)}, limit=max_locations)
+        auto = compose(parts, effort)
     else:
         states, raw, init = product.explore()
         acceptance = product.accepting_sets(states)
         names = {i: product.describe(s) for i, s in enumerate(states)}
         auto = ReducibleAutomaton(len(states), raw, {init} if init is not None else set(), acceptance, names)
         if reduce:
-            auto.reduce()
+            auto.reduce(effort)
     return build(auto, formula, nnf, product.clock_roles(), name, product.scale)

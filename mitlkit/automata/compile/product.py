@@ -15,7 +15,9 @@ from ...errors import CompileBudgetExceeded
 from ...logic.ast import FALSE, TRUE, Formula, Next, Temporal, Until
 from ..components import Component, NextComponent, ReleaseComponent, UntilComponent
 from .bounds import Bounds, merge, merge_bounds, weaker
+from .effort import Effort
 from .normal import conjuncts, maximal_temporal, size
+from .sizes import check_groups, raised_once
 from .skeletons import EMPTY, TRUE_TERM, Skeletons, Term
 
 __all__ = ["LocalEdge", "Raw", "Option", "Product", "explore", "subsume"]
@@ -71,23 +73,27 @@ def insert(antichain: list, item: tuple) -> None:
     antichain.append(item)
 
 
-def explore(start: Hashable, successors: Callable[[Hashable], Iterable[LocalEdge]], budget: int,
-            what: Formula) -> tuple[list, list[Raw]]:
+def explore(start: Hashable, successors: Callable[[Hashable], Iterable[LocalEdge]],
+            effort: Effort) -> tuple[list, list[Raw]]:
     """Breadth-first exploration from `start`: the states and the edges (source and target numbered).
 
-    Raises `CompileBudgetExceeded` when more than `budget` states are reached."""
+    Raises `CompileBudgetExceeded` when more than `effort.max_locations` states are reached (and
+    `effort`'s time or memory errors when those budgets are spent)."""
+    budget = effort.max_locations
     ids: dict = {start: 0}
     states = [start]
     edges: list[Raw] = []
     queue = deque([0])
     while queue:
         i = queue.popleft()
+        effort.tick({"locations": len(states), "edges": len(edges)})
         for p, n, b, r, t in successors(states[i]):
             j = ids.get(t)
             if j is None:
                 if len(states) >= budget:
-                    raise CompileBudgetExceeded(f"the automaton for {what} exceeds {budget} locations",
-                                                {"locations": len(states)}, limit=budget)
+                    raise CompileBudgetExceeded(
+                        f"the automaton for {effort.what} exceeds the budget of {budget} locations{effort.hint}",
+                        {"locations": len(states), "edges": len(edges)}, limit=budget)
                 j = ids[t] = len(states)
                 states.append(t)
                 queue.append(j)
@@ -98,18 +104,21 @@ def explore(start: Hashable, successors: Callable[[Hashable], Iterable[LocalEdge
 class Product:
     """The components of an NNF formula and their synchronous product (see the module docstring).
 
-    `max_groups` caps the groups per component (tests only, see `compile_tba`); `max_locations`
-    bounds the exploration.
+    `max_groups` caps the groups per component (tests only, see `compile_tba`); `effort` bounds
+    the exploration.
+
+    Raises `CompileBudgetExceeded` when a component's group count alone exceeds the location budget.
     """
 
-    def __init__(self, nnf: Formula, max_groups: int | None, max_locations: int):
+    def __init__(self, nnf: Formula, max_groups: int | None, effort: Effort):
         self.nnf = nnf
         self.scale = nnf.denominator_lcm()
-        self.max_locations = max_locations
+        self.effort = effort
         self.sk = Skeletons()
         temporal = [g for g in nnf.subformulas() if isinstance(g, Temporal)]
         sizes = {g: size(g) for g in temporal}
-        temporal.sort(key=lambda g: (-sizes[g], str(g)))
+        self.texts = {g: str(g) for g in temporal}
+        temporal.sort(key=lambda g: (-sizes[g], self.texts[g]))
         # clusters: temporal subformulas linked by "argument of" (union-find), parents first
         parent = {g: g for g in temporal}
 
@@ -123,6 +132,7 @@ class Product:
             for c in g.children():
                 for h in maximal_temporal(c):
                     parent[find(h)] = find(g)
+        once = raised_once(temporal)
         groups: dict[Formula, list[Formula]] = {}
         for g in temporal:  # already sorted by decreasing size: parents before children
             groups.setdefault(find(g), []).append(g)
@@ -132,16 +142,18 @@ class Product:
         counts = {"U": 0, "R": 0, "X": 0}
         for k, members in enumerate(groups.values()):
             for g in members:
+                cap = 1 if g in once else max_groups  # one obligation ever: one group
                 if isinstance(g, Next):
                     counts["X"] += 1
                     self.xclocks[f"x{k}"] = k
                     self.components[g] = NextComponent(g, f"X{counts['X']}", f"x{k}", self.scale)
                 elif isinstance(g, Until):
                     counts["U"] += 1
-                    self.components[g] = UntilComponent(g, f"U{counts['U']}", self.scale, max_groups)
+                    self.components[g] = UntilComponent(g, f"U{counts['U']}", self.scale, cap)
                 else:
                     counts["R"] += 1
-                    self.components[g] = ReleaseComponent(g, f"R{counts['R']}", self.scale, max_groups)
+                    self.components[g] = ReleaseComponent(g, f"R{counts['R']}", self.scale, cap)
+        check_groups(self.components.values(), effort.max_locations)
         self.clusters: list[tuple[Component, ...]] = [
             tuple(self.components[g] for g in members) for members in groups.values()]
         self.cluster_of = {c.node: k for k, cl in enumerate(self.clusters) for c in cl}
@@ -254,7 +266,7 @@ class Product:
         init = self.initial()
         if init is None:
             return [], [], None
-        states, edges = explore(init, self.edges, self.max_locations, self.nnf)
+        states, edges = explore(init, self.edges, self.effort)
         return states, edges, 0
 
     def independent(self) -> bool:
@@ -273,7 +285,7 @@ class Product:
 
     def cluster_states(self, k: int, start: tuple) -> tuple[list, list[Raw]]:
         """Cluster `k` alone, explored from its state `start` (for `reduce.compose`)."""
-        return explore(start, lambda cs: self.local_edges(k, cs, EMPTY), self.max_locations, self.nnf)
+        return explore(start, lambda cs: self.local_edges(k, cs, EMPTY), self.effort)
 
     def cluster_acceptance(self, k: int, states: list[tuple]) -> list[set[int]]:
         """The acceptance sets of cluster `k` over its explored `states`."""
@@ -310,7 +322,7 @@ class Product:
         for comp, sid in zip(self.clusters[k], cstate):
             s = self.comp_states[comp.node][sid]
             if s != comp.initial():
-                parts.append(f"{comp.node}: {comp.describe(s)}")
+                parts.append(f"{self.texts[comp.node]}: {comp.describe(s)}")
         return "; ".join(parts)
 
     def clock_roles(self) -> dict[str, str]:

@@ -11,8 +11,10 @@ import itertools
 from collections import deque
 from typing import Iterable
 
+from ...errors import CompileBudgetExceeded
 from ..acceptance import strongly_connected_components
 from .bounds import as_constraints, holds_at_zero, merge
+from .effort import Effort
 from .build import clock_order
 from .product import LocalEdge, Raw, subsume
 from .skeletons import EMPTY
@@ -178,12 +180,15 @@ class ReducibleAutomaton:
     def signature(self) -> tuple[int, int, int, int]:
         return (len(self.locs), len(self.edges), len(self.clocks()), sum(len(e.resets) for e in self.edges))
 
-    def reduce(self) -> None:
+    def reduce(self, effort: Effort | None = None) -> None:
+        """Apply the reductions until nothing changes (checking `effort`'s budgets between passes)."""
         self.prune()
         self.specialize_position_zero()
         before = None
         while before != self.signature():
             before = self.signature()
+            if effort is not None:
+                effort.check({"locations": before[0], "edges": before[1]})
             self.drop_dead_resets()
             self.merge_equal_clocks()
             self.subsume()
@@ -192,7 +197,7 @@ class ReducibleAutomaton:
             self.specialize_position_zero()
 
 
-def compose(autos: list[ReducibleAutomaton]) -> ReducibleAutomaton:
+def compose(autos: list[ReducibleAutomaton], effort: Effort) -> ReducibleAutomaton:
     """The synchronous product of automata over disjoint propositions and clocks.
 
     Each factor is reduced (pruned, minimal, subsumption-free), and so is the product: an edge of
@@ -212,6 +217,7 @@ def compose(autos: list[ReducibleAutomaton]) -> ReducibleAutomaton:
     queue = deque(range(len(states)))
     while queue:
         i = queue.popleft()
+        effort.tick({"locations": len(states), "edges": len(edges)})
         combos = [(EMPTY, EMPTY, (), EMPTY, ())]
         for q, succ in zip(states[i], factors):
             combos = [(p | e.pos, n | e.neg, b + e.bounds, r | e.resets, t + (e.tgt,))
@@ -219,6 +225,11 @@ def compose(autos: list[ReducibleAutomaton]) -> ReducibleAutomaton:
         for p, n, b, r, t in combos:
             j = ids.get(t)
             if j is None:
+                if len(states) >= effort.max_locations:
+                    raise CompileBudgetExceeded(
+                        f"the automaton for {effort.what} exceeds the budget of {effort.max_locations} "
+                        f"locations{effort.hint}", {"locations": len(states), "edges": len(edges)},
+                        limit=effort.max_locations)
                 j = ids[t] = len(states)
                 states.append(t)
                 queue.append(j)
