@@ -383,9 +383,26 @@ def accepts(tba: TimedBuchiAutomaton, word: LassoWord, *, max_configurations: in
     finite but can be large for big nondeterministic automata on dense words: with
     `max_configurations` the search raises `SearchBudgetExceeded` instead of exploring more.
     """
-    graph = _Graph(tba, word)
+    return search(_Graph(tba, word), f"automaton {tba.name}", max_configurations)
+
+
+def search(graph, what: str, max_configurations: int | None = None) -> bool:
+    """Whether the configuration graph `graph` has a reachable accepting strongly connected
+    component (with an edge, meeting every acceptance set): Tarjan's algorithm on the fly.
+
+    `graph` provides `initial()`, `successors(node)`, `acc_sets` and `marks(node)` (bit set of the
+    acceptance sets of the node's location, which must depend on the location `node[1]` only).
+    """
     full = (1 << len(graph.acc_sets)) - 1
-    mark_of = {q: graph.marks((0, q, ())) for q in tba.locations}
+    mark_cache: dict = {}
+
+    def mark_of(node) -> int:
+        q = node[1]
+        m = mark_cache.get(q)
+        if m is None:
+            m = mark_cache[q] = graph.marks(node)
+        return m
+
     successors = graph.successors
     ids: dict[Node, int] = {}  # a node's id is its DFS index
     low: list[int] = []
@@ -397,7 +414,7 @@ def accepts(tba: TimedBuchiAutomaton, word: LassoWord, *, max_configurations: in
     def discover(n: Node) -> int:
         if len(nodes) == budget:
             raise SearchBudgetExceeded(
-                f"acceptance check of automaton {tba.name}: more than {max_configurations} configurations",
+                f"acceptance check of {what}: more than {max_configurations} configurations",
                 {"configurations": len(nodes)})
         i = ids[n] = len(nodes)
         nodes.append(n)
@@ -437,7 +454,7 @@ def accepts(tba: TimedBuchiAutomaton, word: LassoWord, *, max_configurations: in
                 w = stack.pop()
                 on_stack[w] = False
                 size += 1
-                comp_marks |= mark_of[nodes[w][1]]
+                comp_marks |= mark_of(nodes[w])
                 if w == v:
                     break
             if (size > 1 or cyclic) and comp_marks == full:

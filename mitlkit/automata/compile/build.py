@@ -17,15 +17,16 @@ __all__ = ["build", "clock_order"]
 
 
 def build(auto: ReducibleAutomaton, formula: Formula, nnf: Formula, roles: dict[str, str], name: str,
-           scale: int) -> TimedBuchiAutomaton:
+           scale: int, *, ap: frozenset[str] | None = None, clock_prefix: str = "") -> TimedBuchiAutomaton:
     """The `TimedBuchiAutomaton` of the reduced `auto`, with the formula's rational constants.
 
     Locations are named q0, q1, ... in breadth-first order from the initial ones, clocks `c` (one
-    clock) or c1, c2, ...; `meta` records the formula, its NNF and what each location and clock is.
+    clock) or c1, c2, ... (after `clock_prefix`); `meta` records the formula, its NNF and what each
+    location and clock is. `ap` defaults to the formula's propositions.
     """
     # locations in breadth-first order from the initial ones, named q0, q1, ...
     clocks_used = sorted(auto.clocks(), key=clock_order)
-    clock_name = {c: ("c" if len(clocks_used) == 1 else f"c{k + 1}") for k, c in enumerate(clocks_used)}
+    clock_name = {c: clock_prefix + ("c" if len(clocks_used) == 1 else f"c{k + 1}") for k, c in enumerate(clocks_used)}
     succ: dict[int, set[int]] = {}
     for e in auto.edges:
         succ.setdefault(e.src, set()).add(e.tgt)
@@ -43,7 +44,7 @@ def build(auto: ReducibleAutomaton, formula: Formula, nnf: Formula, roles: dict[
     order += sorted(auto.locs - seen)
     rank = {q: k for k, q in enumerate(order)}
     loc_name = {q: f"q{k}" for k, q in enumerate(order)}
-    ap = formula.atoms()
+    ap = formula.atoms() if ap is None else ap
     made: dict[Bounds, tuple[ClockConstraint, ...]] = {}
     sorted_names: dict[frozenset, tuple] = {}
 

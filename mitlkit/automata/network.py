@@ -1,0 +1,270 @@
+"""MITL → a network of timed Büchi automata, one per temporal subformula (docs/compiler.md §13).
+
+`compile_network(φ)` exposes the compositional construction without building the product: each
+temporal subformula ψ of the NNF gets a *component*, a `TimedBuchiAutomaton` over the formula's
+propositions and *obligation bits*. The bit `o_ψ` says "an obligation of ψ is raised at this
+position". The components synchronise on every position: all of them take one edge reading the
+same letter and the same valuation of the bits, and the bits are then projected away:
+
+* the component of ψ reads its own bit (`o_ψ` raised: it records the obligation; `!o_ψ`: it does
+  not), so it checks every obligation raised;
+* an argument of ψ demanded at a position is a DNF term of its skeleton: its literals are in the
+  edge's letter guard and its temporal subformulas χ appear as positive bits `o_χ`;
+* temporal conjuncts of φ start with their obligation recorded (pre-raised); the other conjuncts
+  are demanded at position 0 by a component `P0` (absent when there are none).
+
+A timed word satisfies φ iff some valuation of the bits at each position makes every component
+accept (each Büchi component's acceptance set is visited infinitely often). Soundness: a raised bit
+makes ψ's component check ψ, so every demanded argument holds by induction on the formula.
+Completeness: setting `o_ψ` exactly where ψ holds lets every component follow its canonical run.
+A bit demanded by no component is left out (its component is never raised after position 0).
+
+The size is linear in the formula, apart from each component's group count and the DNF of its
+arguments: components are explored alone, each reduced (pruning, bisimulation; their clocks are
+their own), never multiplied. `Network.accepts(word)` decides a lasso word by exploring only the
+combinations of component locations reachable on that word (`mitlkit.automata.network_acceptance`).
+"""
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, field
+
+from ..budget import MemoryBudget
+from ..errors import CompileBudgetExceeded, MitlkitError
+from ..logic.ast import FALSE, TRUE, Formula, Next, Temporal, Until
+from .compile.bounds import merge
+from .compile.build import build
+from .compile.effort import Effort
+from .compile.normal import conjuncts, maximal_temporal, prepare, size
+from .compile.product import Raw
+from .compile.reduce import ReducibleAutomaton
+from .compile.sizes import check_groups, raised_once
+from .compile.skeletons import EMPTY, Skeletons, Term
+from .components import Component, NextComponent, ReleaseComponent, UntilComponent
+from .tba import TimedBuchiAutomaton
+
+__all__ = ["Network", "compile_network", "MAX_COMPONENT_LOCATIONS"]
+
+#: default bound on the locations of one component before `CompileBudgetExceeded`
+MAX_COMPONENT_LOCATIONS = 200_000
+
+
+@dataclass(frozen=True)
+class Network:
+    """Components synchronised on every position (see the module docstring).
+
+    `components` are TBAs over `ap` and the bit names; `bits` maps each bit to the subformula whose
+    obligations it raises and `owner` to the component that reads it as its own. Components have
+    pairwise disjoint clocks and no invariants, and every bit's owner comes after the components
+    that demand it (parents before children).
+    """
+
+    formula: Formula
+    nnf: Formula
+    components: tuple[TimedBuchiAutomaton, ...]
+    bits: tuple[tuple[str, str], ...]
+    owner: tuple[tuple[str, str], ...]
+    ap: frozenset[str]
+    name: str = "N"
+    _cache: dict = field(default_factory=dict, compare=False, repr=False, hash=False)
+
+    def __post_init__(self) -> None:
+        names = [c.name for c in self.components]
+        if len(set(names)) != len(names):
+            raise MitlkitError(f"network {self.name}: duplicate component names")
+        clocks = [x for c in self.components for x in c.clocks]
+        if len(set(clocks)) != len(clocks):
+            raise MitlkitError(f"network {self.name}: components share a clock")
+        bit_names = {b for b, _ in self.bits}
+        if bit_names & self.ap:
+            raise MitlkitError(f"network {self.name}: a bit is named like a proposition")
+        position = {c.name: k for k, c in enumerate(self.components)}
+        owners = dict(self.owner)
+        if set(owners) != bit_names or not set(owners.values()) <= set(position):
+            raise MitlkitError(f"network {self.name}: every bit needs one owner among the components")
+        for k, c in enumerate(self.components):
+            for b in {x for e in c.edges for x in e.positive | e.negative} & bit_names:
+                if owners[b] != c.name and position[owners[b]] <= k:
+                    raise MitlkitError(f"network {self.name}: component {c.name} demands {b} after its owner")
+        for c in self.components:
+            if c.invariants:
+                raise MitlkitError(f"network {self.name}: component {c.name} has invariants")
+            if not {x for e in c.edges for x in e.positive | e.negative} <= self.ap | bit_names:
+                raise MitlkitError(f"network {self.name}: component {c.name} reads an unknown proposition")
+
+    @property
+    def clocks(self) -> tuple[str, ...]:
+        return tuple(x for c in self.components for x in c.clocks)
+
+    def stats(self) -> dict[str, object]:
+        """Sizes: components, their total locations, edges and clocks, bits, acceptance sets."""
+        return {
+            "components": len(self.components),
+            "locations": sum(len(c.locations) for c in self.components),
+            "edges": sum(len(c.edges) for c in self.components),
+            "clocks": len(self.clocks),
+            "bits": len(self.bits),
+            "acceptance_sets": sum(len(c.acceptance) for c in self.components),
+            "largest_constant": str(max((c.largest_constant() for c in self.components), default=0)),
+        }
+
+    def accepts(self, word, *, max_configurations: int | None = None) -> bool:
+        """Whether the network accepts the lasso timed word `word` (exact), exploring only the
+        combinations of component locations reachable on it."""
+        from .network_acceptance import accepts
+
+        return accepts(self, word, max_configurations=max_configurations)
+
+
+def _bit_names(temporal: list[Formula], names: dict[Formula, str], ap: frozenset[str]) -> dict[Formula, str]:
+    out = {}
+    for g in temporal:
+        b = f"o_{names[g]}"
+        while b in ap:
+            b = "_" + b
+        out[g] = b
+    return out
+
+
+def compile_network(formula: Formula | str, *, name: str = "N",
+                    max_locations: int = MAX_COMPONENT_LOCATIONS, max_seconds: float | None = None,
+                    memory: MemoryBudget | None = None) -> Network:
+    """The network of components of `formula` (see the module docstring).
+
+    Raises
+    ------
+    CompileBudgetExceeded
+        a component's group count (known from the constants) or its explored locations exceed
+        `max_locations`; `CompileTimeExceeded` past `max_seconds`, `MemoryBudgetExceeded` past
+        `memory`.
+
+    Examples
+    --------
+    >>> net = compile_network("G (p1 -> F[0,2] q1) && G (p2 -> F[0,2] q2)")
+    >>> net.stats()["components"], net.stats()["locations"]
+    (4, 6)
+    """
+    if isinstance(formula, str):
+        from ..logic.parser import parse
+
+        formula = parse(formula)
+    if not isinstance(formula, Formula):
+        raise MitlkitError(f"compile_network needs a formula, got {type(formula).__name__}")
+    nnf = prepare(formula)
+    effort = Effort(max_locations, max_seconds, memory, str(formula))
+    ap = formula.atoms()
+    scale = nnf.denominator_lcm()
+    sk = Skeletons()
+    temporal = [g for g in nnf.subformulas() if isinstance(g, Temporal)]
+    sizes = {g: size(g) for g in temporal}
+    texts = {g: str(g) for g in temporal}
+    temporal.sort(key=lambda g: (-sizes[g], texts[g]))  # parents first
+    once = raised_once(temporal)
+    parts = conjuncts(nnf)
+    unsat = FALSE in parts
+    pre = {c for c in parts if isinstance(c, Temporal)}
+    pos0 = tuple(sorted({c for c in parts if not isinstance(c, Temporal) and c != TRUE}, key=str))
+    # which subformulas are demanded by some component (or at position 0): those get a bit
+    demanded: set[Formula] = set()
+    for g in temporal:
+        for c in g.children():
+            demanded |= maximal_temporal(c)
+    for c in pos0:
+        demanded |= maximal_temporal(c)
+    comps: dict[Formula, Component] = {}
+    counts = {"U": 0, "R": 0, "X": 0}
+    names: dict[Formula, str] = {}
+    for g in temporal:
+        cap = 1 if g in once else None
+        kind = "X" if isinstance(g, Next) else "U" if isinstance(g, Until) else "R"
+        counts[kind] += 1
+        names[g] = f"{kind}{counts[kind]}"
+        if kind == "X":
+            comps[g] = NextComponent(g, names[g], f"{names[g]}x", scale)
+        elif kind == "U":
+            comps[g] = UntilComponent(g, names[g], scale, cap)
+        else:
+            comps[g] = ReleaseComponent(g, names[g], scale, cap)
+    check_groups(comps.values(), max_locations)
+    bits = _bit_names([g for g in temporal if g in demanded], names, ap)
+    all_ap = ap | frozenset(bits.values())
+    autos: list[TimedBuchiAutomaton] = []
+    if unsat:
+        autos.append(TimedBuchiAutomaton(("q0",), frozenset({"q0"}), (), (), ap, (frozenset(),), (), "False",
+                                         (("formula", str(formula)), ("component", "false: accepts nothing"))))
+    elif pos0:
+        autos.append(_position_zero(pos0, sk, bits, formula, nnf, all_ap, effort, scale))
+    for g in temporal:
+        auto, roles = _explore_component(comps[g], g in pre, bits, sk, effort, texts[g])
+        autos.append(build(auto, formula, nnf, roles, names[g], scale, ap=all_ap, clock_prefix=f"{names[g]}_"))
+    owner = tuple((bits[g], names[g]) for g in temporal if g in bits)
+    return Network(formula, nnf, tuple(autos), tuple((bits[g], texts[g]) for g in temporal if g in bits),
+                   owner, ap, name)
+
+
+def _guard(term: Term, bits: dict[Formula, str]) -> tuple[frozenset, frozenset]:
+    return term.pos | frozenset(bits[h] for h in term.raised), term.neg
+
+
+def _position_zero(pos0: tuple[Formula, ...], sk: Skeletons, bits: dict[Formula, str], formula: Formula,
+                   nnf: Formula, ap: frozenset[str], effort: Effort, scale: int) -> TimedBuchiAutomaton:
+    """`P0`: reads position 0 through a DNF term of the non-temporal conjuncts, then anything."""
+    edges = []
+    for term in sk.all(pos0):
+        p, n = _guard(term, bits)
+        edges.append(Raw(0, 1, p, n, (), EMPTY))
+    edges.append(Raw(1, 1, EMPTY, EMPTY, (), EMPTY))
+    auto = ReducibleAutomaton(2, edges, {0}, [], {0: "position 0: " + " && ".join(map(str, pos0)), 1: "done"})
+    auto.reduce(effort)
+    return build(auto, formula, nnf, {}, "P0", scale, ap=ap)
+
+
+def _explore_component(comp: Component, pre: bool, bits: dict[Formula, str], sk: Skeletons, effort: Effort,
+                       text: str) -> tuple[ReducibleAutomaton, dict[str, str]]:
+    """The component alone over letters and bits, explored from its initial (or pre-raised) state
+    and reduced."""
+    own = bits.get(comp.node)
+    start = comp.pre_raised() if pre else comp.initial()
+    ids = {start: 0}
+    states = [start]
+    edges: list[Raw] = []
+    queue = deque([0])
+    choices = (False, True) if own is not None else (False,)
+    while queue:
+        i = queue.popleft()
+        effort.tick({"locations": len(states), "edges": len(edges)})
+        by_key: dict[tuple, set[bool]] = {}
+        for raised in choices:
+            for opt in comp.options(states[i], raised):
+                bounds = merge((), opt.constraints)
+                if bounds is None:
+                    continue
+                j = ids.get(opt.target)
+                if j is None:
+                    if len(states) >= effort.max_locations:
+                        raise CompileBudgetExceeded(
+                            f"component {comp.name} ({text}) exceeds the budget of {effort.max_locations} locations",
+                            {"locations": len(states)}, limit=effort.max_locations)
+                    j = ids[opt.target] = len(states)
+                    states.append(opt.target)
+                    queue.append(j)
+                for term in sk.all(opt.demands):
+                    p, n = _guard(term, bits)
+                    by_key.setdefault((j, p, n, bounds, opt.resets), set()).add(raised)
+        for (j, p, n, bounds, resets), how in by_key.items():
+            if own is not None and len(how) == 1:  # the edge needs this value of the own bit
+                if True in how:
+                    p = p | {own}
+                else:
+                    n = n | {own}
+            if p & n:
+                continue
+            edges.append(Raw(i, j, p, n, bounds, resets))
+    acceptance = [{i for i, s in enumerate(states) if comp.accepting(s)}] if comp.buchi else []
+    names = {i: f"{text}: {comp.describe(s)}" for i, s in enumerate(states)}
+    auto = ReducibleAutomaton(len(states), edges, {0}, acceptance, names)
+    auto.reduce(effort)
+    roles = comp.clock_roles()
+    if isinstance(comp, NextComponent):
+        roles[comp.clock] = f"{text}: time since the position that raised it"
+    return auto, roles
