@@ -1,25 +1,26 @@
-"""Differential tests: the compiled TBA accepts a lasso word iff the reference semantics says it holds.
+"""Differential tests: the compiled automata accept a lasso word iff the reference semantics says it holds.
 
-`compile_tba(φ).accepts(w) == evaluate(φ, w)` on seeded random pairs (at least 3,000, by depth) and
-on hand-picked adversarial families. A failure prints the formula, the word as JSON and the seed;
-replay with `mitlkit.logic.generate.random_case(seed, depth)`. Tests needing the compiler are
-skipped only while `mitlkit.automata.compile` does not import.
+`compile_network(φ).accepts(w) == evaluate(φ, w)` on seeded random pairs (at least 3,000, by depth):
+every generated formula is decided, through the network of components (which never builds the
+product); the flat `compile_tba(φ)` is checked the same way on hand-picked adversarial families,
+and agrees with the network on random words wherever its product stays within a small location
+budget. A failure prints the formula, the word as JSON and the seed; replay with
+`mitlkit.logic.generate.random_case(seed, depth)`.
 """
 from __future__ import annotations
 
 import json
 import random
-import warnings
 from collections import Counter
 from fractions import Fraction as Fr
 
 import pytest
 
 from mitlkit.logic.ast import Always, Atom, Eventually, Interval, Next, Not, Release, Temporal, Until
-from mitlkit.logic.generate import (
-    ENDS, OPERATORS, TimeLimitExceeded, call_with_time_limit, case_seed, random_case, random_formula,
-    random_interval, random_lasso_word,
-)
+from mitlkit.automata.compile import compile_tba
+from mitlkit.automata.network import compile_network
+from mitlkit.errors import CompileBudgetExceeded
+from mitlkit.logic.generate import ENDS, OPERATORS, case_seed, random_case, random_formula, random_lasso_word
 from mitlkit.logic.parser import parse
 from mitlkit.logic.semantics import evaluate
 from mitlkit.logic.words import LassoWord
@@ -27,34 +28,10 @@ from mitlkit.logic.words import LassoWord
 SEED = 20261212
 #: formulas per depth × words per formula: 1000 + 900 + 800 + 640 = 3340 pairs
 CASES = {1: (250, 4), 2: (150, 6), 3: (100, 8), 4: (80, 8)}
-#: CPU seconds one compilation may take before its case is set aside as too slow (reported, not failed)
-COMPILE_LIMIT = 1.0
-#: fraction of formulas that may be set aside as too slow before a test fails anyway
-MAX_SLOW = 0.15
 
 
-@pytest.fixture(scope="module")
-def compile_tba():
-    return pytest.importorskip("mitlkit.automata.compile").compile_tba
-
-
-def compile_within(compile_tba, formula, limit: float = COMPILE_LIMIT):
-    """`compile_tba(formula)`, or None when it takes more than `limit` CPU seconds.
-
-    The suite checks the compiler's answers, not its speed, within a ~60 s budget: the few
-    formulas whose automata explode are reported by `_report_slow` and skipped.
-    """
-    try:
-        return call_with_time_limit(limit, compile_tba, formula)
-    except TimeLimitExceeded:
-        return None
-
-
-def _report_slow(slow: list[str], total: int) -> None:
-    if slow:
-        warnings.warn(f"{len(slow)} of {total} formulas took over {COMPILE_LIMIT} CPU s to compile and were "
-                      f"skipped: " + "; ".join(slow[:10]))
-    assert len(slow) <= MAX_SLOW * total, f"too many slow compilations ({len(slow)} of {total}): {slow[:10]}"
+#: flat automata larger than this are left to the network in the agreement test (a size, not a time)
+FLAT_LOCATIONS = 2_000
 
 
 def _disagreement(formula, word: LassoWord, expected: bool, got: bool, replay: str) -> str:
@@ -117,38 +94,18 @@ def test_generated_words_hit_interval_ends_and_vary_density():
         on_end, dense, sparse, short_loop, long_loop, late_start)
 
 
-def test_time_limit_stops_a_long_call_and_restores_the_handler():
-    import signal
-    import time
-
-    def spin(seconds):  # burns CPU time (the limit is on CPU time, so sleeping would not count)
-        end = time.process_time() + seconds
-        while time.process_time() < end:
-            pass
-
-    before = signal.getsignal(signal.SIGVTALRM)
-    assert call_with_time_limit(1.0, lambda x: x + 1, 1) == 2
-    with pytest.raises(TimeLimitExceeded):
-        call_with_time_limit(0.05, spin, 5)
-    assert signal.getsignal(signal.SIGVTALRM) is before
-    assert call_with_time_limit(None, sum, [1, 2]) == 3
-
-
 # -- random pairs ----------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("depth", sorted(CASES))
-def test_random_pairs(compile_tba, depth):
+def test_random_pairs(depth):
     n_formulas, n_words = CASES[depth]
-    failures, outcomes, slow = [], Counter(), []
+    failures, outcomes = [], Counter()
     for n in range(n_formulas):
         seed = case_seed(SEED, depth, n)
         formula, words = random_case(seed, depth, n_words)
-        tba = compile_within(compile_tba, formula)
-        if tba is None:
-            slow.append(f"{formula} (random_case({seed}, {depth}, {n_words}))")
-            continue
+        net = compile_network(formula)
         for k, w in enumerate(words):
-            expected, got = evaluate(formula, w), tba.accepts(w)
+            expected, got = evaluate(formula, w), net.accepts(w)
             outcomes[expected] += 1
             if expected != got:
                 failures.append(_disagreement(
@@ -156,7 +113,28 @@ def test_random_pairs(compile_tba, depth):
                     f"replay: random_case({seed}, {depth}, {n_words}) word {k}"))
     assert not failures, f"{len(failures)} disagreements at depth {depth}:\n" + "\n".join(failures[:10])
     assert min(outcomes.values()) > 0.1 * sum(outcomes.values())  # both verdicts are well represented
-    _report_slow(slow, n_formulas)
+
+
+@pytest.mark.parametrize("depth", [1, 2, 3])
+def test_network_and_flat_automaton_agree_on_random_words(depth):
+    """Where the flat product has at most FLAT_LOCATIONS locations (most formulas: the count is
+    asserted), it accepts exactly the words the network accepts."""
+    failures, compared, n_formulas = [], 0, 60
+    for n in range(n_formulas):
+        seed = case_seed(SEED + 3, depth, n)
+        formula, words = random_case(seed, depth, 6)
+        try:
+            tba = compile_tba(formula, max_locations=FLAT_LOCATIONS)
+        except CompileBudgetExceeded:
+            continue
+        compared += 1
+        net = compile_network(formula)
+        for k, w in enumerate(words):
+            a, b = tba.accepts(w), net.accepts(w)
+            if a != b:
+                failures.append(f"random_case({seed}, {depth}, 6) word {k}: {formula}: flat {a}, network {b}")
+    assert not failures, "\n".join(failures[:10])
+    assert compared >= 0.8 * n_formulas
 
 
 # -- adversarial families, by hand -------------------------------------------------------------------
@@ -204,15 +182,17 @@ ADVERSARIAL_FORMULAS = [
 
 
 @pytest.mark.parametrize("text", ADVERSARIAL_FORMULAS)
-def test_adversarial(compile_tba, text):
+def test_adversarial(text):
     formula = parse(text)
     tba = compile_tba(formula)
+    net = compile_network(formula)
     rng = random.Random(f"{SEED}:{text}")
     words = ADVERSARIAL_WORDS + [random_lasso_word(rng) for _ in range(40)]
     failures = []
     for k, w in enumerate(words):
-        expected, got = evaluate(formula, w), tba.accepts(w)
-        if expected != got:
+        expected, got, got_net = evaluate(formula, w), tba.accepts(w), net.accepts(w)
+        if not expected == got == got_net:
+            got = f"{got} (network: {got_net})"
             where = f"hand word {k}" if k < len(ADVERSARIAL_WORDS) else \
                 f"random word {k - len(ADVERSARIAL_WORDS)} of random.Random({SEED!r}:{text!r})"
             failures.append(_disagreement(formula, w, expected, got, where))
@@ -220,18 +200,15 @@ def test_adversarial(compile_tba, text):
 
 
 @pytest.mark.parametrize("depth", [1, 2, 3])
-def test_temporal_nesting_of_u_in_r_and_r_in_u(compile_tba, depth):
+def test_temporal_nesting_of_u_in_r_and_r_in_u(depth):
     """Formulas of U, R, X, && and ||, `depth` levels deep, temporal nesting up to 2 (U in R, R in U)."""
-    failures, slow, n_formulas = [], [], 40
+    failures, n_formulas = [], 40
     for n in range(n_formulas):
         seed = case_seed(SEED + 1, depth, n)
         rng = random.Random(seed)
         formula = random_formula(rng, ("p", "q", "r"), depth, operators=("U", "R", "X", "and", "or"),
                                  p_temporal=0.85, max_temporal=2)
-        tba = compile_within(compile_tba, formula)
-        if tba is None:
-            slow.append(f"{formula} (seed {seed})")
-            continue
+        tba = compile_network(formula)
         for k in range(6):
             w = random_lasso_word(rng)
             expected, got = evaluate(formula, w), tba.accepts(w)
@@ -239,10 +216,9 @@ def test_temporal_nesting_of_u_in_r_and_r_in_u(compile_tba, depth):
                 failures.append(_disagreement(formula, w, expected, got,
                                               f"replay: seed {seed}, depth {depth}, word {k}"))
     assert not failures, "\n".join(failures[:10])
-    _report_slow(slow, n_formulas)
 
 
-def test_every_operator_and_interval_kind_is_compiled(compile_tba):
+def test_every_operator_and_interval_kind_is_compiled():
     """Each operator with each kind of interval end, on its own, against dense and sparse words."""
     rng = random.Random(SEED + 2)
     p, q = Atom("p"), Atom("q")
