@@ -5,7 +5,7 @@ every generated formula is decided, through the network of components (which nev
 product); the flat `compile_tba(φ)` is checked the same way on hand-picked adversarial families,
 and agrees with the network on random words wherever its product stays within a small location
 budget. A failure prints the formula, the word as JSON and the seed; replay with
-`mitlkit.logic.generate.random_case(seed, depth)`.
+`tests.support.generate.random_case(seed, depth)`.
 """
 from __future__ import annotations
 
@@ -20,7 +20,7 @@ from mitlkit.logic.ast import Always, Atom, Eventually, Interval, Next, Not, Rel
 from mitlkit.automata.compile import compile_tba
 from mitlkit.automata.network import compile_network
 from mitlkit.errors import CompileBudgetExceeded
-from mitlkit.logic.generate import ENDS, OPERATORS, case_seed, random_case, random_formula, random_lasso_word
+from tests.support.generate import ENDS, OPERATORS, case_seed, random_case, random_formula, random_lasso_word
 from mitlkit.logic.parser import parse
 from mitlkit.logic.semantics import evaluate
 from mitlkit.logic.words import LassoWord
