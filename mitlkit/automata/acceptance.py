@@ -326,15 +326,32 @@ def accepts(tba: TimedBuchiAutomaton, word: LassoWord, *, max_configurations: in
     automata on dense words: with
     `max_configurations` the search raises `SearchBudgetExceeded` instead of exploring more.
     """
-    graph = _Graph(tba, word)
+    return search(_Graph(tba, word), f"automaton {tba.name}", max_configurations)
+
+
+def search(graph, what: str, max_configurations: int | None = None) -> bool:
+    """Whether the configuration graph `graph` has a reachable accepting strongly connected
+    component (with an edge, meeting every acceptance set), searched on the fly.
+
+    `graph` provides `initial()`, `successors(node)`, `acc_sets` and `marks(node)`, the bit set of
+    the acceptance sets of the node's location `node[1]` (cached per location here).
+    """
     full = (1 << len(graph.acc_sets)) - 1
-    mark_of = {q: graph.marks((0, q, ())) for q in tba.locations}
+    mark_cache: dict = {}
+
+    def mark_of(node) -> int:
+        q = node[1]
+        m = mark_cache.get(q)
+        if m is None:
+            m = mark_cache[q] = graph.marks(node)
+        return m
+
     try:
-        found = couvreur_search(graph.initial(), graph.successors, lambda n: mark_of[n[1]], full,
+        found = couvreur_search(graph.initial(), graph.successors, mark_of, full,
                                 stop_first=True, max_states=max_configurations)
     except SearchBudgetExceeded as e:
         raise SearchBudgetExceeded(
-            f"acceptance check of automaton {tba.name}: more than {max_configurations} configurations",
+            f"acceptance check of {what}: more than {max_configurations} configurations",
             {"configurations": e.stats["states"]}, limit=max_configurations) from None
     return found.path is not None
 
