@@ -117,7 +117,7 @@ def test_construction_from_threads_keeps_one_node_per_formula():
     assert all(a is b for row in out[1:] for a, b in zip(out[0], row))
 
 
-def test_hash_is_structural_and_cached():
+def test_hash_and_equality_are_structural():
     big = parse(" && ".join(f"F[{k},{k + 1}] (p{k} U q{k})" for k in range(240)))
     assert big.size == 1199
     rebuilt = formula_from_json(json.loads(json.dumps(formula_to_json(big))))

@@ -452,6 +452,3 @@ class Release(Temporal):
 
 TRUE = Const(True)
 FALSE = Const(False)
-
-UNARY_TEMPORAL = (Next, Eventually, Always)
-BINARY_TEMPORAL = (Until, Release)
