@@ -2,7 +2,8 @@
 
     python benchmarks/bench_parse.py [--runs 9]
 
-Part 1 times whole Python processes (median of `--runs`): an empty one, the way the parser was
+Part 1 times whole Python processes (median wall and CPU seconds of `--runs`; CPU is steadier on a
+loaded machine): an empty one, the way the parser was
 started before (lark's tables analysed from the grammar in every process, a parse tree, then a
 transformer pass) and `mitlkit.parse` now (tables from lark's cache, nodes built while reducing),
 and prints the ratio. Part 2 times parse / print / NNF / evaluate / hash on the long formulas of
@@ -13,6 +14,7 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import resource
 import statistics
 import subprocess
 import sys
@@ -33,16 +35,20 @@ Transformer().transform(parser.parse({FORMULA!r}))
 AFTER = f"import mitlkit; mitlkit.parse({FORMULA!r})"
 
 
-def process_time(code: str, runs: int) -> float:
+def process_time(code: str, runs: int) -> tuple[float, float]:
+    """Median wall and CPU (user + system) seconds of a Python process running `code`."""
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
     env.pop("PYTHONDONTWRITEBYTECODE", None)  # time what an installed package does: bytecode is cached
     subprocess.run([sys.executable, "-c", AFTER], check=True, env=env)  # fill lark's and Python's caches
-    times = []
+    walls, cpus = [], []
     for _ in range(runs):
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         subprocess.run([sys.executable, "-c", code], check=True, env=env)
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+        walls.append(time.perf_counter() - t0)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpus.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
+    return statistics.median(walls), statistics.median(cpus)
 
 
 def timed(fn) -> float:
@@ -57,13 +63,14 @@ def main() -> int:
     args = ap.parse_args()
     print(f"machine: {platform.machine()} {platform.processor() or ''}, {os.cpu_count()} cores, "
           f"Python {platform.python_version()}, load {os.getloadavg()[0]:.1f}")
-    print("\n| process | median wall s |\n|---|---:|")
-    empty = process_time("pass", args.runs)
-    before = process_time(BEFORE, args.runs)
-    after = process_time(AFTER, args.runs)
-    print(f"| python -c pass | {empty:.3f} |\n| before: analyse grammar + tree + transform | {before:.3f} |")
-    print(f"| after: mitlkit.parse (cached tables, nodes while reducing) | {after:.3f} |")
-    print(f"| ratio before/after | {before / after:.2f} |")
+    print("\n| process | median wall s | median CPU s |\n|---|---:|---:|")
+    rows = {"python -c pass": process_time("pass", args.runs),
+            "before: analyse grammar + tree + transform": process_time(BEFORE, args.runs),
+            "after: mitlkit.parse (cached tables, nodes while reducing)": process_time(AFTER, args.runs)}
+    for name, (wall, cpu) in rows.items():
+        print(f"| {name} | {wall:.3f} | {cpu:.3f} |")
+    (bw, bc), (aw, ac) = list(rows.values())[1:]
+    print(f"| ratio before/after | {bw / aw:.2f} | {bc / ac:.2f} |")
 
     from mitlkit.logic.normal import to_nnf
     from mitlkit.logic.parser import parse
