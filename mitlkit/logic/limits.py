@@ -5,7 +5,8 @@ recursion limit: they bound the time and memory a formula can cost before any re
 They are checked while parsing (`parse` stops at the first node past a limit, with the column of
 its operator) and by `check_limits` for formulas built in Python, e.g. at the compiler's entry.
 
-- `MAX_FORMULA_LENGTH` = 1,000,000 characters of formula text (checked before parsing);
+- `MAX_FORMULA_LENGTH` = 200,000 characters of formula text (checked before parsing: even a text
+  of only prefix operators or parentheses that long parses in a few seconds);
 - `MAX_FORMULA_SIZE` = 50,000 nodes of the syntax tree (propositions, constants and operators,
   as written: a chain of 10,000 `&&` has 20,001);
 - `MAX_FORMULA_DEPTH` = 15,000 nested operators on a root-to-leaf path (parentheses do not count:
@@ -21,7 +22,7 @@ from .numbers import MAX_CONSTANT_DIGITS, within_constant_limit
 __all__ = ["MAX_CONSTANT_DIGITS", "MAX_FORMULA_DEPTH", "MAX_FORMULA_LENGTH", "MAX_FORMULA_SIZE",
            "check_limits", "depth_error", "size_error"]
 
-MAX_FORMULA_LENGTH = 1_000_000
+MAX_FORMULA_LENGTH = 200_000
 MAX_FORMULA_SIZE = 50_000
 MAX_FORMULA_DEPTH = 15_000
 
