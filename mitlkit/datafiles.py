@@ -8,6 +8,7 @@ documented limits so that hostile input cannot exhaust the stack, the CPU or the
 - the text must be UTF-8 (a leading byte-order mark is allowed);
 - `MAX_DEPTH` (64) levels of nested arrays/tables/objects;
 - integers of at most `MAX_INTEGER_DIGITS` (4300, Python's own limit) digits;
+- the keys of an object are distinct (as TOML requires; JSON readers differ on which one wins);
 - numbers must be finite: JSON's `NaN`/`Infinity`, TOML's `nan`/`inf` and literals such as
   `1e999` that overflow a float are refused, naming the key.
 
@@ -51,6 +52,21 @@ class _Oversized:
 
     def __init__(self, text: str):
         self.digits = len(text.lstrip("-"))
+
+
+class _DuplicateKey(Exception):
+    """A JSON object that names a key twice (JSON keeps the last silently; mitlkit refuses)."""
+
+
+def _json_object(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    obj = dict(pairs)
+    if len(obj) != len(pairs):
+        seen: set[str] = set()
+        for key, _ in pairs:
+            if key in seen:
+                raise _DuplicateKey(key)
+            seen.add(key)
+    return obj
 
 
 def _json_int(text: str) -> int | _Oversized:
@@ -122,11 +138,13 @@ def loads_json(text: str, where: str) -> Any:
         InputError: invalid JSON, or a document beyond the limits; names `where` and the line or key.
     """
     try:
-        doc = json.loads(text, parse_int=_json_int, parse_constant=float)
+        doc = json.loads(text, parse_int=_json_int, parse_constant=float, object_pairs_hook=_json_object)
     except json.JSONDecodeError as e:
         raise InputError(f"{where}:{e.lineno}:{e.colno}", f"invalid JSON: {e.msg}") from None
     except RecursionError:
         raise _too_deep(where) from None
+    except _DuplicateKey as e:
+        raise InputError(where, f"invalid JSON: an object names the key {e.args[0]!r} twice") from None
     return _check_document(doc, where)
 
 

@@ -482,3 +482,10 @@ def test_abstraction_argument_errors_are_mitlkit_errors_and_value_errors():
     with pytest.raises(ArgumentError, match="neighbour_cells") as e:
         ab.successors_under(1, 0, (0,))
     assert isinstance(e.value, ValueError)
+
+
+def test_a_json_key_given_twice_is_refused(capsys, tmp_path):
+    p = tmp_path / "w.json"
+    p.write_text('{"prefix": [], "loop": [[0, ["green"]]], "shift": 1, "shift": 2}')
+    code, _, err = run(capsys, "eval", "F green", "--word", p)
+    assert code == 2 and f"{p}: invalid JSON: an object names the key 'shift' twice" in one_error_line(err)
