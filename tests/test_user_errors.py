@@ -489,3 +489,21 @@ def test_a_json_key_given_twice_is_refused(capsys, tmp_path):
     p.write_text('{"prefix": [], "loop": [[0, ["green"]]], "shift": 1, "shift": 2}')
     code, _, err = run(capsys, "eval", "F green", "--word", p)
     assert code == 2 and f"{p}: invalid JSON: an object names the key 'shift' twice" in one_error_line(err)
+
+
+def test_a_real_sigint_exits_130_with_one_line():
+    import os
+    import subprocess
+    import sys
+
+    child = ("import os, signal, time\n"
+             "import mitlkit.commands.parse as command\n"
+             "def run(args):\n"
+             "    os.kill(os.getpid(), signal.SIGINT)\n"
+             "    time.sleep(30)\n"
+             "command.run = run\n"
+             "from mitlkit.cli import main\n"
+             "raise SystemExit(main(['parse', 'p']))\n")
+    done = subprocess.run([sys.executable, "-c", child], capture_output=True, text=True, timeout=60,
+                          env=dict(os.environ, PYTHONPATH=str(EXAMPLES.parent)))
+    assert done.returncode == 130 and done.stderr == "mitlkit: interrupted\n" and done.stdout == ""
