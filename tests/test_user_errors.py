@@ -441,9 +441,11 @@ def test_help_texts_cite_no_design_notes(capsys, command):
     assert e.value.code == 0 and "usage: mitlkit" in out and "DESIGN" not in out
 
 
-def test_user_docs_cite_no_design_notes():
+def test_user_docs_and_docstrings_cite_no_design_notes():
     root = EXAMPLES.parent
-    for doc in [root / "README.md", *sorted((root / "docs").glob("*.md"))]:
+    sources = sorted((root / "mitlkit").rglob("*.py"))
+    assert len(sources) > 50
+    for doc in [root / "README.md", *sorted((root / "docs").glob("*.md")), *sources]:
         assert "DESIGN" not in doc.read_text(encoding="utf-8"), doc
 
 

@@ -12,7 +12,7 @@ Public interface (stable; the planner builds on it)::
     ab.product_wts() -> ProductWTS       # TransitionSystem over joint configurations (tuples)
     ab.agent_wts(i) -> AgentWTS          # TransitionSystem over cells; actions = configurations
     ab.reachable_by_step(horizon) -> Reachability   # paper Tables 1-2 statistics
-    ab.input_bound_margin(i, cell, neighbour_cells) -> float    # DESIGN §6 check (≥ 0: holds)
+    ab.input_bound_margin(i, cell, neighbour_cells) -> float    # agent check, docs/abstraction.md (≥ 0: holds)
     ab.joint_input_bound_margins(joint) -> np.ndarray          # joint check, one margin per agent
     ab.transition_law(i, cell, neighbour_cells, target) -> TransitionLaw   # feedback of a step
     ab.successor_cover(i, cells, neighbour_cell_sets) -> tuple[int, ...]   # over sets, never enumerated
@@ -26,7 +26,7 @@ v_i = f_i(c_i,c_J) − f_i(x_i,x_J) + (c_i − x_i(0))/δt + λ v_max w makes �
 y = c_i + δt f_i(c) + δt λ v_max w for every start point in the cell and any neighbour motion.
 Whether ||v_i|| ≤ v_max also holds is checked per configuration (docs/abstraction.md):
 
-* agent check (DESIGN §6, neighbours arbitrary with ||v_j|| ≤ v_max inside 𝒳):
+* agent check (docs/abstraction.md, neighbours arbitrary with ||v_j|| ≤ v_max inside 𝒳):
   N_i max(ρ_i, δt(||f_i(c)|| + λv)) + Σ_j (ρ_j + δt(M + v)) + ρ_i/δt + λv ≤ v, M = √(max N_i) R̄;
 * joint check (every agent applies its feedback, as in the lifted plan), with F_k = f_k(c):
   max(ρ_i |1/δt − N_i| + Σ_j ρ_j,  ρ_i/δt + δt ||N_i F_i − Σ_j F_j|| + 2 δt N_i λv) + λv ≤ v.
@@ -177,7 +177,7 @@ class Abstraction:
         return out
 
     def input_bound_margin(self, i: int, cell: int, neighbour_cells: Sequence[int]) -> float:
-        """v − lhs of the agent check (DESIGN §6); ≥ 0 means ||v_i|| ≤ v_max is guaranteed."""
+        """v − lhs of the agent check (docs/abstraction.md); ≥ 0 means ||v_i|| ≤ v_max is guaranteed."""
         rho = self.cells.radii
         v, lv, dt = self.v_max, self.lam * self.v_max, self._dt
         f = self.drift(cell, neighbour_cells)

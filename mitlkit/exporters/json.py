@@ -11,7 +11,7 @@ TBA document:
      "edges": [{"source": q, "target": q2, "positive": [...], "negative": [...],
                 "constraints": [{"clock": "x", "op": ">=", "bound": "5/2"}], "resets": [...]}],
      "meta": {key: value}}
-WTS document: `WTS.to_json()` (DESIGN.md §7) plus "kind": "wts". Büchi WTS and network documents
+WTS document: `WTS.to_json()` (README.md, section Files) plus "kind": "wts". Büchi WTS and network documents
 (kind "buchi_wts", "network") are written for tools to read; they are dumped, not loaded.
 """
 from __future__ import annotations
