@@ -509,3 +509,13 @@ def test_a_real_sigint_exits_130_with_one_line():
     done = subprocess.run([sys.executable, "-c", child], capture_output=True, text=True, timeout=60,
                           env=dict(os.environ, PYTHONPATH=str(EXAMPLES.parent)))
     assert done.returncode == 130 and done.stderr == "mitlkit: interrupted\n" and done.stdout == ""
+
+
+@pytest.mark.parametrize("option, value, says", [
+    ("--samples", "100000000", "--samples/--grid: 100000005 start states × 21 check points"),
+    ("--grid", "1000000000", "--samples/--grid: 1 start state × 1000000001 check points"),
+    ("--periods", "1000000000", "--periods: 1000000000 periods exceed the budget of 10000"),
+])
+def test_simulation_sizes_are_bounded_before_any_work(capsys, tmp_path, option, value, says):
+    code, _, err = run(capsys, "simulate", TINY, "--plan", tmp_path / "never-read.json", option, value)
+    assert code == 2 and says in one_error_line(err), err

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..errors import InputError
+from ..errors import InputError, SizeBudgetExceeded
 from ..outputs import check_output_file
 from .options import input_file
 
@@ -30,12 +30,32 @@ def add_parser(sub) -> None:
     p.add_argument("--samples", type=int, default=0, metavar="K",
                    help="also start from the corners of the initial cells and K random points in them")
     p.add_argument("--seed", type=int, default=0, help="seed of the random initial points (default 0)")
-    p.add_argument("--grid", type=int, default=20, help="input-check points per step (default 20)")
+    p.add_argument("--grid", type=int, default=20,
+                   help="input-check points per step (default 20; start states × (grid + 1) <= 10^7)")
     p.add_argument("--no-validate", action="store_true",
                    help="simulate even steps that are not product-WTS transitions (the checks then fail)")
     p.add_argument("--no-reachable", action="store_true", help="do not draw the reachable cells (faster plots)")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.set_defaults(run=run)
+
+
+#: at most this many states per step are integrated and checked: (1 + 2^n + K) starts × (grid + 1)
+MAX_POINTS_PER_STEP = 10**7
+#: at most this many periods of a cycle plan are simulated
+MAX_PERIODS = 10_000
+
+
+def _check_size(args: argparse.Namespace, dimension: int) -> None:
+    """Refuse, before any work, options whose simulation would not end in reasonable time or memory."""
+    if args.periods > MAX_PERIODS:
+        raise SizeBudgetExceeded("--periods", f"{args.periods} periods exceed the budget of {MAX_PERIODS}",
+                                 {"periods": args.periods}, limit=MAX_PERIODS, bound="periods")
+    starts = 1 + (2 ** dimension + args.samples if args.samples else 0)
+    points = starts * (args.grid + 1)
+    if points > MAX_POINTS_PER_STEP:
+        raise SizeBudgetExceeded("--samples/--grid", f"{starts} start state{'s' if starts != 1 else ''} × {args.grid + 1} check points = "
+                                 f"{points} states per step exceed the budget of {MAX_POINTS_PER_STEP}",
+                                 {"starts": starts, "grid": args.grid}, limit=MAX_POINTS_PER_STEP, bound="points")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -57,6 +77,7 @@ def run(args: argparse.Namespace) -> int:
     from ..scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
+    _check_size(args, scenario.dimension)
     ab = Abstraction(scenario)
     report = simulate_plan(scenario, args.plan, samples=args.samples, periods=args.periods, seed=args.seed, abstraction=ab,
                            source=args.plan, validate=not args.no_validate, grid=args.grid)
