@@ -519,3 +519,9 @@ def test_a_real_sigint_exits_130_with_one_line():
 def test_simulation_sizes_are_bounded_before_any_work(capsys, tmp_path, option, value, says):
     code, _, err = run(capsys, "simulate", TINY, "--plan", tmp_path / "never-read.json", option, value)
     assert code == 2 and says in one_error_line(err), err
+
+
+def test_plan_periods_are_bounded_before_any_work(capsys, tmp_path):
+    code, _, err = run(capsys, "plan", TINY, "-o", tmp_path / "out", "--simulate", "--periods", "1000000000")
+    assert code == 2 and "--periods: 1000000000 periods exceed the budget" in one_error_line(err)
+    assert not (tmp_path / "out").exists()

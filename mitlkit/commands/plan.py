@@ -17,9 +17,10 @@ import argparse
 import sys
 from pathlib import Path
 
-from ..errors import InputError
+from ..errors import InputError, SizeBudgetExceeded
 from ..outputs import check_output_dir, check_output_file, make_output_dir, write_atomic
 from .options import EXTENSIONS, FORMATS, input_file
+from .simulate import MAX_PERIODS
 
 DEFAULT_EXAMPLE = "example1.toml"
 
@@ -64,6 +65,9 @@ def run(args: argparse.Namespace) -> int:
         raise InputError("--max-states", f"must be a positive integer, got {args.max_states}")
     if args.periods < 1:
         raise InputError("--periods", f"must be a positive integer, got {args.periods}")
+    if args.periods > MAX_PERIODS:
+        raise SizeBudgetExceeded("--periods", f"{args.periods} periods exceed the budget of {MAX_PERIODS}",
+                                 {"periods": args.periods}, limit=MAX_PERIODS, bound="periods")
     if args.plot is not None and not args.simulate:
         raise InputError("--plot", "needs --simulate")
     out = check_output_dir(args.output_dir, "-o")
