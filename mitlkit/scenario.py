@@ -34,6 +34,12 @@ File format (all keys are checked; unknown keys are errors)::
     [graph]
     edges = [["a1", "a2"], ["a2", "a3"]]   # agent names or 0-based indices
 
+Every parameter is a number (a string such as `dt = "0.1"` is refused like `v_max = "8"`) of
+magnitude at most `MAX_MAGNITUDE`; `dt` is kept exact as written. Sizes that follow from the
+constants are checked before any work: `horizon` <= `MAX_HORIZON` steps and at most
+`MAX_TIME_SCALE` clock ticks per time unit (the common denominator of dt and the formulas'
+interval ends), each a `SizeBudgetExceeded` naming its bound.
+
 Validation raises `InputError(where, message)` with `where` = "<file>: <key>", e.g.
 "example.toml: agents[2].position".
 """
