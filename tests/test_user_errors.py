@@ -441,9 +441,11 @@ def test_help_texts_cite_no_design_notes(capsys, command):
     assert e.value.code == 0 and "usage: mitlkit" in out and "DESIGN" not in out
 
 
-def test_user_docs_cite_no_design_notes():
+def test_user_docs_and_docstrings_cite_no_design_notes():
     root = EXAMPLES.parent
-    for doc in [root / "README.md", *sorted((root / "docs").glob("*.md"))]:
+    sources = sorted((root / "mitlkit").rglob("*.py"))
+    assert len(sources) > 50
+    for doc in [root / "README.md", *sorted((root / "docs").glob("*.md")), *sources]:
         assert "DESIGN" not in doc.read_text(encoding="utf-8"), doc
 
 
@@ -482,3 +484,44 @@ def test_abstraction_argument_errors_are_mitlkit_errors_and_value_errors():
     with pytest.raises(ArgumentError, match="neighbour_cells") as e:
         ab.successors_under(1, 0, (0,))
     assert isinstance(e.value, ValueError)
+
+
+def test_a_json_key_given_twice_is_refused(capsys, tmp_path):
+    p = tmp_path / "w.json"
+    p.write_text('{"prefix": [], "loop": [[0, ["green"]]], "shift": 1, "shift": 2}')
+    code, _, err = run(capsys, "eval", "F green", "--word", p)
+    assert code == 2 and f"{p}: invalid JSON: an object names the key 'shift' twice" in one_error_line(err)
+
+
+def test_a_real_sigint_exits_130_with_one_line():
+    import os
+    import subprocess
+    import sys
+
+    child = ("import os, signal, time\n"
+             "import mitlkit.commands.parse as command\n"
+             "def run(args):\n"
+             "    os.kill(os.getpid(), signal.SIGINT)\n"
+             "    time.sleep(30)\n"
+             "command.run = run\n"
+             "from mitlkit.cli import main\n"
+             "raise SystemExit(main(['parse', 'p']))\n")
+    done = subprocess.run([sys.executable, "-c", child], capture_output=True, text=True, timeout=60,
+                          env=dict(os.environ, PYTHONPATH=str(EXAMPLES.parent)))
+    assert done.returncode == 130 and done.stderr == "mitlkit: interrupted\n" and done.stdout == ""
+
+
+@pytest.mark.parametrize("option, value, says", [
+    ("--samples", "100000000", "--samples/--grid: 100000005 start states × 21 check points"),
+    ("--grid", "1000000000", "--samples/--grid: 1 start state × 1000000001 check points"),
+    ("--periods", "1000000000", "--periods: 1000000000 periods exceed the budget of 10000"),
+])
+def test_simulation_sizes_are_bounded_before_any_work(capsys, tmp_path, option, value, says):
+    code, _, err = run(capsys, "simulate", TINY, "--plan", tmp_path / "never-read.json", option, value)
+    assert code == 2 and says in one_error_line(err), err
+
+
+def test_plan_periods_are_bounded_before_any_work(capsys, tmp_path):
+    code, _, err = run(capsys, "plan", TINY, "-o", tmp_path / "out", "--simulate", "--periods", "1000000000")
+    assert code == 2 and "--periods: 1000000000 periods exceed the budget" in one_error_line(err)
+    assert not (tmp_path / "out").exists()
