@@ -117,13 +117,13 @@ def test_compile_to_exporter_formats(tmp_path, capsys, compile_tba, fmt):
     from mitlkit.exporters import export_text
 
     tba = compile_tba(parse("G (p -> F[1/2,2] q)"))
-    assert main(["compile", "G (p -> F[1/2,2] q)", "--to", fmt]) == 0
+    assert main(["compile", "G (p -> F[1/2,2] q)", "--to", fmt, "--flat"]) == 0
     out = capsys.readouterr().out
     assert out == export_text(tba, fmt)
     if fmt == "json":
         json.loads(out)
     target = tmp_path / f"a.{fmt}"
-    assert main(["compile", "G (p -> F[1/2,2] q)", "--to", fmt, "-o", str(target)]) == 0
+    assert main(["compile", "G (p -> F[1/2,2] q)", "--to", fmt, "--flat", "-o", str(target)]) == 0
     assert target.read_text() == out
 
 

@@ -1,4 +1,9 @@
-"""`mitlkit compile FORMULA [--to FORMAT] [-o FILE] [--stats]`: translate a formula into a TBA.
+"""`mitlkit compile FORMULA [--to FORMAT] [--flat] [-o FILE] [--stats]`: translate a formula into a TBA.
+
+With `--to tchecker|uppaal|dot|json` the output is the network of components (one timed automaton
+per temporal subformula, synchronised on every position; the product is never built); `--flat`
+writes the monolithic TBA instead. The flat TBA (always for `text`) is built within a budget
+(`--max-locations`, `--max-seconds`): past it the command stops with exit 2 naming the budget.
 
 `text` is a readable listing (locations, initial, acceptance sets, clocks, invariants, edges with
 letter guards, clock guards and resets); the other formats come from `mitlkit.exporters`.
@@ -21,6 +26,29 @@ if TYPE_CHECKING:
 #: `text`, then every format of the exporters
 COMPILE_FORMATS = ("text",) + FORMATS
 
+#: default time budget of the flat compile, in seconds
+DEFAULT_SECONDS = 20.0
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+    return value
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive number of seconds, got {text!r}") from None
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a positive number of seconds, got {text!r}")
+    return value
+
 
 def add_parser(sub) -> None:
     p = sub.add_parser("compile", help="translate a formula into a timed Büchi automaton", description=__doc__)
@@ -29,6 +57,12 @@ def add_parser(sub) -> None:
     p.add_argument("-o", "--output", metavar="FILE", help="write to FILE (atomically) instead of stdout")
     p.add_argument("--stats", action="store_true", help="print locations, edges, clocks, largest constant, "
                                                           "compile time (on stderr)")
+    p.add_argument("--flat", action="store_true",
+                   help="with --to tchecker|uppaal|dot|json: the monolithic TBA instead of the network of components")
+    p.add_argument("--max-locations", type=_positive_int, default=None, metavar="N",
+                   help="flat TBA: stop with exit 2 beyond N explored locations (default 200000)")
+    p.add_argument("--max-seconds", type=_positive_float, default=DEFAULT_SECONDS, metavar="S",
+                   help=f"flat TBA: stop with exit 2 after S seconds (default {DEFAULT_SECONDS:g})")
     p.add_argument("--non-zeno", action="store_true",
                    help="with --to tchecker: accepted; a TBA's TChecker export always has the time-divergence "
                         "gadget")
@@ -66,29 +100,44 @@ def listing(tba: "TimedBuchiAutomaton", title: str = "") -> str:
 def run(args: argparse.Namespace) -> int:
     if args.non_zeno and args.to != "tchecker":
         raise InputError("--non-zeno", "applies to --to tchecker only")
+    if args.flat and args.to == "text":
+        raise InputError("--flat", "applies to --to tchecker|uppaal|dot|json (text is always the flat TBA)")
     if args.output is not None:
         check_output_file(args.output, "-o")
     from ..logic.parser import parse
 
     formula = parse(args.formula)
-    from ..automata.compile import compile_tba
+    if args.to != "text" and not args.flat:
+        from ..automata.network import compile_network
+        from ..exporters.components import export
 
-    t0 = time.perf_counter()
-    tba = compile_tba(formula)
-    elapsed = time.perf_counter() - t0
-    if args.to == "text":
-        text = listing(tba, str(formula))
+        t0 = time.perf_counter()
+        net = compile_network(formula)
+        elapsed = time.perf_counter() - t0
+        text = export(net, args.to)
+        s = net.stats()
+        stats = (f"components: {s['components']}\nlocations: {s['locations']} (sum over components)\n"
+                 f"edges: {s['edges']}\nclocks: {s['clocks']}\nobligation bits: {s['bits']}\n"
+                 f"acceptance sets: {s['acceptance_sets']}\nlargest constant: {s['largest_constant']}\n")
     else:
-        from ..exporters import export_text
+        from ..automata.compile import MAX_LOCATIONS, compile_tba
 
-        text = export_text(tba, args.to, **({"non_zeno": True} if args.non_zeno else {}))
+        t0 = time.perf_counter()
+        tba = compile_tba(formula, max_locations=args.max_locations or MAX_LOCATIONS, max_seconds=args.max_seconds)
+        elapsed = time.perf_counter() - t0
+        if args.to == "text":
+            text = listing(tba, str(formula))
+        else:
+            from ..exporters import export_text
+
+            text = export_text(tba, args.to, **({"non_zeno": True} if args.non_zeno else {}))
+        s = tba.stats()
+        stats = (f"locations: {s['locations']}\nedges: {s['edges']}\nclocks: {s['clocks']}\n"
+                 f"acceptance sets: {s['acceptance_sets']}\nlargest constant: {s['largest_constant']}\n")
     if args.output is not None:
         write_atomic(args.output, text)
     else:
         sys.stdout.write(text)
     if args.stats:
-        s = tba.stats()
-        sys.stderr.write(f"locations: {s['locations']}\nedges: {s['edges']}\nclocks: {s['clocks']}\n"
-                         f"acceptance sets: {s['acceptance_sets']}\nlargest constant: {s['largest_constant']}\n"
-                         f"compile time: {elapsed * 1000:.1f} ms\n")
+        sys.stderr.write(stats + f"compile time: {elapsed * 1000:.1f} ms\n")
     return 0

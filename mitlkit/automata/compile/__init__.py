@@ -67,7 +67,8 @@ def compile_tba(formula: Formula | str, *, name: str = "A", reduce: bool = True,
         raise MitlkitError(f"compile_tba needs a formula, got {type(formula).__name__}")
     nnf = prepare(formula)
     effort = Effort(max_locations, max_seconds, memory, str(formula),
-                    "; the network of components (compile_network) does not build this product")
+                    "; the network of components does not build this product (compile_network, or "
+                    "mitlkit compile --to tchecker|uppaal|dot|json without --flat)")
     product = Product(nnf, _max_groups, effort)
     if reduce and len(product.clusters) > 1 and product.independent():
         init = product.initial()

@@ -1,7 +1,7 @@
 """The work budget of one compilation: locations, seconds and resident memory.
 
-`Effort.tick(stats)` is called once per explored state (or reduction pass); every `EVERY` ticks
-it reads the clock and, when a `MemoryBudget` is given, the resident memory. Past a budget it
+`Effort.tick(stats)` is called once per explored state; it reads the clock, and every `EVERY`
+ticks, when a `MemoryBudget` is given, the resident memory (reductions call `check` per pass). Past a budget it
 raises the matching `BudgetExceeded` (exit 2), never returning a partial automaton.
 """
 from __future__ import annotations
@@ -31,9 +31,11 @@ class Effort:
     _ticks: int = 0
 
     def tick(self, stats: dict | None = None) -> None:
-        """Count one unit of work; check the clock and memory every `EVERY` units."""
+        """Count one unit of work; check the clock every unit (cheap) and memory every `EVERY`."""
         self._ticks += 1
         if self._ticks % EVERY == 0:
+            self.check(stats)
+        elif self.max_seconds is not None and time.perf_counter() - self._start > self.max_seconds:
             self.check(stats)
 
     def check(self, stats: dict | None = None) -> None:
