@@ -96,11 +96,12 @@ def main(argv=None) -> int:
     ap.add_argument("--graphs", action="store_true", help="time the SCC implementations instead")
     ap.add_argument("--chain", type=int, metavar="N", help="time `check` on a chain WTS of N states instead")
     ap.add_argument("--baseline", metavar="DIR", help="with --chain: also time the checkout DIR")
+    ap.add_argument("--timeout", type=float, default=60.0, help="with --baseline: seconds per baseline run")
     args = ap.parse_args(argv)
     if args.graphs:
         return bench_graphs()
     if args.chain:
-        return bench_chain(args.chain, args.baseline)
+        return bench_chain(args.chain, args.baseline, args.timeout)
     if args.compiled:
         from mitlkit.automata.compile import compile_tba
         from mitlkit.logic.parser import parse
@@ -203,6 +204,61 @@ def bench_graphs() -> int:
         t, x, c = times
         print(f"{n:>9}{t:>10.2f}{x:>10.2f}{c:>10.2f}{x / t:>11.1f}{c / t:>14.2f}")
     return 0
+
+def _timed_check(root: str, wts: str, formula: str, timeout: float | None) -> tuple[float, float] | None:
+    """(wall s, CPU s) of `mitlkit check --wts WTS FORMULA` run from checkout `root`, None on timeout
+    (in WTS's folder: `python -c` would import a `mitlkit` in the current directory first)."""
+    import resource as res
+    import subprocess
+
+    code = "import sys; from mitlkit.cli import main; sys.exit(main())"
+    env = dict(os.environ, PYTHONPATH=root)
+    before = res.getrusage(res.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    try:
+        proc = subprocess.run([sys.executable, "-c", code, "check", "--wts", wts, formula], env=env,
+                              cwd=os.path.dirname(wts), capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return None
+    wall = time.perf_counter() - t0
+    after = res.getrusage(res.RUSAGE_CHILDREN)
+    if proc.returncode != 0 or not proc.stdout.startswith("a run satisfies"):
+        raise SystemExit(f"check failed from {root}: {proc.stderr.strip() or proc.stdout[:200]}")
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+def bench_chain(n: int, baseline: str | None, timeout: float) -> int:
+    """`check --wts chainN.json 'F goal'`: witness building, re-check and printing, whole process."""
+    import json
+    import tempfile
+    from pathlib import Path
+
+    here = str(Path(__file__).resolve().parent.parent)
+    sizes = sorted({min(500, n), min(2000, n), n})
+    print(f"# python {sys.version.split()[0]}, {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f}; "
+          f"mitlkit check --wts chainN.json 'F goal' (a witness of N+1 positions), whole process")
+    if baseline:
+        print(f"# baseline: {baseline} (runs over {timeout:.0f} s are stopped)")
+    print(f"{'N':>8}{'wall s':>9}{'cpu s':>8}" + (f"{'base wall':>11}{'base cpu':>10}{'wall ratio':>12}{'cpu ratio':>11}" if baseline else ""))
+    with tempfile.TemporaryDirectory() as tmp:
+        for size in sizes:
+            wts = os.path.join(tmp, f"chain{size}.json")
+            with open(wts, "w") as f:
+                json.dump({"name": f"chain{size}", "states": [f"s{i}" for i in range(size)], "initial": ["s0"],
+                           "ap": ["goal"], "labels": {f"s{i}": ["goal"] if i == size - 1 else [] for i in range(size)},
+                           "transitions": [{"source": f"s{i}", "target": f"s{min(i + 1, size - 1)}", "weight": 1}
+                                           for i in range(size)]}, f)
+            wall, cpu = _timed_check(here, wts, "F goal", None)
+            line = f"{size:>8}{wall:>9.2f}{cpu:>8.2f}"
+            if baseline:
+                got = _timed_check(baseline, wts, "F goal", timeout)
+                if got is None:
+                    line += f"{'>' + format(timeout, '.0f'):>11}{'':>10}{'>' + format(timeout / wall, '.0f') + 'x':>12}"
+                else:
+                    line += f"{got[0]:>11.2f}{got[1]:>10.2f}{got[0] / wall:>11.1f}x{got[1] / cpu:>10.1f}x"
+            print(line)
+    return 0
+
 
 if __name__ == "__main__":
     raise SystemExit(main())

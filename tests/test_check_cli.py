@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -128,3 +129,50 @@ def test_export_other_formats(capsys, tmp_path, fmt, marker):
 def test_unknown_proposition_gets_a_note(capsys):
     code, out, err = run(capsys, "check", "--wts", EXAMPLE, "F[2,5] gren")
     assert code == 1 and "'gren' not in the WTS's ap" in err and out.startswith("no run satisfies")
+
+
+def _chain(tmp_path, n: int) -> str:
+    """s0 -> s1 -> ... -> s(n-1) (weight 1 each, a self-loop at the end), `goal` only at the end."""
+    f = tmp_path / f"chain{n}.json"
+    f.write_text(json.dumps({
+        "name": f"chain{n}", "states": [f"s{i}" for i in range(n)], "initial": ["s0"], "ap": ["goal"],
+        "labels": {f"s{i}": ["goal"] if i == n - 1 else [] for i in range(n)},
+        "transitions": [{"source": f"s{i}", "target": f"s{min(i + 1, n - 1)}", "weight": 1} for i in range(n)],
+    }))
+    return str(f)
+
+
+def test_a_long_witness_is_built_checked_and_printed_whole(capsys, tmp_path):
+    """A witness of 3,000 positions (quadratic re-checks took seconds here): every position printed,
+    times 0..n-1, the loop on the goal state; the JSON word satisfies the formula."""
+    n = 3000
+    chain = _chain(tmp_path, n)
+    code, out, _ = run(capsys, "check", "--wts", chain, "F goal")
+    assert code == 0 and f"{n} prefix + 1 cycle positions" in out  # s(n-1) entered, then its loop
+    timed = out.split("timed run: ")[1].split(" ...")[0].split()
+    assert timed == [f"(s{i},{i})" for i in range(n)] + [f"(s{n - 1},{n})"]
+    code, out, _ = run(capsys, "check", "--wts", chain, "--json", "F[2999,3000] goal")
+    obj = json.loads(out)
+    states = [p["state"] for p in obj["run"]["positions"]]
+    assert code == 0 and states[:n] == [f"s{i}" for i in range(n)] and set(states[n:]) == {f"s{n - 1}"}
+    assert obj["run"]["loop_start"] >= n - 1 and obj["duration"] == len(states)
+    word = LassoWord.from_json(obj["run"]["word"])
+    goal_times = [word.time(j) for j in range(len(states)) if "goal" in word.letter(j)]
+    assert goal_times[0] == n - 1 and [word.time(j) for j in range(n)] == list(range(n))
+    code, out, _ = run(capsys, "check", "--wts", chain, "--witness", f"F[0,{n - 1}) goal")
+    assert code == 1
+    code, out, _ = run(capsys, "check", "--wts", chain, "--witness", "G F goal")
+    lines = out.splitlines()
+    assert code == 0 and sum("loop→" in line for line in lines) == 1 and lines[-1].startswith("      then back")
+    rows = [re.search(r"t=\s*(\S+)\s+(\S+)\s+(\S+)", line).groups() for line in lines[1:-1]]
+    assert rows[:n] == [(str(i), f"s{i}", "{goal}" if i == n - 1 else "∅") for i in range(n)]
+
+
+def test_memory_budget_exits_2_with_one_line(capsys, tmp_path):
+    chain = _chain(tmp_path, 9000)  # past the first few thousand states, where the budget is checked
+    code, out, err = run(capsys, "check", "--wts", chain, "F goal", "--max-memory", "1K")
+    assert code == 2 and out == "" and err.count("\n") == 1 and "memory budget of 1 KiB" in err
+    code, out, err = run(capsys, "check", "--wts", chain, "F goal", "--max-memory", "lots")
+    assert code == 2 and "--max-memory" in err and err.count("\n") == 1
+    code, out, _ = run(capsys, "check", "--wts", chain, "F goal", "--max-memory", "64G")
+    assert code == 0

@@ -518,3 +518,61 @@ def test_sweep_semantics_on_a_long_chain_and_a_small_period():
     # p at times 0, 1/5, 2/5, ...: within [1000, 1000 + 1/20] there is p exactly at 1000
     assert truth_at_zero(parse("F[1000,1000.05] p"), loop) is evaluate(parse("F[1000,1000.05] p"), loop) is True
     assert truth_at_zero(parse("F(1000,1000.05] p"), loop) is False
+
+
+# -- budgets: every exploration stops on max_states and on the memory budget, with its statistics --------
+class _Line:
+    """An implicit WTS 0 -> 1 -> 2 -> ... (never `goal`): every exploration of it is cut by a budget."""
+
+    name = "line"
+
+    def initial_states(self):
+        return [0]
+
+    def label(self, s):
+        return frozenset()
+
+    def successors(self, s):
+        return [(None, s + 1, 1)]
+
+
+def _explorations(memory, max_states: int) -> dict:
+    """Each exploration of the systems package on `_Line` (which only budgets can stop)."""
+    from mitlkit.systems.emptiness import reachable_states
+
+    never = tba_infinitely_often("goal")
+    budgets = dict(memory=memory, max_states=max_states)
+    return {
+        "dfs": lambda: search(BuchiWTS(_Line(), never), **budgets),
+        "batch": lambda: search(BuchiWTS(_Line(), never), engine="batch", strategy="fewest_steps", **budgets),
+        "horizon": lambda: search(BuchiWTS(_Line(), never), horizon_steps=10**7, **budgets),
+        "explore": lambda: BuchiWTS(_Line(), never).explore(**budgets),
+        "reachable": lambda: reachable_states(BuchiWTS(_Line(), never), **budgets),
+    }
+
+
+@pytest.mark.parametrize("which", ["dfs", "batch", "horizon", "explore", "reachable"])
+def test_every_exploration_stops_at_the_memory_budget_with_statistics(which):
+    from mitlkit.budget import MemoryBudget
+    from mitlkit.errors import MemoryBudgetExceeded
+    from mitlkit.systems.run import SearchStats
+
+    tiny = MemoryBudget(1)  # any process is above one byte: the first check stops
+    with pytest.raises(MemoryBudgetExceeded) as e:
+        _explorations(tiny, 10**7)[which]()
+    stats = e.value.stats
+    states = stats.states if isinstance(stats, SearchStats) else stats["states"]
+    assert 0 < states <= 10**4 and e.value.limit == 1 and "memory budget" in str(e.value)
+    if isinstance(stats, SearchStats):
+        assert not stats.complete
+
+
+@pytest.mark.parametrize("which", ["dfs", "batch", "horizon", "explore", "reachable"])
+def test_every_exploration_stops_at_the_state_budget_with_statistics(which):
+    from mitlkit.systems.run import SearchStats
+
+    with pytest.raises(SearchBudgetExceeded) as e:
+        _explorations(None, 500)[which]()
+    stats = e.value.stats
+    states = stats.states if isinstance(stats, SearchStats) else stats["states"]
+    assert states == 500 and e.value.limit == 500

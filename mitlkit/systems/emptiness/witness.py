@@ -38,10 +38,13 @@ def build_run(product: BuchiWTS, prefix: Sequence[int], cycle: Sequence[int], st
             codes = prefix + cycle
             weights, actions = _steps(product, codes, cycle[0])
     m = len(prefix)
+    scale = product.scale
     times = [Fraction(0)]
-    for w in weights[:-1]:
-        times.append(times[-1] + Fraction(w, product.scale))
-    period = sum((Fraction(w, product.scale) for w in weights[m:]), Fraction(0))
+    elapsed = 0
+    for w in weights[:-1]:  # integer sums, one exact Fraction per position
+        elapsed += w
+        times.append(Fraction(elapsed, scale))
+    period = Fraction(sum(weights[m:]), scale)
     states = tuple(product.wts_state(c) for c in codes)
     labels = [frozenset(product.ts.label(s)) for s in states]
     word = _lasso(times, labels, m, period)
@@ -52,7 +55,7 @@ def build_run(product: BuchiWTS, prefix: Sequence[int], cycle: Sequence[int], st
                        for j in range(len(codes))]
         else:
             letters = [frozenset(product.projections[i](s)) for s in states]
-        auto_words.append(_lasso(times, letters, m, period))
+        auto_words.append(word if letters == labels else _lasso(times, letters, m, period))
     decoded = [product.decode(c) for c in codes]
     locations = tuple(tuple(d[1][i][0] for d in decoded) for i in range(k))
     valuations = tuple(tuple(d[1][i][1] for d in decoded) for i in range(k))

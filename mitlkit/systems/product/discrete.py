@@ -77,6 +77,7 @@ class DiscreteTBA:
         self.nsets = len(tba.acceptance)
         self.table: dict[int, tuple[int, ...]] = {}  # (a, letter, weight) key -> successor codes
         self.init_table: dict[int, tuple[int, ...]] = {}  # letter -> initial codes
+        self.decoded: dict[int, tuple[str, tuple]] = {}  # automaton state -> (location, clock values)
 
     def _scaled(self, q: Fraction, what: str) -> int:
         v = Fraction(q) * self.scale
@@ -167,8 +168,14 @@ class DiscreteTBA:
         return got
 
     def decode(self, a: int) -> tuple[str, tuple]:
-        q, vcode = divmod(a, self.nv)
-        vals = self.decode_vals(vcode)
-        return self.locs[q], tuple(INF if v > cap else Fraction(v, self.scale) for v, cap in zip(vals, self.caps))
+        """(location, unscaled clock values with `INF` above the caps) of automaton state `a`
+        (memoized: long witnesses revisit few automaton states)."""
+        got = self.decoded.get(a)
+        if got is None:
+            q, vcode = divmod(a, self.nv)
+            vals = self.decode_vals(vcode)
+            got = self.locs[q], tuple(INF if v > cap else Fraction(v, self.scale) for v, cap in zip(vals, self.caps))
+            self.decoded[a] = got
+        return got
 
 
