@@ -9,6 +9,7 @@ of the compiler's pruning and of the planner share one implementation each:
   accepting SCC or listing all of them), `shortest_path` (breadth-first or Dijkstra inside a
   predicate), `accepting_cycle` (legs through every acceptance set and back), `closure`
   (everything reachable from a set);
+- `live_states` (the states where an infinite path starts) of an explicit graph;
 - explicit graphs as successor lists over ids `0..n-1`: `strongly_connected_components`
   (iterative Tarjan or scipy by size), `accepting_components` (non-trivial SCCs meeting every acceptance set);
 - sparse matrices (the batch engine's numpy graphs): `csr_accepting_sccs` (scipy's SCCs),
@@ -47,7 +48,7 @@ from typing import Callable, Hashable, Iterable, Sequence
 
 from .errors import InternalCheckError, SearchBudgetExceeded
 
-__all__ = ["SCCSearch", "couvreur_search", "shortest_path", "accepting_cycle", "closure",
+__all__ = ["SCCSearch", "couvreur_search", "shortest_path", "accepting_cycle", "closure", "live_states",
            "strongly_connected_components", "tarjan_components", "scipy_components", "accepting_components", "csr_accepting_sccs", "csr_bfs_path", "csr_accepting_cycle",
            "unwind_predecessors"]
 
@@ -293,6 +294,32 @@ def accepting_cycle(x: State, inside: Callable[[State], bool], wsucc: WeightedSu
         raise InternalCheckError("accepting SCC without a cycle back to its entry state")
     path += back[1:-1]
     return path
+
+
+def live_states(adj: Sequence[Sequence[int]]) -> list[bool]:
+    """For each id of the explicit graph `adj`, whether an infinite path starts there (dead ends,
+    and states that only reach dead ends, are removed one by one; linear time).
+
+    Examples:
+        >>> live_states([[1], [2], [], [3, 2]])
+        [False, False, False, True]
+    """
+    n = len(adj)
+    out_degree = [len(set(a)) for a in adj]
+    preds: list[list[int]] = [[] for _ in range(n)]
+    for v, a in enumerate(adj):
+        for t in set(a):
+            preds[t].append(v)
+    live = [True] * n
+    dead = [v for v in range(n) if not out_degree[v]]
+    while dead:
+        v = dead.pop()
+        live[v] = False
+        for u in preds[v]:
+            out_degree[u] -= 1
+            if not out_degree[u]:
+                dead.append(u)
+    return live
 
 
 def closure(start: Iterable[State], succ: Successors) -> set:

@@ -135,3 +135,16 @@ def test_accepting_cycle_outside_an_accepting_scc_is_an_internal_error():
     adj = [[1], [0]]
     with pytest.raises(InternalCheckError):
         accepting_cycle(0, {0, 1}.__contains__, lambda v: [(t, 1) for t in adj[v]], lambda v: 0, 1, False)
+
+
+@pytest.mark.parametrize("seed", range(30))
+def test_live_states_are_those_reaching_a_cycle(seed):
+    from mitlkit.graphs import live_states
+
+    rng = random.Random(seed)
+    adj, _ = _random_graph(rng)
+    g = _nx(adj)
+    cyclic = {v for c in nx.strongly_connected_components(g) for v in c
+              if len(c) > 1 or g.has_edge(next(iter(c)), next(iter(c)))}
+    want = [any(t in cyclic for t in nx.descendants(g, v) | {v}) for v in range(len(adj))]
+    assert live_states(adj) == want

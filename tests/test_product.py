@@ -341,3 +341,22 @@ def test_fast_successor_and_mask_functions_agree(seed):
             if t not in seen:
                 seen.add(t)
                 stack.append(t)
+
+
+def test_graph_to_wts_keeps_the_states_with_infinite_runs():
+    """The product blocks where an automaton does: those dead ends (and what only leads there) go."""
+    from mitlkit.errors import InputError
+
+    g = BuchiWTSGraph(("a", "b", "c", "d"), frozenset({"a"}),
+                      (GraphEdge("a", "b", F(1)), GraphEdge("a", "c", F(1)), GraphEdge("c", "d", F(1)),
+                       GraphEdge("b", "b", F(1, 2), "stay")),
+                      (("b", frozenset({"p"})),), (frozenset({"b"}),), name="g")
+    w = g.to_wts()
+    assert w.states == ("a", "b") and w.initial == {"a"} and w.label("b") == {"p"}
+    assert [(t.source, t.target, t.weight, t.action) for t in w.transitions] == [("a", "b", 1, None), ("b", "b", F(1, 2), "stay")]
+    with pytest.raises(InputError, match="no infinite run"):
+        BuchiWTSGraph(("a", "c"), {"a"}, (GraphEdge("a", "c", F(1)),), (), ()).to_wts()
+    with pytest.raises(InputError, match="unknown state"):
+        BuchiWTSGraph(("a",), {"a"}, (GraphEdge("a", "z", F(1)),), (), ())
+    with pytest.raises(InputError, match="positive"):
+        BuchiWTSGraph(("a",), {"a"}, (GraphEdge("a", "a", F(0)),), (), ())

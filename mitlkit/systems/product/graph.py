@@ -8,6 +8,7 @@ from fractions import Fraction
 from typing import TYPE_CHECKING, Hashable, NamedTuple
 
 from ...errors import InputError, SearchBudgetExceeded
+from ...graphs import live_states
 from ...logic.words import fraction_to_json
 from ..wts import WTS, Transition
 from .discrete import INF, ProductState
@@ -128,10 +129,29 @@ class BuchiWTSGraph:
             "acceptance": [sorted(map(str, acc)) for acc in self.acceptance],
         }
 
-    def to_wts(self):
-        """The graph as a plain `WTS` over the state names, forgetting acceptance."""
-        return WTS(self.states, self.initial, self.ap, self.labels,
-                   tuple(Transition(e.source, e.target, e.weight, None if e.action is None else str(e.action)) for e in self.edges),
+    def to_wts(self) -> WTS:
+        """The graph as a plain `WTS` over the state names, forgetting acceptance and keeping the
+        states where an infinite run starts (a WTS has no dead ends; the product has them where
+        an automaton blocks): the same infinite runs.
+
+        Raises:
+            InputError: no infinite run starts in an initial state.
+        """
+        index = {s: k for k, s in enumerate(self.states)}
+        adj = [[] for _ in self.states]
+        for e in self.edges:
+            adj[index[e.source]].append(index[e.target])
+        live = live_states(adj)
+        keep = [s for s, ok in zip(self.states, live) if ok]
+        initial = [s for s in self.initial if live[index[s]]]
+        if not initial:
+            raise InputError(f"Büchi WTS {self.name}", "no infinite run starts in an initial state")
+        names = {s: str(s) for s in keep}
+        return WTS(tuple(names.values()), frozenset(names[s] for s in initial), self.ap,
+                   tuple((names[s], lab) for s, lab in self.labels if live[index[s]]),
+                   tuple(Transition(names[e.source], names[e.target], e.weight,
+                                    None if e.action is None else str(e.action))
+                         for e in self.edges if live[index[e.source]] and live[index[e.target]]),
                    self.name)
 
 
