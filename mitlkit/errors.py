@@ -53,6 +53,11 @@ class InputError(MitlkitError):
         super().__init__(f"{where}: {message}")
 
 
+class FormulaError(MitlkitError):
+    """A formula value built from wrong parts (an operand that is not a formula, an interval that
+    is not an `Interval`, a bad proposition name or interval end): raised on construction."""
+
+
 class AutomatonError(MitlkitError):
     """An automaton that is not well formed (unknown location or clock, bad invariant, ...)."""
 
@@ -88,6 +93,21 @@ class MemoryBudgetExceeded(BudgetExceeded):
     """A command's resident memory grew beyond its budget (`--max-memory`)."""
 
     budget = "memory"
+
+
+class SizeBudgetExceeded(BudgetExceeded):
+    """A size that follows from the input's constants (a scenario's horizon, its time scale, ...)
+    exceeds its documented bound: refused before any work. `where` names the file and key, `budget`
+    the bound (e.g. "horizon", "time scale"), `limit` its value, `stats` the computed sizes."""
+
+    budget = "size"
+
+    def __init__(self, where: str, message: str, stats: object = None, *, limit: object = None,
+                 bound: str = "size"):
+        self.where = where
+        self.message = message
+        self.budget = bound
+        super().__init__(f"{where}: {message}", stats, limit=limit)
 
 
 class SimulationCheckFailed(Exception):

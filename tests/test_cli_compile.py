@@ -10,15 +10,16 @@ import pytest
 from mitlkit.automata.tba import ClockConstraint as C
 from mitlkit.automata.tba import Edge, TimedBuchiAutomaton
 from mitlkit.cli import main
-from mitlkit.commands.compile import formats, listing
-from mitlkit.logic.generate import random_lasso_word
+from mitlkit.automata.compile import compile_tba as _compile_tba
+from mitlkit.commands.compile import COMPILE_FORMATS, listing
+from tests.support.generate import random_lasso_word
 from mitlkit.logic.parser import parse
 from mitlkit.logic.semantics import evaluate
 
 
 @pytest.fixture(scope="module")
 def compile_tba():
-    return pytest.importorskip("mitlkit.automata.compile").compile_tba
+    return _compile_tba
 
 
 # -- without the compiler: bad input and the text listing ----------------------------------------
@@ -47,7 +48,7 @@ def test_unknown_format_is_a_usage_error(capsys):
 
 
 def test_formats_start_with_text():
-    fs = formats()
+    fs = COMPILE_FORMATS
     assert fs[0] == "text" and len(set(fs)) == len(fs)
 
 
@@ -111,7 +112,7 @@ def test_compile_output_to_missing_directory(tmp_path, capsys, compile_tba):
     assert not target.exists()
 
 
-@pytest.mark.parametrize("fmt", [f for f in formats() if f != "text"])
+@pytest.mark.parametrize("fmt", [f for f in COMPILE_FORMATS if f != "text"])
 def test_compile_to_exporter_formats(tmp_path, capsys, compile_tba, fmt):
     from mitlkit.exporters import export_text
 
@@ -176,7 +177,8 @@ def test_non_zeno_gadget_for_tchecker(tmp_path, capsys):
     plain, gadget = tmp_path / "a.tck", tmp_path / "b.tck"
     assert main(["compile", "G F[0,1] p", "--to", "tchecker", "-o", str(plain)]) == 0
     assert main(["compile", "G F[0,1] p", "--to", "tchecker", "--non-zeno", "-o", str(gadget)]) == 0
-    assert "nonzeno" in gadget.read_text() and "nonzeno" not in plain.read_text()
+    # a TBA's TChecker export always demands time divergence (its header's check is exact); the flag is kept
+    assert "nonzeno" in gadget.read_text() and plain.read_text() == gadget.read_text()
     assert main(["compile", "F p", "--to", "dot", "--non-zeno"]) == 2
     assert "--non-zeno" in capsys.readouterr().err
 

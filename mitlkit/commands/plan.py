@@ -1,4 +1,4 @@
-"""`mitlkit plan [SCENARIO] [-o DIR] [--to uppaal|tchecker] [--max-states N] [--simulate] [--plot FILE]`.
+"""`mitlkit plan [SCENARIO] [-o DIR] [--to uppaal|tchecker] [--max-states N] [--simulate [--periods K]] [--plot FILE]`.
 
 Runs the five-step synthesis (docs/synthesis.md) on SCENARIO (default: the bundled paper Example 1,
 λ = 0.14, with v_max chosen so that every transition is well-posed: examples/example1.toml) and writes, atomically, into DIR (default ./mitlkit-out, created if missing):
@@ -19,7 +19,8 @@ from importlib import resources
 from pathlib import Path
 
 from ..errors import InputError
-from ..outputs import check_output_path, write_atomic
+from ..outputs import check_output_dir, check_output_file, make_output_dir, write_atomic
+from .options import input_file
 
 DEFAULT_EXAMPLE = "example1.toml"
 EXPORT_FORMATS = {"uppaal": "product.xml", "tchecker": "product.tck"}
@@ -28,14 +29,17 @@ EXPORT_FORMATS = {"uppaal": "product.xml", "tchecker": "product.tck"}
 def add_parser(sub) -> None:
     p = sub.add_parser("plan", help="synthesize consistent runs for every agent of a scenario",
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("scenario", nargs="?", help=f"scenario TOML (default: bundled {DEFAULT_EXAMPLE})")
+    p.add_argument("scenario", nargs="?", type=input_file, help=f"scenario TOML (default: bundled {DEFAULT_EXAMPLE})")
     p.add_argument("-o", "--output-dir", metavar="DIR", default="mitlkit-out",
-                   help="directory for plan.json, summary.txt and exports (default: ./mitlkit-out)")
+                   help="directory for plan.json, summary.txt and exports, created with its missing parents "
+                        "(default: ./mitlkit-out)")
     p.add_argument("--to", action="append", choices=sorted(EXPORT_FORMATS), default=None,
                    help="also export the product network (repeatable)")
     p.add_argument("--max-states", type=int, metavar="N", help="state budget of every search (no verdict beyond it)")
     p.add_argument("--seed", type=int, default=0, help="seed of Step 3's random selections (default 0)")
     p.add_argument("--simulate", action="store_true", help="lift the plan to feedback laws and simulate it")
+    p.add_argument("--periods", type=int, default=3, metavar="K",
+                   help="with --simulate: periods of a cycle plan's cycle simulated after its prefix (default 3)")
     p.add_argument("--plot", metavar="FILE", help="with --simulate: draw the simulation (.png or .svg)")
     p.add_argument("--no-progress", action="store_true", help="no progress bars on stderr")
     p.set_defaults(run=run)
@@ -58,19 +62,15 @@ def _scenario(path: str | None):
 def run(args: argparse.Namespace) -> int:
     if args.max_states is not None and args.max_states < 1:
         raise InputError("--max-states", f"must be a positive integer, got {args.max_states}")
-    if args.plot and not args.simulate:
+    if args.periods < 1:
+        raise InputError("--periods", f"must be a positive integer, got {args.periods}")
+    if args.plot is not None and not args.simulate:
         raise InputError("--plot", "needs --simulate")
-    if args.plot and Path(args.plot).suffix.lower() not in (".png", ".svg"):
-        raise InputError("--plot", f"{args.plot}: expected a .png or .svg file name")
-    out = Path(args.output_dir)
-    if out.exists() and not out.is_dir():
-        raise InputError(str(out), "exists and is not a directory")
-    if args.plot:
-        plot_dir = Path(args.plot).resolve().parent
-        if plot_dir != out.resolve() and plot_dir not in out.resolve().parents:  # not created below
-            check_output_path(args.plot)
-        elif Path(args.plot).is_dir():
-            raise InputError(args.plot, "is a directory; give a file name")
+    out = check_output_dir(args.output_dir, "-o")
+    if args.plot is not None:
+        check_output_file(args.plot, "--plot", creates=out)
+        if Path(args.plot).suffix.lower() not in (".png", ".svg"):
+            raise InputError("--plot", f"{args.plot}: expected a .png or .svg file name")
     scenario = _scenario(args.scenario)
 
     from ..synthesis.planner import plan as make_plan
@@ -85,7 +85,7 @@ def run(args: argparse.Namespace) -> int:
         from ..control.simulate import simulate_plan
 
         ab = result.source[0] if result.source else None
-        sim_report = simulate_plan(scenario, result, abstraction=ab)
+        sim_report = simulate_plan(scenario, result, periods=args.periods, abstraction=ab)
         texts["simulation.json"] = json.dumps(sim_report.to_json(), indent=2, ensure_ascii=False, default=str) + "\n"
         summary += "simulation:\n" + sim_report.summary().rstrip("\n") + "\n"
         if not sim_report.ok:
@@ -100,7 +100,7 @@ def run(args: argparse.Namespace) -> int:
             exports[EXPORT_FORMATS[fmt]] = export_text(network, fmt)
     texts["summary.txt"] = summary
     texts.update(exports)
-    out.mkdir(parents=True, exist_ok=True)
+    make_output_dir(out, "-o")
     for name, text in texts.items():
         write_atomic(out / name, text)
     if sim_report is not None and args.plot:
