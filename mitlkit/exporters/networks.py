@@ -38,10 +38,9 @@ from __future__ import annotations
 
 from fractions import Fraction
 
-import networkx as nx
-
 from mitlkit.automata.tba import TimedBuchiAutomaton
 from mitlkit.errors import InputError
+from mitlkit.graphs import accepting_components
 from mitlkit.systems.wts import WTS
 
 from .common import Namer, Scale, frac_text
@@ -312,14 +311,13 @@ def build_wts(wts: WTS, divergence: bool = False, name: str | None = None) -> TA
 def _good_states(g: BuchiGraph) -> set:
     """States of non-trivial SCCs that meet every acceptance set: an accepting lasso exists through
     a reachable one of them, and only then (a finite graph)."""
-    dg = nx.DiGraph()
-    dg.add_nodes_from(g.states)
-    dg.add_edges_from((s, t) for s, t, _, _ in g.edges)
-    good: set = set()
-    for comp in nx.strongly_connected_components(dg):
-        nontrivial = len(comp) > 1 or any(dg.has_edge(s, s) for s in comp)
-        if nontrivial and all(comp & acc for acc in g.acceptance):
-            good |= comp
+    index = {s: k for k, s in enumerate(g.states)}
+    adj: list[list[int]] = [[] for _ in g.states]
+    for s, t, _, _ in g.edges:
+        adj[index[s]].append(index[t])
+    masks = [sum(1 << j for j, acc in enumerate(g.acceptance) if s in acc) for s in g.states]
+    comps = accepting_components(adj, masks.__getitem__, (1 << len(g.acceptance)) - 1)
+    good = {g.states[v] for comp in comps for v in comp}
     return good
 
 
