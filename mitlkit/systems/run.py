@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Hashable
 
+from ..errors import InternalCheckError
 from ..logic.numbers import fraction_text
 from ..logic.words import LassoWord, fraction_to_json
 from .product.discrete import INF, ProductState
@@ -129,5 +130,5 @@ class SearchResult:
 
     def __post_init__(self):
         if not isinstance(self.stats, SearchStats):
-            raise TypeError(f"SearchResult.stats must be SearchStats, got {type(self.stats).__name__}")
+            raise InternalCheckError(f"SearchResult.stats must be SearchStats, got {type(self.stats).__name__}")
 

@@ -30,6 +30,7 @@ from fractions import Fraction
 from ...logic.ast import (
     Always, And, Atom, Const, Eventually, Formula, Iff, Implies, Interval, Next, Not, Or, Release, Until,
 )
+from ...errors import InternalCheckError
 from ...logic.words import LassoWord
 
 Vector = list[bool]
@@ -83,7 +84,7 @@ def _bounds(interval: Interval, scale: int) -> tuple[int, int | None]:
     lo = interval.lo * scale
     hi = None if interval.hi is None else interval.hi * scale
     if lo.denominator != 1 or (hi is not None and hi.denominator != 1):  # pragma: no cover - scale is their LCM
-        raise ValueError("interval bound not on the integer time grid")
+        raise InternalCheckError("interval bound not on the integer time grid")
     return int(lo), None if hi is None else int(hi)
 
 
@@ -184,7 +185,7 @@ def truth_vector(formula: Formula, word: LassoWord) -> tuple[bool, ...]:
         elif isinstance(f, Release):
             v = [not x for x in _until(w, f.interval, [not x for x in memo[f.left]], [not x for x in memo[f.right]])]
         else:
-            raise TypeError(f"unknown formula node {type(f).__name__}")
+            raise InternalCheckError(f"unknown formula node {type(f).__name__}")
         memo[f] = v
     return tuple(memo[formula])
 

@@ -58,7 +58,7 @@ from fractions import Fraction
 from typing import TYPE_CHECKING, Callable, Hashable, Iterable, Sequence
 
 from ...automata.tba import Edge, TimedBuchiAutomaton
-from ...errors import InputError
+from ...errors import InputError, InternalCheckError
 from ...logic.numbers import fraction_text
 from ..wts import TransitionSystem
 from .discrete import INF, DiscreteTBA, Projection, ProductState, time_scale_for
@@ -390,7 +390,7 @@ class BuchiWTS:
             for c, e, _ in aut.fire(q, vals, lid):
                 if c == target:
                     return e
-        raise AssertionError("no edge realises this product step")  # pragma: no cover - search invariant
+        raise InternalCheckError("no edge realises this product step")  # pragma: no cover - search invariant
 
     # -- TransitionSystem protocol (labels L(s), unscaled weights) --------------------------------
     def initial_states(self) -> list[int]:
