@@ -461,7 +461,7 @@ def _sweep_formula(rng: random.Random, depth: int):
     from mitlkit.logic.ast import Const, Iff, Implies, Next, Or, Release, Until
 
     def interval():
-        lo = F(rng.choice([0, 0, 1, 2, 3, 5]), rng.choice([1, 2, 3]))
+        lo = F(rng.choice([0, 0, 1, 2, 3, 5, 12]), rng.choice([1, 2, 3]))
         if rng.random() < 0.35:
             return Interval(lo, None, rng.random() < 0.7, False)
         return Interval(lo, lo + F(rng.randint(1, 8), rng.choice([1, 2, 3])), rng.random() < 0.7, rng.random() < 0.5)
@@ -483,7 +483,7 @@ def _sweep_formula(rng: random.Random, depth: int):
 def _sweep_word(rng: random.Random) -> LassoWord:
     t, entries = F(rng.choice([0, 0, 1])), []
     m, k = rng.randint(0, 6), rng.randint(1, 4)
-    scale = rng.choice([F(1, 3), F(1, 2), F(1), F(2)])
+    scale = rng.choice([F(1, 10), F(1, 4), F(1, 3), F(1, 2), F(1), F(2)])  # periods far below the bounds, too
     for n in range(m + k):
         if n:
             t += rng.choice([F(1, 2), F(1), F(3, 2), F(2), F(1, 3)]) * scale
@@ -518,6 +518,8 @@ def test_sweep_semantics_on_a_long_chain_and_a_small_period():
     # p at times 0, 1/5, 2/5, ...: within [1000, 1000 + 1/20] there is p exactly at 1000
     assert truth_at_zero(parse("F[1000,1000.05] p"), loop) is evaluate(parse("F[1000,1000.05] p"), loop) is True
     assert truth_at_zero(parse("F(1000,1000.05] p"), loop) is False
+    assert truth_at_zero(parse("F[999.9,1000) p"), loop) is False and truth_at_zero(parse("F[999.9,1000] p"), loop)
+    assert truth_at_zero(parse("G[0,1000000] (p | X[0,0.2) p)"), loop)  # a million periods: no unrolling
 
 
 # -- budgets: every exploration stops on max_states and on the memory budget, with its statistics --------

@@ -7,13 +7,16 @@ j ≥ i with τ(j)−τ(i) ∈ I, φ2 at j, φ1 on i ≤ k < j) by one sweep per
 differentially tested against the reference semantics (tests/test_emptiness.py).
 
 Why a sweep is exact: times are scaled to integers (the LCM of every denominator of the word
-and the formula), and the word is unrolled far enough that every position j a canonical
-position i can need is present: for a bounded interval until the time passes τ(last canonical)
-+ hi, for an unbounded one until the lower bound holds from the last canonical position, plus
-one whole loop iteration (beyond it the letters repeat). Because τ increases, the window of
-positions j with τ(j)−τ(i) ∈ I moves right as i does (two pointers); `next_fail[i]` (the first
-position ≥ i where φ1 fails, one backward pass) bounds j from above, and prefix sums of φ2 tell
-in O(1) whether φ2 holds somewhere in the remaining range. Total: O(|φ| · unrolled length).
+and the formula), and the word is unrolled over its canonical positions and two more loop
+iterations. Because τ increases, the window of positions j with τ(j)−τ(i) ∈ I moves right as i
+does (two pointers); `next_fail[i]` (the first position ≥ i where φ1 fails, one backward pass)
+bounds j from above, and prefix sums of φ2 tell in O(1) whether φ2 holds somewhere in the
+remaining range. If φ1 fails after i it does so within a loop iteration, inside the unrolled
+part; if it never fails, the window may reach past the unrolled part, where only loop positions
+lie: its part there is moved back by whole loop iterations (the letters repeat, the times shift
+by the period) into the first two iterations and looked up by bisection (or, if longer than a
+period or unbounded, holds φ2 iff the loop does). Total: O(|φ| · (n + log n per position)),
+whatever the interval bounds, with memory linear in the word's length.
 
 Examples:
     >>> from mitlkit.logic.parser import parse
@@ -25,6 +28,7 @@ Examples:
 from __future__ import annotations
 
 import math
+from bisect import bisect_left, bisect_right
 from fractions import Fraction
 
 from ...logic.ast import (
@@ -68,17 +72,6 @@ class _ScaledWord:
             q += 1
         return out[:length]
 
-    def positions_until(self, limit: int, strictly_after: bool) -> int:
-        """The least position count L such that position L-1 has time > limit (or ≥ limit)."""
-        if self.time(self.n - 1) > limit or (not strictly_after and self.time(self.n - 1) >= limit):
-            lo = 0
-        else:  # whole loop iterations past the canonical part, then positions of one iteration
-            lo = self.n + max(0, (limit - self.time(self.n - 1)) // self.shift - 1) * self.k
-        j = lo
-        while not (self.time(j) > limit or (not strictly_after and self.time(j) >= limit)):
-            j += 1
-        return j + 1
-
 
 def _bounds(interval: Interval, scale: int) -> tuple[int, int | None]:
     lo = interval.lo * scale
@@ -92,44 +85,57 @@ def _until(w: _ScaledWord, interval: Interval, left: Vector, right: Vector) -> V
     """Truth of `left U_interval right` at the canonical positions."""
     a, b = _bounds(interval, w.scale)
     lo_closed, hi_closed = interval.lo_closed, interval.hi_closed
-    last = w.time(w.n - 1)
-    if b is not None:
-        length = max(w.n, w.positions_until(last + b, strictly_after=True))
-    else:
-        reach = w.positions_until(last + a, strictly_after=not lo_closed) - 1  # lower bound holds from n-1
-        length = max(reach, w.m) + w.k + 1
+    m, k, n = w.m, w.k, w.n
+    length = n + 2 * k  # the canonical positions and two more loop iterations
     times = w.unrolled_times(length)
     canon = w.canonical
-    rights = [right[canon(j)] for j in range(length)]
     count = [0] * (length + 1)  # count[j] = number of positions < j where `right` holds
     c = 0
-    for j, r in enumerate(rights):
-        c += r
+    for j in range(length):
+        c += right[canon(j)]
         count[j + 1] = c
-    next_fail = [length] * (length + 1)  # first position >= j where `left` fails (length: none)
+    next_fail = [length] * length  # first position >= j where `left` fails (length: none before it)
     nxt = length
     for j in range(length - 1, -1, -1):
         if not left[canon(j)]:
             nxt = j
         next_fail[j] = nxt
-    out = [False] * w.n
-    first = 0  # first position whose delay from i is not below the interval
-    end = 0  # first position whose delay from i is above the interval (length if unbounded)
-    for i in range(w.n):
+    in_loop = count[n] > count[m]  # `right` holds somewhere in the loop
+    loop_times = times[m:m + 2 * k]  # two iterations: times in [τ(m), τ(m) + 2·shift)
+    shift, start = w.shift, times[m]
+    out = [False] * n
+    first = 0  # first position (< length) whose delay from i is not below the interval
+    end = 0  # first position (≤ length) whose delay from i is above the interval
+    for i in range(n):
         ti = times[i]
-        if first < i:
-            first = i
+        first = max(first, i)
         while first < length and (times[first] - ti < a or (times[first] - ti == a and not lo_closed)):
             first += 1
         if b is None:
             end = length
         else:
-            if end < i:
-                end = i
+            end = max(end, i)
             while end < length and (times[end] - ti < b or (times[end] - ti == b and hi_closed)):
                 end += 1
         upper = min(end - 1, next_fail[i])  # φ2 may hold at the first position where φ1 fails
-        out[i] = first <= upper and count[upper + 1] > count[first]
+        if first <= upper and count[upper + 1] > count[first]:
+            out[i] = True
+        elif next_fail[i] == length and end == length:
+            # φ1 holds on [i, length), which holds a whole loop iteration: it holds forever, and the
+            # window goes on past the unrolled positions, into loop positions only
+            if b is None:
+                out[i] = in_loop
+                continue
+            lo, lo_in = (ti + a, lo_closed) if ti + a >= times[-1] else (times[-1], False)  # past position length-1
+            hi = ti + b
+            q = (lo - start) // shift  # the same window, whole iterations earlier: in the first two
+            lo, hi = lo - q * shift, hi - q * shift
+            if hi - lo > shift:
+                out[i] = in_loop
+                continue
+            x = bisect_left(loop_times, lo) if lo_in else bisect_right(loop_times, lo)
+            y = bisect_right(loop_times, hi) if hi_closed else bisect_left(loop_times, hi)
+            out[i] = x < y and count[m + y] > count[m + x]
     return out
 
 
