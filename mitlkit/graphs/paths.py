@@ -1,0 +1,143 @@
+"""Paths on the fly: shortest paths inside a predicate, accepting cycles, closures; and the live
+states of an explicit graph."""
+from __future__ import annotations
+
+import heapq
+from collections import deque
+from typing import Callable, Iterable, Sequence
+
+from ..errors import InternalCheckError
+from .types import State, Successors, WeightedSuccessors
+
+
+def shortest_path(start: State, is_target: Callable[[State], bool], wsucc: WeightedSuccessors,
+                  allowed: Callable[[State], bool], weighted: bool, min_one: bool) -> list | None:
+    """A shortest path `start … target` through states with `allowed(state)`, or None.
+
+    Fewest steps (breadth-first) or, if `weighted`, least total weight (Dijkstra on the integer
+    weights of `wsucc(state) -> [(successor, weight)]`). With `min_one` the path has at least one
+    step (so `start` itself is a target only through a cycle; it is then also the last state).
+    """
+    parent: dict = {}
+    if not weighted:
+        q: deque = deque()
+        if min_one:
+            for t, _ in wsucc(start):
+                if allowed(t) and t not in parent:
+                    parent[t] = None
+                    q.append(t)
+        else:
+            parent[start] = None
+            q.append(start)
+        while q:
+            c = q.popleft()
+            if is_target(c):
+                return _unwind(c, parent, start if min_one else None)
+            for t, _ in wsucc(c):
+                if t not in parent and allowed(t):
+                    parent[t] = c
+                    q.append(t)
+        return None
+    dist: dict = {}
+    heap: list = []
+    seq = 0
+    if min_one:
+        for t, w in wsucc(start):
+            if allowed(t):
+                heap.append((w, seq, t, None))
+                seq += 1
+        heapq.heapify(heap)
+    else:
+        heap.append((0, 0, start, None))
+    done: set = set()
+    while heap:
+        d, _, c, p = heapq.heappop(heap)
+        if c in done:
+            continue
+        done.add(c)
+        parent[c] = p
+        if is_target(c):
+            return _unwind(c, parent, start if min_one else None)
+        for t, w in wsucc(c):
+            if t not in done and allowed(t) and d + w < dist.get(t, d + w + 1):
+                dist[t] = d + w
+                seq += 1
+                heapq.heappush(heap, (d + w, seq, t, c))
+    return None
+
+
+def _unwind(c: State, parent: dict, first: State | None) -> list:
+    out = [c]
+    while parent[c] is not None:
+        c = parent[c]
+        out.append(c)
+    if first is not None:
+        out.append(first)
+    out.reverse()
+    return out
+
+
+def accepting_cycle(x: State, inside: Callable[[State], bool], wsucc: WeightedSuccessors,
+                    mask_of: Callable[[State], int], full: int, weighted: bool) -> list:
+    """A cycle from `x` back to `x` inside one SCC meeting every acceptance set (states, `x` first,
+    `x` not repeated at the end): shortest legs to the nearest state of a set not yet met, then
+    the shortest way back (at least one step).
+
+    Raises:
+        InternalCheckError: `inside` is not an SCC meeting every acceptance set through `x`.
+    """
+    covered = mask_of(x)
+    path = [x]
+    cur = x
+    while covered & full != full:
+        missing = full & ~covered
+        leg = shortest_path(cur, lambda c: bool(mask_of(c) & missing), wsucc, inside, weighted, min_one=False)
+        if leg is None:
+            raise InternalCheckError("accepting SCC without a path to a missing acceptance set")
+        path += leg[1:]
+        cur = leg[-1]
+        covered |= mask_of(cur)
+    back = shortest_path(cur, lambda c: c == x, wsucc, inside, weighted, min_one=True)
+    if back is None:
+        raise InternalCheckError("accepting SCC without a cycle back to its entry state")
+    path += back[1:-1]
+    return path
+
+
+def live_states(adj: Sequence[Sequence[int]]) -> list[bool]:
+    """For each id of the explicit graph `adj`, whether an infinite path starts there (dead ends,
+    and states that only reach dead ends, are removed one by one; linear time).
+
+    Examples:
+        >>> live_states([[1], [2], [], [3, 2]])
+        [False, False, False, True]
+    """
+    n = len(adj)
+    out_degree = [len(set(a)) for a in adj]
+    preds: list[list[int]] = [[] for _ in range(n)]
+    for v, a in enumerate(adj):
+        for t in set(a):
+            preds[t].append(v)
+    live = [True] * n
+    dead = [v for v in range(n) if not out_degree[v]]
+    while dead:
+        v = dead.pop()
+        live[v] = False
+        for u in preds[v]:
+            out_degree[u] -= 1
+            if not out_degree[u]:
+                dead.append(u)
+    return live
+
+
+def closure(start: Iterable[State], succ: Successors) -> set:
+    """Every state reachable from `start` (including it); pass predecessors to get the states that
+    reach `start`."""
+    seen = set(start)
+    stack = list(seen)
+    while stack:
+        for t in succ(stack.pop()):
+            if t not in seen:
+                seen.add(t)
+                stack.append(t)
+    return seen
