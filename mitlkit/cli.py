@@ -30,12 +30,14 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The argument parser: of every subcommand, or only of `command` (what `main` does when the
+    command line names one: the other commands' modules are not even imported)."""
     parser = _Parser(prog="mitlkit", description="MITL planning for coupled multi-agent systems")
     parser.add_argument("--version", action="version", version=f"mitlkit {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
-    for name in COMMANDS:
+    for name in COMMANDS if command not in COMMANDS else (command,):
         import_module(f"mitlkit.commands.{name}").add_parser(sub)
     return parser
 
@@ -63,9 +65,9 @@ def _statistics(e: BudgetExceeded) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
     try:
+        args = build_parser(argv[0] if argv else None).parse_args(argv)
         return int(args.run(args))
     except MitlSyntaxError as e:
         sys.stderr.write(f"mitlkit: error: {e.one_line()}\n  {e.source_line()}\n  {' ' * (e.column - 1)}^\n")

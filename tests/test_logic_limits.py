@@ -16,10 +16,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import mitlkit.logic.ast as ast_module
 from mitlkit.cli import main
 from mitlkit.errors import FormulaError, InputError, MitlkitError, MitlSyntaxError
 from mitlkit.logic.ast import (
-    FALSE, TRUE, Always, And, Atom, Const, Eventually, Formula, Iff, Implies, Interval, Next, Not, Or, Release,
+    FALSE, TRUE, Always, And, Atom, Const, Eventually, Formula, Iff, Interval, Next, Not, Or, Release,
     Temporal, Until,
 )
 from mitlkit.logic.limits import (
@@ -98,7 +99,7 @@ def test_formulas_are_immutable_interned_values():
         del f.arg
     assert copy.copy(f) is f and copy.deepcopy(f) is f
     assert pickle.loads(pickle.dumps(f)) is f
-    assert eval(repr(f), {**globals(), "Fraction": Fraction}) is f
+    assert eval(repr(f), vars(ast_module)) is f  # repr is the constructor call
     assert (f.size, f.depth, f.temporal_depth()) == (5, 3, 2)
 
 
@@ -242,6 +243,8 @@ def test_deep_json_round_trip_and_errors_name_the_node():
     ({"op": "not", "args": ["F"]}, "formula.args[0]"),
     ({"op": "not", "args": [3]}, "formula.args[0]"),
     ({"op": "nope"}, "formula"),
+    ({"op": ["not"], "args": ["p"]}, "formula"),
+    ([1, 2], "formula"),
     ({"op": "not", "args": ["p"], "interval": {"lo": 0}}, "formula.interval"),
     ({"op": "eventually", "args": ["p"], "interval": {"lo": 2, "hi": 1}}, "formula.args[0].interval"),
     ({"op": "eventually", "args": ["p"], "interval": {"lo": 0, "lo_closed": "yes"}}, "formula.interval.lo_closed"),
@@ -313,3 +316,37 @@ def test_evaluate_refuses_a_bad_position():
     with pytest.raises(InputError):
         evaluate(p, WORD, 1.5)
     assert evaluate(TRUE, WORD, 7) and not evaluate(FALSE, WORD) and evaluate(Always(TRUE), WORD)
+
+
+def test_the_compiler_refuses_a_formula_past_the_limits():
+    from mitlkit.automata.compile import compile_tba
+
+    with pytest.raises(InputError, match="MAX_FORMULA_DEPTH"):
+        compile_tba(_not_chain(MAX_FORMULA_DEPTH + 1))
+    with pytest.raises(MitlSyntaxError, match="MAX_FORMULA_DEPTH"):
+        compile_tba("F " * (MAX_FORMULA_DEPTH + 1) + "p")
+
+
+json_trees = st.recursive(
+    st.none() | st.booleans() | st.integers() | st.sampled_from(["p", "q", "F", "", "x.1"]),
+    lambda inner: st.lists(inner, max_size=3)
+    | st.fixed_dictionaries({"op": st.sampled_from(["not", "and", "until", "next", "eventually", "x", 3])},
+                            optional={"args": st.lists(inner, max_size=3) | inner,
+                                      "interval": st.fixed_dictionaries({}, optional={
+                                          "lo": st.integers(-1, 3) | st.sampled_from(["1/2", "1e999", "x", None]),
+                                          "hi": st.integers(0, 4) | st.none(),
+                                          "lo_closed": st.booleans() | st.none(),
+                                          "hi_closed": st.booleans()}) | inner,
+                                      "extra": inner}),
+    max_leaves=10,
+)
+
+
+@settings(max_examples=300, deadline=None)
+@given(json_trees)
+def test_fuzz_formula_from_json(tree):
+    try:
+        f = formula_from_json(tree)
+    except InputError:
+        return
+    assert formula_from_json(formula_to_json(f)) is f

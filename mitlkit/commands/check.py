@@ -9,7 +9,6 @@ satisfies" when none does, exit 2 on bad input or an exhausted `--max-states` / 
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
 from ..errors import InputError
@@ -47,6 +46,8 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    import json
+
     from ..budget import MemoryBudget
     from ..logic.parser import parse
     from ..logic.words import fraction_to_json, to_fraction

@@ -1,10 +1,11 @@
-"""`mitlkit plan [SCENARIO] [-o DIR] [--to uppaal|tchecker] [--max-states N] [--simulate [--periods K]] [--plot FILE]`.
+"""`mitlkit plan [SCENARIO] [-o DIR] [--to FORMAT] [--max-states N] [--simulate [--periods K]] [--plot FILE]`.
 
 Runs the five-step synthesis (docs/synthesis.md) on SCENARIO (default: the bundled paper Example 1,
-λ = 0.14, with v_max chosen so that every transition is well-posed: examples/example1.toml) and writes, atomically, into DIR (default ./mitlkit-out, created if missing):
+λ = 0.14, with v_max chosen so that every transition is well-posed: examples/example1.toml) and
+writes, atomically, into DIR (default ./mitlkit-out, created with its missing parents):
 plan.json (per agent: formula, cells per step, times, automaton run, timed word under "word"; the
-producing step and per-step statistics), summary.txt (also printed), product.xml / product.tck
-with --to (the network of the agents' WTSs and TBAs whose product the plan came from), and with
+producing step and per-step statistics), summary.txt (also printed), product.xml / .tck / .dot /
+.json with --to uppaal / tchecker / dot / json (the network of the agents' WTSs and TBAs whose product the plan came from), and with
 --simulate simulation.json (closed-loop checks of the lifted plan; --plot FILE draws it).
 Exit 0: a plan exists (and, with --simulate, every check passed); 1: no plan (the summary names the
 agent whose formula cannot be met alone, or says it fails only jointly) or a simulation check
@@ -13,17 +14,14 @@ failed; 2: bad input or an exhausted --max-states budget.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
-from importlib import resources
 from pathlib import Path
 
 from ..errors import InputError
 from ..outputs import check_output_dir, check_output_file, make_output_dir, write_atomic
-from .options import input_file
+from .options import EXTENSIONS, FORMATS, input_file
 
 DEFAULT_EXAMPLE = "example1.toml"
-EXPORT_FORMATS = {"uppaal": "product.xml", "tchecker": "product.tck"}
 
 
 def add_parser(sub) -> None:
@@ -33,7 +31,7 @@ def add_parser(sub) -> None:
     p.add_argument("-o", "--output-dir", metavar="DIR", default="mitlkit-out",
                    help="directory for plan.json, summary.txt and exports, created with its missing parents "
                         "(default: ./mitlkit-out)")
-    p.add_argument("--to", action="append", choices=sorted(EXPORT_FORMATS), default=None,
+    p.add_argument("--to", action="append", choices=FORMATS, default=None,
                    help="also export the product network (repeatable)")
     p.add_argument("--max-states", type=int, metavar="N", help="state budget of every search (no verdict beyond it)")
     p.add_argument("--seed", type=int, default=0, help="seed of Step 3's random selections (default 0)")
@@ -46,6 +44,8 @@ def add_parser(sub) -> None:
 
 
 def _scenario(path: str | None):
+    from importlib import resources
+
     from ..scenario import load_scenario
 
     if path is not None:
@@ -73,6 +73,8 @@ def run(args: argparse.Namespace) -> int:
             raise InputError("--plot", f"{args.plot}: expected a .png or .svg file name")
     scenario = _scenario(args.scenario)
 
+    import json
+
     from ..synthesis.planner import plan as make_plan
 
     progress = not args.no_progress and sys.stderr.isatty()
@@ -97,7 +99,7 @@ def run(args: argparse.Namespace) -> int:
 
         network = product_network(result)
         for fmt in dict.fromkeys(args.to):
-            exports[EXPORT_FORMATS[fmt]] = export_text(network, fmt)
+            exports[f"product{EXTENSIONS[fmt]}"] = export_text(network, fmt)
     texts["summary.txt"] = summary
     texts.update(exports)
     make_output_dir(out, "-o")

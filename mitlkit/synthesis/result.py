@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any, Mapping, Sequence
 
+from ..datafiles import check_keys
 from ..errors import InputError, MitlSyntaxError
 from ..logic.numbers import fraction_text
 from ..logic.words import LassoWord, fraction_to_json, to_fraction
@@ -346,7 +347,7 @@ def _read_plan(obj: Any) -> Plan:
     if not dt > 0:
         raise InputError("dt", f"expected a positive step, got {d['dt']!r}")
     produced_by = d.get("produced_by")
-    if produced_by is not None and produced_by not in PRODUCERS:
+    if produced_by is not None and _typed(produced_by, str, "produced_by") not in PRODUCERS:
         raise InputError("produced_by", f"unknown step {produced_by!r} (one of {', '.join(PRODUCERS)})")
     reason = d.get("reason")
     if reason is not None:
@@ -355,7 +356,7 @@ def _read_plan(obj: Any) -> Plan:
     loop = None
     if d.get("loop") is not None:
         ld = _table(d["loop"], "loop", _LOOP_KEYS, required=("kind", "start", "length", "period"))
-        if ld["kind"] not in LOOP_KINDS:
+        if _typed(ld["kind"], str, "loop.kind") not in LOOP_KINDS:
             raise InputError("loop.kind", f"unknown loop kind {ld['kind']!r} (one of {', '.join(LOOP_KINDS)})")
         loop = Loop(ld["kind"], _int(ld["start"], "loop.start", 0), _int(ld["length"], "loop.length", 1))
         period = to_fraction(ld["period"], "loop.period")
@@ -461,10 +462,7 @@ def _table(obj: Any, where: str, keys: set[str] | None, required: Sequence[str] 
     if not isinstance(obj, Mapping):
         raise InputError(where, f"expected an object, got {type(obj).__name__}")
     if keys is not None:
-        unknown = sorted(set(obj) - keys)
-        if unknown:
-            prefix = "" if where == "plan" else f"{where}."
-            raise InputError(f"{prefix}{unknown[0]}", f"unknown key (allowed: {', '.join(sorted(keys))})")
+        check_keys(obj, keys, "" if where == "plan" else where)
     for k in required:
         if k not in obj:
             raise InputError(k if where == "plan" else f"{where}.{k}", "missing")
