@@ -53,6 +53,8 @@ def build_run(product: BuchiWTS, prefix: Sequence[int], cycle: Sequence[int], st
         if product.subset_letters[i]:
             letters = [product.edge_taken(i, codes[j - 1] if j else None, codes[j], weights[j - 1] if j else None).positive
                        for j in range(len(codes))]
+        elif product.projections[i] == product.ts.label:  # the default projection reads the labels
+            letters = labels
         else:
             letters = [frozenset(product.projections[i](s)) for s in states]
         auto_words.append(word if letters == labels else _lasso(times, letters, m, period))
