@@ -461,7 +461,7 @@ def _sweep_formula(rng: random.Random, depth: int):
     from mitlkit.logic.ast import Const, Iff, Implies, Next, Or, Release, Until
 
     def interval():
-        lo = F(rng.choice([0, 0, 1, 2, 3, 5]), rng.choice([1, 2, 3]))
+        lo = F(rng.choice([0, 0, 1, 2, 3, 5, 12]), rng.choice([1, 2, 3]))
         if rng.random() < 0.35:
             return Interval(lo, None, rng.random() < 0.7, False)
         return Interval(lo, lo + F(rng.randint(1, 8), rng.choice([1, 2, 3])), rng.random() < 0.7, rng.random() < 0.5)
@@ -483,7 +483,7 @@ def _sweep_formula(rng: random.Random, depth: int):
 def _sweep_word(rng: random.Random) -> LassoWord:
     t, entries = F(rng.choice([0, 0, 1])), []
     m, k = rng.randint(0, 6), rng.randint(1, 4)
-    scale = rng.choice([F(1, 3), F(1, 2), F(1), F(2)])
+    scale = rng.choice([F(1, 10), F(1, 4), F(1, 3), F(1, 2), F(1), F(2)])  # periods far below the bounds, too
     for n in range(m + k):
         if n:
             t += rng.choice([F(1, 2), F(1), F(3, 2), F(2), F(1, 3)]) * scale
@@ -518,3 +518,63 @@ def test_sweep_semantics_on_a_long_chain_and_a_small_period():
     # p at times 0, 1/5, 2/5, ...: within [1000, 1000 + 1/20] there is p exactly at 1000
     assert truth_at_zero(parse("F[1000,1000.05] p"), loop) is evaluate(parse("F[1000,1000.05] p"), loop) is True
     assert truth_at_zero(parse("F(1000,1000.05] p"), loop) is False
+    assert truth_at_zero(parse("F[999.9,1000) p"), loop) is False and truth_at_zero(parse("F[999.9,1000] p"), loop)
+    assert truth_at_zero(parse("G[0,1000000] (p | X[0,0.2) p)"), loop)  # a million periods: no unrolling
+
+
+# -- budgets: every exploration stops on max_states and on the memory budget, with its statistics --------
+class _Line:
+    """An implicit WTS 0 -> 1 -> 2 -> ... (never `goal`): every exploration of it is cut by a budget."""
+
+    name = "line"
+
+    def initial_states(self):
+        return [0]
+
+    def label(self, s):
+        return frozenset()
+
+    def successors(self, s):
+        return [(None, s + 1, 1)]
+
+
+def _explorations(memory, max_states: int) -> dict:
+    """Each exploration of the systems package on `_Line` (which only budgets can stop)."""
+    from mitlkit.systems.emptiness import reachable_states
+
+    never = tba_infinitely_often("goal")
+    budgets = dict(memory=memory, max_states=max_states)
+    return {
+        "dfs": lambda: search(BuchiWTS(_Line(), never), **budgets),
+        "batch": lambda: search(BuchiWTS(_Line(), never), engine="batch", strategy="fewest_steps", **budgets),
+        "horizon": lambda: search(BuchiWTS(_Line(), never), horizon_steps=10**7, **budgets),
+        "explore": lambda: BuchiWTS(_Line(), never).explore(**budgets),
+        "reachable": lambda: reachable_states(BuchiWTS(_Line(), never), **budgets),
+    }
+
+
+@pytest.mark.parametrize("which", ["dfs", "batch", "horizon", "explore", "reachable"])
+def test_every_exploration_stops_at_the_memory_budget_with_statistics(which):
+    from mitlkit.budget import MemoryBudget
+    from mitlkit.errors import MemoryBudgetExceeded
+    from mitlkit.systems.run import SearchStats
+
+    tiny = MemoryBudget(1)  # any process is above one byte: the first check stops
+    with pytest.raises(MemoryBudgetExceeded) as e:
+        _explorations(tiny, 10**7)[which]()
+    stats = e.value.stats
+    states = stats.states if isinstance(stats, SearchStats) else stats["states"]
+    assert 0 < states <= 10**4 and e.value.limit == 1 and "memory budget" in str(e.value)
+    if isinstance(stats, SearchStats):
+        assert not stats.complete
+
+
+@pytest.mark.parametrize("which", ["dfs", "batch", "horizon", "explore", "reachable"])
+def test_every_exploration_stops_at_the_state_budget_with_statistics(which):
+    from mitlkit.systems.run import SearchStats
+
+    with pytest.raises(SearchBudgetExceeded) as e:
+        _explorations(None, 500)[which]()
+    stats = e.value.stats
+    states = stats.states if isinstance(stats, SearchStats) else stats["states"]
+    assert states == 500 and e.value.limit == 500
