@@ -119,3 +119,17 @@ def test_eventually_matches_brute_force(w, i):
         brute = any("p" in w.letter(j) for j in range(len(w.prefix), len(w.prefix) + len(w.loop))) and any(
             i.contains(w.time(j) - w.time(0)) and "p" in w.letter(j) for j in range(n, n + 4 * len(w.loop) + 4))
     assert evaluate(Eventually(Atom("p"), i), w) == brute
+
+
+def test_a_long_chain_and_a_small_period():
+    """Hand-computed: goal only at the last of 3,001 positions; bounds far beyond the period."""
+    n = 3000
+    w = LassoWord(tuple((i, frozenset()) for i in range(n)), ((n, frozenset({"goal"})),), 1)
+    assert ev("F goal", w) and ev(f"F[{n},{n + 1}) goal", w) and ev(f"F[{n - 1},{n}] goal", w, 1)
+    assert not ev(f"F[0,{n}) goal", w) and not ev("G !goal", w) and not ev(f"F[0,{n - 1}) goal", w, 1)
+    assert truth_vector(parse("G F goal"), w) == (True,) * (n + 1)
+    assert truth_vector(parse("!goal U[0,2] goal"), w) == (False,) * (n - 2) + (True,) * 3
+    loop = W([], [(0, ["p"]), ("1/10", [])], "1/5")  # p at 0, 1/5, 2/5, ...
+    assert ev("F[1000,1000.05] p", loop) and not ev("F(1000,1000.05] p", loop)
+    assert not ev("F[999.9,1000) p", loop) and ev("F[999.9,1000] p", loop)
+    assert ev("G[0,1000000] (p | X[0,0.2) p)", loop)  # a million periods, no unrolling

@@ -517,3 +517,74 @@ def test_simplify_constants_on_a_sparse_word(f, expected):
     for g in (f, simplify(f), to_nnf(simplify(f)), to_nnf(f)):
         assert oracle(g, SPARSE, 0) == expected, f"{g}"
         assert evaluate(g, SPARSE, 0) == expected, f"{g}"
+
+
+# ---------------------------------------------------------------------------------------------
+# Long intervals on dense words: windows that reach far past the loop's first iterations
+# ---------------------------------------------------------------------------------------------
+def _long_interval_formula(rng: random.Random, depth: int) -> Formula:
+    """A random formula over p, q with every operator; interval ends up to 20 on a grid of 1/2 and 1/3."""
+
+    def interval():
+        lo = F(rng.choice([0, 0, 1, 2, 3, 5, 12]), rng.choice([1, 2, 3]))
+        if rng.random() < 0.35:
+            return Interval(lo, None, rng.random() < 0.7, False)
+        return Interval(lo, lo + F(rng.randint(1, 8), rng.choice([1, 2, 3])), rng.random() < 0.7, rng.random() < 0.5)
+
+    if depth == 0:
+        r = rng.random()
+        return Const(r < 0.5) if r < 0.06 else Atom(rng.choice("pq"))
+    sub = lambda: _long_interval_formula(rng, rng.randint(0, depth - 1))  # noqa: E731
+    op = rng.choice(["not", "and", "or", "implies", "iff", "X", "F", "G", "U", "R", "U", "F"])
+    if op == "not":
+        return Not(sub())
+    if op in ("and", "or", "implies", "iff"):
+        return {"and": And, "or": Or, "implies": Implies, "iff": Iff}[op](sub(), sub())
+    if op in ("X", "F", "G"):
+        return {"X": Next, "F": Eventually, "G": Always}[op](sub(), interval())
+    return (Until if op == "U" else Release)(sub(), sub(), interval())
+
+
+def _dense_word(rng: random.Random) -> LassoWord:
+    """A lasso word whose period may be far below the interval ends (down to 1/20), prefix gaps up to 6."""
+    t, entries = F(rng.choice([0, 0, 1])), []
+    m, k = rng.randint(0, 6), rng.randint(1, 4)
+    scale = rng.choice([F(1, 10), F(1, 4), F(1, 3), F(1, 2), F(1), F(2)])
+    for n in range(m + k):
+        if n:
+            gap = rng.choice([F(1, 2), F(1), F(3, 2), F(2), F(1, 3)]) * scale
+            t += gap * (rng.choice([1, 1, 30]) if n <= m else 1)  # some prefix gaps far above the period
+        entries.append((t, frozenset(a for a in "pq" if rng.random() < 0.5)))
+    shift = entries[-1][0] - entries[m][0] + rng.choice([F(1, 2), F(1), F(5, 2)]) * scale
+    return LassoWord(tuple(entries[:m]), tuple(entries[m:]), shift)
+
+
+@pytest.mark.parametrize("seed", range(30))
+def test_oracle_agrees_with_evaluate_on_long_intervals_and_dense_words(seed):
+    """The sweep's windows past the unrolling (bounded ones moved back by whole loop iterations)."""
+    rng = random.Random(5_100 + seed)
+    for _ in range(8):
+        f = _long_interval_formula(rng, rng.randint(1, 3))
+        w = _dense_word(rng)
+        _compare(f, w)
+
+
+SHORT_LOOP = W([], [(0, ["p"]), (F(1, 10), [])], F(1, 5))  # p at 0, 1/5, 2/5, ...; blanks at 1/10, 3/10, ...
+
+
+@pytest.mark.parametrize("f, expected", [
+    (Eventually(p, iv(1000, F(20001, 20), hc=True)), True),  # [1000, 1000.05]: p exactly at 1000
+    (Eventually(p, iv(1000, F(20001, 20), lc=False, hc=True)), False),  # (1000, 1000.05]: no position
+    (Eventually(p, iv(F(9999, 10), 1000)), False),  # [999.9, 1000): only the blank at 999.9
+    (Eventually(p, iv(F(9999, 10), 1000, hc=True)), True),  # ... and p at 1000
+    (Eventually(Not(p), iv(F(10001, 10), F(20003, 20))), True),  # the blank at 1000.1
+    (Eventually(Not(p), iv(F(20001, 20), F(10001, 10))), False),  # [1000.05, 1000.1): none
+    (Eventually(p, iv(1000, F(5001, 5), lc=False)), False),  # (1000, 1000.2): a period long, one blank
+    (Eventually(p, iv(1000, F(5001, 5), lc=False, hc=True)), True),  # (1000, 1000.2]: p at 1000.2
+    (Until(TRUE, q, iv(1000, 2000)), False),  # no q at all
+    (Release(FALSE, Or(p, Next(p, iv(0, F(1, 5)))), iv(0, 1000, hc=True)), True),  # 5,000 periods
+])
+def test_hand_cases_far_past_a_short_loop(f, expected):
+    assert oracle(f, SHORT_LOOP, 0) is expected
+    assert evaluate(f, SHORT_LOOP, 0) is expected
+    assert evaluate(f, SHORT_LOOP, 8) is expected  # position 8 (time 4/5) has position 0's suffix, shifted

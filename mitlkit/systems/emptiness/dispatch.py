@@ -40,8 +40,8 @@ def search(product: BuchiWTS, *, strategy: str = "first", horizon_steps: int | N
     whose prefix, then cycle, has fewest steps / least time; exhaustive). `horizon_steps` /
     `horizon_time` restrict the search to the states reachable within that many steps / that much
     time. The run is re-checked (`mitlkit.systems.emptiness.witness`) unless `check` is False;
-    `formulas[i]`, if given, is checked on automaton i's word by the point-wise semantics (`sweep`:
-    linear in the word's length, the reference semantics' answers).
+    `formulas[i]`, if given, is checked on automaton i's word by the point-wise semantics
+    (`mitlkit.logic.semantics.evaluate`, linear in the word's length).
 
     Raises:
         InputError: an unknown strategy or engine, or a bad budget or horizon.

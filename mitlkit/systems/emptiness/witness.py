@@ -4,8 +4,8 @@ Before a `Run` is returned it is re-checked: each automaton's location run is re
 rational clocks against the `TimedBuchiAutomaton` itself (prefix and two cycle iterations,
 acceptance sets met on the cycle), each automaton accepts its word by
 `mitlkit.automata.acceptance.accepts`, and each given formula holds on its word by the point-wise
-semantics (`sweep`, linear in the word's length; the same answers as the reference semantics
-`mitlkit.logic.semantics`, which is quadratic on long words). A mismatch raises `InternalCheckError`.
+reference semantics `mitlkit.logic.semantics.evaluate` (linear in the word's length, so long
+witnesses are re-checked too). A mismatch raises `InternalCheckError`.
 """
 from __future__ import annotations
 
@@ -16,10 +16,10 @@ from ...automata.acceptance import accepts
 from ...automata.tba import TimedBuchiAutomaton
 from ...errors import InternalCheckError
 from ...logic.ast import Formula
+from ...logic.semantics import evaluate
 from ...logic.words import LassoWord
 from ..product import INF, BuchiWTS
 from ..run import Run, SearchStats
-from .sweep import truth_at_zero
 
 
 def build_run(product: BuchiWTS, prefix: Sequence[int], cycle: Sequence[int], stats: SearchStats, *,
@@ -106,7 +106,7 @@ def recheck(product: BuchiWTS, run: Run, formulas: Sequence[Formula | None] | No
             raise InternalCheckError(f"automaton {tba.name} rejects the witness word {word.to_json()}")
     if formulas is not None:
         for i, f in enumerate(formulas):
-            if f is not None and not truth_at_zero(f, run.automaton_words[i]):
+            if f is not None and not evaluate(f, run.automaton_words[i]):
                 raise InternalCheckError(f"the witness word {run.automaton_words[i].to_json()} violates {f}")
 
 
