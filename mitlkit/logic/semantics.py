@@ -109,8 +109,9 @@ def _next(word: LassoWord, interval: Interval, arg: Vector) -> Vector:
 def truth_vector(formula: Formula, word: LassoWord) -> Vector:
     """Truth of `formula` at each canonical position 0..len(prefix)+len(loop)-1 of `word`.
 
-    Time O(|formula| · n) for a word of n = len(prefix)+len(loop) positions (one sweep per
-    distinct subformula; module doc), memory O(n) per distinct subformula.
+    One sweep per distinct subformula (module doc): O(|formula| · n) steps of exact arithmetic for
+    a word of n = len(prefix)+len(loop) positions, plus an O(log len(loop)) binary search for each
+    position whose bounded window reaches past the unrolling; memory O(n) per distinct subformula.
     """
     memo: dict[Formula, Vector] = {}
     n = len(word.prefix) + len(word.loop)
@@ -153,8 +154,9 @@ def truth_vector(formula: Formula, word: LassoWord) -> Vector:
 def evaluate(formula: Formula, word: LassoWord, position: int = 0) -> bool:
     """Whether `(word, position) ⊨ formula` under the point-wise semantics.
 
-    Time linear in the word's length (see `truth_vector`); `position` may be any position of the
-    infinite word (it is folded onto its canonical position).
+    Computes the whole truth vector (`truth_vector`: linear in the word's length up to a binary
+    search per long window); `position` may be any position of the infinite word (it is folded
+    onto its canonical position).
 
     Raises
     ------
