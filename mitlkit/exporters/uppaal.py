@@ -13,13 +13,20 @@ time-divergence gadget here (`non_zeno=True` is refused): UPPAAL queries cannot 
 from __future__ import annotations
 
 import math
-from xml.sax.saxutils import escape
+from html import escape as _html_escape
+
+from mitlkit.errors import ArgumentError
 
 from mitlkit.errors import InputError
 
 from .model import as_buchi_graph, as_network
 from .networks import build_buchi, build_network, build_tba, build_wts
 from .ta import BoolAtom, BoolVar, ClockAtom, Increment, IntAtom, IntVar, Reset, SetBool, SetInt, TANetwork
+
+
+def escape(text: str) -> str:
+    """`&`, `<` and `>` as XML entities (what `xml.sax.saxutils.escape` does, without importing urllib)."""
+    return _html_escape(text, quote=False)
 
 HEADER = ("<?xml version=\"1.0\" encoding=\"utf-8\"?>\n"
           "<!DOCTYPE nta PUBLIC '-//Uppaal Team//DTD Flat System 1.1//EN' "
@@ -113,7 +120,7 @@ def render(net: TANetwork) -> str:
             if e.event is not None:
                 role = roles.get((p.name, e.event))
                 if role is None:
-                    raise ValueError(f"event {e.event} of {p.name} is in no synchronisation")
+                    raise ArgumentError("export", f"event {e.event} of {p.name} is in no synchronisation")
                 labels.append(("synchronisation", f"{e.event}{role}"))
             if e.updates:
                 labels.append(("assignment", ", ".join(_update(u) for u in e.updates)))

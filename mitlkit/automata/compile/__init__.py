@@ -21,6 +21,7 @@ from __future__ import annotations
 from ...budget import MemoryBudget
 from ...errors import MitlkitError
 from ...logic.ast import Formula
+from ...logic.limits import check_limits
 from ..tba import TimedBuchiAutomaton
 from .build import build
 from .effort import Effort
@@ -65,6 +66,7 @@ def compile_tba(formula: Formula | str, *, name: str = "A", reduce: bool = True,
         formula = parse(formula)
     if not isinstance(formula, Formula):
         raise MitlkitError(f"compile_tba needs a formula, got {type(formula).__name__}")
+    check_limits(formula)  # the limits parse enforces, for formulas built in Python
     nnf = prepare(formula)
     effort = Effort(max_locations, max_seconds, memory, str(formula),
                     "; the network of components does not build this product (compile_network, or "
