@@ -19,7 +19,8 @@ from mitlkit.scenario import load_scenario, scenario_from_dict
 from mitlkit.synthesis.automata import agent_automaton
 from mitlkit.synthesis.consistency import violations
 from mitlkit.synthesis.horizon import LayeredAgentTS, neighbour_reachable_cells
-from mitlkit.synthesis.planner import IndividualProduct, plan
+from mitlkit.synthesis.individual import IndividualProduct
+from mitlkit.synthesis.planner import plan
 from mitlkit.synthesis.result import Plan
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
@@ -118,13 +119,13 @@ def test_consistency_check_agrees_with_the_independent_one(tiny):
     ab.reachable_by_step(H)
     allowed, _ = neighbour_reachable_cells(ab, H)
     inds = [IndividualProduct(LayeredAgentTS(ab, i, allowed[i], H), agent_automaton(tiny.agents[i].formula, f"A{i}"),
-                              tiny.agents[i].formula, H, None) for i in range(tiny.N)]
+                              tiny.agents[i].formula, cell_of=lambda s: s[1]) for i in range(tiny.N)]
     rng = random.Random(3)
     seen_bad = seen_good = 0
     for _ in range(30):
         cells = []
         for ind in inds:
-            run = ind.sample(rng)
+            run = ind.run(*ind.complete(ind.sample_walk(rng, until=lambda c: ind.product.wts_state(c)[0] >= H)))
             cells.append([s[1] for s in run.states][:H + 1])
         mine = sorted({(v.agent if v.reason == "move" else -1, v.step) for v in violations(ab, cells, H)})
         assert mine == sorted(set(independent_violations(ab, cells)))
@@ -185,10 +186,14 @@ def test_formulas_met_alone_but_not_jointly():
     """At step 3 a1 can reach its leftmost cell only if a2 lags left, and a2 its rightmost only if a1
     lags right: each alone is fine, together impossible; Step 4 proves it and the reason says so."""
     sc = scenario_from_dict(pull_scenario(([2.62, 5.0], [2.76, 5.14]), ([7.24, 5.0], [7.38, 5.14])), source="pull")
-    p = plan(sc)
+    p = plan(sc, mode="horizon")
     assert not p.found and p.unmet_alone == ()
     assert [s.step for s in p.steps] == ["1", "2", "3", "3b", "4"]
     assert "not all together" in p.reason
+    # the default mode then searches lasso plans of the product WTS: none either (both goals fall in
+    # [0.25, 0.35], where the coupling forbids them together), and both verdicts are reported
+    auto = plan(sc)
+    assert not auto.found and auto.mode == "lasso" and auto.reason.count("not all together") == 2
     # moving a2's goal one cell left makes it jointly feasible
     ok = plan(scenario_from_dict(pull_scenario(([2.62, 5.0], [2.76, 5.14]), ([6.82, 5.0], [6.96, 5.14])), source="pull"))
     check_plan(ok.source[0].scenario, ok)

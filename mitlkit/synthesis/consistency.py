@@ -36,18 +36,32 @@ class Violation:
 
 def violations(ab: Abstraction, cells: Sequence[Sequence[int]], horizon: int) -> list[Violation]:
     """Every invalid move of the agents' cell sequences `cells[i][0..horizon]` (empty: consistent)."""
+    return _invalid_moves(ab, cells, [(k, k + 1) for k in range(horizon)])
+
+
+def lasso_violations(ab: Abstraction, cells: Sequence[Sequence[int]], loop_start: int) -> list[Violation]:
+    """Every invalid move of the lasso whose positions 0..P−1 are `cells[i]` and whose last position
+    steps back to `loop_start`: the prefix, the cycle and the wrap-around P−1 → loop_start, which
+    is reported as step P−1 with target `cells[i][loop_start]` (empty: a run of T_p forever)."""
+    P = len(cells[0])
+    if any(len(c) != P for c in cells) or not 0 <= loop_start < P:
+        raise ValueError(f"a lasso needs equally long cell sequences and a loop start in 0..{P - 1}")
+    return _invalid_moves(ab, cells, [(k, k + 1) for k in range(P - 1)] + [(P - 1, loop_start)])
+
+
+def _invalid_moves(ab: Abstraction, cells: Sequence[Sequence[int]], moves: Sequence[tuple[int, int]]) -> list[Violation]:
     out = []
-    for k in range(horizon):
+    for k, k2 in moves:
         column = [int(cells[i][k]) for i in range(ab.N)]
         if ab.well_posedness == "joint":
             margins = ab.joint_input_bound_margins(column)
             if np.any(margins < 0):
                 a = int(np.argmin(margins))
-                out.append(Violation(a, k, column[a], int(cells[a][k + 1]), (), "joint-check"))
+                out.append(Violation(a, k, column[a], int(cells[a][k2]), (), "joint-check"))
         for i in range(ab.N):
             nbrs = tuple(column[j] for j in ab.neighbours(i))
-            if int(cells[i][k + 1]) not in ab.successors_under(i, column[i], nbrs):
-                out.append(Violation(i, k, column[i], int(cells[i][k + 1]), nbrs, "move"))
+            if int(cells[i][k2]) not in ab.successors_under(i, column[i], nbrs):
+                out.append(Violation(i, k, column[i], int(cells[i][k2]), nbrs, "move"))
     return out
 
 

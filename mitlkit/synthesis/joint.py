@@ -1,7 +1,7 @@
 """Step 4, pruned: the product T_p ⊗ A_1 ⊗ … ⊗ A_N searched as tuples of the agents' Büchi-WTS states.
 
 A state of the horizon-indexed product is (k, l, (q_i, ν_i)_i). Agent i's part (k, l_i, q_i, ν_i)
-is a state of its individual product T_i ⊗ A_i of Step 2 (`planner.IndividualProduct`), whose
+is a state of its individual product T_i ⊗ A_i of Step 2 (`individual.IndividualProduct`), whose
 layered T_i over-approximates agent i's projection of T_p; so every accepting product run projects
 onto accepting runs of the individual products, and a product state is only worth visiting if each
 agent's part is *good* there (can still reach acceptance). The search is therefore a depth-first
@@ -25,9 +25,10 @@ import numpy as np
 
 from ..abstraction.abstraction import Abstraction
 from ..errors import SearchBudgetExceeded
+from .individual import IndividualProduct
 
 
-def joint_search(ab: Abstraction, individual: Sequence, horizon: int, max_states: int | None = None,
+def joint_search(ab: Abstraction, individual: Sequence[IndividualProduct], horizon: int, max_states: int | None = None,
                  progress: bool = False) -> tuple[list[list[int]] | None, int, int, float]:
     """A path of joint tuples from step 0 to step H, as one code path per agent, or None.
 

@@ -1,0 +1,262 @@
+"""The paper's horizon-bounded procedure, Steps 2–4, one function per step (`plan_horizon`).
+
+Every system here is horizon-indexed (`synthesis.horizon`): states (k, s) with k ∈ 0..H and the
+horizon closure at step H. Step 2 explores each agent's layered WTS with its TBA (neighbours at
+cells they can reach by step k); Step 3 selects individual accepting runs and checks their
+consistency; Step 3b replans agents against the others' fixed runs; Step 4 searches the product
+T_p ⊗ A_1 ⊗ … ⊗ A_N within the horizon. A plan's loop is the single position H: "wts-self-loop"
+when T_p has the self-loop there (a real lasso), else "horizon-closure".
+"""
+from __future__ import annotations
+
+import itertools
+import random
+import time
+from fractions import Fraction
+from typing import Sequence
+
+from ..errors import InternalCheckError
+from ..logic.ast import Formula
+from ..logic.semantics import evaluate
+from ..logic.words import LassoWord
+from ..systems.emptiness import search
+from ..systems.product import BuchiWTS
+from ..systems.run import Run
+from .consistency import Violation, stays_put, violations
+from .horizon import FixedNeighboursTS, HorizonTS, LayeredAgentTS, neighbour_reachable_cells
+from .individual import IndividualProduct
+from .joint import joint_search
+from .planner import Planning
+from .result import AgentPlan, Loop, Plan, Position, StepReport
+
+Best = tuple[list[Violation], list[list[int]], list[list[int]]]  # (invalid moves, cells, paths)
+
+
+def plan_horizon(ctx: Planning, H: int, *, replan: bool, decentralized: bool, centralized: str) -> Plan:
+    """Steps 2–4 within H steps; the first step that yields consistent runs makes the plan."""
+    individual, alone, reach_cells = step2(ctx, H)
+    if alone:
+        return _no_plan_alone(ctx, H, alone, reach_cells)
+    best = None
+    if decentralized:
+        best = step3(ctx, individual, H)
+        if best is not None and not best[0]:
+            runs = [_complete(ind, path) for ind, path in zip(individual, best[2])]
+            return assemble(ctx, H, "selection", runs, best[1], False)
+        if replan and best is not None:
+            done = step3b(ctx, individual, best, H)
+            if done is not None:
+                return assemble(ctx, H, "replanning", *done, False)
+    found = step4(ctx, individual, H, centralized)
+    if found is None:
+        return ctx.finish(False, "horizon", H, reason=(
+            "every agent's formula can be met alone, but not all together: the product WTS has no run meeting "
+            f"{' and '.join(a.formula_text for a in ctx.scenario.agents)} within the horizon of {H} steps"))
+    runs, cells, joint = found
+    return assemble(ctx, H, "centralized", runs, cells, joint)
+
+
+# -- Step 2 ---------------------------------------------------------------------------------------------
+def step2(ctx: Planning, H: int) -> tuple[list[IndividualProduct], list[str], list[list[set[int]]]]:
+    """Each T_i ⊗ A_i over the layered T_i, explored completely: (products, agents without an
+    accepting run, the cell sets R_i(k) per step)."""
+    ts = time.perf_counter()
+    ab = ctx.ab
+    allowed, reach_cells = neighbour_reachable_cells(ab, H)
+    individual = [IndividualProduct(LayeredAgentTS(ab, i, allowed[i], H), ctx.automata[i], a.formula,
+                                    cell_of=_second, max_states=ctx.max_states)
+                  for i, a in enumerate(ctx.scenario.agents)]
+    alone = [n for n, ind in zip(ctx.names, individual) if not ind.has_run]
+    ctx.steps.append(StepReport("2", "Büchi WTS T_i ⊗ A_i per agent", sum(x.states for x in individual),
+                                sum(x.transitions for x in individual), time.perf_counter() - ts,
+                                "accepting runs for every agent" if not alone else f"no accepting run for {', '.join(alone)}",
+                                {"states_per_agent": {n: x.states for n, x in zip(ctx.names, individual)}}))
+    return individual, alone, reach_cells
+
+
+def _no_plan_alone(ctx: Planning, H: int, alone: list[str], reach_cells: list[list[set[int]]]) -> Plan:
+    ab, names = ctx.ab, ctx.names
+
+    def stuck(i: int) -> str:
+        k = next((k for k in range(1, H + 1) if not reach_cells[k][i]), None)
+        return "" if k is None else (f" (the abstraction gives it no transition at step {k - 1}; "
+                                     f"well_posedness = {ab.well_posedness!r})")
+
+    reason = "; ".join(f"agent {n}'s formula {ctx.scenario.agents[names.index(n)].formula_text} cannot be met "
+                       f"even alone within the horizon of {H} steps{stuck(names.index(n))}" for n in alone)
+    return ctx.finish(False, "horizon", H, reason=reason, unmet_alone=tuple(alone))
+
+
+# -- Step 3 ---------------------------------------------------------------------------------------------
+def step3(ctx: Planning, individual: Sequence[IndividualProduct], H: int) -> Best | None:
+    """Up to R_selec selections of individual good paths to step H; the one with fewest invalid moves."""
+    ts = time.perf_counter()
+    R = ctx.R_selec
+    rng = random.Random(ctx.seed)
+    tried: set[tuple] = set()
+    best: Best | None = None
+    attempts = 0
+    for r in range(R):
+        for _ in range(20):  # look for a selection not tried yet
+            paths = [_path(ind, None if r == 0 else rng, H) for ind in individual]
+            cells = [ind.cells(path) for ind, path in zip(individual, paths)]
+            key = tuple(map(tuple, cells))
+            if key not in tried or r == 0:
+                break
+        if key in tried:
+            break
+        tried.add(key)
+        attempts += 1
+        bad = violations(ctx.ab, cells, H)
+        if best is None or len(bad) < len(best[0]):
+            best = (bad, cells, paths)
+        if not bad:
+            break
+    found = best is not None and not best[0]
+    ctx.steps.append(StepReport("3", "selection of individual accepting runs", seconds=time.perf_counter() - ts,
+                                outcome=(f"consistent selection at attempt {attempts}" if found else
+                                         f"{attempts} selections (R_selec = {R}), none consistent; best has "
+                                         f"{len(best[0]) if best else 0} invalid moves"),
+                                detail={"attempts": attempts, "R_selec": R}))
+    return best
+
+
+# -- Step 3b --------------------------------------------------------------------------------------------
+def step3b(ctx: Planning, individual: Sequence[IndividualProduct], best: Best, H: int
+           ) -> tuple[list[tuple[Run, int]], list[list[int]]] | None:
+    """Replan agents with invalid moves against the others' fixed runs; (runs, cells) if consistent."""
+    ts = time.perf_counter()
+    ab = ctx.ab
+    bad, cells = best[0], [list(c) for c in best[1]]
+    runs: list[Run | None] = [None] * ab.N  # replanned agents' runs; the others complete their path
+    nstates = ntrans = replans = 0
+    while bad:
+        progressed = False
+        order = sorted({v.agent for v in bad}, key=lambda a: -sum(v.agent == a for v in bad))
+        for i in order:
+            if not any(v.agent == i for v in violations(ab, cells, H)):
+                continue
+            product = BuchiWTS(FixedNeighboursTS(ab, i, cells, H), ctx.automata[i])
+            run = search(product, strategy="first", max_states=ctx.max_states, formulas=[ctx.scenario.agents[i].formula])
+            nstates += product.last_stats.states
+            ntrans += product.last_stats.transitions
+            replans += 1
+            if run is not None:
+                cells[i] = _cells_of(run, None, H)
+                runs[i] = run
+                progressed = True
+        new_bad = violations(ab, cells, H)
+        if not progressed or len(new_bad) >= len(bad):
+            bad = new_bad
+            break
+        bad = new_bad
+    ctx.steps.append(StepReport("3b", "replanning against neighbours' runs", nstates, ntrans, time.perf_counter() - ts,
+                                "consistent" if not bad else f"{len(bad)} invalid moves remain", {"replans": replans}))
+    if bad:
+        return None
+    done = [(run, 0) if run is not None else _complete(ind, path)
+            for run, ind, path in zip(runs, individual, best[2])]
+    return done, cells
+
+
+# -- Step 4 ---------------------------------------------------------------------------------------------
+def step4(ctx: Planning, individual: Sequence[IndividualProduct], H: int, centralized: str
+          ) -> tuple[list[tuple[Run, int]], list[list[int]], bool] | None:
+    """The centralized product within the horizon: (runs, cells, joint?) or None (complete)."""
+    ts = time.perf_counter()
+    ab = ctx.ab
+    title = "centralized product Büchi WTS T_p ⊗ A_1 ⊗ … ⊗ A_N"
+    if centralized == "pruned":
+        paths, nstates, ntrans, _ = joint_search(ab, individual, H, ctx.max_states, ctx.progress)
+        runs = None if paths is None else [_complete(ind, path) for ind, path in zip(individual, paths)]
+        title += " (pruned by Step 2)"
+    else:
+        product = BuchiWTS(HorizonTS(ab.product_wts(), H, ab.dt, "T_p"), list(ctx.automata),
+                           [(lambda st, i=i: ab.label(i, st[1][i])) for i in range(ab.N)],
+                           name="T_p⊗" + "⊗".join(t.name for t in ctx.automata))
+        run = search(product, strategy="first", max_states=ctx.max_states, progress=ctx.progress,
+                     formulas=[a.formula for a in ctx.scenario.agents])
+        nstates, ntrans = product.last_stats.states, product.last_stats.transitions
+        runs = None if run is None else [(run, i) for i in range(ab.N)]
+    ctx.steps.append(StepReport("4", title, nstates, ntrans, time.perf_counter() - ts,
+                                "accepting run found" if runs else "no accepting run within the horizon",
+                                {"engine": centralized}))
+    if runs is None:
+        return None
+    joint = centralized == "product"
+    cells = [_cells_of(run, i if joint else None, H) for i, (run, _) in enumerate(runs)]
+    if violations(ab, cells, H):
+        raise InternalCheckError("planner: the projected product run is not consistent")
+    return runs, cells, joint
+
+
+# -- assembly -------------------------------------------------------------------------------------------
+def assemble(ctx: Planning, H: int, producer: str, runs: list[tuple[Run, int]], cells: list[list[int]],
+             joint: bool) -> Plan:
+    """The plan of consistent runs, each agent's word re-checked by the reference semantics."""
+    ab = ctx.ab
+    if violations(ab, cells, H):
+        raise InternalCheckError("planner: the runs of the plan are not consistent")
+    agents = tuple(_agent_plan(ctx, i, run, idx, cells[i], H, joint) for i, (run, idx) in enumerate(runs))
+    final = [cells[i][H] for i in range(ab.N)]
+    return ctx.finish(True, "horizon", H, agents=agents, produced_by=producer,
+                      loop=Loop("wts-self-loop" if stays_put(ab, final) else "horizon-closure", H, 1))
+
+
+def _agent_plan(ctx: Planning, i: int, run: Run, index: int, cells: list[int], H: int, joint: bool) -> AgentPlan:
+    agent = ctx.scenario.agents[i]
+    word = _canonical_word(run.automaton_words[index], H, ctx.scenario.dt)
+    if not evaluate(agent.formula, word):
+        raise InternalCheckError(f"planner: agent {agent.name}'s word violates {agent.formula_text}")
+    positions = tuple(Position(t, int(s[i] if joint else s), run.locations[index][j], tuple(run.valuations[index][j]))
+                      for j, ((_, s), t) in enumerate(zip(run.states, run.times)))
+    return AgentPlan(agent.name, agent.formula_text, ctx.automata[i].name, tuple(cells), positions, run.loop_start,
+                     word, True, _continuation_independent(agent.formula, word, H, agent.services))
+
+
+def _continuation_independent(formula: Formula, word: LassoWord, horizon: int, services: Sequence[str]) -> bool:
+    """Whether φ holds on word[0..H] followed by every constant letter over the agent's services."""
+    entries = [(word.time(k), word.letter(k)) for k in range(horizon + 1)]
+    step = word.time(1) - word.time(0) if horizon else Fraction(1)
+    subsets = [frozenset(c) for r in range(len(services) + 1) for c in itertools.combinations(sorted(services), r)]
+    if len(subsets) > 16:
+        subsets = [frozenset(), frozenset(services)]
+    last = entries[-1][0]
+    return all(evaluate(formula, LassoWord(tuple(entries), ((last + step, s),), step)) for s in subsets)
+
+
+def _canonical_word(word: LassoWord, horizon: int, dt: Fraction) -> LassoWord:
+    """The run's word with positions 0..H-1 as prefix and position H as a one-letter loop of shift δt.
+
+    Horizon-indexed runs stay at one WTS state from step H on, so their words are equal to this
+    form; the equality is checked on every position of the run's own lasso (twice round its loop).
+    """
+    canon = LassoWord(tuple((k * dt, word.letter(k)) for k in range(horizon)), ((horizon * dt, word.letter(horizon)),), dt)
+    n = len(word.prefix) + 2 * len(word.loop)
+    if any(word.letter(j) != canon.letter(j) or word.time(j) != canon.time(j) for j in range(max(n, horizon + 2))):
+        raise InternalCheckError("planner: the run's word does not settle at step H")
+    return canon
+
+
+def _cells_of(run: Run, agent: int | None, horizon: int) -> list[int]:
+    """l_i(0..H) from a horizon-indexed run (states (k, cell) or (k, joint))."""
+    out: list[int] = []
+    for k, s in run.states:
+        if k == len(out):
+            out.append(int(s if agent is None else s[agent]))
+    if len(out) != horizon + 1:
+        raise InternalCheckError(f"planner: run covers {len(out)} steps, expected {horizon + 1}")
+    return out
+
+
+def _path(ind: IndividualProduct, rng: random.Random | None, H: int) -> list[int]:
+    """Good states for steps 0..H (first choices if `rng` is None, else random ones)."""
+    return ind.sample_walk(rng, until=lambda c: ind.product.wts_state(c)[0] >= H)
+
+
+def _complete(ind: IndividualProduct, path: list[int]) -> tuple[Run, int]:
+    return ind.run(*ind.complete(path)), 0
+
+
+def _second(state) -> int:
+    return int(state[1])

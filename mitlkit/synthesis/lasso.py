@@ -1,0 +1,232 @@
+"""Lasso plans over the time-invariant product WTS T_p: the agents' lassos, Steps 3 and 3b.
+
+An `AgentLasso` is agent i's accepting lasso in one of its Büchi WTSs (codes at positions 0..P−1,
+the last stepping back to `loop_start`). A joint lasso is one `AgentLasso` per agent with the same
+loop start k0 and length c; `unify` brings individual lassos to that form by unrolling them
+(k0 = the largest prefix, c = the least common multiple of the cycle lengths). Unrolling keeps
+each lasso a lasso of its own product, so every automaton still accepts its agent's word; the
+joint lasso is a plan iff its cells are a run of T_p forever (`consistency.lasso_violations`:
+prefix, cycle and wrap-around).
+
+Step 3 (`select`) tries up to R_selec joint lassos made of individual ones (the first from first
+choices, then random walks through good states completed by the nearest accepting cycle). Step 3b
+(`replan`) replans agents one at a time against the others' fixed lasso (`FixedNeighboursLassoTS`).
+"""
+from __future__ import annotations
+
+import math
+import random
+from dataclasses import dataclass
+from typing import Callable, Hashable, Sequence
+
+import numpy as np
+
+from ..abstraction.abstraction import Abstraction
+from ..automata.tba import TimedBuchiAutomaton
+from ..logic.ast import Formula
+from ..systems.emptiness import build_run
+from ..systems.product import BuchiWTS
+from ..systems.run import Run, SearchStats
+from .consistency import Violation, lasso_violations
+from .individual import IndividualProduct
+
+
+@dataclass(frozen=True)
+class AgentLasso:
+    """Agent i's accepting lasso of product codes: positions 0..P−1, then back to `loop_start`."""
+
+    product: BuchiWTS
+    cell_of: Callable[[Hashable], int]
+    formula: Formula
+    codes: tuple[int, ...]
+    loop_start: int
+
+    def __post_init__(self) -> None:
+        if not 0 <= self.loop_start < len(self.codes):
+            raise ValueError(f"loop start {self.loop_start} outside the lasso's {len(self.codes)} positions")
+
+    @classmethod
+    def of(cls, ind: IndividualProduct, prefix: Sequence[int], cycle: Sequence[int]) -> "AgentLasso":
+        return cls(ind.product, ind.cell_of, ind.formula, tuple(prefix) + tuple(cycle), len(prefix))
+
+    @property
+    def cycle_length(self) -> int:
+        return len(self.codes) - self.loop_start
+
+    def cells(self) -> list[int]:
+        return [int(self.cell_of(self.product.wts_state(c))) for c in self.codes]
+
+    def unrolled(self, start: int, length: int) -> "AgentLasso":
+        """The same infinite run listed with loop start `start` and cycle length `length`."""
+        if start < self.loop_start or length % self.cycle_length:
+            raise ValueError(f"cannot list a lasso ({self.loop_start}, {self.cycle_length}) as ({start}, {length})")
+        m, c = self.loop_start, self.cycle_length
+        codes = tuple(self.codes[j if j < m else m + (j - m) % c] for j in range(start + length))
+        return AgentLasso(self.product, self.cell_of, self.formula, codes, start)
+
+    def run(self) -> Run:
+        """The `Run` of this lasso, re-checked against the automaton and φ_i (`build_run`)."""
+        stats = SearchStats(0, 0, (), 0.0, "lasso", True)
+        return build_run(self.product, self.codes[:self.loop_start], self.codes[self.loop_start:], stats,
+                         formulas=[self.formula])
+
+
+def unify(lassos: Sequence[AgentLasso], max_positions: int | None) -> list[AgentLasso] | None:
+    """The lassos unrolled to a common loop start and length, or None beyond `max_positions`."""
+    k0 = max(x.loop_start for x in lassos)
+    c = math.lcm(*(x.cycle_length for x in lassos))
+    if max_positions is not None and k0 + c > max_positions:
+        return None
+    return [x.unrolled(k0, c) for x in lassos]
+
+
+def joint_cells(lassos: Sequence[AgentLasso]) -> list[list[int]]:
+    return [x.cells() for x in lassos]
+
+
+# -- Step 3: selection --------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Selection:
+    """Step 3's outcome: attempts made, and the joint lasso with the fewest invalid moves (or None)."""
+
+    attempts: int
+    best: tuple[list[Violation], list[AgentLasso]] | None
+
+    @property
+    def consistent(self) -> bool:
+        return self.best is not None and not self.best[0]
+
+
+def select(ab: Abstraction, individual: Sequence[IndividualProduct], R: int, seed: int,
+           max_positions: int | None) -> Selection:
+    """Up to `R` joint lassos made of individual accepting lassos, the first consistent one wins."""
+    rng = random.Random(seed)
+    tried: set[tuple] = set()
+    best = None
+    attempts = 0
+    for r in range(R):
+        lassos = []
+        for ind in individual:
+            walk = ind.sample_walk(None if r == 0 else rng, steps=0 if r == 0 else rng.randrange(0, 2 * r + 2))
+            lassos.append(AgentLasso.of(ind, *ind.complete(walk)))
+        joint = unify(lassos, max_positions)
+        if joint is None:
+            continue
+        key = tuple(x.codes for x in joint)
+        if key in tried:
+            continue
+        tried.add(key)
+        attempts += 1
+        bad = lasso_violations(ab, joint_cells(joint), joint[0].loop_start)
+        if best is None or len(bad) < len(best[0]):
+            best = (bad, joint)
+        if not bad:
+            break
+    return Selection(attempts, best)
+
+
+# -- Step 3b: replanning against the others' fixed lasso -------------------------------------------------
+class FixedNeighboursLassoTS:
+    """Agent i's moves along the others' fixed joint lasso (positions 0..P−1, back to `loop_start`).
+
+    States (p, cell): at position p agent i is at `cell`; it moves to (next(p), t) for t in
+    `successors_under(i, cell, neighbours' cells at p)`, provided (p, cell) keeps valid every
+    neighbour move at p that was valid with agent i's old cell and, in "joint" well-posedness mode,
+    the joint input-bound check at p. Its lassos go round the others' cycle a whole number of times.
+    """
+
+    def __init__(self, ab: Abstraction, i: int, cells: Sequence[Sequence[int]], loop_start: int):
+        self.ab = ab
+        self.agent = i
+        self.cells = [list(c) for c in cells]
+        self.P = len(self.cells[0])
+        self.loop_start = loop_start
+        self.dt = ab.dt
+        self.name = f"T_{ab.scenario.agents[i].name}|neighbours fixed"
+        self._valid_before = [{j: self._move_ok(j, p, self.cells) for j in ab.neighbours(i)} for p in range(self.P)]
+
+    def next(self, p: int) -> int:
+        return p + 1 if p + 1 < self.P else self.loop_start
+
+    def _move_ok(self, j: int, p: int, cells) -> bool:
+        nbrs = [cells[m][p] for m in self.ab.neighbours(j)]
+        return cells[j][self.next(p)] in self.ab.successors_under(j, cells[j][p], nbrs)
+
+    def initial_states(self):
+        return ((0, self.ab.initial_cell(self.agent)),)
+
+    def label(self, state) -> frozenset[str]:
+        return self.ab.label(self.agent, state[1])
+
+    def admissible(self, p: int, cell: int) -> bool:
+        ab, i = self.ab, self.agent
+        column = [self.cells[j][p] if j != i else cell for j in range(ab.N)]
+        for j, ok in self._valid_before[p].items():
+            if ok:
+                nbrs = [column[m] for m in ab.neighbours(j)]
+                if self.cells[j][self.next(p)] not in ab.successors_under(j, self.cells[j][p], nbrs):
+                    return False
+        return not (ab.well_posedness == "joint" and np.any(ab.joint_input_bound_margins(column) < 0))
+
+    def successors(self, state):
+        p, cell = state
+        if not self.admissible(p, cell):
+            return ()
+        nbrs = tuple(self.cells[j][p] for j in self.ab.neighbours(self.agent))
+        q = self.next(p)
+        return tuple(((cell, *nbrs), (q, t), self.dt) for t in self.ab.successors_under(self.agent, cell, nbrs))
+
+    def weights(self):
+        return (self.dt,)
+
+
+@dataclass(frozen=True)
+class Replanning:
+    """Step 3b's outcome: the joint lasso reached, its remaining invalid moves, work done."""
+
+    lassos: list[AgentLasso]
+    bad: list[Violation]
+    replans: int
+    states: int
+    transitions: int
+
+
+def replan(ab: Abstraction, automata: Sequence[TimedBuchiAutomaton], formulas: Sequence[Formula],
+           start: tuple[list[Violation], list[AgentLasso]], max_states: int | None,
+           max_positions: int | None) -> Replanning:
+    """From `start`, replan agents with invalid moves (most first) against the others' fixed lasso
+    until the joint lasso is consistent or a round brings no progress."""
+    bad, lassos = start
+    replans = states = transitions = 0
+    for _ in range(2 * ab.N):
+        if not bad:
+            break
+        progressed = False
+        order = sorted({v.agent for v in bad}, key=lambda a: -sum(v.agent == a for v in bad))
+        for i in order:
+            cells = joint_cells(lassos)
+            k0 = lassos[0].loop_start
+            if not any(v.agent == i for v in lasso_violations(ab, cells, k0)):
+                continue
+            ind = IndividualProduct(FixedNeighboursLassoTS(ab, i, cells, k0), automata[i], formulas[i],
+                                    cell_of=_second, max_states=max_states)
+            replans += 1
+            states += ind.states
+            transitions += ind.transitions
+            if not ind.has_run:
+                continue
+            mine = AgentLasso.of(ind, *ind.complete(ind.sample_walk(None, steps=0)))
+            if max_positions is not None and len(mine.codes) > max_positions:
+                continue
+            lassos = [mine if j == i else x.unrolled(mine.loop_start, mine.cycle_length) for j, x in enumerate(lassos)]
+            progressed = True
+        new_bad = lasso_violations(ab, joint_cells(lassos), lassos[0].loop_start)
+        if not progressed or len({(v.agent, v.reason) for v in new_bad}) > len({(v.agent, v.reason) for v in bad}):
+            bad = new_bad
+            break
+        bad = new_bad
+    return Replanning(lassos, bad, replans, states, transitions)
+
+
+def _second(state) -> int:
+    return int(state[1])

@@ -1,0 +1,173 @@
+"""Step 4 for lasso plans: an accepting lasso of T_p ⊗ A_1 ⊗ … ⊗ A_N, searched on the fly, pruned.
+
+A state of the product is (l, (q_i, ν_i)_i); it is represented by the tuple of its agents' parts
+(l_i, q_i, ν_i), each a state of agent i's cover Büchi WTS `CoverAgentTS ⊗ A_i` of Step 2. A
+joint step picks for every agent a successor of its part whose target cell is in
+`successors_under(i, l_i, l_J)` for the neighbours' *actual* cells (and, in "joint" well-posedness
+mode, only from configurations passing the joint input-bound check): exactly a transition of T_p
+together with every automaton's step, because agent i's cover WTS has every move agent i makes in
+T_p and A_i reads the same letter with the same delay in both. Acceptance is generalized Büchi,
+one set per acceptance set of each A_i.
+
+Pruning: a state whose agent-i part is not *good* in the cover product (no accepting lasso from
+there) has no accepting continuation in the joint product either (the projection of an accepting
+joint lasso is an accepting run of the cover product), so it is never entered: the search is
+complete for the accepting lassos of T_p ⊗ A_1 ⊗ … ⊗ A_N. It is Couvreur's on-the-fly SCC search
+(`mitlkit.systems.emptiness`), stopping at the first accepting SCC; each agent's successors are
+tried nearest-to-acceptance first. With `depth = K` the search is restricted to joint states
+within K steps of the initial one (a bounded verdict).
+"""
+from __future__ import annotations
+
+import itertools
+import math
+import time
+from collections import deque
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from ..abstraction.abstraction import Abstraction
+from ..errors import SearchBudgetExceeded
+from ..systems.emptiness import _Counter, _scc_search, accepting_cycle
+from .individual import IndividualProduct
+from .lasso import AgentLasso
+
+Joint = tuple  # one code per agent
+
+
+class _Choices:
+    """The joint successors as a lazy cartesian product (sized: the search counts transitions)."""
+
+    __slots__ = ("options", "n")
+
+    def __init__(self, options: Sequence[Sequence[int]]):
+        self.options = options
+        self.n = math.prod(len(o) for o in options)
+
+    def __len__(self) -> int:
+        return self.n
+
+    def __iter__(self):
+        return itertools.product(*self.options)
+
+
+@dataclass(frozen=True)
+class JointSearch:
+    """Step 4's outcome: the joint lasso (one `AgentLasso` per agent) or None, and the work done."""
+
+    lassos: list[AgentLasso] | None
+    states: int
+    transitions: int
+    seconds: float
+    complete: bool  # None is a proof within the searched region
+
+
+class JointProduct:
+    """T_p ⊗ A_1 ⊗ … ⊗ A_N over tuples of good cover-product states (module docstring)."""
+
+    def __init__(self, ab: Abstraction, individual: Sequence[IndividualProduct]):
+        self.ab = ab
+        self.individual = list(individual)
+        self.nbrs = [ab.neighbours(i) for i in range(ab.N)]
+        self.joint_mode = ab.well_posedness == "joint"
+        self.offsets = []
+        bit = 0
+        for ind in self.individual:
+            self.offsets.append(bit)
+            bit += ind.product.full_mask.bit_length()
+        self.full = (1 << bit) - 1
+        self._options: dict[Joint, list[list[int]] | None] = {}
+
+    def initial(self) -> list[Joint]:
+        starts = [sorted((c for c in ind.initial if c in ind.good), key=ind.distance) for ind in self.individual]
+        return list(itertools.product(*starts))
+
+    def options(self, js: Joint) -> list[list[int]] | None:
+        """Per agent, its good successors that are T_p moves from `js` (None: no joint successor)."""
+        got = self._options.get(js, False)
+        if got is not False:
+            return got
+        inds = self.individual
+        cells = [ind.cell(c) for ind, c in zip(inds, js)]
+        out: list[list[int]] | None = []
+        if self.joint_mode and np.any(self.ab.joint_input_bound_margins(cells) < 0):
+            out = None
+        else:
+            for i, (ind, c) in enumerate(zip(inds, js)):
+                allowed = set(self.ab.successors_under(i, cells[i], [cells[j] for j in self.nbrs[i]]))
+                opts = sorted((t for t in ind.good_successors(c) if ind.cell(t) in allowed), key=ind.distance)
+                if not opts:
+                    out = None
+                    break
+                out.append(opts)
+        self._options[js] = out
+        return out
+
+    def successors(self, js: Joint) -> _Choices | tuple:
+        opts = self.options(js)
+        return () if opts is None else _Choices(opts)
+
+    def mask(self, js: Joint) -> int:
+        m = 0
+        for ind, c, off in zip(self.individual, js, self.offsets):
+            m |= ind.product.acceptance_mask(c) << off
+        return m
+
+    def successors_within(self, js: Joint, region: set) -> list[Joint]:
+        """The successors of `js` that lie in `region` (per-agent filtering first)."""
+        opts = self.options(js)
+        if opts is None:
+            return []
+        parts = [set(s[i] for s in region) for i in range(len(js))]
+        return [t for t in itertools.product(*([o for o in opt if o in parts[i]] for i, opt in enumerate(opts)))
+                if t in region]
+
+
+def joint_search(ab: Abstraction, individual: Sequence[IndividualProduct], max_states: int | None = None,
+                 depth: int | None = None, progress: bool = False) -> JointSearch:
+    """An accepting lasso of the pruned joint product, or None (module docstring).
+
+    Raises:
+        SearchBudgetExceeded: more than `max_states` joint states.
+    """
+    t0 = time.perf_counter()
+    jp = JointProduct(ab, individual)
+    initial = jp.initial()
+    succ = jp.successors
+    if depth is not None:
+        region = _within(jp, initial, depth, max_states)
+        succ = lambda js: [t for t in jp.successors(js) if t in region]  # noqa: E731
+    cnt = _Counter("first", max_states, progress, "Step 4: joint lasso search")
+    found = _scc_search(initial, succ, jp.mask, jp.full, cnt, True, "Step 4: the joint product T_p ⊗ A_1 ⊗ … ⊗ A_N")
+    stats = cnt.freeze(found is None)
+    if found is None:
+        return JointSearch(None, stats.states, stats.transitions, time.perf_counter() - t0, True)
+    path, scc = found
+    cycle = accepting_cycle(path[-1], scc.__contains__, lambda js: [(t, 1) for t in jp.successors_within(js, scc)],
+                            jp.mask, jp.full, False)
+    states = path[:-1] + cycle
+    m = len(path) - 1
+    lassos = [AgentLasso(ind.product, ind.cell_of, ind.formula, tuple(js[i] for js in states), m)
+              for i, ind in enumerate(individual)]
+    return JointSearch(lassos, stats.states, stats.transitions, time.perf_counter() - t0, True)
+
+
+def _within(jp: JointProduct, initial: Sequence[Joint], depth: int, max_states: int | None) -> set:
+    """The joint states within `depth` steps of the initial ones (breadth-first)."""
+    seen = set(initial)
+    frontier = deque((s, 0) for s in initial)
+    while frontier:
+        js, d = frontier.popleft()
+        if d == depth:
+            continue
+        for t in jp.successors(js):
+            if t not in seen:
+                seen.add(t)
+                if max_states is not None and len(seen) > max_states:
+                    raise SearchBudgetExceeded(f"Step 4: more than {max_states} joint states within {depth} steps "
+                                               "(raise --max-states); no verdict", {"states": len(seen)},
+                                               limit=max_states)
+                frontier.append((t, d + 1))
+    return seen
