@@ -34,6 +34,13 @@ def add_parser(sub) -> None:
     p.add_argument("--to", action="append", choices=sorted(EXPORT_FORMATS), default=None,
                    help="also export the product network (repeatable)")
     p.add_argument("--max-states", type=int, metavar="N", help="state budget of every search (no verdict beyond it)")
+    p.add_argument("--mode", choices=("auto", "lasso", "horizon"), default="auto",
+                   help="lasso: plans that are lassos of the product WTS (every move, the wrap-around included, "
+                        "a real transition); horizon: the paper's procedure within the scenario's horizon; "
+                        "auto (default): horizon, then lasso when that finds no plan")
+    p.add_argument("--horizon", type=int, metavar="K",
+                   help="lasso mode: search only lassos within K steps of the start (prefix + cycle <= K; "
+                        "a 'no plan' is then bounded); horizon mode: H instead of the scenario's horizon")
     p.add_argument("--seed", type=int, default=0, help="seed of Step 3's random selections (default 0)")
     p.add_argument("--simulate", action="store_true", help="lift the plan to feedback laws and simulate it")
     p.add_argument("--plot", metavar="FILE", help="with --simulate: draw the simulation (.png or .svg)")
@@ -58,6 +65,8 @@ def _scenario(path: str | None):
 def run(args: argparse.Namespace) -> int:
     if args.max_states is not None and args.max_states < 1:
         raise InputError("--max-states", f"must be a positive integer, got {args.max_states}")
+    if args.horizon is not None and args.horizon < 1:
+        raise InputError("--horizon", f"must be a positive integer, got {args.horizon}")
     if args.plot and not args.simulate:
         raise InputError("--plot", "needs --simulate")
     if args.plot and Path(args.plot).suffix.lower() not in (".png", ".svg"):
@@ -76,7 +85,8 @@ def run(args: argparse.Namespace) -> int:
     from ..synthesis.planner import plan as make_plan
 
     progress = not args.no_progress and sys.stderr.isatty()
-    result = make_plan(scenario, max_states=args.max_states, progress=progress, seed=args.seed)
+    result = make_plan(scenario, mode=args.mode, horizon=args.horizon, max_states=args.max_states, progress=progress,
+                       seed=args.seed)
     texts = {"plan.json": json.dumps(result.to_json(), indent=2, ensure_ascii=False) + "\n"}
     summary = result.summary()
     code = 0 if result.found else 1

@@ -3,10 +3,12 @@
 `reachable_cover(ab)` is the least family of cell sets (R_1, …, R_N) with l_i(0) ∈ R_i and
 Post_i(l_i, (l_i, l_J)) ⊆ R_i for every l_i ∈ R_i and every l_j ∈ R_j (j ∈ N(i)): by induction on
 the steps of a run, every joint configuration reachable in the product WTS T_p has l_i ∈ R_i for
-every i, so R_i over-approximates where agent i can ever be. It is computed as a fixpoint; each
-round asks, per agent and own cell, for the successors over *all* neighbour configurations drawn
-from the sets at once, from the Minkowski sum of the neighbours' centre sets (the ball centre
-c_i + δt Σ_j (c_j − c_i) is linear in the centres), never from an enumeration of configurations.
+every i, so R_i over-approximates where agent i can ever be. The ball centre c_i + δt Σ_j (c_j − c_i)
+is linear in the centres, so the successors over *all* neighbour configurations drawn from sets
+come from the Minkowski sum of the neighbours' centre sets, never from an enumeration of
+configurations. The fixpoint rounds use its interval hull (cheap, an over-approximation, so the sets
+may be larger than the least family); one final round computes each cell's successors from the
+sum itself (`cover_successors`), which stay inside the sets.
 
 `CoverAgentTS(ab, i, cover)` is agent i's WTS over the cells of R_i (no step index): cell → t for
 every t in the cover of that cell, weight δt. Every move of agent i in a run of T_p is one of its
@@ -90,11 +92,8 @@ def cover_successors(ab: Abstraction, i: int, own, neighbour_sets,
                                    "bound the search with --horizon K, or use --mode horizon",
                                    {"cells": len(own), "neighbour_sums": m}, limit=max_centres)
     ids, counts = ab.cells.cells_meeting_balls(P.reshape(-1, n), radius)
-    rows = np.repeat(np.arange(len(counts)) // m, counts)
-    out: dict[int, tuple[int, ...]] = {}
-    for k, cell in enumerate(own):
-        out[cell] = tuple(int(t) for t in np.unique(ids[rows == k]))
-    return out
+    bounds = np.concatenate(([0], np.cumsum(counts.reshape(len(own), m).sum(axis=1))))  # ids grouped by own cell
+    return {cell: tuple(np.unique(ids[bounds[k]:bounds[k + 1]]).tolist()) for k, cell in enumerate(own)}
 
 
 def reachable_cover(ab: Abstraction, steps: int | None = None, max_centres: int = MAX_CENTRES) -> ReachableCover:
@@ -111,23 +110,45 @@ def reachable_cover(ab: Abstraction, steps: int | None = None, max_centres: int 
     N = ab.N
     R = [{ab.initial_cell(i)} for i in range(N)]
     rounds = 0
-    while True:
+    grown = True
+    while grown and (steps is None or rounds < steps):  # rounds of the cheap interval-hull cover
         rounds += 1
-        succ = [cover_successors(ab, i, R[i], [R[j] for j in ab.neighbours(i)], max_centres) for i in range(N)]
-        grown = False
-        for i in range(N):
-            new = set().union(*succ[i].values()) - R[i]
-            if new:
-                grown = True
-                if steps is None or rounds <= steps:
-                    R[i] |= new
-        if not grown:
-            break
-        if steps is not None and rounds > steps:
-            succ = [{c: tuple(t for t in ts if t in R[i]) for c, ts in succ[i].items()} for i in range(N)]
-            break
-    return ReachableCover(tuple(tuple(sorted(r)) for r in R), tuple(succ), rounds, time.perf_counter() - t0,
-                          steps is not None and grown)
+        hull = [hull_cover(ab, i, R[i], [R[j] for j in ab.neighbours(i)]) for i in range(N)]
+        grown = any(not h <= r for h, r in zip(hull, R))
+        R = [r | h for r, h in zip(R, hull)]
+    # one exact round over the (over-approximated) sets: per cell its successors, closed in R
+    succ = [cover_successors(ab, i, R[i], [R[j] for j in ab.neighbours(i)], max_centres) for i in range(N)]
+    cut = False
+    for i in range(N):
+        if any(not set(t) <= R[i] for t in succ[i].values()):
+            if steps is None:  # pragma: no cover - the hull contains the exact successors
+                raise ValueError("the interval-hull cover missed an exact successor")
+            cut = True
+            succ[i] = {c: tuple(t for t in ts if t in R[i]) for c, ts in succ[i].items()}
+    return ReachableCover(tuple(tuple(sorted(r)) for r in R), tuple(succ), rounds, time.perf_counter() - t0, cut)
+
+
+def hull_cover(ab: Abstraction, i: int, own, neighbour_sets) -> set[int]:
+    """Every cell agent i may move to from a cell of `own` with neighbour j anywhere in
+    `neighbour_sets[j]`, over-approximated by the interval hull: per own cell the ball centres lie
+    in the box (1 − δt N_i) c_i + δt Σ_j hull(C_j), and every cell within the ball radius of that
+    box is kept (a superset of the exact successors)."""
+    cells = ab.cells
+    C = cells.centres
+    dt = float(ab.dt)
+    lo = np.zeros(C.shape[1])
+    hi = np.zeros(C.shape[1])
+    for s in neighbour_sets:
+        cs = C[np.asarray(sorted(s), dtype=np.int64)]
+        lo, hi = lo + dt * cs.min(axis=0), hi + dt * cs.max(axis=0)
+    base = (1 - dt * len(neighbour_sets)) * C[np.asarray(sorted(own), dtype=np.int64)]    # (own, n)
+    blo, bhi = base + lo, base + hi
+    r = ab.ball_radius * (1 + 1e-9) + 1e-12
+    out: set[int] = set()
+    for a, b in zip(blo, bhi):
+        gap = np.maximum(np.maximum(cells.lower - b, a - cells.upper), 0.0)
+        out.update(np.flatnonzero(np.sum(gap * gap, axis=1) < r * r).tolist())
+    return out
 
 
 class CoverAgentTS:

@@ -14,7 +14,8 @@ there) has no accepting continuation in the joint product either (the projection
 joint lasso is an accepting run of the cover product), so it is never entered: the search is
 complete for the accepting lassos of T_p ⊗ A_1 ⊗ … ⊗ A_N. It is Couvreur's on-the-fly SCC search
 (`mitlkit.systems.emptiness`), stopping at the first accepting SCC; each agent's successors are
-tried nearest-to-acceptance first. With `depth = K` the search is restricted to joint states
+tried nearest-to-acceptance first, staying in its cell first among equals (so that agents with
+nothing left to do hold still and cycles close early). With `depth = K` the search is restricted to joint states
 within K steps of the initial one (a bounded verdict).
 """
 from __future__ import annotations
@@ -97,7 +98,9 @@ class JointProduct:
         else:
             for i, (ind, c) in enumerate(zip(inds, js)):
                 allowed = set(self.ab.successors_under(i, cells[i], [cells[j] for j in self.nbrs[i]]))
-                opts = sorted((t for t in ind.good_successors(c) if ind.cell(t) in allowed), key=ind.distance)
+                here = cells[i]
+                opts = sorted((t for t in ind.good_successors(c) if ind.cell(t) in allowed),
+                              key=lambda t, ind=ind, here=here: (ind.distance(t), ind.cell(t) != here))
                 if not opts:
                     out = None
                     break

@@ -13,8 +13,9 @@
 
 Two modes (docs/synthesis.md): "lasso" searches the time-invariant T_p for an accepting lasso whose
 every move, the wrap-around included, is a transition (`lasso_steps`); "horizon" is the paper's
-horizon-bounded procedure with the horizon closure after step H (`horizon_steps`). "auto" plans in
-"horizon" mode and, when that finds no plan, in "lasso" mode. Every plan is re-checked before it
+horizon-bounded procedure with the horizon closure after step H (`horizon_steps`). "auto" plans
+scenarios whose formulas are all bounded (every interval finite, the paper's fragment) in "horizon"
+mode and, when that finds no plan, in "lasso" mode; any other scenario in "lasso" mode. Every plan is re-checked before it
 is returned: consistency of its lasso and each agent's word against φ_i (reference semantics).
 """
 from __future__ import annotations
@@ -25,6 +26,7 @@ from dataclasses import dataclass, field, replace
 from ..abstraction.abstraction import Abstraction
 from ..automata.tba import TimedBuchiAutomaton
 from ..errors import InputError, SearchBudgetExceeded
+from ..logic.ast import Formula
 from ..scenario import Scenario
 from .automata import agent_automaton
 from .result import Loop, Plan, StepReport
@@ -104,18 +106,27 @@ def plan(scenario: Scenario, *, mode: str = "auto", horizon: int | None = None, 
                    time.perf_counter() - t0 + (ab.build_seconds if abstraction is None else 0.0), reachable)
     ctx.automata = step1_automata(ctx)
     options = dict(replan=replan, decentralized=decentralized)
-    if mode == "lasso":
+    if mode == "lasso" or (mode == "auto" and not all(bounded(a.formula) for a in scenario.agents)):
         return lasso_steps.plan_lasso(ctx, horizon, **options)
     result = horizon_steps.plan_horizon(ctx, H, centralized=centralized, **options)
     if mode == "horizon" or result.found:
         return result
     ctx.steps.append(StepReport("-", "horizon mode", outcome=f"no plan within the horizon ({result.reason}); "
                                 "searching lasso plans over the product WTS"))
-    lasso = lasso_steps.plan_lasso(ctx, horizon, **options)
+    try:
+        lasso = lasso_steps.plan_lasso(ctx, horizon, **options)
+    except SearchBudgetExceeded as e:  # the horizon verdict stands; the lasso search gave none
+        return replace(result, reason=f"{result.reason}; the lasso search gave no verdict ({e})")
     if lasso.found:
         return lasso
     return replace(lasso, reason=f"{result.reason}; and in lasso mode: {lasso.reason}",
                    unmet_alone=lasso.unmet_alone or result.unmet_alone)
+
+
+def bounded(formula: Formula) -> bool:
+    """Whether every temporal operator of `formula` has a bounded interval: its truth is then decided
+    by a finite prefix of the word (the paper's `F[a,b] p` fragment)."""
+    return all(i.bounded for i in formula.intervals())
 
 
 def step1_automata(ctx: Planning) -> tuple[TimedBuchiAutomaton, ...]:
