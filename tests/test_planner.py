@@ -312,3 +312,163 @@ def test_plan_from_json_reads_no_plan():
     assert not p.found and p.reason == "no run" and p.loop is None
     with pytest.raises(mitlkit.errors.InputError, match="plan: found: the plan file records that no plan exists"):
         Plan.from_json({"scenario": "s", "found": False, "dt": "1/10"}, ncell=3)
+
+
+# -- lasso plans over the time-invariant product WTS --------------------------------------------------
+def check_lasso_plan(sc, p: Plan) -> None:
+    """A lasso plan, re-checked independently: every move of the prefix and of the cycle, and the
+    wrap-around from the last position back to loop.start, is a transition of T_p (geometry); each
+    agent's lasso word lists its cells' services at kδt with shift c·δt; A_i accepts it and the
+    reference semantics says φ_i holds."""
+    assert p.found, p.reason
+    assert p.loop.kind == "wts-cycle" and p.mode == "lasso"
+    ab, automata = p.source
+    k0, c = p.loop.start, p.loop.length
+    cells = [list(a.cells) for a in p.agents]
+    assert all(len(x) == k0 + c for x in cells)
+    assert [x[0] for x in cells] == list(ab.initial_configuration())
+    assert independent_violations(ab, [x + [x[k0]] for x in cells]) == []  # the wrap-around included
+    for i, a in enumerate(p.agents):
+        word = LassoWord.from_json(p.to_json()["agents"][i]["word"])
+        assert (len(word.prefix), len(word.loop), word.shift) == (k0, c, c * sc.dt)
+        for k in range(k0 + 2 * c):  # twice round the cycle: positions repeat the listed ones
+            centre = ab.cells.centres[cells[i][p.loop.canonical(k)]]
+            expected = {r.name for r in sc.regions if r.name in sc.agents[i].services and r.contains(centre)}
+            assert word.time(k) == k * sc.dt and word.letter(k) == frozenset(expected)
+        assert evaluate(parse(sc.agents[i].formula_text), word)
+        assert accepts(automata[i], word)
+
+
+def recurrence_dict() -> dict:
+    """Issue 11's first example: tiny with a1 alternating between p and s, each within 0.6 s."""
+    d = tiny_dict()
+    d["horizon"] = 12
+    d["agents"][0]["services"] = ["p", "s"]
+    d["agents"][0]["formula"] = "G F[0,0.6] p && G F[0,0.6] s"
+    d["services"]["s"] = {"lower": [0.5, 0.5], "upper": [1.0, 1.0]}
+    return d
+
+
+def test_recurrence_spec_plans_as_a_lasso():
+    sc = scenario_from_dict(recurrence_dict(), source="tiny-recurrence.toml")
+    assert not plan(sc, mode="horizon", horizon=6).found  # the horizon closure can never alternate
+    p = plan(sc)
+    check_lasso_plan(sc, p)
+    assert {"p", "s"} <= set().union(*(p.agents[0].word.letter(k) for k in range(p.loop.start, p.loop.positions)))
+    # decentralized steps skipped: Step 4 alone finds one too
+    check_lasso_plan(sc, plan(sc, mode="lasso", decentralized=False))
+
+
+def test_patrol_example_plans_a_lasso():
+    sc = load_scenario(EXAMPLES / "patrol.toml")
+    p = plan(sc)
+    check_lasso_plan(sc, p)
+    assert p.produced_by in ("selection", "replanning", "centralized") and len(sc.agents) >= 3
+
+
+def test_lasso_mode_on_a_bounded_formula(tiny):
+    """tiny's F[a,b] formulas as lassos: the agents settle on a real cycle of T_p."""
+    check_lasso_plan(tiny, plan(tiny, mode="lasso"))
+
+
+def test_impossible_recurrence_is_an_exact_no_plan_naming_the_agent():
+    """a1 must visit a region in a far corner again and again: it cannot even reach it (the
+    reachable cover is complete), so the verdict is exact and names a1."""
+    d = recurrence_dict()
+    d["services"]["s"] = {"lower": [3.5, 3.5], "upper": [4.0, 4.0]}
+    sc = scenario_from_dict(d, source="far.toml")
+    p = plan(sc)
+    assert not p.found and p.unmet_alone == ("a1",) and p.mode == "lasso"
+    assert "agent a1's formula" in p.reason and "cannot be met even alone" in p.reason
+    assert "bounded" not in p.reason and "ever reach" in p.reason
+    bounded = plan(sc, horizon=8)
+    assert not bounded.found and "bounded by --horizon" in bounded.reason
+
+
+def small_dict(formulas: list[str], regions: dict, well_posedness: str = "joint") -> dict:
+    """Two or three agents on a path graph in a 2 x 2 workspace (a few dozen cells); agent k's
+    formula names regions as {p}, {q}, ...: each agent gets its own copy (services are disjoint)."""
+    agents = [{"name": f"a{k + 1}", "position": pos, "services": sorted(f"{r}{k + 1}" for r in regions),
+               "formula": f.format(**{r: f"{r}{k + 1}" for r in regions})}
+              for k, (f, pos) in enumerate(zip(formulas, ([0.6, 0.6], [1.1, 0.7], [1.4, 1.3])))]
+    services = {f"{r}{k + 1}": {"lower": lo, "upper": hi} for k in range(len(agents)) for r, (lo, hi) in regions.items()}
+    return {"name": "small", "dimension": 2, "v_max": 8.0, "lambda": 0.15, "d_max": 0.5, "dt": 0.1, "horizon": 3,
+            "well_posedness": well_posedness, "workspace": {"lower": [0.0, 0.0], "upper": [2.0, 2.0]},
+            "agents": agents, "services": services,
+            "graph": {"edges": [[f"a{k}", f"a{k + 1}"] for k in range(1, len(agents))]}}
+
+
+class _Tp:
+    """T_p with its weights listed (so the explicit product finds its time scale)."""
+
+    def __init__(self, ab):
+        self.wts = ab.product_wts()
+        self.dt = ab.dt
+
+    def initial_states(self):
+        return self.wts.initial_states()
+
+    def label(self, s):
+        return self.wts.label(s)
+
+    def successors(self, s):
+        return self.wts.successors(s)
+
+    def weights(self):
+        return (self.dt,)
+
+
+def explicit_lasso_exists(sc) -> bool:
+    """Whether the whole reachable T_p ⊗ A_1 ⊗ … ⊗ A_N (explored explicitly) has a non-trivial SCC
+    meeting every acceptance set of every automaton (networkx SCCs): an accepting lasso."""
+    import networkx as nx
+
+    from mitlkit.systems.product import BuchiWTS
+
+    ab = Abstraction(sc)
+    autos = [agent_automaton(a.formula, f"A{i}") for i, a in enumerate(sc.agents)]
+    prod = BuchiWTS(_Tp(ab), autos, [(lambda s, i=i: ab.label(i, s[i])) for i in range(sc.N)])
+    g = nx.DiGraph()
+    todo = list(prod.initial_codes())
+    seen = set(todo)
+    while todo:
+        c = todo.pop()
+        g.add_node(c)
+        for t in prod.successor_codes(c):
+            g.add_edge(c, t)
+            if t not in seen:
+                seen.add(t)
+                todo.append(t)
+    for comp in nx.strongly_connected_components(g):
+        if len(comp) == 1 and not g.has_edge(next(iter(comp)), next(iter(comp))):
+            continue
+        mask = 0
+        for c in comp:
+            mask |= prod.acceptance_mask(c)
+        if mask == prod.full_mask:
+            return True
+    return False
+
+
+SMALL_REGIONS = {"p": ([0.5, 0.5], [1.0, 1.0]), "q": ([1.0, 0.5], [1.5, 1.0]), "far": ([1.75, 1.75], [2.0, 2.0])}
+
+
+@pytest.mark.parametrize("formulas, found", [
+    (["G F[0,0.5] {p} && G F[0,0.5] {q}", "G !{far}"], True),
+    (["G F[0,0.3] {p} && G F[0,0.3] {q}", "G F[0,0.3] {q}"], True),
+    (["G ({p} -> F[0,0.3] {q})", "F[0.2,0.6] ({q} && F[0.1,0.4] {p})"], True),
+    (["G {p}", "G F[0,0.5] {q}"], True),
+    (["G F[0,0.4] {far}", "G F[0,0.4] {far}", "G !{p}"], False),   # far is out of reach
+    (["G F[0,0.2] {p} && G !{p}", "G !{far}"], False),             # unsatisfiable alone
+    (["G {p}", "F[0,0.5] {far}"], False),
+    (["G (F[0,0.3] {p} && F[0,0.3] {q})", "G !{p}", "G F[0,0.4] {q}"], False),  # only jointly impossible
+])
+def test_pruned_lasso_search_agrees_with_the_explicit_product(formulas, found):
+    sc = scenario_from_dict(small_dict(formulas, SMALL_REGIONS), source="small.toml")
+    exists = explicit_lasso_exists(sc)
+    assert exists == found  # the family keeps both verdicts (and a joint-only impossibility)
+    for decentralized in (True, False):
+        p = plan(sc, mode="lasso", decentralized=decentralized)
+        assert p.found == exists, (formulas, p.reason)
+        if p.found:
+            check_lasso_plan(sc, p)
