@@ -26,7 +26,9 @@ import time
 from collections import deque
 from typing import Callable, Hashable, Sequence
 
-import networkx as nx
+import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import connected_components
 
 from ..automata.tba import TimedBuchiAutomaton
 from ..errors import InternalCheckError, SearchBudgetExceeded
@@ -156,16 +158,23 @@ class IndividualProduct:
 
 
 def _accepting_sccs(succ: dict[int, tuple[int, ...]], mask, full: int) -> list[frozenset[int]]:
-    """The non-trivial SCCs of the explicit graph `succ` meeting every acceptance set (networkx)."""
-    g = nx.DiGraph()
-    g.add_nodes_from(succ)
-    g.add_edges_from((c, t) for c, out in succ.items() for t in out)
+    """The non-trivial SCCs of the explicit graph `succ` meeting every acceptance set (scipy's
+    strongly connected components over a CSR matrix of the graph)."""
+    codes = list(succ)
+    index = {c: k for k, c in enumerate(codes)}
+    n = len(codes)
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum([len(succ[c]) for c in codes], out=indptr[1:])
+    indices = np.fromiter((index[t] for c in codes for t in succ[c]), dtype=np.int64, count=int(indptr[-1]))
+    g = csr_matrix((np.ones(len(indices), dtype=np.int8), indices, indptr), shape=(n, n))
+    _, labels = connected_components(g, directed=True, connection="strong")
+    comps: dict[int, list[int]] = {}
+    for k, lab in enumerate(labels.tolist()):
+        comps.setdefault(lab, []).append(codes[k])
     out = []
-    for comp in nx.strongly_connected_components(g):
-        if len(comp) == 1:
-            (c,) = comp
-            if c not in succ[c]:
-                continue
+    for comp in comps.values():
+        if len(comp) == 1 and comp[0] not in succ[comp[0]]:
+            continue
         m = 0
         for c in comp:
             m |= mask(c)

@@ -23,12 +23,16 @@ import numpy as np
 
 from ..abstraction.abstraction import Abstraction
 from ..automata.tba import TimedBuchiAutomaton
+from ..errors import SearchBudgetExceeded
 from ..logic.ast import Formula
 from ..systems.emptiness import build_run
 from ..systems.product import BuchiWTS
 from ..systems.run import Run, SearchStats
 from .consistency import Violation, lasso_violations
 from .individual import IndividualProduct
+
+
+REPLAN_STATES = 50_000  # states of one replanning product before Step 3b gives up on that agent
 
 
 @dataclass(frozen=True)
@@ -198,6 +202,7 @@ def replan(ab: Abstraction, automata: Sequence[TimedBuchiAutomaton], formulas: S
     until the joint lasso is consistent or a round brings no progress."""
     bad, lassos = start
     replans = states = transitions = 0
+    budget = REPLAN_STATES if max_states is None else min(max_states, REPLAN_STATES)
     for _ in range(2 * ab.N):
         if not bad:
             break
@@ -208,8 +213,13 @@ def replan(ab: Abstraction, automata: Sequence[TimedBuchiAutomaton], formulas: S
             k0 = lassos[0].loop_start
             if not any(v.agent == i for v in lasso_violations(ab, cells, k0)):
                 continue
-            ind = IndividualProduct(FixedNeighboursLassoTS(ab, i, cells, k0), automata[i], formulas[i],
-                                    cell_of=_second, max_states=max_states)
+            try:
+                ind = IndividualProduct(FixedNeighboursLassoTS(ab, i, cells, k0), automata[i], formulas[i],
+                                        cell_of=_second, max_states=budget)
+            except SearchBudgetExceeded as e:  # a heuristic step: give up on this agent, Step 4 is complete
+                replans += 1
+                states += e.stats.states
+                continue
             replans += 1
             states += ind.states
             transitions += ind.transitions

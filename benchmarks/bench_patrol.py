@@ -1,0 +1,101 @@
+"""Lasso planning of a patrol family: N agents on a path graph, each patrolling two regions forever.
+
+    python3 benchmarks/bench_patrol.py [--agents 3 4 6 8] [--max-states N] [--json FILE]
+
+Agent k starts at (0.6 k + 0.4, 0.8) and must visit a_k = [0.6 k + 0.2, 0.6 k + 0.6] × [0.2, 0.5]
+and b_k = [0.6 k + 0.2, 0.6 k + 0.6] × [1.1, 1.4] again and again, each within T:
+`G F[0,T] a_k && G F[0,T] b_k`; every other agent (k odd) also keeps out of its right-hand
+neighbour's lane, `G !c_k` with c_k = [0.6 k + 0.6, 0.6 k + 0.8] × [0, 1.6] on its way when the coupling
+pulls it right. The coupling (consensus on the path graph) pulls neighbours together; with
+λ·v_max·δt = 0.2 against a drift of about 0.06 per step each agent can hold its column, so a plan
+exists for every N. Per N: the step that produced the plan, joint states the lasso search
+stored (Step 4; 0 when a decentralized step succeeded), individual product states (Step 2), the
+cycle length, seconds and peak resident memory (each N runs in a fresh process). Goals on a
+2-core machine: N = 4 ≤ 10 s, N = 8 ≤ 60 s.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing as mp
+import os
+import platform
+import resource
+import sys
+import time
+
+T = "1.0"
+
+
+def patrol_dict(n: int) -> dict:
+    agents, services = [], {}
+    for k in range(n):
+        x = 0.6 * k
+        own = [f"a{k}", f"b{k}"]
+        formula = f"G F[0,{T}] a{k} && G F[0,{T}] b{k}"
+        services[f"a{k}"] = {"lower": [x + 0.2, 0.2], "upper": [x + 0.6, 0.5]}
+        services[f"b{k}"] = {"lower": [x + 0.2, 1.1], "upper": [x + 0.6, 1.4]}
+        if k % 2 and k + 1 < n:
+            own.append(f"c{k}")
+            formula += f" && G !c{k}"
+            services[f"c{k}"] = {"lower": [x + 0.6, 0.0], "upper": [x + 0.8, 1.6]}
+        agents.append({"name": f"r{k}", "position": [x + 0.4, 0.8], "services": own, "formula": formula})
+    return {"name": f"patrol{n}", "dimension": 2, "v_max": 8.0, "lambda": 0.25, "d_max": 0.4, "dt": 0.1,
+            "horizon": 10, "well_posedness": "joint",
+            "workspace": {"lower": [0.0, 0.0], "upper": [0.6 * n + 0.2, 1.6]},
+            "agents": agents, "services": services,
+            "graph": {"edges": [[f"r{k}", f"r{k + 1}"] for k in range(n - 1)]}}
+
+
+def run_case(n: int, max_states: int | None, queue) -> None:
+    from mitlkit.scenario import scenario_from_dict
+    from mitlkit.synthesis.planner import plan
+
+    t0 = time.perf_counter()
+    sc = scenario_from_dict(patrol_dict(n), source=f"patrol{n}")
+    p = plan(sc, mode="lasso", max_states=max_states)
+    seconds = time.perf_counter() - t0
+    steps = {s.step: s for s in p.steps}
+    queue.put({"N": n, "found": p.found, "produced_by": p.produced_by,
+               "joint_states": steps["4"].states if "4" in steps else 0,
+               "individual_states": steps["2"].states, "cycle": p.loop.length if p.found else None,
+               "seconds": round(seconds, 3),
+               "peak_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)})
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--agents", type=int, nargs="+", default=[3, 4, 6, 8])
+    ap.add_argument("--max-states", type=int, default=2_000_000)
+    ap.add_argument("--timeout", type=float, default=120.0, help="seconds per N before it is stopped (default 120)")
+    ap.add_argument("--json", metavar="FILE")
+    args = ap.parse_args(argv)
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+          f"load {os.getloadavg()[0]:.1f}")
+    print(f"{'N':>3} {'found':>5} {'produced by':>12} {'joint states':>12} {'Step 2 states':>13} {'cycle':>5} "
+          f"{'seconds':>8} {'peak MB':>8}")
+    rows = []
+    ctx = mp.get_context("spawn")
+    for n in args.agents:
+        q = ctx.Queue()
+        proc = ctx.Process(target=run_case, args=(n, args.max_states, q))
+        proc.start()
+        try:
+            row = q.get(timeout=args.timeout)
+        except Exception:  # queue.Empty: the case ran out of time
+            row = {"N": n, "found": None, "produced_by": f"> {args.timeout:g} s", "joint_states": "-",
+                   "individual_states": "-", "cycle": None, "seconds": float("nan"), "peak_mb": float("nan")}
+            proc.terminate()
+        proc.join()
+        rows.append(row)
+        print(f"{row['N']:>3} {str(row['found']):>5} {str(row['produced_by']):>12} {row['joint_states']:>12} "
+              f"{row['individual_states']:>13} {str(row['cycle']):>5} {row['seconds']:>8.2f} {row['peak_mb']:>8.1f}")
+        sys.stdout.flush()
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(rows, f, indent=2)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
