@@ -1,16 +1,22 @@
 """The `mitlkit` command line: one module per subcommand in `mitlkit.commands`.
 
-Exit codes: 0 success, 1 a property fails / no plan exists, 2 bad input (one line on stderr,
-naming the place; no traceback).
+Exit codes: 0 success, 1 a property fails / no plan exists, 2 bad input or an exhausted budget
+(one line on stderr naming the place, ending with the statistics of an exhausted budget;
+no traceback), 130 interrupted (Ctrl-C).
+
+Building the parser imports only the command modules' argument definitions; each command imports
+what it needs (lark, the compiler, numpy, ...) when it runs, so `mitlkit parse` stays fast.
 """
 from __future__ import annotations
 
 import argparse
 import sys
+from dataclasses import asdict, is_dataclass
 from importlib import import_module
+from typing import Any
 
 from . import __version__
-from .errors import MitlkitError, MitlSyntaxError
+from .errors import BudgetExceeded, MitlkitError, MitlSyntaxError
 
 # subcommand -> module in mitlkit.commands defining `add_parser(subparsers)` and `run(args) -> int`
 COMMANDS = ("parse", "eval", "check", "compile", "abstract", "plan", "simulate")
@@ -24,23 +30,51 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The argument parser: of every subcommand, or only of `command` (what `main` does when the
+    command line names one: the other commands' modules are not even imported)."""
     parser = _Parser(prog="mitlkit", description="MITL planning for coupled multi-agent systems")
     parser.add_argument("--version", action="version", version=f"mitlkit {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
-    for name in COMMANDS:
+    for name in COMMANDS if command not in COMMANDS else (command,):
         import_module(f"mitlkit.commands.{name}").add_parser(sub)
     return parser
 
 
+def _value(v: object) -> str:
+    if isinstance(v, int) and not isinstance(v, bool) and abs(v) >= 10**12:
+        return f"about 10^{len(str(abs(v))) - 1}"
+    return str(v)
+
+
+def _statistics(e: BudgetExceeded) -> str:
+    """The second line of a budget error: its limit and the scalar statistics gathered until then."""
+    stats: Any = e.stats
+    if stats is not None and callable(getattr(stats, "to_json", None)):
+        stats = stats.to_json()
+    elif is_dataclass(stats) and not isinstance(stats, type):
+        stats = asdict(stats)
+    parts = [f"{e.budget} budget {_value(e.limit)}"] if e.limit is not None else []
+    if isinstance(stats, dict):
+        parts += [f"{k} {_value(v)}" for k, v in stats.items()
+                  if isinstance(v, (int, float, str)) and not isinstance(v, bool)]
+    elif stats is not None:
+        parts.append(str(stats))
+    return "statistics: " + ", ".join(parts) if parts else ""
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
     try:
+        args = build_parser(argv[0] if argv else None).parse_args(argv)
         return int(args.run(args))
     except MitlSyntaxError as e:
         sys.stderr.write(f"mitlkit: error: {e.one_line()}\n  {e.source_line()}\n  {' ' * (e.column - 1)}^\n")
+        return 2
+    except BudgetExceeded as e:
+        stats = _statistics(e)
+        sys.stderr.write(f"mitlkit: error: {e}" + (f"; {stats}\n" if stats else "\n"))
         return 2
     except MitlkitError as e:
         sys.stderr.write(f"mitlkit: error: {e}\n")

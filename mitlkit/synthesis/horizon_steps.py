@@ -137,9 +137,10 @@ def step3b(ctx: Planning, individual: Sequence[IndividualProduct], best: Best, H
             if not any(v.agent == i for v in violations(ab, cells, H)):
                 continue
             product = BuchiWTS(FixedNeighboursTS(ab, i, cells, H), ctx.automata[i])
-            run = search(product, strategy="first", max_states=ctx.max_states, formulas=[ctx.scenario.agents[i].formula])
-            nstates += product.last_stats.states
-            ntrans += product.last_stats.transitions
+            found = search(product, strategy="first", max_states=ctx.max_states, formulas=[ctx.scenario.agents[i].formula])
+            run = found.run
+            nstates += found.stats.states
+            ntrans += found.stats.transitions
             replans += 1
             if run is not None:
                 cells[i] = _cells_of(run, None, H)
@@ -174,9 +175,10 @@ def step4(ctx: Planning, individual: Sequence[IndividualProduct], H: int, centra
         product = BuchiWTS(HorizonTS(ab.product_wts(), H, ab.dt, "T_p"), list(ctx.automata),
                            [(lambda st, i=i: ab.label(i, st[1][i])) for i in range(ab.N)],
                            name="T_p⊗" + "⊗".join(t.name for t in ctx.automata))
-        run = search(product, strategy="first", max_states=ctx.max_states, progress=ctx.progress,
-                     formulas=[a.formula for a in ctx.scenario.agents])
-        nstates, ntrans = product.last_stats.states, product.last_stats.transitions
+        found = search(product, strategy="first", max_states=ctx.max_states, progress=ctx.progress,
+                       formulas=[a.formula for a in ctx.scenario.agents])
+        run = found.run
+        nstates, ntrans = found.stats.states, found.stats.transitions
         runs = None if run is None else [(run, i) for i in range(ab.N)]
     ctx.steps.append(StepReport("4", title, nstates, ntrans, time.perf_counter() - ts,
                                 "accepting run found" if runs else "no accepting run within the horizon",

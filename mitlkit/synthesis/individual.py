@@ -26,14 +26,12 @@ import time
 from collections import deque
 from typing import Callable, Hashable, Sequence
 
-import numpy as np
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import connected_components
 
 from ..automata.tba import TimedBuchiAutomaton
 from ..errors import InternalCheckError, SearchBudgetExceeded
 from ..logic.ast import Formula
-from ..systems.emptiness import accepting_cycle, build_run, shortest_path
+from ..graphs import accepting_components, accepting_cycle, closure, shortest_path
+from ..systems.emptiness import build_run
 from ..systems.product import BuchiWTS
 from ..systems.run import Run, SearchStats
 
@@ -76,9 +74,18 @@ class IndividualProduct:
                                                    SearchStats(len(seen), transitions), limit=max_states)
                     queue.append(t)
         self.transitions = transitions
-        self.members: list[frozenset[int]] = _accepting_sccs(self.succ, p.acceptance_mask, p.full_mask)
+        order = list(self.succ)
+        index = {c: k for k, c in enumerate(order)}
+        adj = [[index[t] for t in self.succ[c]] for c in order]
+        mask = p.acceptance_mask
+        self.members: list[frozenset[int]] = [frozenset(order[v] for v in comp)
+                                              for comp in accepting_components(adj, lambda v: mask(order[v]), p.full_mask)]
         self.component: dict[int, int] = {c: n for n, comp in enumerate(self.members) for c in comp}
-        self.good: frozenset[int] = frozenset(_reaching(self.component, self.succ))
+        self._pred: dict[int, list[int]] = {}
+        for c, out in self.succ.items():
+            for t in out:
+                self._pred.setdefault(t, []).append(c)
+        self.good: frozenset[int] = frozenset(closure(self.component, lambda c: self._pred.get(c, ())))
         self._distance: dict[int, int] | None = None
         self.seconds = time.perf_counter() - t0
 
@@ -105,10 +112,7 @@ class IndividualProduct:
     def distance(self, code: int) -> int:
         """Steps from `code` to the nearest state of an accepting SCC (a search-order heuristic)."""
         if self._distance is None:
-            pred: dict[int, list[int]] = {}
-            for c, out in self.succ.items():
-                for t in out:
-                    pred.setdefault(t, []).append(c)
+            pred = self._pred
             dist = {c: 0 for c in self.component}
             queue = deque(dist)
             while queue:
@@ -156,44 +160,3 @@ class IndividualProduct:
     def _wsucc(self, c: int) -> list[tuple[int, int]]:
         return [(t, 1) for t in self.succ[c]]
 
-
-def _accepting_sccs(succ: dict[int, tuple[int, ...]], mask, full: int) -> list[frozenset[int]]:
-    """The non-trivial SCCs of the explicit graph `succ` meeting every acceptance set (scipy's
-    strongly connected components over a CSR matrix of the graph)."""
-    codes = list(succ)
-    index = {c: k for k, c in enumerate(codes)}
-    n = len(codes)
-    indptr = np.zeros(n + 1, dtype=np.int64)
-    np.cumsum([len(succ[c]) for c in codes], out=indptr[1:])
-    indices = np.fromiter((index[t] for c in codes for t in succ[c]), dtype=np.int64, count=int(indptr[-1]))
-    g = csr_matrix((np.ones(len(indices), dtype=np.int8), indices, indptr), shape=(n, n))
-    _, labels = connected_components(g, directed=True, connection="strong")
-    comps: dict[int, list[int]] = {}
-    for k, lab in enumerate(labels.tolist()):
-        comps.setdefault(lab, []).append(codes[k])
-    out = []
-    for comp in comps.values():
-        if len(comp) == 1 and comp[0] not in succ[comp[0]]:
-            continue
-        m = 0
-        for c in comp:
-            m |= mask(c)
-        if m == full:
-            out.append(frozenset(comp))
-    return out
-
-
-def _reaching(targets, succ: dict[int, tuple[int, ...]]) -> set[int]:
-    """Every state of `succ` from which some state of `targets` is reachable (backward closure)."""
-    pred: dict[int, list[int]] = {}
-    for c, out in succ.items():
-        for t in out:
-            pred.setdefault(t, []).append(c)
-    seen = set(targets)
-    stack = list(seen)
-    while stack:
-        for c in pred.get(stack.pop(), ()):
-            if c not in seen:
-                seen.add(c)
-                stack.append(c)
-    return seen

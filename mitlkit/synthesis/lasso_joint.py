@@ -13,7 +13,7 @@ Pruning: a state whose agent-i part is not *good* in the cover product (no accep
 there) has no accepting continuation in the joint product either (the projection of an accepting
 joint lasso is an accepting run of the cover product), so it is never entered: the search is
 complete for the accepting lassos of T_p ⊗ A_1 ⊗ … ⊗ A_N. It is Couvreur's on-the-fly SCC search
-(`mitlkit.systems.emptiness`), stopping at the first accepting SCC; each agent's successors are
+(`mitlkit.graphs.couvreur_search`), stopping at the first accepting SCC; each agent's successors are
 tried nearest-to-acceptance first, staying in its cell first among equals (so that agents with
 nothing left to do hold still and cycles close early). With `depth = K` the search is restricted to joint states
 within K steps of the initial one (a bounded verdict).
@@ -30,8 +30,9 @@ from typing import Sequence
 import numpy as np
 
 from ..abstraction.abstraction import Abstraction
+from ..budget import MemoryBudget
 from ..errors import SearchBudgetExceeded
-from ..systems.emptiness import _Counter, _scc_search, accepting_cycle
+from ..graphs import accepting_cycle, couvreur_search
 from .individual import IndividualProduct
 from .lasso import AgentLasso
 
@@ -142,19 +143,36 @@ def joint_search(ab: Abstraction, individual: Sequence[IndividualProduct], max_s
     if depth is not None:
         region = _within(jp, initial, depth, max_states)
         succ = lambda js: [t for t in jp.successors(js) if t in region]  # noqa: E731
-    cnt = _Counter("first", max_states, progress, "Step 4: joint lasso search")
-    found = _scc_search(initial, succ, jp.mask, jp.full, cnt, True, "Step 4: the joint product T_p ⊗ A_1 ⊗ … ⊗ A_N")
-    stats = cnt.freeze(found is None)
-    if found is None:
-        return JointSearch(None, stats.states, stats.transitions, time.perf_counter() - t0, True)
-    path, scc = found
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(desc="Step 4: joint lasso search", unit="states", leave=False, mininterval=0.5)
+    memory = MemoryBudget.default()
+
+    def tick(found) -> None:
+        memory.check("Step 4: the joint product T_p ⊗ A_1 ⊗ … ⊗ A_N", found.counts())
+        if bar is not None:
+            bar.update(found.states - bar.n)
+
+    try:
+        found = couvreur_search(initial, succ, jp.mask, jp.full, stop_first=True, max_states=max_states, on_progress=tick)
+    except SearchBudgetExceeded as e:
+        raise SearchBudgetExceeded(f"Step 4: more than {max_states} joint product states (raise --max-states); "
+                                   "no verdict", e.stats, limit=max_states) from None
+    finally:
+        if bar is not None:
+            bar.close()
+    if found.path is None:
+        return JointSearch(None, found.states, found.transitions, time.perf_counter() - t0, True)
+    path, scc = found.path, found.scc
     cycle = accepting_cycle(path[-1], scc.__contains__, lambda js: [(t, 1) for t in jp.successors_within(js, scc)],
                             jp.mask, jp.full, False)
     states = path[:-1] + cycle
     m = len(path) - 1
     lassos = [AgentLasso(ind.product, ind.cell_of, ind.formula, tuple(js[i] for js in states), m)
               for i, ind in enumerate(individual)]
-    return JointSearch(lassos, stats.states, stats.transitions, time.perf_counter() - t0, True)
+    return JointSearch(lassos, found.states, found.transitions, time.perf_counter() - t0, True)
 
 
 def _within(jp: JointProduct, initial: Sequence[Joint], depth: int, max_states: int | None) -> set:

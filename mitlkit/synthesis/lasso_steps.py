@@ -64,7 +64,7 @@ def step2(ctx: Planning, K: int | None) -> tuple[ReachableCover, list[Individual
         sum(x.transitions for x in individual), time.perf_counter() - ts,
         "accepting lassos for every agent" if not alone else f"no accepting lasso for {', '.join(alone)}",
         {"states_per_agent": {n: x.states for n, x in zip(ctx.names, individual)},
-         "reachable_cells": dict(zip(ctx.names, cover.sizes)), "cover_rounds": cover.rounds,
+         "reachable_cells": dict(zip(ctx.names, cover.sizes)), "cover_steps": cover.rounds,
          "cover_seconds": round(cover.seconds, 6), "cover_bounded": cover.bounded}))
     return cover, individual, alone
 

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field, replace
 
 from ..abstraction.abstraction import Abstraction
 from ..automata.tba import TimedBuchiAutomaton
-from ..errors import InputError, SearchBudgetExceeded
+from ..errors import ArgumentError, SearchBudgetExceeded
 from ..logic.ast import Formula
 from ..scenario import Scenario
 from .automata import agent_automaton
@@ -79,7 +79,7 @@ def plan(scenario: Scenario, *, mode: str = "auto", horizon: int | None = None, 
     "pruned" or "product" (`BuchiWTS(T_p, [A_1..A_N])` and the emptiness search).
 
     Raises:
-        InputError: an unknown mode or engine, a negative horizon.
+        ArgumentError: an unknown mode or engine, a horizon or budget below 1.
         SearchBudgetExceeded: a search needed more than `max_states` states.
 
     Examples:
@@ -91,13 +91,13 @@ def plan(scenario: Scenario, *, mode: str = "auto", horizon: int | None = None, 
     from . import horizon_steps, lasso_steps
 
     if mode not in MODES:
-        raise InputError("mode", f"unknown planning mode {mode!r} (one of {', '.join(MODES)})")
+        raise ArgumentError("mode", f"unknown planning mode {mode!r} (one of {', '.join(MODES)})")
     if centralized not in ("pruned", "product"):
-        raise InputError("centralized", f"unknown centralized engine {centralized!r} (pruned | product)")
+        raise ArgumentError("centralized", f"unknown engine {centralized!r} (pruned | product)")
     if horizon is not None and (isinstance(horizon, bool) or not isinstance(horizon, int) or horizon < 1):
-        raise InputError("horizon", f"expected a positive number of steps, got {horizon!r}")
+        raise ArgumentError("horizon", f"expected a positive number of steps, got {horizon!r}")
     if max_states is not None and max_states < 1:
-        raise InputError("max_states", f"must be a positive integer, got {max_states}")
+        raise ArgumentError("max_states", f"must be a positive integer, got {max_states}")
     t0 = time.perf_counter()
     ab = abstraction if abstraction is not None else Abstraction(scenario)
     H = horizon if horizon is not None and mode == "horizon" else scenario.horizon

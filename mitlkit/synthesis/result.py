@@ -15,7 +15,9 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any, Mapping, Sequence
 
+from ..datafiles import check_keys
 from ..errors import InputError, MitlSyntaxError
+from ..logic.numbers import fraction_text
 from ..logic.words import LassoWord, fraction_to_json, to_fraction
 
 PRODUCERS = {
@@ -302,14 +304,14 @@ class Plan:
         """A human summary: verdict, producing step, per-agent prefix and cycle, per-step statistics."""
         if self.mode == "lasso":
             bound = "unbounded" if self.horizon is None else f"prefix + cycle ≤ {self.horizon} steps"
-            lines = [f"scenario {self.scenario}: lasso plans over the product WTS ({bound}), δt = {_num(self.dt)}"]
+            lines = [f"scenario {self.scenario}: lasso plans over the product WTS ({bound}), δt = {fraction_text(self.dt)}"]
         else:
-            lines = [f"scenario {self.scenario}: horizon {self.horizon} steps of δt = {_num(self.dt)}"]
+            lines = [f"scenario {self.scenario}: horizon {self.horizon} steps of δt = {fraction_text(self.dt)}"]
         if self.found:
             lp = self.loop
             lines.append(f"plan found by {PRODUCERS[self.produced_by]}")
             lines.append(f"lasso: prefix of {lp.start} steps, cycle of {_count(lp.length, 'step')} "
-                         f"(period {_num(lp.period(self.dt))}), {lp.kind}: {LOOP_KINDS[lp.kind]}")
+                         f"(period {fraction_text(lp.period(self.dt))}), {lp.kind}: {LOOP_KINDS[lp.kind]}")
             for a in self.agents:
                 verdict = "holds" if a.holds else "VIOLATED"
                 extra = "" if a.continuation_independent else " (depends on the letters after the horizon)"
@@ -345,7 +347,7 @@ def _read_plan(obj: Any) -> Plan:
     if not dt > 0:
         raise InputError("dt", f"expected a positive step, got {d['dt']!r}")
     produced_by = d.get("produced_by")
-    if produced_by is not None and produced_by not in PRODUCERS:
+    if produced_by is not None and _typed(produced_by, str, "produced_by") not in PRODUCERS:
         raise InputError("produced_by", f"unknown step {produced_by!r} (one of {', '.join(PRODUCERS)})")
     reason = d.get("reason")
     if reason is not None:
@@ -354,7 +356,7 @@ def _read_plan(obj: Any) -> Plan:
     loop = None
     if d.get("loop") is not None:
         ld = _table(d["loop"], "loop", _LOOP_KEYS, required=("kind", "start", "length", "period"))
-        if ld["kind"] not in LOOP_KINDS:
+        if _typed(ld["kind"], str, "loop.kind") not in LOOP_KINDS:
             raise InputError("loop.kind", f"unknown loop kind {ld['kind']!r} (one of {', '.join(LOOP_KINDS)})")
         loop = Loop(ld["kind"], _int(ld["start"], "loop.start", 0), _int(ld["length"], "loop.length", 1))
         period = to_fraction(ld["period"], "loop.period")
@@ -460,10 +462,7 @@ def _table(obj: Any, where: str, keys: set[str] | None, required: Sequence[str] 
     if not isinstance(obj, Mapping):
         raise InputError(where, f"expected an object, got {type(obj).__name__}")
     if keys is not None:
-        unknown = sorted(set(obj) - keys)
-        if unknown:
-            prefix = "" if where == "plan" else f"{where}."
-            raise InputError(f"{prefix}{unknown[0]}", f"unknown key (allowed: {', '.join(sorted(keys))})")
+        check_keys(obj, keys, "" if where == "plan" else where)
     for k in required:
         if k not in obj:
             raise InputError(k if where == "plan" else f"{where}.{k}", "missing")
@@ -507,9 +506,6 @@ def _seconds(obj: Any, where: str) -> float:
 def _text(q: Fraction) -> int | str:
     return fraction_to_json(Fraction(q))
 
-
-def _num(q: Fraction) -> str:
-    return str(q.numerator) if q.denominator == 1 else f"{q.numerator}/{q.denominator}"
 
 
 def _count(k: int, noun: str) -> str:

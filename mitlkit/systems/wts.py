@@ -9,19 +9,42 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any, Hashable, Iterable, Protocol, runtime_checkable
 
-from ..datafiles import read_data
-from ..errors import InputError
+from ..datafiles import check_keys, read_data
+from ..errors import InputError, InternalCheckError
 from ..logic.words import fraction_to_json, to_fraction
 
 
 _WTS_KEYS = ("name", "kind", "states", "initial", "ap", "labels", "transitions")
 _TRANSITION_KEYS = ("source", "target", "weight", "action")
+_TRANSITION_KEYSET = frozenset(_TRANSITION_KEYS)
 
 
-def _no_unknown_keys(obj: dict, allowed: tuple[str, ...], where: str) -> None:
-    for key in obj:
-        if key not in allowed:
-            raise InputError(f"{where}.{key}", f"unknown key (allowed: {', '.join(allowed)})")
+def _refuse_transition(t: Any, where: str) -> None:
+    """Raise the error of a transition entry that is not {source, target, weight[, action]}."""
+    if not isinstance(t, dict):
+        raise InputError(where, "expected an object {source, target, weight[, action]}")
+    check_keys(t, _TRANSITION_KEYS, where)
+    for key in ("source", "target", "weight"):
+        if key not in t:
+            raise InputError(f"{where}.{key}", "missing")
+    for key in ("source", "target"):
+        if not isinstance(t[key], str):
+            raise InputError(f"{where}.{key}", f"expected a state name, got {t[key]!r:.40}")
+    raise InternalCheckError(f"{where}: transition entry refused for no reason")  # pragma: no cover
+
+
+def _names(value: Any, where: str, what: str) -> list[str]:
+    """A list of distinct, non-empty names (states or propositions) read from a document."""
+    if not isinstance(value, list) or not all(isinstance(x, str) for x in value):
+        raise InputError(where, f"expected a list of {what} names")
+    seen: set[str] = set()
+    for k, x in enumerate(value):
+        if not x:
+            raise InputError(f"{where}[{k}]", f"an empty {what} name")
+        if x in seen:
+            raise InputError(f"{where}[{k}]", f"duplicate {what} {x!r}")
+        seen.add(x)
+    return value
 
 
 @runtime_checkable
@@ -45,7 +68,8 @@ class Transition:
     action: str | None = None
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "weight", Fraction(self.weight))
+        if type(self.weight) is not Fraction:
+            object.__setattr__(self, "weight", Fraction(self.weight))
 
 
 @dataclass(frozen=True)
@@ -65,7 +89,11 @@ class WTS:
         object.__setattr__(self, "ap", frozenset(self.ap))
         labels = dict(self.labels)
         object.__setattr__(self, "labels", tuple(sorted((s, frozenset(labels.get(s, ()))) for s in self.states)))
-        object.__setattr__(self, "transitions", tuple(self.transitions))
+        # → is a relation: a transition listed twice is one transition (files listing one twice are refused)
+        transitions = tuple(self.transitions)
+        keys = {(t.source, t.target, t.weight.numerator, t.weight.denominator, t.action) for t in transitions}
+        object.__setattr__(self, "transitions", transitions if len(keys) == len(transitions)
+                           else tuple(dict.fromkeys(transitions)))
         self._validate(set(labels))
 
     def _validate(self, labelled: set[str]) -> None:
@@ -159,43 +187,41 @@ class WTS:
             raise InputError(where, "expected an object with states, initial, ap, labels, transitions")
         if obj.get("kind", "wts") != "wts":
             raise InputError(f"{where}.kind", f"expected 'wts' (a weighted transition system), got {obj['kind']!r}")
-        _no_unknown_keys(obj, _WTS_KEYS, where)
-        for key in ("states", "initial", "transitions"):
+        check_keys(obj, _WTS_KEYS, where)
+        for key in ("states", "initial", "labels", "transitions"):
             if key not in obj:
-                raise InputError(f"{where}.{key}", "missing")
-        states = obj["states"]
-        if not isinstance(states, list) or not all(isinstance(s, str) for s in states):
-            raise InputError(f"{where}.states", "expected a list of state names")
-        initial = obj["initial"]
-        if not isinstance(initial, list) or not all(isinstance(s, str) for s in initial):
-            raise InputError(f"{where}.initial", "expected a list of state names")
-        labels = obj.get("labels", {})
+                hint = " (use {} when no state is labelled)" if key == "labels" else ""
+                raise InputError(f"{where}.{key}", f"missing{hint}")
+        states = _names(obj["states"], f"{where}.states", "state")
+        initial = _names(obj["initial"], f"{where}.initial", "state")
+        labels = obj["labels"]
         if not isinstance(labels, dict):
             raise InputError(f"{where}.labels", "expected an object {state: [propositions]}")
         for s, props in labels.items():
-            if not isinstance(props, list) or not all(isinstance(p, str) for p in props):
-                raise InputError(f"{where}.labels.{s}", "expected a list of proposition names")
+            _names(props, f"{where}.labels.{s}", "proposition")
         ap = obj.get("ap")
-        if ap is None:
+        if ap is None:  # optional: the propositions that label some state
             ap = sorted({p for props in labels.values() for p in props})
-        if not isinstance(ap, list) or not all(isinstance(p, str) for p in ap):
-            raise InputError(f"{where}.ap", "expected a list of proposition names")
+        _names(ap, f"{where}.ap", "proposition")
         raw = obj["transitions"]
         if not isinstance(raw, list):
             raise InputError(f"{where}.transitions", "expected a list of transitions")
         transitions = []
+        seen: dict[tuple, int] = {}  # (source, target, weight as integers, action) -> index
         for k, t in enumerate(raw):
-            w = f"{where}.transitions[{k}]"
-            if not isinstance(t, dict):
-                raise InputError(w, "expected an object {source, target, weight[, action]}")
-            _no_unknown_keys(t, _TRANSITION_KEYS, w)
-            for key in ("source", "target", "weight"):
-                if key not in t:
-                    raise InputError(f"{w}.{key}", "missing")
+            if not (isinstance(t, dict) and t.keys() <= _TRANSITION_KEYSET and isinstance(t.get("source"), str)
+                    and isinstance(t.get("target"), str) and "weight" in t):
+                _refuse_transition(t, f"{where}.transitions[{k}]")
+            weight = t["weight"]
+            weight = Fraction(weight) if type(weight) is int else to_fraction(weight, f"{where}.transitions[{k}].weight")
             action = t.get("action")
             if action is not None and not isinstance(action, str):
                 action = json.dumps(action)
-            transitions.append(Transition(str(t["source"]), str(t["target"]), to_fraction(t["weight"], f"{w}.weight"), action))
+            key = (t["source"], t["target"], weight.numerator, weight.denominator, action)
+            if key in seen:
+                raise InputError(f"{where}.transitions[{k}]", f"duplicate transition (same as transitions[{seen[key]}])")
+            seen[key] = k
+            transitions.append(Transition(t["source"], t["target"], weight, action))
         name = obj.get("name", "T")
         try:
             return cls(tuple(states), frozenset(initial), frozenset(ap),
