@@ -363,6 +363,10 @@ def test_patrol_example_plans_a_lasso():
     p = plan(sc)
     check_lasso_plan(sc, p)
     assert p.produced_by in ("selection", "replanning", "centralized") and len(sc.agents) >= 3
+    from mitlkit.control.simulate import simulate_plan
+
+    report = simulate_plan(sc, p, periods=3, abstraction=p.source[0])  # the prefix and 3 periods of the cycle
+    assert report.ok, report.summary()
 
 
 def test_lasso_mode_on_a_bounded_formula(tiny):
