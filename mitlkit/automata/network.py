@@ -35,7 +35,7 @@ from ..logic.ast import FALSE, TRUE, Formula, Next, Temporal, Until
 from .compile.bounds import merge
 from .compile.build import build
 from .compile.effort import Effort
-from .compile.normal import conjuncts, maximal_temporal, prepare, size
+from .compile.normal import conjuncts, maximal_temporal, prepare, sizes
 from .compile.product import Raw
 from .compile.reduce import ReducibleAutomaton
 from .compile.sizes import check_groups, raised_once
@@ -156,9 +156,13 @@ def compile_network(formula: Formula | str, *, name: str = "N",
     scale = nnf.denominator_lcm()
     sk = Skeletons()
     temporal = [g for g in nnf.subformulas() if isinstance(g, Temporal)]
-    sizes = {g: size(g) for g in temporal}
-    texts = {g: str(g) for g in temporal}
-    temporal.sort(key=lambda g: (-sizes[g], texts[g]))  # parents first
+    size = sizes(nnf)
+    texts = {}
+    for g in temporal:  # printing every subformula is quadratic on deep chains: within the budget
+        texts[g] = str(g)
+        effort.tick()
+    head = (str(formula), str(nnf))
+    temporal.sort(key=lambda g: (-size[g], texts[g]))  # parents first
     once = raised_once(temporal)
     parts = conjuncts(nnf)
     unsat = FALSE in parts
@@ -193,10 +197,11 @@ def compile_network(formula: Formula | str, *, name: str = "N",
         autos.append(TimedBuchiAutomaton(("q0",), frozenset({"q0"}), (), (), ap, (frozenset(),), (), "False",
                                          (("formula", str(formula)), ("component", "false: accepts nothing"))))
     elif pos0:
-        autos.append(_position_zero(pos0, sk, bits, formula, nnf, all_ap, effort, scale))
+        autos.append(_position_zero(pos0, sk, bits, formula, nnf, all_ap, effort, scale, head))
     for g in temporal:
         auto, roles = _explore_component(comps[g], g in pre, bits, sk, effort, texts[g])
-        autos.append(build(auto, formula, nnf, roles, names[g], scale, ap=all_ap, clock_prefix=f"{names[g]}_"))
+        autos.append(build(auto, formula, nnf, roles, names[g], scale, ap=all_ap, clock_prefix=f"{names[g]}_",
+                           texts=head))
     owner = tuple((bits[g], names[g]) for g in temporal if g in bits)
     return Network(formula, nnf, tuple(autos), tuple((bits[g], texts[g]) for g in temporal if g in bits),
                    owner, ap, name)
@@ -207,7 +212,8 @@ def _guard(term: Term, bits: dict[Formula, str]) -> tuple[frozenset, frozenset]:
 
 
 def _position_zero(pos0: tuple[Formula, ...], sk: Skeletons, bits: dict[Formula, str], formula: Formula,
-                   nnf: Formula, ap: frozenset[str], effort: Effort, scale: int) -> TimedBuchiAutomaton:
+                   nnf: Formula, ap: frozenset[str], effort: Effort, scale: int,
+                   head: tuple[str, str]) -> TimedBuchiAutomaton:
     """`P0`: reads position 0 through a DNF term of the non-temporal conjuncts, then anything."""
     edges = []
     for term in sk.all(pos0):
@@ -216,7 +222,7 @@ def _position_zero(pos0: tuple[Formula, ...], sk: Skeletons, bits: dict[Formula,
     edges.append(Raw(1, 1, EMPTY, EMPTY, (), EMPTY))
     auto = ReducibleAutomaton(2, edges, {0}, [], {0: "position 0: " + " && ".join(map(str, pos0)), 1: "done"})
     auto.reduce(effort)
-    return build(auto, formula, nnf, {}, "P0", scale, ap=ap)
+    return build(auto, formula, nnf, {}, "P0", scale, ap=ap, texts=head)
 
 
 def _explore_component(comp: Component, pre: bool, bits: dict[Formula, str], sk: Skeletons, effort: Effort,

@@ -62,7 +62,7 @@ def add_parser(sub) -> None:
     p.add_argument("--max-locations", type=_positive_int, default=None, metavar="N",
                    help="flat TBA: stop with exit 2 beyond N explored locations (default 200000)")
     p.add_argument("--max-seconds", type=_positive_float, default=DEFAULT_SECONDS, metavar="S",
-                   help=f"flat TBA: stop with exit 2 after S seconds (default {DEFAULT_SECONDS:g})")
+                   help=f"stop with exit 2 after S seconds (default {DEFAULT_SECONDS:g})")
     p.add_argument("--non-zeno", action="store_true",
                    help="with --to tchecker: accepted; a TBA's TChecker export always has the time-divergence "
                         "gadget")
@@ -112,7 +112,7 @@ def run(args: argparse.Namespace) -> int:
         from ..exporters.components import export
 
         t0 = time.perf_counter()
-        net = compile_network(formula)
+        net = compile_network(formula, max_seconds=args.max_seconds)
         elapsed = time.perf_counter() - t0
         text = export(net, args.to)
         s = net.stats()

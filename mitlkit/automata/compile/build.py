@@ -17,7 +17,8 @@ __all__ = ["build", "clock_order"]
 
 
 def build(auto: ReducibleAutomaton, formula: Formula, nnf: Formula, roles: dict[str, str], name: str,
-           scale: int, *, ap: frozenset[str] | None = None, clock_prefix: str = "") -> TimedBuchiAutomaton:
+           scale: int, *, ap: frozenset[str] | None = None, clock_prefix: str = "",
+          texts: tuple[str, str] | None = None) -> TimedBuchiAutomaton:
     """The `TimedBuchiAutomaton` of the reduced `auto`, with the formula's rational constants.
 
     Locations are named q0, q1, ... in breadth-first order from the initial ones, clocks `c` (one
@@ -69,7 +70,8 @@ def build(auto: ReducibleAutomaton, formula: Formula, nnf: Formula, roles: dict[
     acceptance = [frozenset(loc_name[q] for q in a) for a in auto.acceptance]
     locations = tuple(loc_name[q] for q in order)
     acceptance = [a for a in acceptance if a != frozenset(locations)]
-    meta = [("formula", str(formula)), ("nnf", str(nnf)), ("construction", "compositional, docs/compiler.md")]
+    formula_text, nnf_text = texts if texts is not None else (str(formula), str(nnf))
+    meta = [("formula", formula_text), ("nnf", nnf_text), ("construction", "compositional, docs/compiler.md")]
     meta += [(f"clock {clock_name[c]}", roles.get(c, c)) for c in clocks_used]
     meta += [(f"location {loc_name[q]}", auto.names.get(q, "")) for q in order]
     if not locations:  # unsatisfiable: one location without edges accepts nothing

@@ -30,6 +30,10 @@ class Effort:
     _start: float = field(default_factory=time.perf_counter)
     _ticks: int = 0
 
+    def __post_init__(self) -> None:
+        if len(self.what) > 100:  # messages stay one readable line
+            self.what = self.what[:97] + "..."
+
     def tick(self, stats: dict | None = None) -> None:
         """Count one unit of work; check the clock every unit (cheap) and memory every `EVERY`."""
         self._ticks += 1

@@ -11,7 +11,7 @@ import functools
 from ...logic.ast import FALSE, TRUE, And, Atom, Const, Formula, Next, Not, Or, Release, Temporal, Until
 from ...logic.normal import simplify, simplify_boolean, to_nnf
 
-__all__ = ["prepare", "fold", "conjuncts", "maximal_temporal", "size"]
+__all__ = ["prepare", "fold", "conjuncts", "maximal_temporal", "size", "sizes"]
 
 
 def prepare(formula: Formula) -> Formula:
@@ -102,9 +102,14 @@ def maximal_temporal(f: Formula) -> set[Formula]:
     return out
 
 
+def sizes(f: Formula) -> dict[Formula, int]:
+    """The number of nodes, as a tree, of every subformula of `f` (one bottom-up pass)."""
+    out: dict[Formula, int] = {}
+    for g in f.subformulas():
+        out[g] = 1 + sum(out[c] for c in g.children())
+    return out
+
+
 def size(f: Formula) -> int:
     """The number of nodes of `f` as a tree (shared subformulas counted once per occurrence)."""
-    sizes: dict[Formula, int] = {}
-    for g in f.subformulas():
-        sizes[g] = 1 + sum(sizes[c] for c in g.children())
-    return sizes[f]
+    return sizes(f)[f]

@@ -16,7 +16,7 @@ from ...logic.ast import FALSE, TRUE, Formula, Next, Temporal, Until
 from ..components import Component, NextComponent, ReleaseComponent, UntilComponent
 from .bounds import Bounds, merge, merge_bounds, weaker
 from .effort import Effort
-from .normal import conjuncts, maximal_temporal, size
+from .normal import conjuncts, maximal_temporal, sizes
 from .sizes import check_groups, raised_once
 from .skeletons import EMPTY, TRUE_TERM, Skeletons, Term
 
@@ -116,9 +116,12 @@ class Product:
         self.effort = effort
         self.sk = Skeletons()
         temporal = [g for g in nnf.subformulas() if isinstance(g, Temporal)]
-        sizes = {g: size(g) for g in temporal}
-        self.texts = {g: str(g) for g in temporal}
-        temporal.sort(key=lambda g: (-sizes[g], self.texts[g]))
+        size = sizes(nnf)
+        self.texts = {}
+        for g in temporal:  # printing every subformula is quadratic on deep chains: within the budget
+            self.texts[g] = str(g)
+            effort.tick()
+        temporal.sort(key=lambda g: (-size[g], self.texts[g]))
         # clusters: temporal subformulas linked by "argument of" (union-find), parents first
         parent = {g: g for g in temporal}
 

@@ -31,7 +31,8 @@ TRUE_TERM = Term(EMPTY, EMPTY, EMPTY)
 
 def _minimal(terms: Iterable[Term]) -> tuple[Term, ...]:
     """Drop duplicate terms and terms that demand a superset of another term's demands."""
-    uniq = sorted(set(terms), key=lambda t: (len(t.pos) + len(t.neg) + len(t.raised), repr(t)))
+    uniq = sorted(set(terms), key=lambda t: (len(t.pos) + len(t.neg) + len(t.raised), sorted(t.pos), sorted(t.neg),
+                                             sorted(hash(g) for g in t.raised)))
     out: list[Term] = []
     for t in uniq:
         if not any(o.pos <= t.pos and o.neg <= t.neg and o.raised <= t.raised for o in out):
