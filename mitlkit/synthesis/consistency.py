@@ -65,11 +65,6 @@ def _invalid_moves(ab: Abstraction, cells: Sequence[Sequence[int]], moves: Seque
     return out
 
 
-def is_consistent(ab: Abstraction, cells: Sequence[Sequence[int]], horizon: int) -> bool:
-    """Whether the cell sequences are the projections of one run of T_p (Def. consistent_runs)."""
-    return not violations(ab, cells, horizon)
-
-
 def stays_put(ab: Abstraction, joint: Sequence[int]) -> bool:
     """Whether T_p has the self-loop l → l at joint configuration `joint` (every agent may stay)."""
     if ab.well_posedness == "joint" and np.any(ab.joint_input_bound_margins(list(joint)) < 0):

@@ -63,7 +63,6 @@ class JointSearch:
     states: int
     transitions: int
     seconds: float
-    complete: bool  # None is a proof within the searched region
 
 
 class JointProduct:
@@ -164,7 +163,7 @@ def joint_search(ab: Abstraction, individual: Sequence[IndividualProduct], max_s
         if bar is not None:
             bar.close()
     if found.path is None:
-        return JointSearch(None, found.states, found.transitions, time.perf_counter() - t0, True)
+        return JointSearch(None, found.states, found.transitions, time.perf_counter() - t0)
     path, scc = found.path, found.scc
     cycle = accepting_cycle(path[-1], scc.__contains__, lambda js: [(t, 1) for t in jp.successors_within(js, scc)],
                             jp.mask, jp.full, False)
@@ -172,7 +171,7 @@ def joint_search(ab: Abstraction, individual: Sequence[IndividualProduct], max_s
     m = len(path) - 1
     lassos = [AgentLasso(ind.product, ind.cell_of, ind.formula, tuple(js[i] for js in states), m)
               for i, ind in enumerate(individual)]
-    return JointSearch(lassos, found.states, found.transitions, time.perf_counter() - t0, True)
+    return JointSearch(lassos, found.states, found.transitions, time.perf_counter() - t0)
 
 
 def _within(jp: JointProduct, initial: Sequence[Joint], depth: int, max_states: int | None) -> set:
