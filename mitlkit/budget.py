@@ -75,7 +75,8 @@ class MemoryBudget:
         """A budget from `--max-memory` text: bytes, or a number with K, M, G or T (binary units).
 
         Raises:
-            InputError: the text is not a positive size.
+            InputError: the text is not a positive size, or is below what this process already uses
+                (such a budget could never be met, and small explorations would not even notice it).
         """
         m = _SIZE.match(text or "")
         if not m:
@@ -83,6 +84,9 @@ class MemoryBudget:
         value = int(float(m.group(1)) * _UNITS[m.group(2).upper()])
         if value <= 0:
             raise InputError("--max-memory", f"{text!r}: a memory budget must be positive")
+        used = resident_bytes()
+        if value <= used:
+            raise InputError("--max-memory", f"{text!r} is below the {_text(used)} this process already uses")
         return cls(value)
 
     def describe(self) -> str:

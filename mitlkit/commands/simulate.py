@@ -28,7 +28,8 @@ def add_parser(sub) -> None:
     p.add_argument("--periods", type=int, default=3, metavar="K",
                    help="periods of a cycle plan's cycle simulated after its prefix (default 3)")
     p.add_argument("--samples", type=int, default=0, metavar="K",
-                   help="also start from the corners of the initial cells and K random points in them")
+                   help="K > 0: also start from the 2^n corners of the initial cells and from K random points in them "
+                        "(default 0: only the scenario's initial positions)")
     p.add_argument("--seed", type=int, default=0, help="seed of the random initial points (default 0)")
     p.add_argument("--grid", type=int, default=20,
                    help="input-check points per step (default 20; start states × (grid + 1) <= 10^7)")
