@@ -26,11 +26,18 @@ def prepare(formula: Formula) -> Formula:
     return fold(to_nnf(simplify(formula)))
 
 
+#: `φ && !φ = false` is recognized for φ of at most this many nodes (the test prints the NNF of !φ:
+#: unbounded, it would make long conjunctions quadratic)
+COMPLEMENT_SIZE = 200
+
+
 def fold(f: Formula) -> Formula:
     """Exact constant folding on an NNF formula, bottom-up (children before parents)."""
     memo: dict[Formula, Formula] = {}
+    size: dict[Formula, int] = {}
     for g in f.subformulas():
-        memo[g] = _fold_node(g, memo)
+        size[g] = 1 + sum(size[c] for c in g.children())
+        memo[g] = _fold_node(g, memo, size[g] <= 2 * COMPLEMENT_SIZE + 1)
     return memo[f]
 
 
@@ -40,13 +47,13 @@ def _negated(f: Formula) -> Formula:
     return fold(to_nnf(f, True))
 
 
-def _fold_node(g: Formula, memo: dict[Formula, Formula]) -> Formula:
+def _fold_node(g: Formula, memo: dict[Formula, Formula], small: bool) -> Formula:
     if isinstance(g, (Const, Atom, Not)):
         return g
     if isinstance(g, (And, Or)):
         a, b = memo[g.left], memo[g.right]
         out = simplify_boolean(type(g), a, b)
-        if isinstance(out, (And, Or)) and b == _negated(a):  # φ && !φ = false, φ || !φ = true
+        if small and isinstance(out, (And, Or)) and b == _negated(a):  # φ && !φ = false, φ || !φ = true
             return FALSE if isinstance(g, And) else TRUE
         return out
     if isinstance(g, Next):

@@ -10,11 +10,16 @@ from __future__ import annotations
 
 from typing import Iterable, NamedTuple, Sequence
 
-from ...logic.ast import And, Atom, Const, Formula, Not, Or, Temporal
+from ...errors import CompileBudgetExceeded
+from ...logic.ast import TRUE as TRUE_CONST
+from ...logic.ast import And, Atom, Const, Formula, Not, Temporal
 
 __all__ = ["Term", "TRUE_TERM", "EMPTY", "Skeletons"]
 
 EMPTY: frozenset = frozenset()
+
+#: at most this many DNF terms per skeleton (`CompileBudgetExceeded` beyond)
+MAX_TERMS = 4096
 
 
 class Term(NamedTuple):
@@ -40,6 +45,19 @@ def _minimal(terms: Iterable[Term]) -> tuple[Term, ...]:
     return tuple(out)
 
 
+def _flatten(f: Formula) -> list[Formula]:
+    """The operands of the chain of `f`'s connective (&& or ||) rooted at `f`."""
+    kind, out, stack = type(f), [], [f]
+    while stack:
+        g = stack.pop()
+        if type(g) is kind:
+            stack.append(g.right)
+            stack.append(g.left)
+        else:
+            out.append(g)
+    return out
+
+
 def _conj(a: Sequence[Term], b: Sequence[Term]) -> tuple[Term, ...]:
     out = []
     for x in a:
@@ -55,7 +73,8 @@ class Skeletons:
     """DNF of the skeleton of NNF formulas, memoized (formulas are visited children first, so the
     depth of a formula never becomes recursion depth)."""
 
-    def __init__(self) -> None:
+    def __init__(self, max_terms: int = MAX_TERMS) -> None:
+        self.max_terms = max_terms
         self.memo: dict[Formula, tuple[Term, ...]] = {}
         self.multi: dict[tuple[Formula, ...], tuple[Term, ...]] = {(): (TRUE_TERM,)}
 
@@ -64,23 +83,26 @@ class Skeletons:
         got = self.memo.get(f)
         if got is not None:
             return got
-        if isinstance(f, Temporal):  # a symbol: its arguments are not part of the skeleton
-            got = self.memo[f] = (Term(EMPTY, EMPTY, frozenset({f})),)
-            return got
-        # children first, without descending below temporal operators
+        # children first, without descending below temporal operators; a chain of && (of ||) is
+        # one n-ary node, so its intermediate nodes cost nothing
         stack = [(f, False)]
         while stack:
             g, done = stack.pop()
             if g in self.memo:
                 continue
-            if done or isinstance(g, (Const, Atom, Not, Temporal)):
-                self.memo[g] = self._node(g)
+            if isinstance(g, (Const, Atom, Not, Temporal)):
+                self.memo[g] = self._leaf(g)
+                continue
+            parts = _flatten(g)
+            if done:
+                self.memo[g] = self._conjunction(parts) if isinstance(g, And) else self._disjunction(parts)
                 continue
             stack.append((g, True))
-            stack.extend((c, False) for c in g.children() if c not in self.memo)
+            stack.extend((c, False) for c in parts if c not in self.memo)
         return self.memo[f]
 
-    def _node(self, f: Formula) -> tuple[Term, ...]:
+    @staticmethod
+    def _leaf(f: Formula) -> tuple[Term, ...]:
         if isinstance(f, Const):
             return (TRUE_TERM,) if f.value else ()
         if isinstance(f, Atom):
@@ -89,20 +111,38 @@ class Skeletons:
             if not isinstance(f.arg, Atom):  # pragma: no cover - prepare() guarantees NNF
                 raise TypeError("NNF negates atoms only")
             return (Term(EMPTY, frozenset({f.arg.name}), EMPTY),)
-        if isinstance(f, Temporal):
-            return (Term(EMPTY, EMPTY, frozenset({f})),)
-        if isinstance(f, And):
-            return _conj(self.memo[f.left], self.memo[f.right])
-        if isinstance(f, Or):
-            return _minimal(self.memo[f.left] + self.memo[f.right])
-        raise TypeError(f"not in negation normal form: {type(f).__name__}")  # pragma: no cover
+        return (Term(EMPTY, EMPTY, frozenset({f})),)
+
+    def _check(self, terms: tuple[Term, ...]) -> tuple[Term, ...]:
+        if len(terms) > self.max_terms:
+            raise CompileBudgetExceeded(
+                f"an argument has more than {self.max_terms} terms in disjunctive normal form "
+                f"(a conjunction of disjunctions multiplies them)", {"terms": len(terms)}, limit=self.max_terms)
+        return terms
+
+    def _conjunction(self, parts) -> tuple[Term, ...]:
+        """DNF of the conjunction of `parts` (all in `memo`); literals are gathered in one pass."""
+        pos, neg, rest = set(), set(), []
+        for f in parts:
+            if isinstance(f, Atom):
+                pos.add(f.name)
+            elif isinstance(f, Not) and isinstance(f.arg, Atom):
+                neg.add(f.arg.name)
+            elif f != TRUE_CONST:
+                rest.append(f)
+        got: tuple[Term, ...] = () if pos & neg else (Term(frozenset(pos), frozenset(neg), EMPTY),)
+        for f in rest:
+            got = self._check(_conj(got, self.memo[f]))
+        return got
+
+    def _disjunction(self, parts) -> tuple[Term, ...]:
+        return self._check(_minimal(t for f in parts for t in self.memo[f]))
 
     def all(self, fs: tuple[Formula, ...]) -> tuple[Term, ...]:
         """DNF of the conjunction of `fs`."""
         got = self.multi.get(fs)
         if got is None:
-            got = (TRUE_TERM,)
             for f in fs:
-                got = _conj(got, self.of(f))
-            self.multi[fs] = got
+                self.of(f)
+            got = self.multi[fs] = self._conjunction(fs)
         return got
