@@ -62,3 +62,22 @@ def test_the_time_budget_stops_a_long_compilation():
         compile_tba(parse(text), max_seconds=0.0)
     assert "budget of 0 s" in str(e.value) and e.value.budget == "seconds"
     assert "network" in str(e.value)
+
+
+def test_deep_and_long_formulas_stay_within_the_budgets():
+    from mitlkit.automata.compile.skeletons import Skeletons
+    from mitlkit.automata.network import compile_network
+
+    big = parse("F[0,1] (" + " && ".join(f"p{i}" for i in range(3000)) + ")")
+    net = compile_network(big)
+    assert net.stats()["components"] == 1
+    assert max(len(e.positive) for e in net.components[0].edges) == 3000
+    deep = parse("F " * 3000 + "p")  # no RecursionError: every pass is iterative; the time budget stops it
+    with pytest.raises(CompileTimeExceeded):
+        compile_network(deep, max_seconds=0.2)
+    with pytest.raises(CompileTimeExceeded):
+        compile_tba(deep, max_seconds=0.2)
+    wide = prepare(parse(" && ".join(f"(p{i} || q{i})" for i in range(4))))
+    assert len(Skeletons().of(wide)) == 16
+    with pytest.raises(CompileBudgetExceeded, match="more than 8 terms in disjunctive normal form"):
+        Skeletons(max_terms=8).of(wide)
