@@ -387,6 +387,30 @@ def test_lasso_plan_simulated_over_k_periods_passes(patrol, periods):
                                         "period": str(c * sc.dt), "periods": periods}
 
 
+def test_planners_lasso_plan_of_a_recurrence_spec_passes_over_k_periods():
+    """Issue 11's example: a1 visits p and s again and again (tiny.toml, s = [0.5,1]²). The planner's
+    lasso plan (a cycle of T_p) simulated over its prefix and 3 periods passes every check, and the
+    sampled cycle alternates between p and s."""
+    from mitlkit.synthesis.planner import plan
+
+    raw = read_data(TINY)
+    raw["agents"][0].update(services=["p", "s"], formula="G F[0,0.6] p && G F[0,0.6] s")
+    raw["services"]["s"] = {"lower": [0.5, 0.5], "upper": [1.0, 1.0]}
+    raw["horizon"] = 12
+    sc = scenario_from_dict(raw, "recurrence.toml")
+    ab = Abstraction(sc)
+    p = plan(sc, abstraction=ab)
+    assert p.found and p.loop.kind == "wts-cycle" and p.loop.length >= 2
+    report = simulate_plan(sc, p, samples=2, abstraction=ab)
+    assert report.ok, report.summary()
+    k0, c = p.loop.start, p.loop.length
+    assert report.steps == k0 + 3 * c and [x for x in report.checks if x.check == "periodic"]
+    for s in range(report.samples):
+        loop_letters = {a for _, letter in report.words[s][0].loop for a in letter}
+        assert loop_letters == {"p", "s"}
+    assert evaluate(sc.agents[0].formula, report.words[0][0])
+
+
 def test_the_recurrence_holds_only_with_the_cycle(patrol):
     """The same runs read as a horizon closure (the last letter repeated) violate a1's G F p: the
     formula check judges the sampled lasso, not the prefix."""
