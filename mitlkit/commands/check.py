@@ -1,7 +1,9 @@
 """`mitlkit check --wts FILE FORMULA`: exit 0 iff some run of the WTS satisfies the formula.
 
-Builds the Büchi WTS `T ⊗ A_φ` on the fly and searches it for an accepting lasso (discrete clocks,
-weights scaled to integers). Exit 0 and print the run when one exists, exit 1 and "no run
+Builds the Büchi WTS of T and the formula's network of components (one small automaton per temporal
+subformula; docs/compiler.md) on the fly and searches it for an accepting lasso (discrete clocks,
+weights scaled to integers); `--flat` uses the monolithic TBA `A_φ` instead, as do `--to` and
+`--subset-letters`. Exit 0 and print the run when one exists, exit 1 and "no run
 satisfies" when none does, exit 2 on bad input or an exhausted `--max-states` / `--max-memory` budget
 (no verdict).
 `--to FORMAT -o FILE` also writes the explicit reachable Büchi WTS through the exporters.
@@ -36,6 +38,9 @@ def add_parser(sub) -> None:
     horizon.add_argument("--horizon-time", metavar="T", help="search only states reachable within time T")
     p.add_argument("--subset-letters", action="store_true",
                    help="the automaton may read any subset of a state's label (services the agent may provide)")
+    p.add_argument("--flat", action="store_true",
+                   help="search the product with the monolithic TBA of the formula (within the compile budget) "
+                        "instead of its network of components")
     p.add_argument("--progress", action="store_true", help="show a progress bar on stderr")
     p.add_argument("--to", choices=FORMATS, help="also export the explicit reachable Büchi WTS")
     p.add_argument("-o", "--output", metavar="FILE", help="file for --to (written atomically)")
@@ -46,12 +51,10 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    import json
-
     from ..budget import MemoryBudget
     from ..logic.parser import parse
-    from ..logic.words import fraction_to_json, to_fraction
-    from ..systems.emptiness import search, to_automaton
+    from ..logic.words import to_fraction
+    from ..systems.emptiness import search, search_network, to_automaton
     from ..systems.product import BuchiWTS
     from ..systems.wts import WTS
 
@@ -78,6 +81,12 @@ def run(args: argparse.Namespace) -> int:
     unknown = sorted(formula.atoms() - wts.ap)
     if unknown:
         sys.stderr.write(f"mitlkit: note: {', '.join(map(repr, unknown))} not in the WTS's ap (never true)\n")
+    strategy = "fewest_steps" if args.fewest_steps else "least_time" if args.least_time else "first"
+    options = dict(strategy=strategy, horizon_steps=args.horizon_steps, horizon_time=horizon_time,
+                   max_states=args.max_states, memory=memory, progress=args.progress)
+    if not (args.flat or args.to or args.subset_letters):
+        found, product = search_network(wts, formula, **options)
+        return _report(args, formula, found, product.scale, horizon_time)
     tba, _ = to_automaton(formula)
     product = BuchiWTS(wts, tba, subset_letters=args.subset_letters)
     if args.to:
@@ -85,12 +94,19 @@ def run(args: argparse.Namespace) -> int:
 
         graph = product.explore(max_states=args.max_states, memory=memory)
         write_atomic(args.output, export_text(graph, args.to, **({"non_zeno": True} if args.non_zeno else {})))
-    strategy = "fewest_steps" if args.fewest_steps else "least_time" if args.least_time else "first"
-    found = search(product, strategy=strategy, horizon_steps=args.horizon_steps, horizon_time=horizon_time,
-                   max_states=args.max_states, memory=memory, progress=args.progress, formulas=[formula])
+    found = search(product, formulas=[formula], **options)
+    return _report(args, formula, found, product.scale, horizon_time)
+
+
+def _report(args: argparse.Namespace, formula, found, scale: int, horizon_time) -> int:
+    """Print the verdict (and run) of `found`; the exit code."""
+    import json
+
+    from ..logic.words import fraction_to_json
+
     result = found.run
     if args.json:
-        out = {"formula": str(formula), "wts": args.wts, "satisfiable": result is not None, "time_scale": product.scale,
+        out = {"formula": str(formula), "wts": args.wts, "satisfiable": result is not None, "time_scale": scale,
                "stats": found.stats.to_json()}
         if result is not None:
             out["run"] = result.to_json()

@@ -7,7 +7,8 @@ Modules, one job each:
   `horizon`   the states within a step or time horizon;
   `witness`   `build_run` and its independent re-check `recheck`;
   `recorder`  the statistics of a running search, its budgets and progress bar;
-  `api`       `find_run` (WTS + formulas or TBAs -> Run or None), `to_automaton`, `reachable_states`.
+  `api`       `find_run` (WTS + formulas or TBAs -> Run or None), `search_network` (the product with
+              a formula's network of components), `to_automaton`, `reachable_states`.
 
 Strategies (`strategy=`): "first" stops at the first accepting SCC found (prefix = the DFS path to
 its root, cycle = shortest-step legs inside the SCC through every acceptance set and back);
@@ -20,9 +21,9 @@ budget errors (`SearchBudgetExceeded`, `MemoryBudgetExceeded`) carry them too.
 """
 from ...graphs import accepting_cycle, shortest_path
 from ..run import Run, SearchResult, SearchStats
-from .api import find_run, reachable_states, to_automaton
+from .api import find_run, reachable_states, search_network, to_automaton
 from .dispatch import ENGINES, HYBRID_DFS_STATES, STRATEGIES, search
 from .witness import build_run, recheck
 
-__all__ = ["search", "find_run", "to_automaton", "reachable_states", "build_run", "recheck", "Run", "SearchResult",
+__all__ = ["search", "find_run", "search_network", "to_automaton", "reachable_states", "build_run", "recheck", "Run", "SearchResult",
            "SearchStats", "STRATEGIES", "ENGINES", "HYBRID_DFS_STATES", "accepting_cycle", "shortest_path"]

@@ -5,10 +5,10 @@ from typing import Sequence
 
 from ...automata.tba import TimedBuchiAutomaton
 from ...budget import MemoryBudget
-from ...errors import InputError, SearchBudgetExceeded
+from ...errors import InputError, InternalCheckError, SearchBudgetExceeded
 from ...logic.ast import Formula
 from ..product import BuchiWTS, Projection
-from ..run import Run
+from ..run import Run, SearchResult
 from ..wts import TransitionSystem
 from .dispatch import search
 
@@ -17,7 +17,7 @@ def find_run(wts: TransitionSystem, formula_or_tba, *, projections: Sequence[Pro
              subset_letters: bool | Sequence[bool] = False, strategy: str = "first", time_scale: int | None = None,
              horizon_steps: int | None = None, horizon_time=None, max_states: int | None = None,
              memory: MemoryBudget | None = None, progress: bool = False, check: bool = True,
-             engine: str = "auto") -> Run | None:
+             engine: str = "auto", network: bool = False) -> Run | None:
     """A run of `wts` accepted by the automaton of each spec (formula text, `Formula` or TBA; a list
     for several at once, each with its own acceptance sets and projection), or None if none exists.
 
@@ -36,6 +36,11 @@ def find_run(wts: TransitionSystem, formula_or_tba, *, projections: Sequence[Pro
     specs = formula_or_tba if isinstance(formula_or_tba, (list, tuple)) else [formula_or_tba]
     if not specs:
         raise InputError("formula", "no formula or automaton given")
+    if network:
+        return _find_network_run(wts, specs, projections, subset_letters, time_scale,
+                                 dict(strategy=strategy, horizon_steps=horizon_steps, horizon_time=horizon_time,
+                                      max_states=max_states, memory=memory, progress=progress, check=check,
+                                      engine=engine))
     automata, formulas = [], []
     for k, spec in enumerate(specs):
         tba, f = to_automaton(spec, where=f"formula[{k}]" if len(specs) > 1 else "formula")
@@ -45,6 +50,36 @@ def find_run(wts: TransitionSystem, formula_or_tba, *, projections: Sequence[Pro
     return search(product, strategy=strategy, horizon_steps=horizon_steps, horizon_time=horizon_time,
                   max_states=max_states, memory=memory, progress=progress, formulas=formulas, check=check,
                   engine=engine).run
+
+
+def _find_network_run(wts: TransitionSystem, specs, projections, subset_letters, time_scale,
+                      options: dict) -> Run | None:
+    if len(specs) != 1 or projections is not None or subset_letters is not False:
+        raise InputError("network", "the network product takes one formula, the default projection and no "
+                         "subset letters")
+    return search_network(wts, specs[0], time_scale=time_scale, **options)[0].run
+
+
+def search_network(wts: TransitionSystem, formula, *, time_scale: int | None = None,
+                   **options) -> tuple[SearchResult, BuchiWTS]:
+    """(search result, product) of the network product of `wts` and `formula` (text or `Formula`):
+    `search(network_product(...), **options)` with the run unwrapped to `wts`'s states and its
+    word re-checked against `formula` by the reference semantics (`InternalCheckError` if not)."""
+    from ...automata.network import compile_network
+    from ...logic.parser import parse
+    from ...logic.semantics import evaluate
+    from ..product.network import network_product, unwrap_run
+
+    if isinstance(formula, str):
+        formula = parse(formula)
+    if not isinstance(formula, Formula):
+        raise InputError("formula", f"the network product needs a formula, got {type(formula).__name__}")
+    product = network_product(wts, compile_network(formula), time_scale=time_scale)
+    found = search(product, formulas=[formula] + [None] * (len(product.tbas) - 1), **options)
+    run = unwrap_run(found.run, wts)
+    if run is not None and options.get("check", True) and not evaluate(formula, run.word):
+        raise InternalCheckError(f"the witness word {run.word.to_json()} violates {formula}")
+    return SearchResult(run, found.stats), product
 
 
 def to_automaton(spec, where: str = "formula") -> tuple[TimedBuchiAutomaton, Formula | None]:
