@@ -1,6 +1,6 @@
 """Compile-time benchmark of the MITL → TBA compiler: sizes and times on the paper's formulas and scaling families.
 
-    python3 benchmarks/bench_compile.py [--repeat 7] [--k 6] [--check] [--tail N] [--flat-seconds S]
+    python3 benchmarks/bench_compile.py [--repeat 7] [--k 6] [--check] [--tail N] [--flat-seconds S] [--check-k K]
 
 For each formula: locations, edges, clocks, Büchi acceptance sets, and the compile time of
 `compile_tba` on the parsed formula (parsing excluded) over `--repeat` runs, each from a cold
@@ -18,6 +18,11 @@ bound). It prints p50, p99 and max CPU time of both, the worst formulas, and the
 conjunctions k = 1..20 and the depth-4 formula of the issue as networks. Goals: random depth-4
 network p99 ≤ 1 s, response k = 20 network ≤ 0.1 s, the depth-4 formula ≤ 1 s to a network.
 Run from the repository root (it imports `tests.support`).
+
+The *check* table (`--check-k K`, 0 to skip): `mitlkit check`'s search of a two-state WTS against
+`G (p_i -> F[1,3] q_i) && G F p0` for k = 1..K and of a three-state WTS against the depth-4 formula,
+through the network product (`search_network`) and through the flat TBA (compiled within
+`--flat-seconds`): CPU seconds, product states stored, and the verdicts (which must agree).
 """
 from __future__ import annotations
 
@@ -125,6 +130,47 @@ def tail(n: int, flat_seconds: float) -> list[str]:
     return missed
 
 
+def _check_wts(k: int):
+    from fractions import Fraction
+
+    from mitlkit.systems.wts import WTS, Transition
+
+    if k == 0:  # the depth-4 formula's WTS over p, q
+        return WTS(("a", "b", "c"), frozenset({"a"}), frozenset({"p", "q"}),
+                   (("a", frozenset({"q"})), ("b", frozenset({"p"})), ("c", frozenset({"p", "q"}))),
+                   tuple(Transition(x, y, Fraction(w)) for x, y, w in
+                         (("a", "b", 1), ("b", "c", 1), ("c", "a", 2), ("b", "b", 1), ("c", "c", 1))))
+    ap = frozenset({f"p{i}" for i in range(k)} | {f"q{i}" for i in range(k)})
+    return WTS(("a", "b"), frozenset({"a"}), ap,
+               (("a", frozenset(f"p{i}" for i in range(k))), ("b", frozenset(f"q{i}" for i in range(k)))),
+               (Transition("a", "b", Fraction(2)), Transition("b", "a", Fraction(1)), Transition("a", "a", Fraction(1))))
+
+
+def check_table(k_max: int, flat_seconds: float) -> list[str]:
+    """Network product against flat product in `mitlkit check`; returns the disagreements."""
+    from mitlkit.systems.emptiness import search, search_network
+    from mitlkit.systems.product import BuchiWTS
+
+    bad = []
+    print(f"\ncheck: network product vs flat product, CPU seconds (flat compile within {flat_seconds:g} s)")
+    print(f"{'formula':<28} {'net s':>8} {'net states':>10} {'flat s':>8} {'flat states':>11}  verdict")
+    cases = [(f"responses k={k} && G F p0", " && ".join(f"G (p{i} -> F[1,3] q{i})" for i in range(k)) + " && G F p0", k) for k in range(1, k_max + 1)]
+    for label, text, k in cases + [("issue's depth-4 formula", DEPTH4, 0)]:
+        ts, f = _check_wts(k), parse(text)
+        t_net, (found, _) = _cpu(search_network, ts, f)
+        try:
+            t_flat, (found_flat, _) = _cpu(lambda: (search(BuchiWTS(ts, compile_tba(f, max_seconds=flat_seconds)),
+                                                           formulas=[f]), None))
+            flat = f"{t_flat:>8.3f} {found_flat.stats.states:>11}"
+            if (found_flat.run is None) != (found.run is None):
+                bad.append(f"{label}: network and flat verdicts differ")
+        except CompileBudgetExceeded:
+            flat = f"{'> ' + format(flat_seconds, 'g'):>8} {'-':>11}"
+        verdict = "satisfiable" if found.run is not None else "no run"
+        print(f"{label:<28} {t_net:>8.3f} {found.stats.states:>10} {flat}  {verdict}")
+    return bad
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=7)
@@ -132,6 +178,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--check", action="store_true", help="exit 1 if a goal is missed")
     ap.add_argument("--tail", type=int, default=100, help="random formulas per depth for the tail (0: skip)")
     ap.add_argument("--flat-seconds", type=float, default=2.0, help="time budget of one flat compile in the tail")
+    ap.add_argument("--check-k", type=int, default=6, help="largest response conjunction of the check table (0: skip)")
     args = ap.parse_args(argv)
     header = f"{'group':<10} {'formula':<62} {'locs':>5} {'edges':>6} {'clocks':>6} {'acc':>3} " \
              f"{'best ms':>9} {'median ms':>9} {'cpu ms':>9}  goal (on cpu)"
@@ -151,6 +198,8 @@ def main(argv: list[str] | None = None) -> int:
               f"{stats['acceptance_sets']:>3} {best * 1000:>9.2f} {med * 1000:>9.2f} {cpu * 1000:>9.2f}  {ok}")
     if args.tail:
         missed += tail(args.tail, args.flat_seconds)
+    if args.check_k:
+        missed += check_table(args.check_k, args.flat_seconds)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"\nload average {load:.2f} at the end")
     if missed:
