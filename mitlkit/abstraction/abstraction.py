@@ -50,11 +50,14 @@ from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
+from ..budget import MemoryBudget
+from ..executor import AgentExecutor, run_per_agent
 from ..errors import InputError
 from ..scenario import Scenario
 from ..systems.wts import WTS, Transition
 from .cells import GridDecomposition
 from .cover import SuccessorCover
+from .reach import Reachability, StepStats, reachable_layers
 from .dynamics import GraphConstants, conditions, coupling
 
 HORIZON_ACTION = "horizon"
@@ -85,38 +88,16 @@ class TransitionLaw:
         return self.f_c - f_x + (self.c_i - np.asarray(x_i0, dtype=float)) / self.dt + lam_w
 
 
-@dataclass(frozen=True)
-class StepStats:
-    """Reachability of one step k: |layer k| and the cumulative number of distinct joint states."""
-
-    step: int
-    states: int
-    cumulative: int
-    seconds: float
-    joint_ill_posed: int        # joint states of layer k failing the joint input-bound check
-    agent_ill_posed: int        # of the next: those failing the agent check
-    agent_configurations: int   # (agent, configuration) pairs first met as actions of step k (from layer k−1)
-
-
-@dataclass(frozen=True)
-class Reachability:
-    """Per-step reachable product-WTS states from the initial configuration (paper Tables 1-2)."""
-
-    steps: tuple[StepStats, ...]
-    abstraction_seconds: float
-    failing_examples: tuple[dict, ...] = ()   # up to 5 failing configurations per check, with margins
-
-    @property
-    def total_seconds(self) -> float:
-        return self.abstraction_seconds + sum(s.seconds for s in self.steps)
+__all__ = ["Abstraction", "AgentWTS", "ProductWTS", "TransitionLaw", "Reachability", "StepStats", "cell_name"]
 
 
 class Abstraction:
     """The decentralized abstraction of a scenario: cells, per-agent WTSs and the product WTS."""
 
-    def __init__(self, scenario: Scenario, *, well_posedness: str | None = None):
+    def __init__(self, scenario: Scenario, *, well_posedness: str | None = None, memory: MemoryBudget | None = None):
         t0 = time.perf_counter()
         self.scenario = scenario
+        self.memory = memory          # checked by the explorations (reachable layers, covers)
         self.well_posedness = well_posedness or scenario.well_posedness
         if self.well_posedness not in ("report", "joint", "agent"):
             raise InputError("well_posedness", f"unknown mode {self.well_posedness!r}")
@@ -332,24 +313,26 @@ class Abstraction:
         """Per own cell, each geometric successor over the sets once with a configuration producing it."""
         return self.cover.neighbour_moves(i, list(cells), [list(s) for s in neighbour_cell_sets])
 
-    def reachable_cells_by_step(self, horizon: int, method: str = "exact", progress: Callable[[int], None] | None = None
-                                ) -> tuple[tuple[frozenset[int], ...], ...]:
+    def reachable_cells_by_step(self, horizon: int, method: str = "exact", progress: Callable[[int], None] | None = None,
+                                executor: AgentExecutor | None = None) -> tuple[tuple[frozenset[int], ...], ...]:
         """Per step k = 0..horizon and agent i a set ⊇ R_i(k), the cells agent i occupies at step k of runs of T_p.
 
         R_i(0) = {initial cell}, R_i(k+1) = successor_cover(i, R_i(k), [R_j(k)]_j): by induction every
         joint state reachable in k steps has l_i ∈ R_i(k). Cost per step polynomial in the set sizes.
+        The agents of a step are independent tasks on `executor` (`mitlkit.executor`; default in-process).
         """
         layers = [tuple(frozenset({c}) for c in self._init)]
         for k in range(horizon):
             cur = layers[-1]
-            layers.append(tuple(frozenset(self.successor_cover(i, cur[i], [cur[j] for j in self._nbrs[i]], method))
-                                for i in range(self.N)))
+            tasks = [(i, cur[i], [cur[j] for j in self._nbrs[i]], method) for i in range(self.N)]
+            layers.append(tuple(frozenset(c) for c in run_per_agent(executor, cover_task, self, tasks)))
+            self._check_memory(f"abstraction: reachable cells, step {k + 1}")
             if progress is not None:
                 progress(k + 1)
         return tuple(layers)
 
-    def reachable_cover(self, method: str = "exact", progress: Callable[[int], None] | None = None
-                        ) -> tuple[frozenset[int], ...]:
+    def reachable_cover(self, method: str = "exact", progress: Callable[[int], None] | None = None,
+                        executor: AgentExecutor | None = None) -> tuple[frozenset[int], ...]:
         """Per agent a time-invariant set of cells containing every cell it occupies at any step of any run of T_p.
 
         The least fixpoint of X_i ⊇ {initial cell} ∪ successor_cover(i, X_i, [X_j]_j): closed under
@@ -366,19 +349,32 @@ class Abstraction:
             todo = sorted({i for i in range(self.N) if i in changed or any(j in changed for j in self._nbrs[i])})
             changed = set()
             new = list(X)
-            for i in todo:
-                grown = X[i].union(self.successor_cover(i, X[i], [X[j] for j in self._nbrs[i]], method))
+            covers = run_per_agent(executor, cover_task, self, [(i, X[i], [X[j] for j in self._nbrs[i]], method)
+                                                                 for i in todo])
+            for i, cov in zip(todo, covers):
+                grown = X[i].union(cov)
                 if len(grown) > len(X[i]):
                     new[i] = grown
                     changed.add(i)
             X = new
             rounds += 1
+            self._check_memory(f"abstraction: reachable cover, round {rounds}")
             if progress is not None:
                 progress(rounds)
         out = tuple(X)
         if method == "exact":
             self._fixpoint = out
         return out
+
+    def _check_memory(self, where: str) -> None:
+        if self.memory is not None:
+            self.memory.check(where)
+
+    def __getstate__(self) -> dict:
+        """Pickled without its caches (they are rebuilt on demand): what executor tasks receive."""
+        state = self.__dict__.copy()
+        state.update(_succ={}, _observed=None, _observed_horizon=None, _cover=None, _fixpoint=None)
+        return state
 
     # -- transition systems ------------------------------------------------------------------------
     def product_wts(self) -> "ProductWTS":
@@ -394,135 +390,30 @@ class Abstraction:
 
     # -- reachability (paper Tables 1-2) -------------------------------------------------------------
     def reachable_by_step(self, horizon: int | None = None, progress: Callable[[int], None] | None = None,
-                          chunk: int = 200_000, max_states: int | None = None) -> Reachability:
-        """Layers of the product WTS: states reachable in exactly k steps, k = 1..horizon, vectorized."""
+                          chunk: int = 200_000, max_states: int | None = None,
+                          max_transitions: int | None = None) -> Reachability:
+        """Layers of the product WTS: the joint states reachable in exactly k steps, k = 1..horizon (exact).
+
+        Bounded memory and work (`reach.py`): raises `SearchBudgetExceeded` past `max_states` or
+        `max_transitions` and `MemoryBudgetExceeded` past `self.memory`, with the steps completed.
+        """
         H = horizon if horizon is not None else self.scenario.horizon
-        ncell = len(self.cells)
-        N = self.N
-        use_code = ncell ** N < 2 ** 62
-        layer = np.array([self._init], dtype=np.int64)
-        seen = self._encode(layer, ncell) if use_code else None
-        seen_rows = {tuple(r) for r in layer.tolist()} if not use_code else None
-        observed: dict[int, dict[tuple, tuple[int, ...]]] = {i: {} for i in range(N)}
-        steps = []
-        examples: list[dict] = []
-        bad_rows = None
-        for k in range(1, H + 1):
-            t0 = time.perf_counter()
-            parts = []
-            nconf = nbad = 0
-            if bad_rows is None:
-                bad_rows = self._joint_bad(layer, k - 1, examples)
-            src = layer[~bad_rows] if self.well_posedness == "joint" else layer
-            for start in range(0, len(src), chunk):
-                block = src[start:start + chunk]
-                rows = np.arange(len(block))
-                chosen: list[np.ndarray] = []
-                for i in range(N):
-                    cols = [i, *self._nbrs[i]]
-                    confs = block[:, cols]
-                    if ncell ** len(cols) < 2 ** 62:
-                        ucode, first, inv = np.unique(self._encode(confs, ncell), return_index=True,
-                                                      return_inverse=True)
-                        uniq = confs[first]
-                    else:
-                        uniq, inv = np.unique(confs, axis=0, return_inverse=True)
-                    inv = inv.reshape(-1)
-                    succs = self.successors_batch(uniq)
-                    obs = observed[i]
-                    fresh = [u for u, row in enumerate(uniq.tolist()) if (row[0], tuple(row[1:])) not in obs]
-                    if fresh:
-                        for u in fresh:
-                            row = uniq[u].tolist()
-                            obs[(row[0], tuple(row[1:]))] = succs[u]
-                        nconf += len(fresh)
-                        am = self.input_bound_margins(uniq[fresh])
-                        bad = np.flatnonzero(am < 0)
-                        nbad += len(bad)
-                        for b in bad[:max(0, 5 - sum(e["check"] == "agent" for e in examples))]:
-                            row = uniq[fresh[int(b)]].tolist()
-                            examples.append({"check": "agent", "step": k - 1,
-                                             "agent": self.scenario.agents[i].name,
-                                             "configuration": row, "margin": float(am[b])})
-                    lens = np.array([len(s) for s in succs], dtype=np.int64)
-                    offs = np.concatenate([[0], np.cumsum(lens)[:-1]]) if len(lens) else np.zeros(0, np.int64)
-                    flat = np.fromiter(itertools.chain.from_iterable(succs), dtype=np.int64, count=int(lens.sum()))
-                    cnt = lens[inv[rows]]
-                    total = int(cnt.sum())
-                    first = np.repeat(offs[inv[rows]], cnt)
-                    within = np.arange(total) - np.repeat(np.cumsum(cnt) - cnt, cnt)
-                    new_col = flat[first + within]
-                    chosen = [np.repeat(c, cnt) for c in chosen]
-                    chosen.append(new_col)
-                    rows = np.repeat(rows, cnt)
-                if not len(rows):
-                    continue
-                if use_code:
-                    code = np.zeros(len(rows), dtype=np.int64)
-                    for col in reversed(chosen):
-                        code *= ncell
-                        code += col
-                    parts.append(_unique_ints(code))
-                else:
-                    parts.append(np.unique(np.stack(chosen, axis=1), axis=0))
-            if use_code:
-                codes = _unique_ints(np.concatenate(parts)) if parts else np.zeros(0, np.int64)
-                layer = self._decode(codes, ncell)
-                seen = _unique_ints(np.concatenate([seen, codes]))
-                cumulative = len(seen)
-            else:
-                layer = np.unique(np.concatenate(parts), axis=0) if parts else np.zeros((0, N), np.int64)
-                seen_rows.update(tuple(r) for r in layer.tolist())
-                cumulative = len(seen_rows)
-            bad_rows = self._joint_bad(layer, k, examples)
-            steps.append(StepStats(k, len(layer), cumulative, time.perf_counter() - t0, int(bad_rows.sum()),
-                                   nbad, nconf))
-            if progress is not None:
-                progress(k)
-            if max_states is not None and len(layer) > max_states:
-                break
+        result, observed = reachable_layers(self, H, progress, chunk, max_states, max_transitions)
         self._observed = observed
-        self._observed_horizon = H if len(steps) == H else None
-        return Reachability(tuple(steps), self.build_seconds, tuple(examples))
-
-    def _joint_bad(self, layer: np.ndarray, step: int, examples: list[dict], chunk: int = 200_000) -> np.ndarray:
-        """Which joint states of a layer fail the joint input-bound check (records one example)."""
-        bad = np.zeros(len(layer), dtype=bool)
-        for s0 in range(0, len(layer), chunk):
-            m = self.joint_input_bound_margins(layer[s0:s0 + chunk])
-            bad[s0:s0 + chunk] = np.any(m < 0, axis=1)
-            room = 5 - sum(e["check"] == "joint" for e in examples)
-            for r in np.flatnonzero(bad[s0:s0 + chunk])[:max(room, 0)]:
-                a = int(np.argmin(m[r]))
-                examples.append({"check": "joint", "step": step, "agent": self.scenario.agents[a].name,
-                                 "configuration": [int(c) for c in layer[s0 + r]], "margin": float(m[r, a])})
-        return bad
-
-    @staticmethod
-    def _encode(rows: np.ndarray, base: int) -> np.ndarray:
-        code = np.zeros(len(rows), dtype=np.int64)
-        for j in range(rows.shape[1] - 1, -1, -1):
-            code = code * base + rows[:, j]
-        return code
-
-    def _decode(self, codes: np.ndarray, base: int) -> np.ndarray:
-        out = np.empty((len(codes), self.N), dtype=np.int64)
-        rest = codes.copy()
-        for j in range(self.N):
-            out[:, j] = rest % base
-            rest //= base
-        return out
+        self._observed_horizon = H
+        return result
 
 
-def _unique_ints(a: np.ndarray) -> np.ndarray:
-    """Sorted distinct values of an int64 array (sort-based: faster here than np.unique's hashing)."""
-    if len(a) == 0:
-        return a
-    s = np.sort(a)
-    keep = np.empty(len(s), dtype=bool)
-    keep[0] = True
-    np.not_equal(s[1:], s[:-1], out=keep[1:])
-    return s[keep]
+def cover_task(ab: Abstraction, task: tuple) -> tuple[int, ...]:
+    """One agent's `successor_cover` as an executor task: task = (i, cells, neighbour_cell_sets, method)."""
+    i, cells, sets, method = task
+    return ab.successor_cover(i, cells, sets, method)
+
+
+def moves_task(ab: Abstraction, task: tuple) -> dict[int, list[tuple[tuple[int, ...], int]]]:
+    """One agent's `neighbour_moves` as an executor task: task = (i, cells, neighbour_cell_sets)."""
+    i, cells, sets = task
+    return ab.neighbour_moves(i, cells, sets)
 
 
 def cell_name(cell: int) -> str:

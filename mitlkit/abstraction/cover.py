@@ -11,7 +11,8 @@ them, both sound (they never miss a successor of a configuration drawn from the 
 
 * **lattice** (`method="exact"`, default): every cell centre is written on a per-axis lattice
   o + q·m (`CentreLattice`: the smallest or the most common cell width, divided by 1, 2 or 4, that
-  puts every centre on the lattice, else the candidate of least error; `CentreLattice.error` is what is left over,
+  puts every centre on the lattice, else the cell index at the mean spacing; `CentreLattice.error`
+  is what is left over,
   0 on uniform grids and on grids whose slabs have commensurate widths). The Minkowski sum of the
   integer coordinate sets is the support of the convolution of their occupancy masks
   (`scipy.signal.convolve`, thresholded after every factor), so its cost is polynomial in the
@@ -33,6 +34,7 @@ produces it, recovered from the chain of partial sums and checked against the ex
 """
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Sequence
 
@@ -52,6 +54,8 @@ MAX_MASK_ENTRIES = 2 * 10**8
 _POINT_CHUNK = 1 << 18
 #: ball centres queried at once by a cover; more are merged onto a coarser lattice (a larger radius)
 MAX_POINTS = 1 << 12
+#: (configuration, target) tests one `neighbour_moves` call may spend on targets within the rounding margin
+MARGIN_WORK = 2 * 10**7
 #: largest distance-transform grid of a folded cover; beyond it the lattice is merged in blocks
 MAX_EDT_ENTRIES = 2 * 10**7
 _REL = 1e-9
@@ -68,24 +72,26 @@ class CentreLattice:
 
     @classmethod
     def of(cls, breaks: Sequence[np.ndarray], shape: Sequence[int]) -> "CentreLattice":
-        """Per axis, the first exact lattice among the smallest cell width / 1, 2, 4 and the most common
-        width / 1, 2 whose extent is at most 4 × the axis's cells, else the one of least error."""
+        """Per axis the coarsest exact lattice among the smallest or the most common cell width / 1, 2, 4
+        (extent at most 4 × the axis's cells); else the cell index at the centres' mean spacing (dense
+        masks; error: the largest deviation of a centre from it)."""
         origin, spacing, err, axis_coords = [], [], [], []
         for b in breaks:
             x = (b[:-1] + b[1:]) / 2
             widths = np.diff(b)
             vals, counts = np.unique(np.round(widths, 12), return_counts=True)
+            mode, w = float(vals[np.argmax(counts)]), float(widths.min())
             chosen = None
-            mode = float(vals[np.argmax(counts)])
-            for q in (float(widths.min()), float(widths.min()) / 2, float(widths.min()) / 4, mode, mode / 2):
+            for q in sorted({w, w / 2, w / 4, mode, mode / 2, mode / 4}, reverse=True):
                 m = np.rint((x - x[0]) / q).astype(np.int64)
                 e = float(np.max(np.abs(x - x[0] - q * m)))
-                if m[-1] > 4 * len(x):
-                    continue
-                if chosen is None or e < chosen[2]:
+                if e <= 1e-9 * q and m[-1] <= 4 * len(x):
                     chosen = (q, m, e)
-                if e <= 1e-9 * q:
                     break
+            if chosen is None:
+                q = float(x[-1] - x[0]) / max(len(x) - 1, 1) or mode
+                m = np.arange(len(x), dtype=np.int64)
+                chosen = (q, m, float(np.max(np.abs(x - x[0] - q * m))))
             q, m, e = chosen
             origin.append(x[0])
             spacing.append(q)
@@ -182,13 +188,17 @@ class SuccessorCover:
     def __init__(self, ab: "Abstraction"):
         self.ab = ab
         self.lattice = CentreLattice.of(ab.cells.breaks, ab.cells.shape)
+        #: margin targets `neighbour_moves` could neither confirm nor rule out within MARGIN_WORK (left out)
+        self.margin_unresolved = 0
         self.dt = float(ab.dt)
 
-    def _factors(self, sets: Sequence[Sequence[int]]) -> list[tuple[np.ndarray, np.ndarray]]:
+    def _factors(self, sets: Sequence[Sequence[int]], lat: CentreLattice | None = None
+                 ) -> list[tuple[np.ndarray, np.ndarray]]:
+        lat = lat or self.lattice
         out = []
         for s in sets:
             ids = np.unique(np.asarray(list(s), dtype=np.int64))
-            out.append((ids, self.lattice.coords[ids]))
+            out.append((ids, lat.coords[ids]))
         return out
 
     def _radius(self, extra: float = 0.0) -> float:
@@ -201,9 +211,9 @@ class SuccessorCover:
             found.append(np.unique(ids))
         return np.unique(np.concatenate(found))
 
-    def _centres(self, cell: int, n_i: int, total: MinkowskiSum) -> np.ndarray:
+    def _centres(self, cell: int, n_i: int, total: MinkowskiSum, lat: CentreLattice | None = None) -> np.ndarray:
         """Ball centres (1 − δt N_i) c + δt (N_i o + q·s) for one own cell and every lattice sum s."""
-        lat = self.lattice
+        lat = lat or self.lattice
         c = self.ab.cells.centres[int(cell)]
         return (1 - self.dt * n_i) * c + self.dt * (n_i * lat.origin + lat.spacing * total.points)
 
@@ -224,11 +234,12 @@ class SuccessorCover:
             return self._hull_cover(own, neighbour_cell_sets)
         if n_i == 0:
             return self._cells_of_balls(ab.cells.centres[own], self._radius())
-        lat, dim = self.lattice, self.lattice.coords.shape[1]
-        total = minkowski(self._factors(neighbour_cell_sets), dim)
+        lat = self.lattice
+        dim = lat.coords.shape[1]
+        total = minkowski(self._factors(neighbour_cell_sets, lat), dim)
         pad = self.dt * float(np.linalg.norm(n_i * lat.error))
         if len(own) * len(total.points) <= MAX_POINTS:
-            P = np.concatenate([self._centres(c, n_i, total) for c in own.tolist()])
+            P = np.concatenate([self._centres(c, n_i, total, lat) for c in own.tolist()])
             return self._cells_of_balls(P, self._radius(pad))
         # fold the own cells in as one more factor, on the finer lattice g = δt q:
         # (1 − δt N_i) c = (1 − δt N_i) o + g·κ m_c + (1 − δt N_i) e_c with κ = (1 − δt N_i)/δt
@@ -237,10 +248,11 @@ class SuccessorCover:
         rounded = np.rint(scaled).astype(np.int64)
         g = self.dt * lat.spacing
         err = (abs(1 - self.dt * n_i) + self.dt * n_i) * lat.error + g * np.max(np.abs(scaled - rounded), axis=0)
-        total = minkowski([(own, rounded), *self._factors(neighbour_cell_sets)], dim)
-        return self._cells_near(total.mask, total.offset, g, self._radius(float(np.linalg.norm(err))))
+        total = minkowski([(own, rounded), *self._factors(neighbour_cell_sets, lat)], dim)
+        return self._cells_near(total.mask, total.offset, g, self._radius(float(np.linalg.norm(err))), lat)
 
-    def _cells_near(self, mask: np.ndarray, offset: np.ndarray, g: np.ndarray, radius: float) -> np.ndarray:
+    def _cells_near(self, mask: np.ndarray, offset: np.ndarray, g: np.ndarray, radius: float,
+                    lat: CentreLattice) -> np.ndarray:
         """Cells within `radius` (+ half a lattice diagonal) of the points o + g·(offset + idx), idx ∈ mask.
 
         By a Euclidean distance transform of the mask (exact distances at the lattice nodes,
@@ -250,7 +262,6 @@ class SuccessorCover:
         the block's spread added to the radius) while it has more than MAX_EDT_ENTRIES entries.
         """
         cells = self.ab.cells
-        lat = self.lattice
         f = 1
         while True:
             pad_nodes = np.ceil((radius + float(np.linalg.norm(g * f))) / (g * f)).astype(np.int64) + 1
@@ -308,8 +319,11 @@ class SuccessorCover:
 
         Returns {cell: [((cell, l_j1, …), target), …]} (targets increasing; cells without successors
         omitted). Every configuration is drawn from the sets and has `target` among
-        `ab.geometric_successors(cell, l_J)` (checked); every target some configuration from the
-        sets produces is listed.
+        `ab.geometric_successors(cell, l_J)` (checked). Every target some configuration produces is
+        listed: on an exact lattice the decompositions of the sums find them all; otherwise targets
+        within the rounding margin that they miss are searched among all configurations within
+        MARGIN_WORK tests per call; those left undecided are left out and counted in
+        `margin_unresolved` (0 means the moves are complete).
         """
         ab = self.ab
         n_i = len(ab.neighbours(i))
@@ -322,7 +336,7 @@ class SuccessorCover:
                 if succ:
                     out[cell] = [((cell,), t) for t in succ]
             return out
-        total = minkowski(self._factors(neighbour_cell_sets), lat.coords.shape[1])
+        total = minkowski(self._factors(neighbour_cell_sets, lat), lat.coords.shape[1])
         if total is None:
             return out
         wit = total.witnesses()                                   # (k, N_i) cells, shared by all own cells
@@ -331,21 +345,71 @@ class SuccessorCover:
         pad = self.dt * float(np.linalg.norm(n_i * lat.error))
         radius = self._radius(pad)
         r2 = ab.ball_radius ** 2
-        k = len(wsum)
-        group = max(1, (1 << 14) // max(k, 1))
-        for g0 in range(0, len(own), group):
-            cells = np.array(own[g0:g0 + group], dtype=np.int64)
-            P = np.concatenate([self._centres(c, n_i, total) for c in cells.tolist()])
-            ids, counts = ab.cells.cells_meeting_balls(P, radius)
-            rows = np.repeat(np.arange(len(counts)), counts)          # row = own index · k + sum index
-            own_c = C[cells[rows // k]]
-            true_p = own_c + self.dt * (wsum[rows % k] - n_i * own_c)  # each witness's own ball centre
+        # Only some sums need a ball query: if a cell holds no sum point, its closest sum point has a
+        # lattice neighbour missing towards it (a step of g ≤ the cell's width would come closer),
+        # so boundary points of the sum, plus one point per cell holding some (and points on cell
+        # faces), find every target that all the points find.
+        g = self.dt * lat.spacing
+        prune = bool(np.all(g <= np.array([np.min(np.diff(b)) for b in ab.cells.breaks])))
+        boundary = np.flatnonzero(_boundary(total.mask)) if prune else np.arange(len(wsum))
+        combos = combo_sum = None
+        n_combos = float(np.prod([len(f[0]) for f in total.factors]))
+        work = float(MARGIN_WORK)
+        for cell in own:
+            P = self._centres(cell, n_i, total, lat)
+            if prune:
+                where = ab.cells.locate(P)
+                _, reps = np.unique(where, return_index=True)
+                cand = np.unique(np.concatenate([boundary, reps, np.flatnonzero(_on_face(ab.cells, P))]))
+            else:
+                cand = boundary
+            ids, counts = ab.cells.cells_meeting_balls(P[cand], radius)
+            rows = cand[np.repeat(np.arange(len(counts)), counts)]        # index of the sum point
+            true_p = C[cell] + self.dt * (wsum[rows] - n_i * C[cell])      # each witness's own ball centre
             gap = np.maximum(np.maximum(ab.cells.lower[ids] - true_p, true_p - ab.cells.upper[ids]), 0.0)
             ok = np.sum(gap * gap, axis=1) < r2                         # the exact test of `cells_meeting_ball`
-            ids, rows = ids[ok], rows[ok]
-            key = (rows // k) * len(C) + ids
-            _, first = np.unique(key, return_index=True)                # one witness per (own cell, target)
-            for r in first.tolist():
-                cell = int(cells[rows[r] // k])
-                out.setdefault(cell, []).append(((cell, *wit[rows[r] % k].tolist()), int(ids[r])))
+            found = set(ids.tolist())
+            targets, first = np.unique(ids[ok], return_index=True)      # one witness per target
+            moves = {int(t): (cell, *wit[r].tolist()) for t, r in zip(targets.tolist(), rows[ok][first].tolist())}
+            margin = sorted(found - set(moves))   # within the rounding margin: no witness among the sums' decompositions
+            if margin and combos is None and n_combos * len(margin) <= work:
+                combos = np.array(list(itertools.product(*[f[0].tolist() for f in total.factors])), dtype=np.int64)
+                combo_sum = C[combos].sum(axis=1)
+            if margin and combos is not None and n_combos * len(margin) <= work:
+                work -= n_combos * len(margin)
+                p = C[cell] + self.dt * (combo_sum - n_i * C[cell])
+                lo, hi = ab.cells.lower[margin], ab.cells.upper[margin]          # (t, n)
+                for s0 in range(0, len(p), 1 << 16):
+                    q = p[s0:s0 + (1 << 16)]
+                    g2 = np.maximum(np.maximum(lo[None] - q[:, None], q[:, None] - hi[None]), 0.0)
+                    hit = np.sum(g2 * g2, axis=2) < r2                       # (combos, t)
+                    for col in np.flatnonzero(hit.any(axis=0)).tolist():
+                        moves.setdefault(margin[col], (cell, *combos[s0 + int(np.argmax(hit[:, col]))].tolist()))
+            elif margin:
+                self.margin_unresolved += len(margin)
+            if moves:
+                out[cell] = [(moves[t], t) for t in sorted(moves)]
         return out
+
+
+def _boundary(mask: np.ndarray) -> np.ndarray:
+    """For the True entries of `mask` in `np.argwhere` order: whether some axis neighbour is False (or outside)."""
+    padded = np.pad(mask, 1)
+    inner = tuple(slice(1, -1) for _ in range(mask.ndim))
+    full = np.ones(mask.shape, dtype=bool)
+    for k in range(mask.ndim):
+        for d in (-1, 1):
+            sl = list(inner)
+            sl[k] = slice(1 + d, padded.shape[k] - 1 + d)
+            full &= padded[tuple(sl)]
+    return ~full[mask]
+
+
+def _on_face(cells, P: np.ndarray) -> np.ndarray:
+    """Points lying (within 1e-12 relative) on a face between cells along some axis."""
+    out = np.zeros(len(P), dtype=bool)
+    for k, b in enumerate(cells.breaks):
+        j = np.clip(np.searchsorted(b, P[:, k]), 0, len(b) - 1)
+        near = np.minimum(np.abs(P[:, k] - b[j]), np.abs(P[:, k] - b[np.maximum(j - 1, 0)]))
+        out |= near <= 1e-12 * (1 + np.abs(P[:, k]))
+    return out

@@ -87,7 +87,7 @@ def reachability_report(r: Reachability, paper: tuple[int, ...] | None = None) -
     for s in r.steps:
         row = {"step": s.step, "states": s.states, "cumulative": s.cumulative, "seconds": round(s.seconds, 4),
                "joint_ill_posed": s.joint_ill_posed, "agent_ill_posed": s.agent_ill_posed,
-               "agent_configurations": s.agent_configurations}
+               "agent_configurations": s.agent_configurations, "transitions": s.transitions}
         if paper is not None and s.step <= len(paper):
             row["paper_states"] = paper[s.step - 1]
         steps.append(row)

@@ -9,14 +9,16 @@ from __future__ import annotations
 import argparse
 import json
 import re
-import sys
 from pathlib import Path
 
-from ..abstraction.abstraction import Abstraction
+from ..abstraction.abstraction import Abstraction, Reachability
+from ..abstraction.reach import DEFAULT_MAX_TRANSITIONS
 from ..abstraction.report import (PAPER_TABLES, constants_report, format_constants, format_reachability,
                                   paper_key, reachability_report)
-from ..errors import InputError
+from ..budget import MemoryBudget
+from ..errors import BudgetExceeded, InputError
 from ..outputs import write_atomic
+from ..progress import progress_bar
 from ..scenario import load_scenario
 
 FORMATS = ("uppaal", "tchecker", "dot", "json")
@@ -34,6 +36,14 @@ def add_parser(sub) -> None:
     p.add_argument("--to", choices=FORMATS, default=None, help="export each agent's reachable WTS")
     p.add_argument("-o", "--output", default=None, metavar="DIR", help="directory for --to")
     p.add_argument("--progress", action="store_true", help="show a progress bar even if stderr is not a TTY")
+    p.add_argument("--max-states", type=int, default=None, metavar="N",
+                   help="stop (exit 2, with the steps completed) past N reachable product-WTS states")
+    p.add_argument("--max-transitions", type=int, default=None, metavar="N",
+                   help=f"stop past N joint successor rows in all (default {DEFAULT_MAX_TRANSITIONS:.0e}), "
+                        "counted before each step is expanded")
+    p.add_argument("--max-memory", default=None, metavar="SIZE",
+                   help="memory budget, e.g. 2G (default: half the machine's RAM); past it, exit 2 with the "
+                        "steps completed")
     p.set_defaults(run=run)
 
 
@@ -48,24 +58,27 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(args.output, "exists and is not a directory")
     if args.output and not Path(args.output).is_dir():
         raise InputError(args.output, "output directory does not exist")
+    for flag, value in (("--max-states", args.max_states), ("--max-transitions", args.max_transitions)):
+        if value is not None and value < 1:
+            raise InputError(flag, f"must be a positive integer, got {value}")
+    memory = MemoryBudget.parse(args.max_memory) if args.max_memory is not None else MemoryBudget.default()
     scenario = load_scenario(args.scenario)
-    ab = Abstraction(scenario, well_posedness=args.well_posedness)
+    ab = Abstraction(scenario, well_posedness=args.well_posedness, memory=memory)
     steps = scenario.horizon if args.steps is None else args.steps
     out: dict = {}
     if args.report:
         out.update(constants_report(ab))
     reach = None
     if steps > 0:
-        bar = None
-        if args.progress or sys.stderr.isatty():
-            from tqdm import tqdm
-
-            bar = tqdm(total=steps, desc="reachability", unit="step", file=sys.stderr)
-        try:
-            reach = ab.reachable_by_step(steps, progress=(lambda k: bar.update(1)) if bar else None)
-        finally:
-            if bar is not None:
-                bar.close()
+        with progress_bar("abstraction: reachable T_p", total=steps, unit="step",
+                          enabled=True if args.progress else None) as bar:
+            try:
+                reach = ab.reachable_by_step(steps, progress=lambda k: bar.update(1), max_states=args.max_states,
+                                             max_transitions=args.max_transitions)
+            except BudgetExceeded as e:
+                if isinstance(e.stats, Reachability) and e.stats.steps and not args.json:
+                    print(format_reachability(reachability_report(e.stats)))  # the statistics so far
+                raise
         key = paper_key(ab)
         out["reachability"] = reachability_report(reach, PAPER_TABLES.get(key) if key else None)
     written = []

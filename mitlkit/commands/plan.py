@@ -18,7 +18,9 @@ import sys
 from importlib import resources
 from pathlib import Path
 
+from ..budget import MemoryBudget
 from ..errors import InputError
+from ..executor import make_executor
 from ..outputs import check_output_path, write_atomic
 
 DEFAULT_EXAMPLE = "example1.toml"
@@ -38,6 +40,12 @@ def add_parser(sub) -> None:
     p.add_argument("--simulate", action="store_true", help="lift the plan to feedback laws and simulate it")
     p.add_argument("--plot", metavar="FILE", help="with --simulate: draw the simulation (.png or .svg)")
     p.add_argument("--no-progress", action="store_true", help="no progress bars on stderr")
+    p.add_argument("--max-memory", metavar="SIZE", default=None,
+                   help="memory budget of the abstraction, e.g. 2G (default: half the machine's RAM)")
+    p.add_argument("--jobs", type=int, metavar="N", default=None,
+                   help="worker processes for the per-agent tasks (default: the machine's cores)")
+    p.add_argument("--executor", metavar="WHERE", default=None,
+                   help="processes (default), serial, or dask://HOST:PORT (a Dask scheduler; extra mitlkit[dask])")
     p.set_defaults(run=run)
 
 
@@ -71,12 +79,16 @@ def run(args: argparse.Namespace) -> int:
             check_output_path(args.plot)
         elif Path(args.plot).is_dir():
             raise InputError(args.plot, "is a directory; give a file name")
+    memory = MemoryBudget.parse(args.max_memory) if args.max_memory is not None else MemoryBudget.default()
     scenario = _scenario(args.scenario)
 
+    from ..abstraction.abstraction import Abstraction
     from ..synthesis.planner import plan as make_plan
 
     progress = not args.no_progress and sys.stderr.isatty()
-    result = make_plan(scenario, max_states=args.max_states, progress=progress, seed=args.seed)
+    with make_executor(args.executor, args.jobs) as executor:
+        result = make_plan(scenario, abstraction=Abstraction(scenario, memory=memory), max_states=args.max_states,
+                           progress=progress, seed=args.seed, executor=executor)
     texts = {"plan.json": json.dumps(result.to_json(), indent=2, ensure_ascii=False) + "\n"}
     summary = result.summary()
     code = 0 if result.found else 1

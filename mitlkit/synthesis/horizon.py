@@ -16,11 +16,12 @@ from __future__ import annotations
 
 import itertools
 from fractions import Fraction
-from typing import Hashable, Sequence
+from typing import Callable, Hashable, Sequence
 
 import numpy as np
 
-from ..abstraction.abstraction import Abstraction
+from ..abstraction.abstraction import Abstraction, moves_task
+from ..executor import AgentExecutor, run_per_agent
 
 CLOSURE = "horizon-closure"
 
@@ -52,7 +53,9 @@ class HorizonTS:
         return (self.dt,)
 
 
-def neighbour_reachable_cells(ab: Abstraction, horizon: int) -> tuple[list[list[dict[int, list]]], list[list[set[int]]]]:
+def neighbour_reachable_cells(ab: Abstraction, horizon: int, progress: Callable[[int], None] | None = None,
+                              executor: AgentExecutor | None = None
+                              ) -> tuple[list[list[dict[int, list]]], list[list[set[int]]]]:
     """Per agent and step k, the moves agent i can make with its neighbours at cells reachable at step k.
 
     R_i(0) = {initial cell}; at step k agent i may be at any l_i ∈ R_i(k) with each neighbour j at
@@ -70,6 +73,9 @@ def neighbour_reachable_cells(ab: Abstraction, horizon: int) -> tuple[list[list[
     per_agent: list[list[dict[int, list]]] = [[] for _ in range(N)]
     for k in range(horizon):
         nxt: list[set[int]] = [set() for _ in range(N)]
+        if ab.well_posedness != "agent":  # the agents' moves are independent tasks (on `executor`)
+            tasks = [(i, sorted(cells[k][i]), [cells[k][j] for j in ab.neighbours(i)]) for i in range(N)]
+            computed = run_per_agent(executor, moves_task, ab, tasks)
         for i in range(N):
             nbrs = ab.neighbours(i)
             own = np.array(sorted(cells[k][i]), dtype=np.int64)
@@ -86,12 +92,13 @@ def neighbour_reachable_cells(ab: Abstraction, horizon: int) -> tuple[list[list[
                         layer[cell] = [(a, (t,)) for t, a in sorted(seen.items())]
                         nxt[i].update(seen)
             else:  # Minkowski sums of the neighbours' cell sets: no enumeration (abstraction/cover.py)
-                moves = ab.neighbour_moves(i, own.tolist(), [cells[k][j] for j in nbrs])
-                for cell, lst in moves.items():
+                for cell, lst in computed[i].items():
                     layer[cell] = [(a, (t,)) for a, t in lst]
                     nxt[i].update(t for _, t in lst)
             per_agent[i].append(layer)
         cells.append(nxt)
+        if progress is not None:
+            progress(k + 1)
     return per_agent, cells
 
 

@@ -25,6 +25,7 @@ import numpy as np
 
 from ..abstraction.abstraction import Abstraction
 from ..errors import SearchBudgetExceeded
+from ..progress import progress_bar
 
 
 def joint_search(ab: Abstraction, individual: Sequence, horizon: int, max_states: int | None = None,
@@ -38,11 +39,7 @@ def joint_search(ab: Abstraction, individual: Sequence, horizon: int, max_states
     wts_state = [ind.product.wts_state for ind in individual]
     nbrs = [ab.neighbours(i) for i in range(N)]
     joint_mode = ab.well_posedness == "joint"
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(desc="Step 4: joint search", unit="states", leave=False, mininterval=0.5)
+    bar = progress_bar("Step 4: joint search", unit="states") if progress else None
 
     def successors(js: tuple[int, ...]):
         cells = [wts_state[i](c)[1] for i, c in enumerate(js)]

@@ -33,9 +33,11 @@ import networkx as nx
 from ..abstraction.abstraction import Abstraction
 from ..automata.tba import TimedBuchiAutomaton
 from ..errors import InternalCheckError, SearchBudgetExceeded
+from ..executor import AgentExecutor
 from ..logic.ast import Formula
 from ..logic.semantics import evaluate
 from ..logic.words import LassoWord
+from ..progress import progress_bar
 from ..scenario import Scenario
 from ..systems.emptiness import accepting_cycle, build_run, search, shortest_path
 from ..systems.product import BuchiWTS
@@ -225,7 +227,7 @@ def _agent_plan(scenario: Scenario, i: int, run: Run, index: int, cells: list[in
 # -- the procedure ---------------------------------------------------------------------------------
 def plan(scenario: Scenario, *, abstraction: Abstraction | None = None, max_states: int | None = None,
          progress: bool = False, seed: int = 0, replan: bool = True, decentralized: bool = True,
-         reachability: bool = False, centralized: str = "pruned") -> Plan:
+         reachability: bool = False, centralized: str = "pruned", executor: AgentExecutor | None = None) -> Plan:
     """Steps 1-4 for `scenario` within its horizon: a `Plan` (found or not, and why); see module doc.
 
     `max_states` bounds every search (SearchBudgetExceeded beyond it: no verdict); `progress` shows
@@ -234,6 +236,7 @@ def plan(scenario: Scenario, *, abstraction: Abstraction | None = None, max_stat
     computes the reachable product-WTS layers (the paper's Tables 1-2; the planner does not need them);
     `centralized` picks Step 4's engine: "pruned" (`synthesis.joint`, the product searched as tuples
     of good individual states) or "product" (`BuchiWTS(T_p, [A_1..A_N])` and the emptiness search).
+    `executor` (`mitlkit.executor`) runs the abstraction's per-agent tasks (default: in-process).
     """
     t0 = time.perf_counter()
     H = scenario.horizon
@@ -248,7 +251,11 @@ def plan(scenario: Scenario, *, abstraction: Abstraction | None = None, max_stat
             raise SearchBudgetExceeded(f"abstraction: more than {max_states} reachable product-WTS states at step "
                                        f"{len(reach.steps)} (raise --max-states)", reach)
         reachable = tuple((s.step, s.states, s.cumulative) for s in reach.steps)
-    allowed, reach_cells = neighbour_reachable_cells(ab, H)
+    bar = _bar(progress, H, "abstraction: agents' reachable cells")
+    allowed, reach_cells = neighbour_reachable_cells(ab, H, progress=(lambda k: bar.update(1)) if bar else None,
+                                                     executor=executor)
+    if bar:
+        bar.close()
     t_abs = time.perf_counter() - t0 + (ab.build_seconds if abstraction is None else 0.0)
     t1 = time.perf_counter()
     steps: list[StepReport] = []
@@ -395,11 +402,7 @@ def plan(scenario: Scenario, *, abstraction: Abstraction | None = None, max_stat
 
 
 def _bar(progress: bool, total: int, desc: str):
-    if not progress:
-        return None
-    from tqdm import tqdm
-
-    return tqdm(total=total, desc=desc, unit="step", leave=False)
+    return progress_bar(desc, total=total, unit="step") if progress else None
 
 
 def _count(k: int, noun: str) -> str:

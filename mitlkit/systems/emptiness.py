@@ -50,6 +50,7 @@ from ..automata.tba import TimedBuchiAutomaton
 from ..errors import InputError, InternalCheckError, SearchBudgetExceeded
 from ..logic.ast import Formula
 from ..logic.words import LassoWord
+from ..progress import progress_bar
 from .product import INF, BuchiWTS, Projection
 from .run import Run, SearchStats
 from .wts import TransitionSystem
@@ -71,14 +72,7 @@ class _Counter:
         self.depths: list[int] = []
         self.strategy = strategy
         self.max_states = max_states
-        self.bar = None
-        if progress:
-            try:
-                from tqdm import tqdm
-
-                self.bar = tqdm(total=max_states, unit="states", desc=label, mininterval=0.5)
-            except ImportError:  # pragma: no cover - tqdm is a base dependency
-                self.bar = None
+        self.bar = progress_bar(label, total=max_states, unit="states") if progress else None
         self.reported = 0
 
     def freeze(self, complete: bool) -> SearchStats:

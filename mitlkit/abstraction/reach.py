@@ -1,0 +1,288 @@
+"""Exact reachable layers of the product WTS T_p (the paper's Tables 1-2), in bounded memory.
+
+Layer k is the set of joint configurations reachable in exactly k steps. Each layer is expanded in
+blocks of source states: per agent the distinct configurations pr_i(l) get their successor lists
+(`Abstraction.successors_batch`), and the cartesian products of those lists are written out agent
+by agent, a piece at a time: before an agent's column is added, the rows it would produce are
+counted, and a piece that would exceed `ROW_LIMIT` rows is split (depth first), so no array holds
+more than about `ROW_LIMIT` × N entries. Joint states are encoded as integers (when cells^N < 2^62)
+and deduplicated by sorting; accumulated pieces are merged as they grow.
+
+Budgets (each a `BudgetExceeded` carrying the `Reachability` of the steps completed):
+`max_states` (distinct states of one layer or in total), `max_transitions` (successor rows
+generated, counted exactly *before* a layer is expanded) and the abstraction's `MemoryBudget`
+(checked every piece, and before each large merge).
+"""
+from __future__ import annotations
+
+import itertools
+import time
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Callable
+
+import numpy as np
+
+from ..budget import resident_bytes
+from ..errors import MemoryBudgetExceeded, SearchBudgetExceeded
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .abstraction import Abstraction
+
+__all__ = ["StepStats", "Reachability", "reachable_layers", "ROW_LIMIT", "DEFAULT_MAX_TRANSITIONS"]
+
+#: rows of joint successors materialized at once (each row N int64)
+ROW_LIMIT = 1 << 21
+#: default bound on the successor rows one reachability computation may generate
+DEFAULT_MAX_TRANSITIONS = 10**8
+
+
+@dataclass(frozen=True)
+class StepStats:
+    """Reachability of one step k: |layer k| and the cumulative number of distinct joint states."""
+
+    step: int
+    states: int
+    cumulative: int
+    seconds: float
+    joint_ill_posed: int        # joint states of layer k failing the joint input-bound check
+    agent_ill_posed: int        # of the next: those failing the agent check
+    agent_configurations: int   # (agent, configuration) pairs first met as actions of step k (from layer k−1)
+    transitions: int = 0        # joint successor rows generated from layer k−1 (with repetitions)
+
+
+@dataclass(frozen=True)
+class Reachability:
+    """Per-step reachable product-WTS states from the initial configuration (paper Tables 1-2)."""
+
+    steps: tuple[StepStats, ...]
+    abstraction_seconds: float
+    failing_examples: tuple[dict, ...] = ()   # up to 5 failing configurations per check, with margins
+
+    @property
+    def total_seconds(self) -> float:
+        return self.abstraction_seconds + sum(s.seconds for s in self.steps)
+
+    def summary(self) -> str:
+        """One line: states per completed step and the cumulative count."""
+        if not self.steps:
+            return "no step completed"
+        per = ", ".join(str(s.states) for s in self.steps)
+        return f"{len(self.steps)} step(s) completed: states per step {per}; {self.steps[-1].cumulative} distinct in total"
+
+
+class _Layers:
+    """The state of one `reachable_layers` computation (kept together for the budget errors)."""
+
+    def __init__(self, ab: "Abstraction", max_states: int | None, max_transitions: int | None):
+        self.ab = ab
+        self.max_states = max_states
+        self.max_transitions = DEFAULT_MAX_TRANSITIONS if max_transitions is None else max_transitions
+        self.ncell = len(ab.cells)
+        self.use_code = self.ncell ** ab.N < 2 ** 62
+        self.steps: list[StepStats] = []
+        self.examples: list[dict] = []
+        self.transitions = 0
+        self.observed: dict[int, dict[tuple, tuple[int, ...]]] = {i: {} for i in range(ab.N)}
+
+    def result(self) -> Reachability:
+        return Reachability(tuple(self.steps), self.ab.build_seconds, tuple(self.examples))
+
+    def reserve(self, nbytes: int, where: str) -> None:
+        """Refuse an allocation of `nbytes` that would take the process past its memory budget."""
+        mem = self.ab.memory
+        if mem is not None and resident_bytes() + nbytes > mem.limit:
+            raise MemoryBudgetExceeded(
+                f"{where}: {nbytes / 2**20:.0f} MiB more would exceed the memory budget of {mem.describe()} "
+                f"({self.result().summary()}); raise --max-memory or lower --steps", self.result(), limit=mem.limit)
+
+    def check_memory(self, where: str) -> None:
+        if self.ab.memory is not None:
+            try:
+                self.ab.memory.check(where, self.result())
+            except MemoryBudgetExceeded as e:
+                raise MemoryBudgetExceeded(f"{e} ({self.result().summary()})", self.result(), limit=e.limit) from None
+
+    def too_many(self, count: int, what: str) -> SearchBudgetExceeded:
+        return SearchBudgetExceeded(
+            f"abstraction: {what} {count} reachable product-WTS states, more than --max-states {self.max_states} "
+            f"({self.result().summary()})", self.result(), limit=self.max_states)
+
+    # -- one block of source states ----------------------------------------------------------------
+    def successor_lists(self, block: np.ndarray, k: int) -> tuple[list, np.ndarray, int, int]:
+        """Per agent (flat successors, offsets, lengths, inverse row → configuration) and the row products."""
+        ab, ncell = self.ab, self.ncell
+        per_agent = []
+        prod = np.ones(len(block), dtype=np.float64)
+        nconf = nbad = 0
+        for i in range(ab.N):
+            cols = [i, *ab.neighbours(i)]
+            confs = block[:, cols]
+            if ncell ** len(cols) < 2 ** 62:
+                _, first, inv = np.unique(_encode(confs, ncell), return_index=True, return_inverse=True)
+                uniq = confs[first]
+            else:
+                uniq, inv = np.unique(confs, axis=0, return_inverse=True)
+            inv = inv.reshape(-1)
+            succs = ab.successors_batch(uniq)
+            obs = self.observed[i]
+            fresh = [u for u, row in enumerate(uniq.tolist()) if (row[0], tuple(row[1:])) not in obs]
+            if fresh:
+                for u in fresh:
+                    row = uniq[u].tolist()
+                    obs[(row[0], tuple(row[1:]))] = succs[u]
+                nconf += len(fresh)
+                am = ab.input_bound_margins(uniq[fresh])
+                bad = np.flatnonzero(am < 0)
+                nbad += len(bad)
+                for b in bad[:max(0, 5 - sum(e["check"] == "agent" for e in self.examples))]:
+                    self.examples.append({"check": "agent", "step": k - 1, "agent": ab.scenario.agents[i].name,
+                                          "configuration": uniq[fresh[int(b)]].tolist(), "margin": float(am[b])})
+            lens = np.array([len(s) for s in succs], dtype=np.int64)
+            offs = np.concatenate([[0], np.cumsum(lens)[:-1]]).astype(np.int64) if len(lens) else np.zeros(0, np.int64)
+            flat = np.fromiter(itertools.chain.from_iterable(succs), dtype=np.int64, count=int(lens.sum()))
+            per_agent.append((flat, offs, lens, inv))
+            prod *= lens[inv]
+        return per_agent, prod, nconf, nbad
+
+    def expand(self, per_agent: list, rows: np.ndarray, chosen: list[np.ndarray], i: int, emit) -> None:
+        """Write out the products for source rows `rows` from agent i on, at most ROW_LIMIT rows at a time."""
+        if i == len(per_agent):
+            emit(chosen)
+            return
+        flat, offs, lens, inv = per_agent[i]
+        cnt = lens[inv[rows]]
+        total = int(cnt.sum())
+        if total > ROW_LIMIT and len(rows) > 1:
+            cut = int(np.searchsorted(np.cumsum(cnt), total // 2)) + 1
+            cut = min(max(cut, 1), len(rows) - 1)
+            self.expand(per_agent, rows[:cut], [c[:cut] for c in chosen], i, emit)
+            self.expand(per_agent, rows[cut:], [c[cut:] for c in chosen], i, emit)
+            return
+        self.reserve(total * 8 * (len(chosen) + 3), "abstraction: reachable T_p")
+        first = np.repeat(offs[inv[rows]], cnt)
+        within = np.arange(total) - np.repeat(np.cumsum(cnt) - cnt, cnt)
+        col = flat[first + within]
+        self.expand(per_agent, np.repeat(rows, cnt), [np.repeat(c, cnt) for c in chosen] + [col], i + 1, emit)
+
+
+def reachable_layers(ab: "Abstraction", horizon: int, progress: Callable[[int], None] | None = None,
+                     chunk: int = 200_000, max_states: int | None = None,
+                     max_transitions: int | None = None) -> tuple[Reachability, dict]:
+    """Layers 1..horizon of T_p from the initial configuration; returns (Reachability, observed configurations).
+
+    Raises:
+        SearchBudgetExceeded: a layer, or all layers together, exceed `max_states`; or the successor
+            rows of the next layer would exceed `max_transitions` (known before expanding it).
+        MemoryBudgetExceeded: the abstraction's memory budget would be exceeded.
+    """
+    st = _Layers(ab, max_states, max_transitions)
+    ncell, N = st.ncell, ab.N
+    layer = np.array([ab.initial_configuration()], dtype=np.int64)
+    seen = _encode(layer, ncell) if st.use_code else None
+    seen_rows = None if st.use_code else {tuple(r) for r in layer.tolist()}
+    bad_rows = _joint_bad(ab, layer, 0, st.examples)
+    for k in range(1, horizon + 1):
+        t0 = time.perf_counter()
+        src = layer[~bad_rows] if ab.well_posedness == "joint" else layer
+        parts: list[np.ndarray] = []
+        held = [0]
+        nconf = nbad = ntrans = 0
+
+        def emit(chosen: list[np.ndarray]) -> None:
+            if st.use_code:
+                code = np.zeros(len(chosen[0]), dtype=np.int64)
+                for col in reversed(chosen):
+                    code *= ncell
+                    code += col
+                parts.append(_unique_ints(code))
+            else:
+                parts.append(np.unique(np.stack(chosen, axis=1), axis=0))
+            held[0] += len(parts[-1])
+            if held[0] > 2 * ROW_LIMIT:
+                merged = _merge(parts, st.use_code)
+                parts[:] = [merged]
+                held[0] = len(merged)
+                if st.max_states is not None and held[0] > st.max_states:
+                    raise st.too_many(held[0], f"step {k} has at least")
+            st.check_memory(f"abstraction: reachable T_p, step {k}")
+
+        for start in range(0, len(src), chunk):
+            block = src[start:start + chunk]
+            per_agent, prod, c, b = st.successor_lists(block, k)
+            nconf, nbad = nconf + c, nbad + b
+            rows_here = float(prod.sum())
+            if st.transitions + rows_here > st.max_transitions:
+                raise SearchBudgetExceeded(
+                    f"abstraction: step {k} needs more than {st.max_transitions} joint successor rows in all "
+                    f"(the product WTS branches too much to count its states exactly; {st.result().summary()})",
+                    st.result(), limit=st.max_transitions)
+            st.transitions += int(rows_here)
+            ntrans += int(rows_here)
+            st.expand(per_agent, np.arange(len(block)), [], 0, emit)
+        codes_or_rows = _merge(parts, st.use_code) if parts else (np.zeros(0, np.int64) if st.use_code
+                                                                  else np.zeros((0, N), np.int64))
+        if st.max_states is not None and len(codes_or_rows) > st.max_states:
+            raise st.too_many(len(codes_or_rows), f"step {k} has")
+        st.reserve(len(codes_or_rows) * 8 * (N + 2), f"abstraction: reachable T_p, step {k}")
+        if st.use_code:
+            layer = _decode(codes_or_rows, ncell, N)
+            seen = _unique_ints(np.concatenate([seen, codes_or_rows]))
+            cumulative = len(seen)
+        else:
+            layer = codes_or_rows
+            seen_rows.update(tuple(r) for r in layer.tolist())
+            cumulative = len(seen_rows)
+        bad_rows = _joint_bad(ab, layer, k, st.examples)
+        st.steps.append(StepStats(k, len(layer), cumulative, time.perf_counter() - t0, int(bad_rows.sum()),
+                                  nbad, nconf, ntrans))
+        if st.max_states is not None and cumulative > st.max_states:
+            raise st.too_many(cumulative, "in total")
+        if progress is not None:
+            progress(k)
+    return st.result(), st.observed
+
+
+def _joint_bad(ab: "Abstraction", layer: np.ndarray, step: int, examples: list[dict],
+               chunk: int = 200_000) -> np.ndarray:
+    """Which joint states of a layer fail the joint input-bound check (records up to 5 examples)."""
+    bad = np.zeros(len(layer), dtype=bool)
+    for s0 in range(0, len(layer), chunk):
+        m = ab.joint_input_bound_margins(layer[s0:s0 + chunk])
+        bad[s0:s0 + chunk] = np.any(m < 0, axis=1)
+        room = 5 - sum(e["check"] == "joint" for e in examples)
+        for r in np.flatnonzero(bad[s0:s0 + chunk])[:max(room, 0)]:
+            a = int(np.argmin(m[r]))
+            examples.append({"check": "joint", "step": step, "agent": ab.scenario.agents[a].name,
+                             "configuration": [int(c) for c in layer[s0 + r]], "margin": float(m[r, a])})
+    return bad
+
+
+def _merge(parts: list[np.ndarray], use_code: bool) -> np.ndarray:
+    return _unique_ints(np.concatenate(parts)) if use_code else np.unique(np.concatenate(parts), axis=0)
+
+
+def _encode(rows: np.ndarray, base: int) -> np.ndarray:
+    code = np.zeros(len(rows), dtype=np.int64)
+    for j in range(rows.shape[1] - 1, -1, -1):
+        code = code * base + rows[:, j]
+    return code
+
+
+def _decode(codes: np.ndarray, base: int, n: int) -> np.ndarray:
+    out = np.empty((len(codes), n), dtype=np.int64)
+    rest = codes.copy()
+    for j in range(n):
+        out[:, j] = rest % base
+        rest //= base
+    return out
+
+
+def _unique_ints(a: np.ndarray) -> np.ndarray:
+    """Sorted distinct values of an int64 array (sort-based: faster here than np.unique's hashing)."""
+    if len(a) == 0:
+        return a
+    s = np.sort(a)
+    keep = np.empty(len(s), dtype=bool)
+    keep[0] = True
+    np.not_equal(s[1:], s[:-1], out=keep[1:])
+    return s[keep]
