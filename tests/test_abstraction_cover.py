@@ -94,14 +94,26 @@ def test_folded_cover_of_many_own_cells_is_sound():
 
 @settings(max_examples=30, deadline=None)
 @given(st.lists(st.sets(st.tuples(st.integers(0, 6), st.integers(0, 6)), min_size=1, max_size=5), min_size=1, max_size=4))
-def test_minkowski_sum_of_masks_and_witnesses(point_sets):
+def test_minkowski_sum_of_masks(point_sets):
     factors = [(np.arange(len(s)), np.array(sorted(s), dtype=np.int64)) for s in point_sets]
     total = minkowski(factors, 2)
     expected = {tuple(map(int, np.sum(c, axis=0))) for c in itertools.product(*[f[1] for f in factors])}
     assert {tuple(p) for p in total.points.tolist()} == expected
-    wit = total.witnesses()
-    for p, w in zip(total.points, wit):
-        assert np.array_equal(sum(f[1][k] for f, k in zip(factors, w)), p)
+
+
+@pytest.mark.parametrize("sc", [UNEVEN, STAR], ids=["uneven", "star"])
+def test_exact_sums_and_their_decompositions(sc):
+    ab = Abstraction(sc)
+    rng = np.random.default_rng(5)
+    i = 1 if sc is UNEVEN else 0
+    sets = [set(rng.choice(len(ab.cells), 4, replace=False).tolist()) for _ in ab.neighbours(i)]
+    sums = ab.cover.exact_sums(sets)
+    C = ab.cells.centres
+    brute = {tuple(np.round(C[list(c)].sum(axis=0), 9)) for c in itertools.product(*[sorted(s) for s in sets])}
+    assert {tuple(np.round(v, 9)) for v in sums.values} == brute
+    for v, w in zip(sums.values, sums.witnesses()):
+        assert all(c in s for c, s in zip(w, sets))
+        assert np.allclose(C[w].sum(axis=0), v)
 
 
 @pytest.mark.parametrize("sc", [UNIFORM, UNEVEN], ids=["uniform", "uneven"])

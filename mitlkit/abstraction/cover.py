@@ -29,18 +29,20 @@ them, both sound (they never miss a successor of a configuration drawn from the 
   boxes, so p lies in a box R, and the result is every cell within distance r of R. O(cells); it
   **over-approximates** (the box contains sums that no configuration attains).
 
-`neighbour_moves` also returns, for every successor, one configuration drawn from the sets that
-produces it, recovered from the chain of partial sums and checked against the exact ball test.
+`neighbour_moves` (the planner's per-agent moves, one configuration per successor) needs witnesses
+and completeness, so it uses `exact_sums` instead: the distinct sums of the neighbours' actual
+centres, deduplicated after each factor (within 1e-9 of the workspace's extent), each with one
+decomposition; every listed move is re-checked with the exact ball test.
 """
 from __future__ import annotations
 
-import itertools
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 from scipy import ndimage, signal
 
+from ..budget import resident_bytes
 from ..errors import MemoryBudgetExceeded
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -54,8 +56,6 @@ MAX_MASK_ENTRIES = 2 * 10**8
 _POINT_CHUNK = 1 << 18
 #: ball centres queried at once by a cover; more are merged onto a coarser lattice (a larger radius)
 MAX_POINTS = 1 << 12
-#: (configuration, target) tests one `neighbour_moves` call may spend on targets within the rounding margin
-MARGIN_WORK = 2 * 10**7
 #: largest distance-transform grid of a folded cover; beyond it the lattice is merged in blocks
 MAX_EDT_ENTRIES = 2 * 10**7
 _REL = 1e-9
@@ -104,43 +104,34 @@ class CentreLattice:
 
 @dataclass(frozen=True, eq=False)
 class MinkowskiSum:
-    """The lattice points of Σ_j C_j (integer coordinates), with the partial sums to recover witnesses.
-
-    `offset` + the True positions of `mask` are the sums; `partial[j]` is (offset, mask) of
-    C_1 ⊕ … ⊕ C_{j+1}; `factors[j]` = (ids, coords) of factor j (coords (len(ids), n) int64).
-    """
+    """The lattice points of Σ_j C_j (integer coordinates): `offset` + the True positions of `mask`."""
 
     offset: np.ndarray
     mask: np.ndarray
-    partial: tuple[tuple[np.ndarray, np.ndarray], ...]
-    factors: tuple[tuple[np.ndarray, np.ndarray], ...]
 
     @property
     def points(self) -> np.ndarray:
         return np.argwhere(self.mask).astype(np.int64) + self.offset
 
-    def witnesses(self, chunk: int = 1 << 22) -> np.ndarray:
-        """For every point of `points` (same order), one id per factor whose coordinates sum to it: (k, m)."""
-        pts = self.points
-        m = len(self.factors)
-        out = np.zeros((len(pts), m), dtype=np.int64)
-        rest = pts.copy()
+
+@dataclass(frozen=True, eq=False)
+class ExactSums:
+    """Distinct sums Σ_j c_j (`values`, (k, n)), with `back[j]` = (index into the sums of factors < j,
+    cell of factor j) of one decomposition of each; sums within `tolerance` of each other were merged."""
+
+    values: np.ndarray
+    back: tuple[tuple[np.ndarray, np.ndarray], ...]
+    tolerance: float
+
+    def witnesses(self) -> np.ndarray:
+        """(k, m): one cell per factor for every sum, in `values` order."""
+        k, m = len(self.values), len(self.back)
+        out = np.zeros((k, m), dtype=np.int64)
+        row = np.arange(k)
         for j in range(m - 1, -1, -1):
-            ids, coords = self.factors[j]
-            step = max(1, chunk // max(len(ids), 1))
-            for s0 in range(0, len(rest), step):
-                r = rest[s0:s0 + step][:, None, :] - coords[None, :, :]      # (b, |S_j|, n)
-                if j == 0:
-                    ok = np.all(r == 0, axis=2)
-                else:
-                    off, mask = self.partial[j - 1]
-                    idx = r - off
-                    inside = np.all((idx >= 0) & (idx < np.array(mask.shape)), axis=2)
-                    ok = np.zeros(inside.shape, dtype=bool)
-                    ok[inside] = mask[tuple(idx[inside].T)]
-                pick = np.argmax(ok, axis=1)                # every point of the sum has a decomposition
-                out[s0:s0 + step, j] = ids[pick]
-                rest[s0:s0 + step] = r[np.arange(len(r)), pick]
+            prev, cell = self.back[j]
+            out[:, j] = cell[row]
+            row = prev[row]
         return out
 
 
@@ -155,7 +146,6 @@ def minkowski(factors: Sequence[tuple[np.ndarray, np.ndarray]], n: int) -> Minko
     """
     off = np.zeros(n, dtype=np.int64)
     mask = np.ones((1,) * n, dtype=bool)
-    partial = []
     for ids, c in factors:
         if len(ids) == 0:
             return None
@@ -178,8 +168,7 @@ def minkowski(factors: Sequence[tuple[np.ndarray, np.ndarray]], n: int) -> Minko
             a, b = mask.astype(np.float64), fmask.astype(np.float64)
             mask = signal.convolve(a, b, method=signal.choose_conv_method(a, b)) > 0.5
         off = off + lo
-        partial.append((off.copy(), mask))
-    return MinkowskiSum(off, mask, tuple(partial), tuple(factors))
+    return MinkowskiSum(off, mask)
 
 
 class SuccessorCover:
@@ -188,8 +177,6 @@ class SuccessorCover:
     def __init__(self, ab: "Abstraction"):
         self.ab = ab
         self.lattice = CentreLattice.of(ab.cells.breaks, ab.cells.shape)
-        #: margin targets `neighbour_moves` could neither confirm nor rule out within MARGIN_WORK (left out)
-        self.margin_unresolved = 0
         self.dt = float(ab.dt)
 
     def _factors(self, sets: Sequence[Sequence[int]], lat: CentreLattice | None = None
@@ -236,11 +223,11 @@ class SuccessorCover:
             return self._cells_of_balls(ab.cells.centres[own], self._radius())
         lat = self.lattice
         dim = lat.coords.shape[1]
-        total = minkowski(self._factors(neighbour_cell_sets, lat), dim)
-        pad = self.dt * float(np.linalg.norm(n_i * lat.error))
-        if len(own) * len(total.points) <= MAX_POINTS:
-            P = np.concatenate([self._centres(c, n_i, total, lat) for c in own.tolist()])
-            return self._cells_of_balls(P, self._radius(pad))
+        sums = self.exact_sums(neighbour_cell_sets, limit=MAX_POINTS)
+        if sums is not None and len(own) * len(sums.values) <= MAX_POINTS:
+            C = ab.cells.centres
+            P = (C[own][:, None, :] * (1 - self.dt * n_i) + self.dt * sums.values[None]).reshape(-1, dim)
+            return self._cells_of_balls(P, self._radius(self.dt * sums.tolerance))
         # fold the own cells in as one more factor, on the finer lattice g = δt q:
         # (1 − δt N_i) c = (1 − δt N_i) o + g·κ m_c + (1 − δt N_i) e_c with κ = (1 − δt N_i)/δt
         kappa = (1 - self.dt * n_i) / self.dt
@@ -313,21 +300,46 @@ class SuccessorCover:
         r = self._radius()
         return np.flatnonzero(np.sum(gap * gap, axis=1) < r * r).astype(np.int64)
 
+    def exact_sums(self, sets: Sequence[Sequence[int]], limit: float = float("inf")) -> "ExactSums | None":
+        """Σ_j c_j over l_j ∈ S_j as distinct points, by pairwise sums deduplicated after each factor.
+
+        Exact up to `tolerance` (sums closer than 1e-9 of the workspace's extent are merged), with
+        one decomposition per point. The number of distinct sums stays polynomial when the cell
+        widths take few values; None when an intermediate product would exceed `limit` pairs.
+        """
+        C = self.ab.cells.centres
+        extent = float(np.max(C.max(axis=0) - C.min(axis=0))) or 1.0
+        tol = 1e-9 * extent
+        values = np.zeros((1, C.shape[1]))
+        back = []
+        for ids, _ in self._factors(sets):
+            if len(values) * len(ids) > limit:
+                return None
+            self._reserve(len(values) * len(ids) * C.shape[1] * 24)
+            pairs = (values[:, None, :] + C[ids][None, :, :]).reshape(-1, C.shape[1])
+            _, first = np.unique(np.rint(pairs / tol).astype(np.int64), axis=0, return_index=True)
+            values = pairs[first]
+            back.append((first // len(ids), ids[first % len(ids)]))
+        return ExactSums(values, tuple(back), tol * len(back))
+
+    def _reserve(self, nbytes: int) -> None:
+        mem = self.ab.memory
+        if mem is not None and resident_bytes() + nbytes > mem.limit:
+            raise MemoryBudgetExceeded(f"successor cover: {nbytes / 2**20:.0f} MiB more would exceed the memory "
+                                       f"budget of {mem.describe()}", None, limit=mem.limit)
+
     def neighbour_moves(self, i: int, own_cells: Sequence[int], neighbour_cell_sets: Sequence[Sequence[int]]
                         ) -> dict[int, list[tuple[tuple[int, ...], int]]]:
         """For every own cell, each geometric successor over the sets once, with a configuration producing it.
 
         Returns {cell: [((cell, l_j1, …), target), …]} (targets increasing; cells without successors
-        omitted). Every configuration is drawn from the sets and has `target` among
-        `ab.geometric_successors(cell, l_J)` (checked). Every target some configuration produces is
-        listed: on an exact lattice the decompositions of the sums find them all; otherwise targets
-        within the rounding margin that they miss are searched among all configurations within
-        MARGIN_WORK tests per call; those left undecided are left out and counted in
-        `margin_unresolved` (0 means the moves are complete).
+        omitted). The ball centres are (1 − δt N_i) c + δt s over the distinct exact sums s
+        (`exact_sums`), so every target some configuration from the sets produces is listed, and
+        each listed configuration (the sum's decomposition) has `target` among
+        `ab.geometric_successors(cell, l_J)`, re-checked with the exact strict ball test.
         """
         ab = self.ab
         n_i = len(ab.neighbours(i))
-        lat = self.lattice
         own = np.unique(np.asarray(list(own_cells), dtype=np.int64)).tolist()
         out: dict[int, list[tuple[tuple[int, ...], int]]] = {}
         if n_i == 0:
@@ -336,80 +348,29 @@ class SuccessorCover:
                 if succ:
                     out[cell] = [((cell,), t) for t in succ]
             return out
-        total = minkowski(self._factors(neighbour_cell_sets, lat), lat.coords.shape[1])
-        if total is None:
+        if any(len(s) == 0 for s in neighbour_cell_sets):
             return out
-        wit = total.witnesses()                                   # (k, N_i) cells, shared by all own cells
+        sums = self.exact_sums(neighbour_cell_sets)
+        wit = sums.witnesses()
         C = ab.cells.centres
-        wsum = C[wit].sum(axis=1)                                  # true Σ_j c_j of each witness
-        pad = self.dt * float(np.linalg.norm(n_i * lat.error))
-        radius = self._radius(pad)
+        wsum = C[wit].sum(axis=1)                                   # each decomposition's own sum
+        radius = self._radius(self.dt * sums.tolerance)
         r2 = ab.ball_radius ** 2
-        # Only some sums need a ball query: if a cell holds no sum point, its closest sum point has a
-        # lattice neighbour missing towards it (a step of g ≤ the cell's width would come closer),
-        # so boundary points of the sum, plus one point per cell holding some (and points on cell
-        # faces), find every target that all the points find.
-        g = self.dt * lat.spacing
-        prune = bool(np.all(g <= np.array([np.min(np.diff(b)) for b in ab.cells.breaks])))
-        boundary = np.flatnonzero(_boundary(total.mask)) if prune else np.arange(len(wsum))
-        combos = combo_sum = None
-        n_combos = float(np.prod([len(f[0]) for f in total.factors]))
-        work = float(MARGIN_WORK)
-        for cell in own:
-            P = self._centres(cell, n_i, total, lat)
-            if prune:
-                where = ab.cells.locate(P)
-                _, reps = np.unique(where, return_index=True)
-                cand = np.unique(np.concatenate([boundary, reps, np.flatnonzero(_on_face(ab.cells, P))]))
-            else:
-                cand = boundary
-            ids, counts = ab.cells.cells_meeting_balls(P[cand], radius)
-            rows = cand[np.repeat(np.arange(len(counts)), counts)]        # index of the sum point
-            true_p = C[cell] + self.dt * (wsum[rows] - n_i * C[cell])      # each witness's own ball centre
+        k = len(wsum)
+        group = max(1, _POINT_CHUNK // max(k, 1))
+        for g0 in range(0, len(own), group):
+            cells = np.array(own[g0:g0 + group], dtype=np.int64)
+            P = (C[cells][:, None, :] * (1 - self.dt * n_i) + self.dt * sums.values[None]).reshape(-1, C.shape[1])
+            ids, counts = ab.cells.cells_meeting_balls(P, radius)
+            rows = np.repeat(np.arange(len(counts)), counts)          # own index · k + sum index
+            own_c = C[cells[rows // k]]
+            true_p = own_c + self.dt * (wsum[rows % k] - n_i * own_c)
             gap = np.maximum(np.maximum(ab.cells.lower[ids] - true_p, true_p - ab.cells.upper[ids]), 0.0)
             ok = np.sum(gap * gap, axis=1) < r2                         # the exact test of `cells_meeting_ball`
-            found = set(ids.tolist())
-            targets, first = np.unique(ids[ok], return_index=True)      # one witness per target
-            moves = {int(t): (cell, *wit[r].tolist()) for t, r in zip(targets.tolist(), rows[ok][first].tolist())}
-            margin = sorted(found - set(moves))   # within the rounding margin: no witness among the sums' decompositions
-            if margin and combos is None and n_combos * len(margin) <= work:
-                combos = np.array(list(itertools.product(*[f[0].tolist() for f in total.factors])), dtype=np.int64)
-                combo_sum = C[combos].sum(axis=1)
-            if margin and combos is not None and n_combos * len(margin) <= work:
-                work -= n_combos * len(margin)
-                p = C[cell] + self.dt * (combo_sum - n_i * C[cell])
-                lo, hi = ab.cells.lower[margin], ab.cells.upper[margin]          # (t, n)
-                for s0 in range(0, len(p), 1 << 16):
-                    q = p[s0:s0 + (1 << 16)]
-                    g2 = np.maximum(np.maximum(lo[None] - q[:, None], q[:, None] - hi[None]), 0.0)
-                    hit = np.sum(g2 * g2, axis=2) < r2                       # (combos, t)
-                    for col in np.flatnonzero(hit.any(axis=0)).tolist():
-                        moves.setdefault(margin[col], (cell, *combos[s0 + int(np.argmax(hit[:, col]))].tolist()))
-            elif margin:
-                self.margin_unresolved += len(margin)
-            if moves:
-                out[cell] = [(moves[t], t) for t in sorted(moves)]
+            ids, rows = ids[ok], rows[ok]
+            _, first = np.unique((rows // k) * len(C) + ids, return_index=True)   # one witness per (cell, target)
+            for r in first.tolist():
+                cell = int(cells[rows[r] // k])
+                out.setdefault(cell, []).append(((cell, *wit[rows[r] % k].tolist()), int(ids[r])))
+            self.ab._check_memory("abstraction: agents' moves")
         return out
-
-
-def _boundary(mask: np.ndarray) -> np.ndarray:
-    """For the True entries of `mask` in `np.argwhere` order: whether some axis neighbour is False (or outside)."""
-    padded = np.pad(mask, 1)
-    inner = tuple(slice(1, -1) for _ in range(mask.ndim))
-    full = np.ones(mask.shape, dtype=bool)
-    for k in range(mask.ndim):
-        for d in (-1, 1):
-            sl = list(inner)
-            sl[k] = slice(1 + d, padded.shape[k] - 1 + d)
-            full &= padded[tuple(sl)]
-    return ~full[mask]
-
-
-def _on_face(cells, P: np.ndarray) -> np.ndarray:
-    """Points lying (within 1e-12 relative) on a face between cells along some axis."""
-    out = np.zeros(len(P), dtype=bool)
-    for k, b in enumerate(cells.breaks):
-        j = np.clip(np.searchsorted(b, P[:, k]), 0, len(b) - 1)
-        near = np.minimum(np.abs(P[:, k] - b[j]), np.abs(P[:, k] - b[np.maximum(j - 1, 0)]))
-        out |= near <= 1e-12 * (1 + np.abs(P[:, k]))
-    return out

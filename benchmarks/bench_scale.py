@@ -1,0 +1,193 @@
+"""Benchmark: the decentralized abstraction as the number of agents and the graph grow.
+
+Families: agents on a circle (radius 8 in [-10, 10]^2 at the paper's parameters λ = 0.14,
+d_max = 0.25, δt = 0.1 with v_max = 6; radius 0.8 in [0, 2]^2 at the high-freedom parameters
+v_max = 8, λ = 0.5, d_max = 0.4 of the scalability issue), communication graph a path, a ring, a
+star or a grid, N agents. Per case, in a fresh process each (so that peak RSS is the case's own):
+
+* after: the planner's per-agent moves for H steps (`synthesis.horizon.neighbour_reachable_cells`,
+  Minkowski sums of the neighbours' cell sets), then `mitlkit plan` end to end with --plan;
+* before: the same moves by enumerating every neighbour configuration (the method this replaced,
+  kept only here), skipped when Π_j |R_j(k)| would exceed --before-limit configurations.
+
+Columns: seconds, peak RSS, reachable cells per agent at step H (mean / max), before seconds and
+the ratio before / after (same machine, same run). Usage:
+
+    python benchmarks/bench_scale.py                       # N = 4, 8, 16; H = 6
+    python benchmarks/bench_scale.py --n 4 8 16 32 --steps 10 --plan
+    python benchmarks/bench_scale.py --scenario benchmarks/scenarios/issue12_110cells.toml --plan
+"""
+from __future__ import annotations
+
+import argparse
+import itertools
+import json
+import math
+import os
+import platform
+import resource
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+PARAMS = {
+    "paper": dict(v_max=6.0, lam=0.14, d_max=0.25, size=10.0, radius=8.0),
+    "free": dict(v_max=8.0, lam=0.5, d_max=0.4, size=1.0, radius=0.8),
+}
+
+
+def edges(family: str, n: int) -> list[tuple[int, int]]:
+    if family == "path":
+        return [(i, i + 1) for i in range(n - 1)]
+    if family == "ring":
+        return [(i, (i + 1) % n) for i in range(n)] if n > 2 else [(0, 1)]
+    if family == "star":
+        return [(0, k) for k in range(1, n)]
+    if family == "grid":
+        w = math.ceil(math.sqrt(n))
+        out = []
+        for i in range(n):
+            if (i + 1) % w and i + 1 < n:
+                out.append((i, i + 1))
+            if i + w < n:
+                out.append((i, i + w))
+        return out
+    raise ValueError(family)
+
+
+def scenario_dict(family: str, n: int, params: str, horizon: int) -> dict:
+    p = PARAMS[params]
+    s, r = p["size"], p["radius"]
+    centre = 0.0 if params == "paper" else 1.0
+    agents, services = [], {}
+    for i in range(n):
+        a = 2 * math.pi * i / n
+        x, y = centre + r * math.cos(a), centre + r * math.sin(a)
+        agents.append({"name": f"a{i}", "position": [x, y], "services": [f"s{i}"], "formula": f"F[0,{horizon / 10}] s{i}"})
+        h = 0.3 if params == "paper" else 0.15
+        cx, cy = centre + 0.8 * r * math.cos(a), centre + 0.8 * r * math.sin(a)
+        services[f"s{i}"] = {"lower": [cx - h, cy - h], "upper": [cx + h, cy + h]}
+    lo, hi = (-s, s) if params == "paper" else (0.0, 2 * s)
+    return {"name": f"{family}{n}_{params}", "dimension": 2, "v_max": p["v_max"], "lambda": p["lam"],
+            "d_max": p["d_max"], "dt": "0.1", "horizon": horizon,
+            "workspace": {"lower": [lo, lo], "upper": [hi, hi]}, "agents": agents, "services": services,
+            "graph": {"edges": [list(e) for e in edges(family, n)]}}
+
+
+def enumerate_moves(ab, horizon: int, limit: float):
+    """The replaced method: per agent and step, every neighbour configuration from R_j(k), one ball each."""
+    cells = [[{ab.initial_cell(i)} for i in range(ab.N)]]
+    centres, dt = ab.cells.centres, float(ab.dt)
+    radius = ab.ball_radius * (1 + 1e-9) + 1e-12
+    for k in range(horizon):
+        nxt = []
+        for i in range(ab.N):
+            nbrs = ab.neighbours(i)
+            if math.prod(len(cells[k][j]) for j in nbrs) * len(cells[k][i]) > limit:
+                return None
+            own = np.array(sorted(cells[k][i]), dtype=np.int64)
+            combos = np.array(list(itertools.product(*(sorted(cells[k][j]) for j in nbrs))), dtype=np.int64)
+            combos = combos.reshape(len(combos), len(nbrs))
+            S = centres[combos].sum(axis=1) if len(nbrs) else np.zeros((1, centres.shape[1]))
+            C = centres[own]
+            P = C[:, None, :] + dt * (S[None, :, :] - len(nbrs) * C[:, None, :])
+            ids, _ = ab.cells.cells_meeting_balls(P.reshape(-1, centres.shape[1]), radius)
+            nxt.append(set(np.unique(ids).tolist()))
+        cells.append(nxt)
+    return cells
+
+
+def one_case(spec: dict) -> dict:
+    """Runs in a child process: the measurements of one case."""
+    from mitlkit.abstraction import Abstraction
+    from mitlkit.scenario import load_scenario, scenario_from_dict
+    from mitlkit.synthesis.horizon import neighbour_reachable_cells
+
+    sc = load_scenario(spec["file"]) if spec.get("file") else scenario_from_dict(spec["scenario"])
+    H = spec["steps"]
+    out: dict = {"cells": None}
+    if spec["mode"] == "after":
+        t0 = time.perf_counter()
+        ab = Abstraction(sc)
+        _, cells = neighbour_reachable_cells(ab, H)
+        out["seconds"] = time.perf_counter() - t0
+        sizes = [len(c) for c in cells[H]]
+        out["cells"] = [float(np.mean(sizes)), max(sizes)]
+        out["total_cells"] = len(ab.cells)
+    elif spec["mode"] == "before":
+        t0 = time.perf_counter()
+        ab = Abstraction(sc)
+        cells = enumerate_moves(ab, H, spec["limit"])
+        out["seconds"] = None if cells is None else time.perf_counter() - t0
+    else:  # plan end to end
+        from mitlkit.synthesis.planner import plan
+
+        t0 = time.perf_counter()
+        result = plan(sc)
+        out["seconds"] = time.perf_counter() - t0
+        out["found"] = result.found
+    out["rss"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    return out
+
+
+def run_child(spec: dict, timeout: float) -> dict:
+    try:
+        r = subprocess.run([sys.executable, __file__, "--child", json.dumps(spec)], capture_output=True, text=True,
+                           timeout=timeout, env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)})
+    except subprocess.TimeoutExpired:
+        return {"seconds": None, "timeout": True}
+    if r.returncode:
+        return {"seconds": None, "error": (r.stderr.strip().splitlines() or ["?"])[-1]}
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def fmt(x, spec=".2f") -> str:
+    return "-" if x is None else format(x, spec)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--child", help=argparse.SUPPRESS)
+    ap.add_argument("--n", type=int, nargs="+", default=[4, 8, 16])
+    ap.add_argument("--families", nargs="+", default=["path", "ring", "star", "grid"])
+    ap.add_argument("--params", nargs="+", default=["paper", "free"], choices=sorted(PARAMS))
+    ap.add_argument("--steps", type=int, default=6, help="horizon H (steps)")
+    ap.add_argument("--plan", action="store_true", help="also time `plan` end to end (the scenario's formulas)")
+    ap.add_argument("--before-limit", type=float, default=2e7, help="largest enumeration the 'before' may try")
+    ap.add_argument("--timeout", type=float, default=120.0, help="seconds per case and method")
+    ap.add_argument("--scenario", action="append", help="a scenario file instead of the families (repeatable)")
+    args = ap.parse_args()
+    if args.child:
+        print(json.dumps(one_case(json.loads(args.child))))
+        return
+    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, load "
+          f"{os.getloadavg()[0]:.1f}, Python {platform.python_version()}; H = {args.steps}")
+    cases = [(os.path.basename(f), {"file": f}) for f in (args.scenario or [])]
+    if not args.scenario:
+        cases = [(f"{fam}{n}/{par}", {"scenario": scenario_dict(fam, n, par, args.steps)})
+                 for par in args.params for fam in args.families for n in args.n]
+    head = (f"{'case':<24} {'cells':>7} {'after s':>8} {'RSS MB':>7} {'R_i(H) mean/max':>16} "
+            f"{'before s':>9} {'RSS MB':>7} {'ratio':>7}" + (f" {'plan s':>7} {'RSS MB':>7} found" if args.plan else ""))
+    print(head)
+    for name, base in cases:
+        after = run_child({**base, "mode": "after", "steps": args.steps}, args.timeout)
+        before = run_child({**base, "mode": "before", "steps": args.steps, "limit": args.before_limit}, args.timeout)
+        ratio = (before["seconds"] / after["seconds"]) if before.get("seconds") and after.get("seconds") else None
+        cells = after.get("cells")
+        line = (f"{name:<24} {after.get('total_cells', '-'):>7} {fmt(after.get('seconds')):>8} "
+                f"{fmt(after.get('rss', 0) / 2**20, '.0f'):>7} "
+                f"{(f'{cells[0]:.0f}/{cells[1]}' if cells else after.get('error', 'timeout')):>16} "
+                f"{fmt(before.get('seconds')) if before.get('seconds') else ('timeout' if before.get('timeout') else 'skipped'):>9} "
+                f"{fmt(before.get('rss', 0) / 2**20, '.0f') if before.get('seconds') else '-':>7} "
+                f"{(fmt(ratio, '.1f') + 'x') if ratio else '-':>7}")
+        if args.plan:
+            pl = run_child({**base, "mode": "plan", "steps": args.steps}, args.timeout)
+            line += (f" {fmt(pl.get('seconds')) if pl.get('seconds') else ('timeout' if pl.get('timeout') else pl.get('error', '-')):>7} "
+                     f"{fmt(pl.get('rss', 0) / 2**20, '.0f'):>7} {pl.get('found', '-')}")
+        print(line, flush=True)
+
+
+if __name__ == "__main__":
+    main()
