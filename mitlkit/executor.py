@@ -109,7 +109,7 @@ class DaskExecutor(AgentExecutor):
         items = list(items)
         if not items:
             return []
-        handle = self.client.scatter(shared, broadcast=True)
+        handle = self.client.scatter(shared, broadcast=True, hash=False)
         futures = [self.client.submit(fn, handle, item, pure=False) for item in items]
         return self.client.gather(futures)
 

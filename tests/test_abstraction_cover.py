@@ -156,3 +156,75 @@ def test_cover_argument_errors():
     with pytest.raises(ValueError, match="method"):
         ab.successor_cover(0, 0, [{0}], method="magic")
     assert ab.successor_cover(0, 0, [set()]) == ()
+
+
+# -- executors, budgets, CLI -------------------------------------------------------------------------
+from mitlkit.cli import main  # noqa: E402
+from mitlkit.errors import InputError, MemoryBudgetExceeded, SearchBudgetExceeded  # noqa: E402
+from mitlkit.executor import DaskExecutor, ProcessExecutor, SerialExecutor, make_executor  # noqa: E402
+from mitlkit.budget import MemoryBudget  # noqa: E402
+
+SMALL = scenario([(0, 1), (1, 2)], 3, v_max=4.0, lam=0.3, d_max=0.5)
+
+
+def test_per_step_covers_are_the_same_on_every_executor():
+    ab = Abstraction(SMALL)
+    expected = ab.reachable_cells_by_step(3)
+    with make_executor("processes", 2) as ex:
+        assert isinstance(ex, ProcessExecutor)
+        assert ab.reachable_cells_by_step(3, executor=ex) == expected
+        assert ab.reachable_cover(executor=ex) == Abstraction(SMALL).reachable_cover()
+    assert isinstance(make_executor(None, 1), SerialExecutor)
+
+
+def test_dask_executor_on_a_local_cluster():
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cl, \
+            distributed.Client(cl) as client:
+        ab = Abstraction(SMALL)
+        ex = DaskExecutor(client)
+        assert ab.reachable_cells_by_step(3, executor=ex) == Abstraction(SMALL).reachable_cells_by_step(3)
+
+
+def test_executor_errors():
+    with pytest.raises(InputError, match="--jobs"):
+        make_executor(None, 0)
+    with pytest.raises(InputError, match="unknown executor"):
+        make_executor("threads")
+
+
+def test_reachability_budgets_stop_with_the_steps_completed():
+    ab = Abstraction(SMALL)
+    full = ab.reachable_by_step(3)
+    with pytest.raises(SearchBudgetExceeded) as e:
+        Abstraction(SMALL).reachable_by_step(3, max_states=full.steps[0].states)
+    assert e.value.stats.steps == () or e.value.stats.steps[0].states == full.steps[0].states
+    need = sum(s.transitions for s in full.steps[:2])
+    with pytest.raises(SearchBudgetExceeded) as e:
+        Abstraction(SMALL).reachable_by_step(3, max_transitions=need)
+    assert [s.states for s in e.value.stats.steps] == [s.states for s in full.steps[:2]]
+    with pytest.raises(MemoryBudgetExceeded):
+        Abstraction(SMALL, memory=MemoryBudget(1 << 20)).reachable_by_step(3)
+
+
+def test_reachability_in_small_pieces_gives_the_same_layers(monkeypatch):
+    from mitlkit.abstraction import reach
+
+    full = Abstraction(SMALL).reachable_by_step(3)
+    monkeypatch.setattr(reach, "ROW_LIMIT", 7)
+    pieces = Abstraction(SMALL).reachable_by_step(3, chunk=5)
+    assert [(s.states, s.cumulative, s.transitions) for s in pieces.steps] == \
+        [(s.states, s.cumulative, s.transitions) for s in full.steps]
+
+
+def test_cli_abstract_budgets_exit_2_with_statistics(capsys):
+    from importlib import resources
+
+    with resources.as_file(resources.files("mitlkit.examples").joinpath("example1_lambda021.toml")) as p:
+        assert main(["abstract", str(p), "--max-transitions", "2000"]) == 2
+        out, err = capsys.readouterr()
+        assert "step(s) completed" in err and "Traceback" not in err
+        assert main(["abstract", str(p), "--steps", "2", "--max-memory", "1M"]) == 2
+        assert "memory budget" in capsys.readouterr().err
+        assert main(["abstract", str(p), "--max-memory", "lots"]) == 2
+        assert main(["abstract", str(p), "--max-states", "0"]) == 2
