@@ -1,6 +1,8 @@
 """Benchmark: exhaustive emptiness search of a grid WTS × the TBA of a nested formula.
 
     python3 benchmarks/bench_emptiness.py [--n 160] [--bound 12] [--repeat 1] [--compiled]
+    python3 benchmarks/bench_emptiness.py --graphs      # SCC implementations of mitlkit.graphs
+    python3 benchmarks/bench_emptiness.py --chain 100000 [--baseline OLD_CHECKOUT]
 
 The WTS is an n×n grid (moves to the 4 neighbours and staying, weight 1); cells on every 7th
 diagonal are labelled `p` (a request), cells in every 6th column `q` (service). The formula is the
@@ -11,6 +13,12 @@ exhaustive Couvreur search and its on-the-fly "first", a plain Python breadth-fi
 "first" search of an EMPTY product of the same size (the response TBA together with a Büchi
 automaton for "infinitely often r", r labelling no cell: generalized Büchi with two automata), by
 every engine, which must explore everything to prove emptiness.
+`--graphs` times the strongly-connected-component implementations `mitlkit.graphs` chose between
+(its iterative Tarjan, networkx, scipy's csgraph including the sparse-matrix construction) on
+random successor lists of 100 to 300,000 ids. `--chain N` times `mitlkit check --wts chainN.json
+'F goal'` (a chain s0 → … → s(N−1) with `goal` at the end: building, re-checking and printing a
+witness of N positions) in a fresh process, and with `--baseline DIR` the same command run from
+another checkout (e.g. the main branch before a change), printing the ratio.
 Reports product states/second (by wall clock and by the process's CPU time, which stays
 meaningful when other jobs share the cores), peak traced memory (tracemalloc) and bytes per stored state, plus
 the maximum resident set size of the process (resource).
@@ -85,7 +93,15 @@ def main(argv=None) -> int:
     ap.add_argument("--compiled", action="store_true", help="use compile_tba('G (p -> F[0,b] q)')")
     ap.add_argument("--no-memory", action="store_true", help="skip the tracemalloc run (it slows Python down)")
     ap.add_argument("--skip-dfs", action="store_true", help="skip the (slower) exhaustive dfs-engine run")
+    ap.add_argument("--graphs", action="store_true", help="time the SCC implementations instead")
+    ap.add_argument("--chain", type=int, metavar="N", help="time `check` on a chain WTS of N states instead")
+    ap.add_argument("--baseline", metavar="DIR", help="with --chain: also time the checkout DIR")
+    ap.add_argument("--timeout", type=float, default=60.0, help="with --baseline: seconds per baseline run")
     args = ap.parse_args(argv)
+    if args.graphs:
+        return bench_graphs()
+    if args.chain:
+        return bench_chain(args.chain, args.baseline, args.timeout)
     if args.compiled:
         from mitlkit.automata.compile import compile_tba
         from mitlkit.logic.parser import parse
@@ -109,20 +125,20 @@ def main(argv=None) -> int:
 
     count, dt = timed("bfs", lambda: reachable_states(BuchiWTS(Grid(args.n), tba)))
     rows.append(("dfs engine: reachable (BFS count)", count, dt, cpu["bfs"]))
-    run, dt = timed("batch", lambda: search(BuchiWTS(Grid(args.n), tba), strategy="fewest_steps", engine="batch"))
+    run, dt = timed("batch", lambda: search(BuchiWTS(Grid(args.n), tba), strategy="fewest_steps", engine="batch").run)
     st = run.stats if run is not None else None
     rows.append(("batch engine: SCCs + fewest-steps", st.states if st else count, dt, cpu["batch"]))
     if not args.skip_dfs:
-        run_d, dt = timed("dfs", lambda: search(BuchiWTS(Grid(args.n), tba), strategy="fewest_steps", engine="dfs"))
+        run_d, dt = timed("dfs", lambda: search(BuchiWTS(Grid(args.n), tba), strategy="fewest_steps", engine="dfs").run)
         rows.append(("dfs engine: Couvreur + fewest-steps", run_d.stats.states if run_d else count, dt, cpu["dfs"]))
-    run2, dt2 = timed("first", lambda: search(BuchiWTS(Grid(args.n), tba), strategy="first"))
+    run2, dt2 = timed("first", lambda: search(BuchiWTS(Grid(args.n), tba), strategy="first").run)
     rows.append(("dfs engine: first lasso (on the fly)", run2.stats.states if run2 else count, dt2, cpu["first"]))
     # an empty product of the same size: the response TBA and "infinitely often r" (r labels nothing)
     never = TimedBuchiAutomaton(("n", "y"), {"n"}, (), (Edge("n", "n", negative={"r"}), Edge("n", "y", positive={"r"}),
                                                        Edge("y", "y")), ap={"r"}, acceptance=({"y"},), name="GFr")
     for engine in ("batch", "hybrid") + (() if args.skip_dfs else ("dfs",)):
         label = f"empty{engine}"
-        res, dt = timed(label, lambda: search(BuchiWTS(Grid(args.n), [tba, never]), strategy="first", engine=engine))
+        res, dt = timed(label, lambda: search(BuchiWTS(Grid(args.n), [tba, never]), strategy="first", engine=engine).run)
         assert res is None
         rows.append((f"empty product, first, {engine} engine", count, dt, cpu[label]))
     print(f"{'search':<40}{'states':>10}{'wall s':>9}{'cpu s':>9}{'states/s wall':>15}{'states/s cpu':>14}")
@@ -142,7 +158,7 @@ def main(argv=None) -> int:
         gc.collect()
         tracemalloc.start()
         p = BuchiWTS(Grid(args.n), tba)
-        r = search(p, strategy="fewest_steps", engine="batch")
+        r = search(p, strategy="fewest_steps", engine="batch").run
         cur, peak = tracemalloc.get_traced_memory()
         tracemalloc.stop()
         n = r.stats.states if r is not None else count
@@ -150,6 +166,97 @@ def main(argv=None) -> int:
               f"(search structures + product tables; {n} states)")
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     print(f"# max resident set size {rss / 1024:.1f} MiB")
+    return 0
+
+
+def bench_graphs() -> int:
+    """SCCs of random successor lists: mitlkit.graphs' Tarjan and scipy paths vs networkx."""
+    import random
+
+    import networkx as nx
+
+    from mitlkit.graphs import SCIPY_FROM, scipy_components, tarjan_components
+
+    def with_networkx(adj):
+        g = nx.DiGraph()
+        g.add_nodes_from(range(len(adj)))
+        g.add_edges_from((v, t) for v, a in enumerate(adj) for t in a)
+        return list(nx.strongly_connected_components(g))
+
+    print(f"# python {sys.version.split()[0]}, {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f}; "
+          f"random successor lists, 3 per id (30% random, else the next id); CPU ms per call; "
+          f"mitlkit.graphs switches to scipy from {SCIPY_FROM} ids")
+    print(f"{'ids':>9}{'tarjan':>10}{'networkx':>10}{'scipy':>10}{'nx/tarjan':>11}{'scipy/tarjan':>14}")
+    for n in (100, 300, 1_000, 3_000, 10_000, 300_000):
+        rng = random.Random(1)
+        adj = [sorted({rng.randrange(n) if rng.random() < 0.3 else min(n - 1, v + 1) for _ in range(3)})
+               for v in range(n)]
+        reps = max(1, 30_000 // n)
+        times, counts = [], []
+        for fn in (tarjan_components, with_networkx, scipy_components):
+            fn(adj)  # warm-up (imports)
+            t0 = time.process_time()
+            for _ in range(reps):
+                out = fn(adj)
+            times.append((time.process_time() - t0) / reps * 1e3)
+            counts.append(len(out))
+        assert len(set(counts)) == 1, f"the implementations disagree: {counts}"
+        t, x, c = times
+        print(f"{n:>9}{t:>10.2f}{x:>10.2f}{c:>10.2f}{x / t:>11.1f}{c / t:>14.2f}")
+    return 0
+
+def _timed_check(root: str, wts: str, formula: str, timeout: float | None) -> tuple[float, float] | None:
+    """(wall s, CPU s) of `mitlkit check --wts WTS FORMULA` run from checkout `root`, None on timeout
+    (in WTS's folder: `python -c` would import a `mitlkit` in the current directory first)."""
+    import resource as res
+    import subprocess
+
+    code = "import sys; from mitlkit.cli import main; sys.exit(main())"
+    env = dict(os.environ, PYTHONPATH=root)
+    before = res.getrusage(res.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    try:
+        proc = subprocess.run([sys.executable, "-c", code, "check", "--wts", wts, formula], env=env,
+                              cwd=os.path.dirname(wts), capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return None
+    wall = time.perf_counter() - t0
+    after = res.getrusage(res.RUSAGE_CHILDREN)
+    if proc.returncode != 0 or not proc.stdout.startswith("a run satisfies"):
+        raise SystemExit(f"check failed from {root}: {proc.stderr.strip() or proc.stdout[:200]}")
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+def bench_chain(n: int, baseline: str | None, timeout: float) -> int:
+    """`check --wts chainN.json 'F goal'`: witness building, re-check and printing, whole process."""
+    import json
+    import tempfile
+    from pathlib import Path
+
+    here = str(Path(__file__).resolve().parent.parent)
+    sizes = sorted({min(500, n), min(2000, n), n})
+    print(f"# python {sys.version.split()[0]}, {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f}; "
+          f"mitlkit check --wts chainN.json 'F goal' (a witness of N+1 positions), whole process")
+    if baseline:
+        print(f"# baseline: {baseline} (runs over {timeout:.0f} s are stopped)")
+    print(f"{'N':>8}{'wall s':>9}{'cpu s':>8}" + (f"{'base wall':>11}{'base cpu':>10}{'wall ratio':>12}{'cpu ratio':>11}" if baseline else ""))
+    with tempfile.TemporaryDirectory() as tmp:
+        for size in sizes:
+            wts = os.path.join(tmp, f"chain{size}.json")
+            with open(wts, "w") as f:
+                json.dump({"name": f"chain{size}", "states": [f"s{i}" for i in range(size)], "initial": ["s0"],
+                           "ap": ["goal"], "labels": {f"s{i}": ["goal"] if i == size - 1 else [] for i in range(size)},
+                           "transitions": [{"source": f"s{i}", "target": f"s{min(i + 1, size - 1)}", "weight": 1}
+                                           for i in range(size)]}, f)
+            wall, cpu = _timed_check(here, wts, "F goal", None)
+            line = f"{size:>8}{wall:>9.2f}{cpu:>8.2f}"
+            if baseline:
+                got = _timed_check(baseline, wts, "F goal", timeout)
+                if got is None:
+                    line += f"{'>' + format(timeout, '.0f'):>11}{'':>10}{'>' + format(timeout / wall, '.0f') + 'x':>12}"
+                else:
+                    line += f"{got[0]:>11.2f}{got[1]:>10.2f}{got[0] / wall:>11.1f}x{got[1] / cpu:>10.1f}x"
+            print(line)
     return 0
 
 

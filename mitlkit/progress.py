@@ -1,9 +1,9 @@
 """Progress bars: one helper for every phase that can take more than a second.
 
 `progress_bar(desc, total, unit, enabled)` returns a tqdm bar on stderr when `enabled` (None: only
-when stderr is a terminal) and a do-nothing bar otherwise, so callers never test for it. A bar
-only appears once its phase has run for `DELAY` seconds (tqdm's `delay`), so quick phases print
-nothing; it shows the phase's name (`desc`) and its counts (`n/total unit`, or `n unit` when the
+when stderr is a terminal) and a do-nothing bar otherwise, so callers never test for it. With
+`enabled=None` a bar only appears once its phase has run for `DELAY` seconds (tqdm's `delay`), so
+quick phases print nothing; `enabled=True` (an explicit request) draws at once. A bar shows the phase's name (`desc`) and its counts (`n/total unit`, or `n unit` when the
 total is unknown). Use it as a context manager, or call `close()`.
 
 Examples:
@@ -51,13 +51,15 @@ def progress_bar(desc: str, total: int | None = None, unit: str = "it", enabled:
                  leave: bool = False) -> Any:
     """A tqdm bar on stderr named `desc` counting `unit`s (to `total` when known), or a `ProgressBar`.
 
-    `enabled=None` draws only when stderr is a terminal; True forces it (e.g. `--progress`).
+    `enabled=None` draws only when stderr is a terminal, after `DELAY` seconds; True draws at once
+    (e.g. `--progress`, or `progress=True` passed to a search).
     """
+    delay = DELAY if enabled is None else 0.0
     if enabled is None:
         enabled = sys.stderr.isatty()
     if not enabled:
         return ProgressBar(total)
     from tqdm import tqdm
 
-    return tqdm(total=total, desc=desc, unit=unit, file=sys.stderr, leave=leave, delay=DELAY, mininterval=0.5,
+    return tqdm(total=total, desc=desc, unit=unit, file=sys.stderr, leave=leave, delay=delay, mininterval=0.5,
                 dynamic_ncols=True)

@@ -12,7 +12,7 @@ from mitlkit.abstraction.cover import minkowski
 from mitlkit.scenario import scenario_from_dict
 
 
-def scenario(edges, n_agents, *, v_max=8.0, lam=0.5, d_max=0.4, cuts=(), size=2.0, dt="0.1"):
+def scenario(edges, n_agents, *, v_max=8.0, lam=0.5, d_max=0.4, cuts=(), size=2.0, dt=0.1):
     """A small scenario; `cuts` adds service boxes whose edges refine (and unevenly split) the grid."""
     agents = [{"name": f"a{i}", "position": [0.2 + 1.5 * size * i / (3 * n_agents), 0.3 + 0.1 * i],
                "services": [f"h{i}"], "formula": f"F[0,1] h{i}"} for i in range(n_agents)]
@@ -228,3 +228,15 @@ def test_cli_abstract_budgets_exit_2_with_statistics(capsys):
         assert "memory budget" in capsys.readouterr().err
         assert main(["abstract", str(p), "--max-memory", "lots"]) == 2
         assert main(["abstract", str(p), "--max-states", "0"]) == 2
+
+
+def test_progress_helper(capsys):
+    from mitlkit.progress import ProgressBar, progress_bar
+
+    with progress_bar("phase", total=2, unit="step", enabled=False) as bar:
+        bar.update(2)
+    assert isinstance(bar, ProgressBar) and bar.n == 2
+    with progress_bar("phase name", total=3, unit="step", enabled=True) as bar:
+        bar.update(3)
+    err = capsys.readouterr().err
+    assert "phase name" in err and "3/3" in err

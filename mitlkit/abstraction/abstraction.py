@@ -12,7 +12,7 @@ Public interface (stable; the planner builds on it)::
     ab.product_wts() -> ProductWTS       # TransitionSystem over joint configurations (tuples)
     ab.agent_wts(i) -> AgentWTS          # TransitionSystem over cells; actions = configurations
     ab.reachable_by_step(horizon) -> Reachability   # paper Tables 1-2 statistics
-    ab.input_bound_margin(i, cell, neighbour_cells) -> float    # DESIGN §6 check (≥ 0: holds)
+    ab.input_bound_margin(i, cell, neighbour_cells) -> float    # agent check, docs/abstraction.md (≥ 0: holds)
     ab.joint_input_bound_margins(joint) -> np.ndarray          # joint check, one margin per agent
     ab.transition_law(i, cell, neighbour_cells, target) -> TransitionLaw   # feedback of a step
     ab.successor_cover(i, cells, neighbour_cell_sets) -> tuple[int, ...]   # over sets, never enumerated
@@ -26,7 +26,7 @@ v_i = f_i(c_i,c_J) − f_i(x_i,x_J) + (c_i − x_i(0))/δt + λ v_max w makes �
 y = c_i + δt f_i(c) + δt λ v_max w for every start point in the cell and any neighbour motion.
 Whether ||v_i|| ≤ v_max also holds is checked per configuration (docs/abstraction.md):
 
-* agent check (DESIGN §6, neighbours arbitrary with ||v_j|| ≤ v_max inside 𝒳):
+* agent check (docs/abstraction.md, neighbours arbitrary with ||v_j|| ≤ v_max inside 𝒳):
   N_i max(ρ_i, δt(||f_i(c)|| + λv)) + Σ_j (ρ_j + δt(M + v)) + ρ_i/δt + λv ≤ v, M = √(max N_i) R̄;
 * joint check (every agent applies its feedback, as in the lifted plan), with F_k = f_k(c):
   max(ρ_i |1/δt − N_i| + Σ_j ρ_j,  ρ_i/δt + δt ||N_i F_i − Σ_j F_j|| + 2 δt N_i λv) + λv ≤ v.
@@ -44,48 +44,27 @@ from __future__ import annotations
 
 import itertools
 import time
-from dataclasses import dataclass
 from fractions import Fraction
 from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
 from ..budget import MemoryBudget
+from ..errors import ArgumentError, InputError
 from ..executor import AgentExecutor, run_per_agent
-from ..errors import InputError
-from ..scenario import Scenario
+from ..scenario import WELL_POSEDNESS_MODES, Scenario
 from ..systems.wts import WTS, Transition
 from .cells import GridDecomposition
 from .cover import SuccessorCover
 from .reach import Reachability, StepStats, reachable_layers
 from .dynamics import GraphConstants, conditions, coupling
+from .law import TransitionLaw, transition_law
 
 HORIZON_ACTION = "horizon"
 
 
 def _key(cell: int, neighbour_cells: Sequence[int]) -> tuple:
     return (int(cell), tuple(sorted(int(c) for c in neighbour_cells)))
-
-
-@dataclass(frozen=True)
-class TransitionLaw:
-    """The feedback of one transition of agent i: target point y and v_i(t) as a function of states."""
-
-    c_i: np.ndarray
-    f_c: np.ndarray          # f_i(c_i, c_J)
-    y: np.ndarray            # x_i(δt) for every start point
-    dt: float
-
-    def velocity(self, x_i0) -> np.ndarray:
-        """The constant closed-loop velocity ẋ_i from start point x_i(0)."""
-        return (self.y - np.asarray(x_i0, dtype=float)) / self.dt
-
-    def input(self, x_i0, x_i, x_J: np.ndarray) -> np.ndarray:
-        """v_i(t) = f_i(c) − f_i(x_i, x_J) + (c_i − x_i(0))/δt + λ v_max w."""
-        x_i = np.asarray(x_i, dtype=float)
-        f_x = np.sum(np.asarray(x_J, dtype=float) - x_i, axis=0) if len(x_J) else np.zeros_like(x_i)
-        lam_w = (self.y - self.c_i) / self.dt - self.f_c
-        return self.f_c - f_x + (self.c_i - np.asarray(x_i0, dtype=float)) / self.dt + lam_w
 
 
 __all__ = ["Abstraction", "AgentWTS", "ProductWTS", "TransitionLaw", "Reachability", "StepStats", "cell_name"]
@@ -99,7 +78,7 @@ class Abstraction:
         self.scenario = scenario
         self.memory = memory          # checked by the explorations (reachable layers, covers)
         self.well_posedness = well_posedness or scenario.well_posedness
-        if self.well_posedness not in ("report", "joint", "agent"):
+        if self.well_posedness not in WELL_POSEDNESS_MODES:
             raise InputError("well_posedness", f"unknown mode {self.well_posedness!r}")
         self.N = scenario.N
         self.dt: Fraction = scenario.dt
@@ -166,7 +145,7 @@ class Abstraction:
     def successors_under(self, i: int, cell: int, neighbour_cells: Sequence[int]) -> tuple[int, ...]:
         """Post_i(l_i, (l_i, l_J)): agent i's successor cells given its neighbours' cells (cached)."""
         if len(neighbour_cells) != len(self._nbrs[i]):
-            raise ValueError(f"agent {i} has {len(self._nbrs[i])} neighbours, got {len(neighbour_cells)} cells")
+            raise ArgumentError("neighbour_cells", f"agent {i} has {len(self._nbrs[i])} neighbours, got {len(neighbour_cells)} cells")
         key = _key(cell, neighbour_cells)
         out = self._succ.get(key)
         if out is None:
@@ -178,7 +157,7 @@ class Abstraction:
         return out
 
     def input_bound_margin(self, i: int, cell: int, neighbour_cells: Sequence[int]) -> float:
-        """v − lhs of the agent check (DESIGN §6); ≥ 0 means ||v_i|| ≤ v_max is guaranteed."""
+        """v − lhs of the agent check (docs/abstraction.md); ≥ 0 means ||v_i|| ≤ v_max is guaranteed."""
         rho = self.cells.radii
         v, lv, dt = self.v_max, self.lam * self.v_max, self._dt
         f = self.drift(cell, neighbour_cells)
@@ -266,18 +245,11 @@ class Abstraction:
         return float(np.max(np.maximum(need0, need1)))
 
     def transition_law(self, i: int, cell: int, neighbour_cells: Sequence[int], target: int) -> TransitionLaw:
-        """The feedback realising `cell → target`: y is a point of int(target) inside the ball."""
-        p, r = self.ball(cell, neighbour_cells)
-        lo, hi = self.cells.box(target)
-        q = np.clip(p, lo, hi)
-        dist = float(np.linalg.norm(q - p))
-        if not dist < r:
-            raise ValueError(f"cell {target} is not a successor of configuration {(cell, tuple(neighbour_cells))}")
-        ct = (lo + hi) / 2
-        span = float(np.linalg.norm(ct - q))
-        alpha = 0.5 if span == 0 else min(0.5, (r - dist) / (2 * span))
-        y = q + alpha * (ct - q)
-        return TransitionLaw(self.cells.centres[cell].copy(), self.drift(cell, neighbour_cells), y, self._dt)
+        """The feedback realising `cell → target` (mitlkit.abstraction.law): y deepest inside int(target) ∩ ball."""
+        law = transition_law(self, i, cell, neighbour_cells, target)
+        if not law.reachable:
+            raise ArgumentError("target", f"cell {target} is not a successor of configuration {(cell, tuple(neighbour_cells))}")
+        return law
 
     # -- successor covers over sets of neighbour cells (cover.py) ------------------------------------
     @property
@@ -298,7 +270,7 @@ class Abstraction:
         bound) or "hull" (interval hull of the sum; coarser, O(cells)). See `cover.py`.
 
         Raises:
-            ValueError: wrong number of neighbour sets or unknown method.
+            ArgumentError: wrong number of neighbour sets or unknown method.
             MemoryBudgetExceeded: the Minkowski-sum mask would be too large.
 
         Examples:

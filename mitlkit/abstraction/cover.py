@@ -43,7 +43,7 @@ import numpy as np
 from scipy import ndimage, signal
 
 from ..budget import resident_bytes
-from ..errors import MemoryBudgetExceeded
+from ..errors import ArgumentError, MemoryBudgetExceeded
 
 if TYPE_CHECKING:  # pragma: no cover
     from .abstraction import Abstraction
@@ -211,9 +211,9 @@ class SuccessorCover:
         ab = self.ab
         n_i = len(ab.neighbours(i))
         if len(neighbour_cell_sets) != n_i:
-            raise ValueError(f"agent {i} has {n_i} neighbours, got {len(neighbour_cell_sets)} cell sets")
+            raise ArgumentError("neighbour_cell_sets", f"agent {i} has {n_i} neighbours, got {len(neighbour_cell_sets)} cell sets")
         if method not in ("exact", "hull"):
-            raise ValueError(f"unknown cover method {method!r} (exact, hull)")
+            raise ArgumentError("method", f"unknown cover method {method!r} (exact, hull)")
         own = np.unique(np.asarray(list(own_cells), dtype=np.int64))
         if len(own) == 0 or any(len(s) == 0 for s in neighbour_cell_sets):
             return np.zeros(0, np.int64)

@@ -7,39 +7,37 @@ each agent's reachable explicit WTS (states "c123") with `mitlkit.exporters.writ
 from __future__ import annotations
 
 import argparse
-import json
 import re
 from pathlib import Path
 
-from ..abstraction.abstraction import Abstraction, Reachability
-from ..abstraction.reach import DEFAULT_MAX_TRANSITIONS
-from ..abstraction.report import (PAPER_TABLES, constants_report, format_constants, format_reachability,
-                                  paper_key, reachability_report)
 from ..budget import MemoryBudget
-from ..errors import BudgetExceeded, InputError
-from ..outputs import write_atomic
+from ..errors import BudgetExceeded, InputError, SizeBudgetExceeded
+from ..outputs import check_output_dir, make_output_dir, write_atomic
 from ..progress import progress_bar
-from ..scenario import load_scenario
+from ..scenario import MAX_HORIZON, WELL_POSEDNESS_MODES
+from .options import EXTENSIONS, FORMATS, input_file
 
-FORMATS = ("uppaal", "tchecker", "dot", "json")
+#: `abstraction.reach.DEFAULT_MAX_TRANSITIONS` (not imported here: the parser loads without numpy)
+MAX_TRANSITIONS_DEFAULT = 10**8
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser("abstract", help="abstract a scenario into per-agent WTSs and the product WTS",
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("scenario", help="scenario TOML file")
+    p.add_argument("scenario", type=input_file, help="scenario TOML file")
     p.add_argument("--report", action="store_true", help="print graph constants and the paper's conditions")
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
     p.add_argument("--steps", type=int, default=None, metavar="K", help="reachability steps (default: horizon)")
-    p.add_argument("--well-posedness", choices=("report", "joint", "agent"), default=None,
+    p.add_argument("--well-posedness", choices=WELL_POSEDNESS_MODES, default=None,
                    help="override the scenario's handling of configurations failing the input-bound check")
     p.add_argument("--to", choices=FORMATS, default=None, help="export each agent's reachable WTS")
-    p.add_argument("-o", "--output", default=None, metavar="DIR", help="directory for --to")
+    p.add_argument("-o", "--output", default=None, metavar="DIR",
+                   help="directory for --to (created with its missing parents)")
     p.add_argument("--progress", action="store_true", help="show a progress bar even if stderr is not a TTY")
     p.add_argument("--max-states", type=int, default=None, metavar="N",
                    help="stop (exit 2, with the steps completed) past N reachable product-WTS states")
     p.add_argument("--max-transitions", type=int, default=None, metavar="N",
-                   help=f"stop past N joint successor rows in all (default {DEFAULT_MAX_TRANSITIONS:.0e}), "
+                   help=f"stop past N joint successor rows in all (default {MAX_TRANSITIONS_DEFAULT:.0e}), "
                         "counted before each step is expanded")
     p.add_argument("--max-memory", default=None, metavar="SIZE",
                    help="memory budget, e.g. 2G (default: half the machine's RAM); past it, exit 2 with the "
@@ -50,18 +48,26 @@ def add_parser(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     if args.steps is not None and args.steps < 0:
         raise InputError("--steps", f"must be >= 0, got {args.steps}")
-    if args.to and not args.output:
+    if args.steps is not None and args.steps > MAX_HORIZON:
+        raise SizeBudgetExceeded("--steps", f"{args.steps} steps exceed the horizon budget of {MAX_HORIZON} steps",
+                                 {"steps": args.steps}, limit=MAX_HORIZON, bound="horizon")
+    if args.to and args.output is None:
         raise InputError("--to", "needs -o DIR")
-    if args.output and not args.to:
+    if args.output is not None and not args.to:
         raise InputError("-o", "needs --to FORMAT")
-    if args.output and Path(args.output).exists() and not Path(args.output).is_dir():
-        raise InputError(args.output, "exists and is not a directory")
-    if args.output and not Path(args.output).is_dir():
-        raise InputError(args.output, "output directory does not exist")
+    if args.output is not None:
+        check_output_dir(args.output, "-o")
     for flag, value in (("--max-states", args.max_states), ("--max-transitions", args.max_transitions)):
         if value is not None and value < 1:
             raise InputError(flag, f"must be a positive integer, got {value}")
     memory = MemoryBudget.parse(args.max_memory) if args.max_memory is not None else MemoryBudget.default()
+    import json
+
+    from ..abstraction.abstraction import Abstraction, Reachability
+    from ..abstraction.report import (PAPER_TABLES, constants_report, format_constants, format_reachability,
+                                      paper_key, reachability_report)
+    from ..scenario import load_scenario
+
     scenario = load_scenario(args.scenario)
     ab = Abstraction(scenario, well_posedness=args.well_posedness, memory=memory)
     steps = scenario.horizon if args.steps is None else args.steps
@@ -74,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
                           enabled=True if args.progress else None) as bar:
             try:
                 reach = ab.reachable_by_step(steps, progress=lambda k: bar.update(1), max_states=args.max_states,
-                                             max_transitions=args.max_transitions)
+                                             max_transitions=args.max_transitions or MAX_TRANSITIONS_DEFAULT)
             except BudgetExceeded as e:
                 if isinstance(e.stats, Reachability) and e.stats.steps and not args.json:
                     print(format_reachability(reachability_report(e.stats)))  # the statistics so far
@@ -88,9 +94,9 @@ def run(args: argparse.Namespace) -> int:
         texts = {}  # every export first, then the files: no half-written set on an error
         for i, agent in enumerate(scenario.agents):
             wts = ab.agent_wts(i, steps).to_wts()
-            ext = getattr(exporters, "EXTENSIONS", {}).get(args.to, "." + args.to)
-            path = Path(args.output) / _file_name(f"{scenario.name}_{agent.name}{ext}")
+            path = Path(args.output) / _file_name(f"{scenario.name}_{agent.name}{EXTENSIONS[args.to]}")
             texts[path] = exporters.export_text(wts, args.to)
+        make_output_dir(args.output, "-o")
         for path, text in texts.items():
             write_atomic(path, text)
             written.append(str(path))

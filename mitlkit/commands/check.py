@@ -2,54 +2,62 @@
 
 Builds the Büchi WTS `T ⊗ A_φ` on the fly and searches it for an accepting lasso (discrete clocks,
 weights scaled to integers). Exit 0 and print the run when one exists, exit 1 and "no run
-satisfies" when none does, exit 2 on bad input or an exhausted `--max-states` budget (no verdict).
+satisfies" when none does, exit 2 on bad input or an exhausted `--max-states` / `--max-memory` budget
+(no verdict).
 `--to FORMAT -o FILE` also writes the explicit reachable Büchi WTS through the exporters.
 """
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
 from ..errors import InputError
-from ..logic.parser import parse
-from ..outputs import write_atomic
-
-EXPORT_FORMATS = ("uppaal", "tchecker", "dot", "json")
+from ..logic.numbers import fraction_text
+from ..outputs import check_output_file, write_atomic
+from .options import FORMATS, input_file
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser("check", help="decide whether some run of a WTS satisfies a formula", description=__doc__)
     p.add_argument("formula", help="MITL formula, e.g. 'F[2,5] green'")
-    p.add_argument("--wts", required=True, metavar="FILE", help="weighted transition system, JSON or TOML (DESIGN.md §7)")
+    p.add_argument("--wts", required=True, metavar="FILE", type=input_file,
+                   help="weighted transition system, JSON or TOML (format: README.md, section Files)")
     p.add_argument("--witness", action="store_true", help="print the accepting run position by position")
     p.add_argument("--json", action="store_true", help="print the verdict (and run) as JSON")
     order = p.add_mutually_exclusive_group()
     order.add_argument("--fewest-steps", action="store_true", help="a run with a shortest prefix and cycle in steps")
     order.add_argument("--least-time", action="store_true", help="a run with a least-time prefix and cycle")
     p.add_argument("--max-states", type=int, metavar="N", help="stop (exit 2) after storing N product states")
+    p.add_argument("--max-memory", metavar="SIZE",
+                   help="stop (exit 2) when the process grows past SIZE of resident memory (e.g. 512M, 4G; "
+                        "default: half the machine's memory)")
     horizon = p.add_mutually_exclusive_group()
     horizon.add_argument("--horizon-steps", type=int, metavar="K", help="search only states reachable in K steps")
     horizon.add_argument("--horizon-time", metavar="T", help="search only states reachable within time T")
     p.add_argument("--subset-letters", action="store_true",
                    help="the automaton may read any subset of a state's label (services the agent may provide)")
     p.add_argument("--progress", action="store_true", help="show a progress bar on stderr")
-    p.add_argument("--to", choices=EXPORT_FORMATS, help="also export the explicit reachable Büchi WTS")
+    p.add_argument("--to", choices=FORMATS, help="also export the explicit reachable Büchi WTS")
     p.add_argument("-o", "--output", metavar="FILE", help="file for --to (written atomically)")
     p.add_argument("--non-zeno", action="store_true",
-                   help="with --to tchecker: add the gadget that makes a Büchi check demand time divergence")
+                   help="with --to tchecker: also add the time-divergence gadget (time diverges on a WTS's "
+                        "runs without it)")
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    import json
+
+    from ..budget import MemoryBudget
+    from ..logic.parser import parse
     from ..logic.words import fraction_to_json, to_fraction
     from ..systems.emptiness import search, to_automaton
     from ..systems.product import BuchiWTS
     from ..systems.wts import WTS
 
-    if args.to and not args.output:
+    if args.to and args.output is None:
         raise InputError("--to", "needs -o FILE for the exported Büchi WTS")
-    if args.output and not args.to:
+    if args.output is not None and not args.to:
         raise InputError("-o", "is the output of --to FORMAT; give --to as well")
     if args.non_zeno and args.to != "tchecker":
         raise InputError("--non-zeno", "applies to --to tchecker only")
@@ -62,6 +70,9 @@ def run(args: argparse.Namespace) -> int:
         horizon_time = to_fraction(args.horizon_time, "--horizon-time")
         if horizon_time < 0:
             raise InputError("--horizon-time", f"must be non-negative, got {args.horizon_time}")
+    memory = MemoryBudget.parse(args.max_memory) if args.max_memory is not None else MemoryBudget.default()
+    if args.output is not None:
+        check_output_file(args.output, "-o")
     formula = parse(args.formula)
     wts = WTS.load(args.wts)
     unknown = sorted(formula.atoms() - wts.ap)
@@ -72,14 +83,15 @@ def run(args: argparse.Namespace) -> int:
     if args.to:
         from ..exporters import export_text
 
-        graph = product.explore(max_states=args.max_states)
+        graph = product.explore(max_states=args.max_states, memory=memory)
         write_atomic(args.output, export_text(graph, args.to, **({"non_zeno": True} if args.non_zeno else {})))
     strategy = "fewest_steps" if args.fewest_steps else "least_time" if args.least_time else "first"
-    result = search(product, strategy=strategy, horizon_steps=args.horizon_steps, horizon_time=horizon_time,
-                    max_states=args.max_states, progress=args.progress, formulas=[formula])
+    found = search(product, strategy=strategy, horizon_steps=args.horizon_steps, horizon_time=horizon_time,
+                   max_states=args.max_states, memory=memory, progress=args.progress, formulas=[formula])
+    result = found.run
     if args.json:
         out = {"formula": str(formula), "wts": args.wts, "satisfiable": result is not None, "time_scale": product.scale,
-               "stats": product.last_stats.to_json()}
+               "stats": found.stats.to_json()}
         if result is not None:
             out["run"] = result.to_json()
             out["duration"] = fraction_to_json(result.duration)
@@ -89,20 +101,17 @@ def run(args: argparse.Namespace) -> int:
         if args.horizon_steps is not None:
             within = f" within {args.horizon_steps} step{'s' if args.horizon_steps != 1 else ''}"
         elif horizon_time is not None:
-            within = f" within time {_num(horizon_time)}"
+            within = f" within time {fraction_text(horizon_time)}"
         print(f"no run satisfies {formula}{within}")
     else:
         print(f"a run satisfies {formula}: {len(result.prefix)} prefix + {len(result.cycle)} cycle positions, "
-              f"cycle period {_num(result.period)}")
+              f"cycle period {fraction_text(result.period)}")
         if args.witness:
             print(result.pretty())
         else:
-            steps = " ".join(f"({s},{_num(t)})" for s, t in result.timed_run())
+            steps = " ".join(f"({s},{fraction_text(t)})" for s, t in result.timed_run())
             print(f"timed run: {steps} ... (loop from position {result.loop_start})")
     if args.progress:
         sys.stderr.flush()
     return 0 if result is not None else 1
 
-
-def _num(q) -> str:
-    return str(q.numerator) if q.denominator == 1 else f"{q.numerator}/{q.denominator}"

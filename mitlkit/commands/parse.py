@@ -2,11 +2,6 @@
 from __future__ import annotations
 
 import argparse
-import json
-
-from ..logic.normal import to_nnf
-from ..logic.parser import parse
-from ..logic.serialize import formula_to_json
 
 
 def add_parser(sub) -> None:
@@ -18,13 +13,20 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..logic.parser import parse
+
     f = parse(args.formula)
     if args.nnf:
-        f = to_nnf(f)
+        from ..logic.limits import check_limits
+        from ..logic.normal import to_nnf
+
+        f = check_limits(to_nnf(f), "negation normal form")  # its tree can be exponentially larger
     if args.json:
-        print(json.dumps({"formula": str(f), "tree": formula_to_json(f), "atoms": sorted(f.atoms()),
-                          "largest_constant": str(f.largest_constant()), "denominator_lcm": f.denominator_lcm()},
-                         indent=2))
+        from ..logic.serialize import formula_to_json, json_text
+
+        print(json_text({"formula": str(f), "tree": formula_to_json(f), "atoms": sorted(f.atoms()),
+                         "largest_constant": str(f.largest_constant()), "denominator_lcm": f.denominator_lcm()},
+                        indent=2))
     else:
         print(f)
     return 0

@@ -28,25 +28,24 @@ from collections import deque
 from fractions import Fraction
 from typing import Callable, Sequence
 
-import networkx as nx
-
 from ..abstraction.abstraction import Abstraction
 from ..automata.tba import TimedBuchiAutomaton
-from ..errors import InternalCheckError, SearchBudgetExceeded
+from ..errors import ArgumentError, InternalCheckError, SearchBudgetExceeded
 from ..executor import AgentExecutor
+from ..graphs import accepting_components, accepting_cycle, closure, shortest_path
 from ..logic.ast import Formula
 from ..logic.semantics import evaluate
 from ..logic.words import LassoWord
 from ..progress import progress_bar
 from ..scenario import Scenario
-from ..systems.emptiness import accepting_cycle, build_run, search, shortest_path
+from ..systems.emptiness import build_run, search
 from ..systems.product import BuchiWTS
 from ..systems.run import Run, SearchStats
 from .automata import agent_automaton
 from .consistency import Violation, stays_put, violations
 from .joint import joint_search
 from .horizon import FixedNeighboursTS, HorizonTS, LayeredAgentTS, neighbour_reachable_cells
-from .result import AgentPlan, Plan, Position, StepReport
+from .result import AgentPlan, Loop, Plan, Position, StepReport
 
 DEFAULT_R_SELEC = 10
 
@@ -79,35 +78,21 @@ class IndividualProduct:
                                                    "(raise --max-states)", SearchStats(len(seen), transitions))
                     queue.append(t)
         self.transitions = transitions
-        g = nx.DiGraph()
-        g.add_nodes_from(self.succ)
-        g.add_edges_from((c, t) for c, ts_ in self.succ.items() for t in ts_)
-        mask, full = p.acceptance_mask, p.full_mask
+        order = list(self.succ)
+        index = {c: k for k, c in enumerate(order)}
+        adj = [[index[t] for t in self.succ[c]] for c in order]
+        mask = p.acceptance_mask
         self.component: dict[int, int] = {}
         self.members: list[frozenset[int]] = []
-        for comp in nx.strongly_connected_components(g):
-            if len(comp) == 1:
-                (c,) = comp
-                if c not in self.succ[c]:
-                    continue
-            m = 0
-            for c in comp:
-                m |= mask(c)
-            if m == full:
-                self.members.append(frozenset(comp))
-                for c in comp:
-                    self.component[c] = len(self.members) - 1
+        for comp in accepting_components(adj, lambda v: mask(order[v]), p.full_mask):
+            self.members.append(frozenset(order[v] for v in comp))
+            for v in comp:
+                self.component[order[v]] = len(self.members) - 1
         pred: dict[int, list[int]] = {}
         for c, out in self.succ.items():
             for t in out:
                 pred.setdefault(t, []).append(c)
-        self.good = set(self.component)
-        stack = list(self.good)
-        while stack:  # everything that reaches an accepting SCC
-            for c in pred.get(stack.pop(), ()):
-                if c not in self.good:
-                    self.good.add(c)
-                    stack.append(c)
+        self.good = closure(self.component, lambda c: pred.get(c, ()))  # everything that reaches an accepting SCC
         self.seconds = time.perf_counter() - t0
 
     @property
@@ -161,21 +146,6 @@ def _steps(succ):
 
 
 # -- helpers ---------------------------------------------------------------------------------------
-def _counting(product: BuchiWTS) -> list[int]:
-    """Count the product states the search expands and the transitions it sees: [states, transitions]."""
-    counter = [0, 0]
-    original = product.successor_codes
-
-    def counted(code: int) -> list[int]:
-        out = original(code)
-        counter[0] += 1
-        counter[1] += len(out)
-        return out
-
-    product.successor_codes = counted  # type: ignore[method-assign]
-    return counter
-
-
 def _cells_of(run: Run, agent: int | None, horizon: int) -> list[int]:
     """l_i(0..H) from a horizon-indexed run (states (k, cell) or (k, joint))."""
     out: list[int] = []
@@ -279,7 +249,7 @@ def plan(scenario: Scenario, *, abstraction: Abstraction | None = None, max_stat
                        for i, (run, idx) in enumerate(runs))
         final = [cells[i][H] for i in range(ab.N)]
         return finish(True, agents=agents, produced_by=producer,
-                      loop_kind="wts-self-loop" if stays_put(ab, final) else "horizon-closure")
+                      loop=Loop("wts-self-loop" if stays_put(ab, final) else "horizon-closure", H, 1))
 
     # Step 2
     ts = time.perf_counter()
@@ -347,10 +317,10 @@ def plan(scenario: Scenario, *, abstraction: Abstraction | None = None, max_stat
                     if not any(v.agent == i for v in violations(ab, cells, H)):
                         continue
                     product = BuchiWTS(FixedNeighboursTS(ab, i, cells, H), automata[i])
-                    counter = _counting(product)
-                    run = search(product, strategy="first", max_states=max_states, formulas=[formulas[i]])
-                    nstates += counter[0]
-                    ntrans += counter[1]
+                    found = search(product, strategy="first", max_states=max_states, formulas=[formulas[i]])
+                    run = found.run
+                    nstates += found.stats.states
+                    ntrans += found.stats.transitions
                     replans += 1
                     if run is not None:
                         cells[i] = _cells_of(run, None, H)
@@ -382,14 +352,14 @@ def plan(scenario: Scenario, *, abstraction: Abstraction | None = None, max_stat
         product = BuchiWTS(HorizonTS(ab.product_wts(), H, ab.dt, "T_p"), list(automata),
                            [(lambda st, i=i: ab.label(i, st[1][i])) for i in range(ab.N)],
                            name="T_p⊗" + "⊗".join(t.name for t in automata))
-        counter = _counting(product)
-        run = search(product, strategy="first", max_states=max_states, progress=progress, formulas=formulas)
+        found = search(product, strategy="first", max_states=max_states, progress=progress, formulas=formulas)
+        run = found.run
         runs = None if run is None else [run] * ab.N
-        steps.append(StepReport("4", title, counter[0], counter[1], time.perf_counter() - ts,
+        steps.append(StepReport("4", title, found.stats.states, found.stats.transitions, time.perf_counter() - ts,
                                 "accepting run found" if run is not None else "no accepting run within the horizon",
                                 {"engine": "product"}))
     else:
-        raise ValueError(f"unknown centralized engine {centralized!r} (pruned | product)")
+        raise ArgumentError("centralized", f"unknown engine {centralized!r} (pruned | product)")
     if runs is None:
         return finish(False, reason=(f"every agent's formula can be met alone, but not all together: the product "
                                      f"WTS has no run meeting {' and '.join(a.formula_text for a in scenario.agents)} "

@@ -1,12 +1,15 @@
-"""The values an emptiness search returns: an accepting lasso `Run` and its `SearchStats`."""
+"""The values an emptiness search returns: a `SearchResult` of an accepting lasso `Run` (or None)
+and the `SearchStats` of the search."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Hashable
 
+from ..errors import InternalCheckError
+from ..logic.numbers import fraction_text
 from ..logic.words import LassoWord, fraction_to_json
-from .product import INF, ProductState
+from .product.discrete import INF, ProductState
 
 
 @dataclass(frozen=True)
@@ -111,10 +114,21 @@ class Run:
             locs = " ".join(self.locations[i][j] for i in range(len(self.locations)))
             lab = "{" + ",".join(sorted(self.word.letter(j))) + "}" if self.word.letter(j) else "∅"
             act = "" if self.actions[j] is None else f"  --{self.actions[j]}-->"
-            lines.append(f"{mark} {j:>3}  t={_num(tm):>8}  {str(s):<14} {lab:<12} [{locs}]{act}")
-        lines.append(f"      then back to position {self.loop_start}, every {_num(self.period)} time units")
+            lines.append(f"{mark} {j:>3}  t={fraction_text(tm):>8}  {str(s):<14} {lab:<12} [{locs}]{act}")
+        lines.append(f"      then back to position {self.loop_start}, every {fraction_text(self.period)} time units")
         return "\n".join(lines)
 
 
-def _num(q: Fraction) -> str:
-    return str(q.numerator) if q.denominator == 1 else f"{q.numerator}/{q.denominator}"
+
+@dataclass(frozen=True)
+class SearchResult:
+    """What `mitlkit.systems.emptiness.search` returns: the accepting lasso `run` (None if there is
+    none: a proof of emptiness when `stats.complete`) and the search's statistics `stats`."""
+
+    run: Run | None
+    stats: SearchStats
+
+    def __post_init__(self):
+        if not isinstance(self.stats, SearchStats):
+            raise InternalCheckError(f"SearchResult.stats must be SearchStats, got {type(self.stats).__name__}")
+
