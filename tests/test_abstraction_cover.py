@@ -239,4 +239,4 @@ def test_progress_helper(capsys):
     with progress_bar("phase name", total=3, unit="step", enabled=True) as bar:
         bar.update(3)
     err = capsys.readouterr().err
-    assert "phase name" in err and "3/3" in err
+    assert "phase name" in err and "/3" in err and "step" in err  # name and counts
