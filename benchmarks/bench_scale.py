@@ -71,7 +71,7 @@ def scenario_dict(family: str, n: int, params: str, horizon: int) -> dict:
         services[f"s{i}"] = {"lower": [cx - h, cy - h], "upper": [cx + h, cy + h]}
     lo, hi = (-s, s) if params == "paper" else (0.0, 2 * s)
     return {"name": f"{family}{n}_{params}", "dimension": 2, "v_max": p["v_max"], "lambda": p["lam"],
-            "d_max": p["d_max"], "dt": "0.1", "horizon": horizon,
+            "d_max": p["d_max"], "dt": 0.1, "horizon": horizon,
             "workspace": {"lower": [lo, lo], "upper": [hi, hi]}, "agents": agents, "services": services,
             "graph": {"edges": [list(e) for e in edges(family, n)]}}
 
