@@ -36,6 +36,7 @@ decomposition; every listed move is re-checked with the exact ball test.
 """
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Sequence
 
@@ -328,6 +329,45 @@ class SuccessorCover:
             raise MemoryBudgetExceeded(f"successor cover: {nbytes / 2**20:.0f} MiB more would exceed the memory "
                                        f"budget of {mem.describe()}", None, limit=mem.limit)
 
+    def _targets(self, P: np.ndarray, k: int, groups: int, radius: float) -> tuple[np.ndarray, np.ndarray]:
+        """(cell, point) pairs with the cell within `radius` of the point, for the points of `groups` own
+        cells (k each), with one pair at least for every cell some point of its group reaches.
+
+        A cell holding a point of its group is paired with that point; a point is queried only
+        when some cell of its ball's bounding box holds no point of its group (else every cell its
+        ball can meet is already paired), which skips the interior of dense sums.
+        """
+        cells = self.ab.cells
+        shape = cells.shape
+        ncell = len(cells)
+        where = cells.locate(P)
+        grp = np.arange(len(P)) // k
+        inside = where >= 0
+        occ = np.zeros((groups, ncell), dtype=np.int32)
+        occ[grp[inside], where[inside]] = 1
+        table = occ.reshape((groups, *shape))
+        for ax in range(1, table.ndim):
+            table = np.cumsum(table, axis=ax)
+        table = np.pad(table, [(0, 0)] + [(1, 0)] * len(shape))      # table[g, i+1, j+1] = Σ occ[g, ≤i, ≤j]
+        pad = radius * (1 + 1e-9) + 1e-12
+        lo, hi = [], []
+        for ax, b in enumerate(cells.breaks):
+            lo.append(np.maximum(np.searchsorted(b, P[:, ax] - pad, side="right") - 1, 0))
+            hi.append(np.minimum(np.searchsorted(b, P[:, ax] + pad, side="left"), len(b) - 1) - 1)
+        lo, hi = np.stack(lo, axis=1), np.stack(hi, axis=1)
+        empty = np.any(hi < lo, axis=1)
+        count = np.zeros(len(P), dtype=np.int64)
+        for corner in itertools.product((0, 1), repeat=len(shape)):
+            idx = tuple(hi[:, ax] + 1 if c else lo[:, ax] for ax, c in enumerate(corner))
+            sign = (-1) ** (len(shape) - sum(corner))
+            count += sign * table[(grp, *idx)]
+        volume = np.prod(np.maximum(hi - lo + 1, 0), axis=1)
+        query = np.flatnonzero(~empty & (count < volume))
+        ids, counts = cells.cells_meeting_balls(P[query], radius)
+        rows = np.repeat(query, counts)
+        located = np.flatnonzero(inside)
+        return np.concatenate([ids, where[located]]), np.concatenate([rows, located])
+
     def neighbour_moves(self, i: int, own_cells: Sequence[int], neighbour_cell_sets: Sequence[Sequence[int]]
                         ) -> dict[int, list[tuple[tuple[int, ...], int]]]:
         """For every own cell, each geometric successor over the sets once, with a configuration producing it.
@@ -357,18 +397,18 @@ class SuccessorCover:
         radius = self._radius(self.dt * sums.tolerance)
         r2 = ab.ball_radius ** 2
         k = len(wsum)
-        group = max(1, _POINT_CHUNK // max(k, 1))
+        ncell = len(C)
+        group = max(1, min(_POINT_CHUNK // max(k, 1), (1 << 22) // ncell))
         for g0 in range(0, len(own), group):
             cells = np.array(own[g0:g0 + group], dtype=np.int64)
             P = (C[cells][:, None, :] * (1 - self.dt * n_i) + self.dt * sums.values[None]).reshape(-1, C.shape[1])
-            ids, counts = ab.cells.cells_meeting_balls(P, radius)
-            rows = np.repeat(np.arange(len(counts)), counts)          # own index · k + sum index
+            ids, rows = self._targets(P, k, len(cells), radius)          # row = own index · k + sum index
             own_c = C[cells[rows // k]]
             true_p = own_c + self.dt * (wsum[rows % k] - n_i * own_c)
             gap = np.maximum(np.maximum(ab.cells.lower[ids] - true_p, true_p - ab.cells.upper[ids]), 0.0)
             ok = np.sum(gap * gap, axis=1) < r2                         # the exact test of `cells_meeting_ball`
             ids, rows = ids[ok], rows[ok]
-            _, first = np.unique((rows // k) * len(C) + ids, return_index=True)   # one witness per (cell, target)
+            _, first = np.unique((rows // k) * ncell + ids, return_index=True)   # one witness per (cell, target)
             for r in first.tolist():
                 cell = int(cells[rows[r] // k])
                 out.setdefault(cell, []).append(((cell, *wit[rows[r] % k].tolist()), int(ids[r])))
