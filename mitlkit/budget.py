@@ -75,8 +75,7 @@ class MemoryBudget:
         """A budget from `--max-memory` text: bytes, or a number with K, M, G or T (binary units).
 
         Raises:
-            InputError: the text is not a positive size, or is below what this process already uses
-                (such a budget could never be met, and small explorations would not even notice it).
+            InputError: the text is not a positive size.
         """
         m = _SIZE.match(text or "")
         if not m:
@@ -84,10 +83,21 @@ class MemoryBudget:
         value = int(float(m.group(1)) * _UNITS[m.group(2).upper()])
         if value <= 0:
             raise InputError("--max-memory", f"{text!r}: a memory budget must be positive")
-        used = resident_bytes()
-        if value <= used:
-            raise InputError("--max-memory", f"{text!r} is below the {_text(used)} this process already uses")
         return cls(value)
+
+    @classmethod
+    def from_option(cls, text: str | None) -> "MemoryBudget":
+        """The budget of a command's `--max-memory` option (`default()` without one), checked at once:
+        a budget the process already exceeds stops the command before any work, not after a
+        search too small to look at its memory.
+
+        Raises:
+            InputError: the text is not a positive size.
+            MemoryBudgetExceeded: the process already uses more than the budget.
+        """
+        budget = cls.default() if text is None else cls.parse(text)
+        budget.check("--max-memory", {"states": 0})
+        return budget
 
     def describe(self) -> str:
         """The budget in words, e.g. '12 GiB'."""

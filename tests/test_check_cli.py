@@ -170,10 +170,12 @@ def test_a_long_witness_is_built_checked_and_printed_whole(capsys, tmp_path):
 
 def test_memory_budget_exits_2_with_one_line(capsys, tmp_path):
     chain = _chain(tmp_path, 9000)
-    # a budget below what the process already uses could never be met: refused before any work
-    # (the search's own stop at its budget is tested in test_emptiness.py with MemoryBudget(1))
+    # a budget the process already exceeds stops before any work (the search's own stop at its budget,
+    # every few thousand states, is tested in test_emptiness.py with MemoryBudget(1))
+    code, out, err = run(capsys, "check", "--wts", EXAMPLE, "F[2,5] green", "--max-memory", "1K")
+    assert code == 2 and out == "" and err.count("\n") == 1 and "memory budget of 1 KiB" in err
     code, out, err = run(capsys, "check", "--wts", chain, "F goal", "--max-memory", "1K")
-    assert code == 2 and out == "" and err.count("\n") == 1 and "below" in err and "already uses" in err
+    assert code == 2 and out == "" and err.count("\n") == 1 and "memory budget of 1 KiB" in err
     code, out, err = run(capsys, "check", "--wts", chain, "F goal", "--max-memory", "lots")
     assert code == 2 and "--max-memory" in err and err.count("\n") == 1
     code, out, _ = run(capsys, "check", "--wts", chain, "F goal", "--max-memory", "64G")

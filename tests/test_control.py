@@ -472,34 +472,6 @@ def test_tampered_cycle_is_rejected(patrol):
     assert simulate_plan(sc, worded, abstraction=ab).ok
 
 
-def test_a_move_whose_ball_only_touches_its_cell_is_reported():
-    """Agent 0's ball B(c + δt f(c), λ v_max δt) is tangent to cell 16's face (distance 0.2 = radius):
-    the law lands on the cell's boundary, where the sampled services are ambiguous; the report says so."""
-    d = {"name": "tangent", "dimension": 2, "v_max": 8.0, "lambda": 0.25, "d_max": 0.5, "dt": 0.1, "horizon": 1,
-         "workspace": {"lower": [0.0, 0.0], "upper": [4.0, 4.0]},
-         "agents": [{"name": "g", "position": [0.375, 0.625], "services": ["c"], "formula": "G !c"},
-                    {"name": "h", "position": [1.125, 1.375], "services": ["a", "b", "x", "y"], "formula": "F a"}],
-         "services": {"a": {"lower": [0.5, 1.5], "upper": [1.0, 2.0]}, "b": {"lower": [1.5, 1.5], "upper": [2.0, 2.0]},
-                      "c": {"lower": [0.75, 2.5], "upper": [1.75, 3.0]}, "x": {"lower": [2.5, 1.5], "upper": [3.0, 2.0]},
-                      "y": {"lower": [2.5, 0.5], "upper": [3.0, 1.0]}},
-         "graph": {"edges": [["g", "h"]]}}
-    sc = scenario_from_dict(d)
-    ab = Abstraction(sc)
-    start = ab.initial_configuration()
-    target = int(ab.cells.locate(np.array([0.375, 0.375]))[0])
-    p, r = ab.ball(*ab.configuration(0, start))
-    lo, hi = ab.cells.box(target)
-    assert abs(float(np.linalg.norm(p - np.clip(p, lo, hi))) - r) < 1e-12          # tangent, up to rounding
-    other = ab.successors_under(1, *ab.configuration(1, start))[0]
-    report = simulate_plan(sc, plan_json(ab, [start, (target, other)], "horizon-closure", 1, 1), abstraction=ab,
-                           validate=False)
-    assert abs(report.worst("cell", "g", from_step=1)) < 1e-9
-    warning = [n for n in report.notes if n.startswith("warning:")]
-    assert len(warning) == 1 and f"g {start[0]} → {target}" in warning[0]
-    assert not [n for n in simulate_plan(sc, plan_json(ab, [start, (start[0], other)], "horizon-closure", 1, 1),
-                                         abstraction=ab, validate=False).notes if n.startswith("warning:")]
-
-
 @pytest.mark.parametrize("periods", [0, -1, 2.5, True])
 def test_periods_must_be_a_positive_integer(patrol, periods):
     sc, ab, plan = patrol

@@ -21,6 +21,18 @@ import numpy as np
 from ..errors import InputError
 
 
+#: a ball meets a cell's interior only if it reaches at least this fraction of its radius inside:
+#: a ball that touches a face, up to rounding, has no interior point a feedback can aim at
+TANGENT_MARGIN = 1e-6
+
+
+def meets_interior(d2, radius: float):
+    """d2 < (r (1 − TANGENT_MARGIN))²: the ball of `radius` whose centre is at squared distance `d2`
+    from a cell reaches into its interior (not only its boundary, up to floating-point rounding)."""
+    reach = radius * (1.0 - TANGENT_MARGIN)
+    return d2 < reach * reach
+
+
 MAX_CELLS = 10**7  # beyond this the arrays per cell (and the reachability tables) do not fit in memory
 
 
@@ -159,12 +171,11 @@ class GridDecomposition:
     def cells_meeting_ball(self, centre, radius: float) -> np.ndarray:
         """Sorted ids of the cells whose interior meets the closed ball B(centre, radius).
 
-        For a box and r > 0 that is dist(centre, box) < r (strict: a ball touching a face only
-        meets the boundary). Uses the grid index: per axis, only the slabs overlapping
+        For a box and r > 0 that is dist(centre, box) < r, decided by `meets_interior` (a ball that
+        only touches a face, up to rounding, meets the boundary and nothing a feedback can reach). Uses the grid index: per axis, only the slabs overlapping
         [p_k − r, p_k + r] are tested, and the squared distances are outer sums of per-axis gaps.
         """
         p = np.asarray(centre, dtype=float)
-        r2 = radius * radius
         gaps = []
         ranges = []
         pad = radius * (1 + 1e-9) + 1e-12  # candidate ranges are a superset; the d2 test decides
@@ -181,7 +192,7 @@ class GridDecomposition:
         d2 = gaps[0]
         for g in gaps[1:]:
             d2 = np.add.outer(d2, g)
-        hit = np.nonzero(d2 < r2)
+        hit = np.nonzero(meets_interior(d2, radius))
         if len(hit[0]) == 0:
             return np.empty(0, dtype=np.int64)
         idx = tuple(rk[h] for rk, h in zip(ranges, hit))
@@ -205,7 +216,6 @@ class GridDecomposition:
 
     def _balls_block(self, P: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
         m, n = P.shape
-        r2 = radius * radius
         pad = radius * (1 + 1e-9) + 1e-12
         d2 = np.zeros((m,) + (1,) * n)
         valid = np.ones((m,) + (1,) * n, dtype=bool)
@@ -224,7 +234,7 @@ class GridDecomposition:
             d2 = d2 + (g * g).reshape(shape)
             valid = valid & ok.reshape(shape)
             idx_axes.append(jc.reshape(shape))
-        hit = valid & (d2 < r2)
+        hit = valid & meets_interior(d2, radius)
         rows, *offs = np.nonzero(hit)
         ids = np.zeros(len(rows), dtype=np.int64)
         for k in range(n):
@@ -236,9 +246,3 @@ class GridDecomposition:
             order = np.lexsort((ids, rows))
             ids = ids[order]
         return ids, counts
-
-    def cells_meeting_ball_bruteforce(self, centre, radius: float) -> np.ndarray:
-        """The same as `cells_meeting_ball` by testing every cell (reference for tests)."""
-        p = np.asarray(centre, dtype=float)
-        gap = np.maximum(np.maximum(self.lower - p, p - self.upper), 0.0)
-        return np.flatnonzero(np.sum(gap * gap, axis=1) < radius * radius).astype(np.int64)

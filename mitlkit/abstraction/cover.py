@@ -45,6 +45,7 @@ from scipy import ndimage, signal
 
 from ..budget import resident_bytes
 from ..errors import ArgumentError, MemoryBudgetExceeded
+from .cells import meets_interior
 
 if TYPE_CHECKING:  # pragma: no cover
     from .abstraction import Abstraction
@@ -395,7 +396,6 @@ class SuccessorCover:
         C = ab.cells.centres
         wsum = C[wit].sum(axis=1)                                   # each decomposition's own sum
         radius = self._radius(self.dt * sums.tolerance)
-        r2 = ab.ball_radius ** 2
         k = len(wsum)
         ncell = len(C)
         group = max(1, min(_POINT_CHUNK // max(k, 1), (1 << 22) // ncell))
@@ -406,7 +406,7 @@ class SuccessorCover:
             own_c = C[cells[rows // k]]
             true_p = own_c + self.dt * (wsum[rows % k] - n_i * own_c)
             gap = np.maximum(np.maximum(ab.cells.lower[ids] - true_p, true_p - ab.cells.upper[ids]), 0.0)
-            ok = np.sum(gap * gap, axis=1) < r2                         # the exact test of `cells_meeting_ball`
+            ok = meets_interior(np.sum(gap * gap, axis=1), ab.ball_radius)   # the test of `cells_meeting_ball`
             ids, rows = ids[ok], rows[ok]
             _, first = np.unique((rows // k) * ncell + ids, return_index=True)   # one witness per (cell, target)
             for r in first.tolist():

@@ -60,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
     for flag, value in (("--max-states", args.max_states), ("--max-transitions", args.max_transitions)):
         if value is not None and value < 1:
             raise InputError(flag, f"must be a positive integer, got {value}")
-    memory = MemoryBudget.parse(args.max_memory) if args.max_memory is not None else MemoryBudget.default()
+    memory = MemoryBudget.from_option(args.max_memory)
     import json
 
     from ..abstraction.abstraction import Abstraction, Reachability

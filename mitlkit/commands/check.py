@@ -70,7 +70,7 @@ def run(args: argparse.Namespace) -> int:
         horizon_time = to_fraction(args.horizon_time, "--horizon-time")
         if horizon_time < 0:
             raise InputError("--horizon-time", f"must be non-negative, got {args.horizon_time}")
-    memory = MemoryBudget.parse(args.max_memory) if args.max_memory is not None else MemoryBudget.default()
+    memory = MemoryBudget.from_option(args.max_memory)
     if args.output is not None:
         check_output_file(args.output, "-o")
     formula = parse(args.formula)

@@ -93,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
         check_output_file(args.plot, "--plot", creates=out)
         if Path(args.plot).suffix.lower() not in (".png", ".svg"):
             raise InputError("--plot", f"{args.plot}: expected a .png or .svg file name")
-    memory = MemoryBudget.parse(args.max_memory) if args.max_memory is not None else MemoryBudget.default()
+    memory = MemoryBudget.from_option(args.max_memory)
     scenario = _scenario(args.scenario)
 
     import json

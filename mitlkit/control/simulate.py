@@ -224,18 +224,6 @@ def check_formulas(plan: Plan, words: list[tuple[LassoWord, ...]]) -> list[Check
 
 
 # -- report ------------------------------------------------------------------------------------
-def _tangent_moves(ab, ctrl: PlanController) -> str | None:
-    """A note on the moves whose reachable ball only touches the target cell (landing on its boundary)."""
-    tol = 1e-9 * max(1.0, float(np.max(np.abs(ab.cells.upper))))
-    touching = sorted({(l.agent, l.cell, l.target) for row in ctrl.laws for l in row if abs(l.target_margin) <= tol})
-    if not touching:
-        return None
-    names = ab.scenario.agents
-    shown = ", ".join(f"{names[i].name} {c} → {t}" for i, c, t in touching[:3]) + (", ..." if len(touching) > 3 else "")
-    return (f"warning: {len(touching)} move(s) land on the boundary of their target cell (the reachable ball only "
-            f"touches it, up to rounding: {shown}); the sampled services there are ambiguous")
-
-
 def _notes(plan: Plan, periods: int) -> tuple[str, ...]:
     loop = plan.loop
     if loop.real:
@@ -282,5 +270,5 @@ def simulate_plan(scenario: Scenario, plan: Any, samples: int = 0, *, periods: i
     return SimulationReport(scenario.name, tuple(a.name for a in plan.agents), scenario.v_max, scenario.dt, plan,
                             ctrl, labels, traj.t, traj.x, traj.v_norm, traj.x_k, tuple(words), tuple(checks),
                             time.perf_counter() - t_start, periods if loop.real else 0,
-                            _notes(plan, periods) + tuple(n for n in [_tangent_moves(ab, ctrl)] if n),
+                            _notes(plan, periods),
                             {"method": "DOP853", "rtol": rtol, "atol": atol, "nfev": traj.nfev, "grid": grid})
