@@ -10,7 +10,11 @@ prefix, cycle and wrap-around).
 
 Step 3 (`select`) tries up to R_selec joint lassos made of individual ones (the first from first
 choices, then random walks through good states completed by the nearest accepting cycle). Step 3b
-(`replan`) replans agents one at a time against the others' fixed lasso (`FixedNeighboursLassoTS`).
+(`replan`) replans agents one at a time against the others' fixed lasso (`FixedNeighboursLassoTS`);
+when that leaves invalid moves, `replan_from_rest` builds a joint lasso agent by agent from the
+joint configuration at rest (every agent holding its initial cell, a self-loop of T_p): each agent
+in turn is planned against the others' current lasso, keeping every move that was valid valid, so
+the joint lasso stays a run of T_p after every step and ends accepted by every automaton.
 """
 from __future__ import annotations
 
@@ -28,7 +32,7 @@ from ..logic.ast import Formula
 from ..systems.emptiness import build_run
 from ..systems.product import BuchiWTS
 from ..systems.run import Run, SearchStats
-from .consistency import Violation, lasso_violations
+from .consistency import Violation, lasso_violations, stays_put
 from .individual import IndividualProduct
 
 
@@ -194,6 +198,11 @@ class Replanning:
     states: int
     transitions: int
 
+    @property
+    def consistent(self) -> bool:
+        """Whether the joint lasso is complete (one lasso per agent) and a run of T_p forever."""
+        return bool(self.lassos) and not self.bad
+
 
 def replan(ab: Abstraction, automata: Sequence[TimedBuchiAutomaton], formulas: Sequence[Formula],
            start: tuple[list[Violation], list[AgentLasso]], max_states: int | None,
@@ -240,3 +249,45 @@ def replan(ab: Abstraction, automata: Sequence[TimedBuchiAutomaton], formulas: S
 
 def _second(state) -> int:
     return int(state[1])
+
+
+def replan_from_rest(ab: Abstraction, automata: Sequence[TimedBuchiAutomaton], formulas: Sequence[Formula],
+                     max_states: int | None, max_positions: int | None) -> Replanning | None:
+    """A joint lasso built agent by agent from the configuration at rest (module docstring), or None
+    when the initial configuration has no self-loop in T_p.
+
+    Invariant: the joint lasso (planned agents' lassos, the others holding their initial cell) has
+    no invalid move. It holds at rest; planning agent i in `FixedNeighboursLassoTS` keeps every
+    neighbour move valid (they were all valid), makes agent i's own moves valid under the
+    neighbours' actual cells, and only unrolls the others' lassos (still accepted by their
+    automata). A heuristic: an agent without an accepting lasso there (or the per-agent budget or
+    `max_positions` exceeded) ends it with no lassos (`Replanning.consistent` false).
+    """
+    start = [int(ab.initial_cell(i)) for i in range(ab.N)]
+    if not stays_put(ab, start):
+        return None
+    budget = REPLAN_STATES if max_states is None else min(max_states, REPLAN_STATES)
+    planned: list[AgentLasso | None] = [None] * ab.N
+    cells, k0 = [[c] for c in start], 0
+    replans = states = transitions = 0
+    for i in range(ab.N):
+        replans += 1
+        try:
+            ind = IndividualProduct(FixedNeighboursLassoTS(ab, i, cells, k0), automata[i], formulas[i],
+                                    cell_of=_second, max_states=budget)
+        except SearchBudgetExceeded as e:
+            return Replanning([], [], replans, states + e.stats.states, transitions)
+        states += ind.states
+        transitions += ind.transitions
+        if not ind.has_run:
+            return Replanning([], [], replans, states, transitions)
+        mine = AgentLasso.of(ind, *ind.complete(ind.sample_walk(None, steps=0)))
+        if max_positions is not None and len(mine.codes) > max_positions:
+            return Replanning([], [], replans, states, transitions)
+        m, c = mine.loop_start, mine.cycle_length
+        cells = [mine.cells() if j == i else [row[p if p < k0 else k0 + (p - k0) % (len(row) - k0)] for p in range(m + c)]
+                 for j, row in enumerate(cells)]
+        planned = [mine if j == i else (x.unrolled(m, c) if x is not None else None) for j, x in enumerate(planned)]
+        k0 = m
+    lassos = [x for x in planned if x is not None]
+    return Replanning(lassos, lasso_violations(ab, joint_cells(lassos), k0), replans, states, transitions)
