@@ -11,10 +11,10 @@ prefix, cycle and wrap-around).
 Step 3 (`select`) tries up to R_selec joint lassos made of individual ones (the first from first
 choices, then random walks through good states completed by the nearest accepting cycle). Step 3b
 (`replan`) replans agents one at a time against the others' fixed lasso (`FixedNeighboursLassoTS`);
-when that leaves invalid moves, `replan_from_rest` builds a joint lasso agent by agent from the
-joint configuration at rest (every agent holding its initial cell, a self-loop of T_p): each agent
-in turn is planned against the others' current lasso, keeping every move that was valid valid, so
-the joint lasso stays a run of T_p after every step and ends accepted by every automaton.
+`replan_in_turn` builds a joint lasso agent by agent instead: each agent in turn is planned against
+the lassos of the agents planned before it (the others holding their initial cell), keeping the
+planned agents' moves valid, so that once the last agent is planned every move is a transition of
+T_p and every automaton accepts its agent's lasso.
 """
 from __future__ import annotations
 
@@ -32,7 +32,7 @@ from ..logic.ast import Formula
 from ..systems.emptiness import build_run
 from ..systems.product import BuchiWTS
 from ..systems.run import Run, SearchStats
-from .consistency import Violation, lasso_violations, stays_put
+from .consistency import Violation, lasso_violations
 from .individual import IndividualProduct
 
 
@@ -139,11 +139,13 @@ class FixedNeighboursLassoTS:
 
     States (p, cell): at position p agent i is at `cell`; it moves to (next(p), t) for t in
     `successors_under(i, cell, neighbours' cells at p)`, provided (p, cell) keeps valid every
-    neighbour move at p that was valid with agent i's old cell and, in "joint" well-posedness mode,
-    the joint input-bound check at p. Its lassos go round the others' cycle a whole number of times.
+    neighbour move at p that was valid with agent i's old cell (only the moves of the neighbours in
+    `keep`, if given) and, in "joint" well-posedness mode, the joint input-bound check at p. Its
+    lassos go round the others' cycle a whole number of times.
     """
 
-    def __init__(self, ab: Abstraction, i: int, cells: Sequence[Sequence[int]], loop_start: int):
+    def __init__(self, ab: Abstraction, i: int, cells: Sequence[Sequence[int]], loop_start: int,
+                 keep: frozenset[int] | None = None):
         self.ab = ab
         self.agent = i
         self.cells = [list(c) for c in cells]
@@ -151,7 +153,8 @@ class FixedNeighboursLassoTS:
         self.loop_start = loop_start
         self.dt = ab.dt
         self.name = f"T_{ab.scenario.agents[i].name}|neighbours fixed"
-        self._valid_before = [{j: self._move_ok(j, p, self.cells) for j in ab.neighbours(i)} for p in range(self.P)]
+        kept = [j for j in ab.neighbours(i) if keep is None or j in keep]
+        self._valid_before = [{j: self._move_ok(j, p, self.cells) for j in kept} for p in range(self.P)]
 
     def next(self, p: int) -> int:
         return p + 1 if p + 1 < self.P else self.loop_start
@@ -251,30 +254,27 @@ def _second(state) -> int:
     return int(state[1])
 
 
-def replan_from_rest(ab: Abstraction, automata: Sequence[TimedBuchiAutomaton], formulas: Sequence[Formula],
-                     max_states: int | None, max_positions: int | None) -> Replanning | None:
-    """A joint lasso built agent by agent from the configuration at rest (module docstring), or None
-    when the initial configuration has no self-loop in T_p.
+def replan_in_turn(ab: Abstraction, automata: Sequence[TimedBuchiAutomaton], formulas: Sequence[Formula],
+                   max_states: int | None, max_positions: int | None) -> Replanning:
+    """A joint lasso built agent by agent (module docstring); `consistent` tells whether it made one.
 
-    Invariant: the joint lasso (planned agents' lassos, the others holding their initial cell) has
-    no invalid move. It holds at rest; planning agent i in `FixedNeighboursLassoTS` keeps every
-    neighbour move valid (they were all valid), makes agent i's own moves valid under the
-    neighbours' actual cells, and only unrolls the others' lassos (still accepted by their
-    automata). A heuristic: an agent without an accepting lasso there (or the per-agent budget or
-    `max_positions` exceeded) ends it with no lassos (`Replanning.consistent` false).
+    Invariant: after agents 0..i are planned, each of their moves is valid under the neighbours'
+    cells of the current joint lasso (the unplanned agents holding their initial cell). Planning
+    agent i in `FixedNeighboursLassoTS` with `keep` = the planned agents keeps their moves valid,
+    makes agent i's own moves valid under its neighbours' actual cells, and only unrolls the others'
+    lassos (each still accepted by its automaton); the last agent also passes the joint input-bound
+    check at every position. A heuristic: an agent without an accepting lasso there (or beyond the
+    per-agent budget or `max_positions`) stops it with no lassos.
     """
-    start = [int(ab.initial_cell(i)) for i in range(ab.N)]
-    if not stays_put(ab, start):
-        return None
     budget = REPLAN_STATES if max_states is None else min(max_states, REPLAN_STATES)
     planned: list[AgentLasso | None] = [None] * ab.N
-    cells, k0 = [[c] for c in start], 0
+    cells, k0 = [[int(ab.initial_cell(i))] for i in range(ab.N)], 0
     replans = states = transitions = 0
     for i in range(ab.N):
         replans += 1
         try:
-            ind = IndividualProduct(FixedNeighboursLassoTS(ab, i, cells, k0), automata[i], formulas[i],
-                                    cell_of=_second, max_states=budget)
+            ind = IndividualProduct(FixedNeighboursLassoTS(ab, i, cells, k0, keep=frozenset(range(i))), automata[i],
+                                    formulas[i], cell_of=_second, max_states=budget)
         except SearchBudgetExceeded as e:
             return Replanning([], [], replans, states + e.stats.states, transitions)
         states += ind.states

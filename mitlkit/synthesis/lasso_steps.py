@@ -3,8 +3,8 @@
 Step 2 computes the reachable cover R_i (`cover.reachable_cover`) and explores each agent's cover
 Büchi WTS `CoverAgentTS ⊗ A_i` completely, marking its good states. Step 3 selects individual
 accepting lassos and unifies them into a joint lasso (`lasso.select`); Step 3b replans agents
-against the others' fixed lasso, first agent by agent from the configuration at rest
-(`lasso.replan_from_rest`), then from Step 3's best joint lasso (`lasso.replan`); Step 4 searches the joint product on the fly,
+against the others' fixed lasso, first agent by agent from the configuration 
+(`lasso.replan_in_turn`), then from Step 3's best joint lasso (`lasso.replan`); Step 4 searches the joint product on the fly,
 pruned to good parts (`lasso_joint.joint_search`), and is complete. The first step yielding a
 joint lasso whose cells are a run of T_p forever (prefix, cycle and wrap-around) makes the plan.
 
@@ -22,7 +22,7 @@ from ..logic.semantics import evaluate
 from .consistency import lasso_violations
 from .cover import CoverAgentTS, ReachableCover, reachable_cover
 from .individual import IndividualProduct
-from .lasso import AgentLasso, joint_cells, replan as replan_lassos, replan_from_rest, select
+from .lasso import AgentLasso, joint_cells, replan as replan_lassos, replan_in_turn, select
 from .lasso_joint import joint_search
 from .planner import Planning
 from .result import AgentPlan, Loop, Plan, Position, StepReport
@@ -96,20 +96,17 @@ def step3(ctx: Planning, individual: Sequence[IndividualProduct], K: int | None)
 
 # -- Step 3b --------------------------------------------------------------------------------------------
 def step3b(ctx: Planning, best, K: int | None) -> list[AgentLasso] | None:
-    """Replanning against the others' fixed lasso, from rest, then from Step 3's best joint lasso
+    """Replanning against the others' fixed lasso, in turn, then from Step 3's best joint lasso
     (`best`, may be None); the consistent joint lasso or None."""
     ts = time.perf_counter()
     formulas = [a.formula for a in ctx.scenario.agents]
     tries = []
-    out = replan_from_rest(ctx.ab, ctx.automata, formulas, ctx.max_states, K)
-    if out is not None:
-        tries.append(("from rest", out))
-    if (out is None or not out.consistent) and best is not None:
+    out = replan_in_turn(ctx.ab, ctx.automata, formulas, ctx.max_states, K)
+    tries.append(("in turn", out))
+    if not out.consistent and best is not None:
         out = replan_lassos(ctx.ab, ctx.automata, formulas, best, ctx.max_states, K)
         tries.append(("from Step 3", out))
-    if not tries:
-        outcome = "the initial configuration cannot hold still and Step 3 gave no joint lasso"
-    elif tries[-1][1].consistent:
+    if tries[-1][1].consistent:
         outcome = f"consistent ({tries[-1][0]})"
     else:
         outcome = "; ".join(f"{name}: " + (f"{len(o.bad)} invalid moves remain" if o.lassos else "an agent has no "
@@ -117,7 +114,7 @@ def step3b(ctx: Planning, best, K: int | None) -> list[AgentLasso] | None:
     ctx.steps.append(StepReport("3b", "replanning against neighbours' lassos", sum(o.states for _, o in tries),
                                 sum(o.transitions for _, o in tries), time.perf_counter() - ts, outcome,
                                 {"replans": sum(o.replans for _, o in tries), "starts": [name for name, _ in tries]}))
-    return tries[-1][1].lassos if tries and tries[-1][1].consistent else None
+    return tries[-1][1].lassos if tries[-1][1].consistent else None
 
 
 # -- Step 4 ---------------------------------------------------------------------------------------------
