@@ -1,6 +1,6 @@
 """Lasso planning of a patrol family: N agents on a path graph, each patrolling two regions forever.
 
-    python3 benchmarks/bench_patrol.py [--agents 3 4 6 8] [--max-states N] [--json FILE]
+    python3 benchmarks/bench_patrol.py [--agents 3 4 6 8] [--max-states N] [--timeout S] [--json FILE]
 
 Agent k starts at (0.6 k + 0.4, 0.8) and must visit a_k = [0.6 k + 0.2, 0.6 k + 0.6] × [0.2, 0.5]
 and b_k = [0.6 k + 0.2, 0.6 k + 0.6] × [1.1, 1.4] again and again, each within T:
@@ -12,6 +12,16 @@ exists for every N. Per N: the step that produced the plan, joint states the las
 stored (Step 4; 0 when a decentralized step succeeded), individual product states (Step 2), the
 cycle length, seconds and peak resident memory (each N runs in a fresh process). Goals on a
 2-core machine: N = 4 ≤ 10 s, N = 8 ≤ 60 s.
+
+Each N runs twice: "before" is the planner without Step 3b's planning in turn
+(`lasso.replan_in_turn`, replaced in that process by one that gives up), i.e. Step 3, Step 3b from
+Step 3's best joint lasso and Step 4 as they were; "after" is the planner as it is. The ratio is
+before/after seconds (a lower bound when "before" ran out of time).
+
+Measured (x86_64, 2 cores shared with other jobs, load ≈ 4–5, Python 3.11.7):
+
+      N version  found  produced by joint states Step 2 states cycle  seconds  peak MB  ratio
+      (filled in below from one run)
 """
 from __future__ import annotations
 
@@ -47,9 +57,14 @@ def patrol_dict(n: int) -> dict:
             "graph": {"edges": [[f"r{k}", f"r{k + 1}"] for k in range(n - 1)]}}
 
 
-def run_case(n: int, max_states: int | None, queue) -> None:
+def run_case(n: int, max_states: int | None, before: bool, queue) -> None:
     from mitlkit.scenario import scenario_from_dict
+    from mitlkit.synthesis import lasso_steps
+    from mitlkit.synthesis.lasso import Replanning
     from mitlkit.synthesis.planner import plan
+
+    if before:  # the planner without planning in turn: that attempt gives up at once
+        lasso_steps.replan_in_turn = lambda *args: Replanning([], [], 0, 0, 0)
 
     t0 = time.perf_counter()
     sc = scenario_from_dict(patrol_dict(n), source=f"patrol{n}")
@@ -67,30 +82,39 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--agents", type=int, nargs="+", default=[3, 4, 6, 8])
     ap.add_argument("--max-states", type=int, default=2_000_000)
-    ap.add_argument("--timeout", type=float, default=120.0, help="seconds per N before it is stopped (default 120)")
+    ap.add_argument("--timeout", type=float, default=120.0, help="seconds per N and version before it is stopped (default 120)")
     ap.add_argument("--json", metavar="FILE")
     args = ap.parse_args(argv)
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
           f"load {os.getloadavg()[0]:.1f}")
-    print(f"{'N':>3} {'found':>5} {'produced by':>12} {'joint states':>12} {'Step 2 states':>13} {'cycle':>5} "
-          f"{'seconds':>8} {'peak MB':>8}")
+    print(f"{'N':>3} {'version':>7} {'found':>5} {'produced by':>12} {'joint states':>12} {'Step 2 states':>13} "
+          f"{'cycle':>5} {'seconds':>8} {'peak MB':>8} {'ratio':>7}")
     rows = []
     ctx = mp.get_context("spawn")
     for n in args.agents:
-        q = ctx.Queue()
-        proc = ctx.Process(target=run_case, args=(n, args.max_states, q))
-        proc.start()
-        try:
-            row = q.get(timeout=args.timeout)
-        except Exception:  # queue.Empty: the case ran out of time
-            row = {"N": n, "found": None, "produced_by": f"> {args.timeout:g} s", "joint_states": "-",
-                   "individual_states": "-", "cycle": None, "seconds": float("nan"), "peak_mb": float("nan")}
-            proc.terminate()
-        proc.join()
-        rows.append(row)
-        print(f"{row['N']:>3} {str(row['found']):>5} {str(row['produced_by']):>12} {row['joint_states']:>12} "
-              f"{row['individual_states']:>13} {str(row['cycle']):>5} {row['seconds']:>8.2f} {row['peak_mb']:>8.1f}")
-        sys.stdout.flush()
+        pair = {}
+        for version in ("before", "after"):
+            q = ctx.Queue()
+            proc = ctx.Process(target=run_case, args=(n, args.max_states, version == "before", q))
+            proc.start()
+            try:
+                row = q.get(timeout=args.timeout)
+            except Exception:  # queue.Empty: the case ran out of time
+                row = {"N": n, "found": None, "produced_by": f"> {args.timeout:g} s", "joint_states": "-",
+                       "individual_states": "-", "cycle": None, "seconds": float("nan"), "peak_mb": float("nan")}
+                proc.terminate()
+            proc.join()
+            row["version"] = version
+            pair[version] = row
+            rows.append(row)
+            ratio = ""
+            if version == "after" and row["seconds"] == row["seconds"]:  # not NaN: "after" finished
+                b = pair["before"]["seconds"]
+                ratio = (f"{b / row['seconds']:.1f}x" if b == b else f"> {args.timeout / row['seconds']:.1f}x")
+            print(f"{row['N']:>3} {version:>7} {str(row['found']):>5} {str(row['produced_by']):>12} "
+                  f"{row['joint_states']:>12} {row['individual_states']:>13} {str(row['cycle']):>5} "
+                  f"{row['seconds']:>8.2f} {row['peak_mb']:>8.1f} {ratio:>7}")
+            sys.stdout.flush()
     if args.json:
         with open(args.json, "w") as f:
             json.dump(rows, f, indent=2)

@@ -475,3 +475,55 @@ def test_pruned_lasso_search_agrees_with_the_explicit_product(formulas, found):
         assert p.found == exists, (formulas, p.reason)
         if p.found:
             check_lasso_plan(sc, p)
+
+
+def test_planning_in_turn_gives_a_run_of_the_product_wts():
+    """Step 3b's planning in turn on a case where it succeeds: one lasso per agent with a common
+    loop, every move (wrap-around included) a T_p transition by the geometry, every automaton
+    accepting, every agent's word satisfying its formula."""
+    from mitlkit.synthesis.lasso import replan_in_turn
+
+    sc = scenario_from_dict(small_dict(["G {p}", "G F[0,0.5] {q}"], SMALL_REGIONS), source="small.toml")
+    ab = Abstraction(sc)
+    automata = [agent_automaton(a.formula, f"A{i}") for i, a in enumerate(sc.agents)]
+    out = replan_in_turn(ab, automata, [a.formula for a in sc.agents], None, None)
+    assert out.consistent and out.replans == sc.N and len(out.lassos) == sc.N
+    k0 = out.lassos[0].loop_start
+    cells = [x.cells() for x in out.lassos]
+    assert all(x.loop_start == k0 and len(x.codes) == len(cells[0]) for x in out.lassos)
+    assert [c[0] for c in cells] == list(ab.initial_configuration())
+    assert independent_violations(ab, [c + [c[k0]] for c in cells]) == []
+    for x, a in zip(out.lassos, sc.agents):
+        word = x.run().automaton_words[0]
+        assert evaluate(parse(a.formula_text), word) and accepts(automata[sc.agents.index(a)], word)
+    # a bound on prefix + cycle below the lasso found stops it: no lassos, not consistent
+    short = replan_in_turn(ab, automata, [a.formula for a in sc.agents], None, len(cells[0]) - 1)
+    assert not short.consistent and short.lassos == []
+
+
+def patrol_row_dict(n: int) -> dict:
+    """bench_patrol's family, small: agent k patrols a_k and b_k in its column, within 1 s each."""
+    agents, services = [], {}
+    for k in range(n):
+        x = 0.6 * k
+        services[f"a{k}"] = {"lower": [x + 0.2, 0.2], "upper": [x + 0.6, 0.5]}
+        services[f"b{k}"] = {"lower": [x + 0.2, 1.1], "upper": [x + 0.6, 1.4]}
+        agents.append({"name": f"r{k}", "position": [x + 0.4, 0.8], "services": [f"a{k}", f"b{k}"],
+                       "formula": f"G F[0,1.0] a{k} && G F[0,1.0] b{k}"})
+    return {"name": "row", "dimension": 2, "v_max": 8.0, "lambda": 0.25, "d_max": 0.4, "dt": 0.1, "horizon": 10,
+            "well_posedness": "joint", "workspace": {"lower": [0.0, 0.0], "upper": [0.6 * n + 0.2, 1.6]},
+            "agents": agents, "services": services,
+            "graph": {"edges": [[f"r{k}", f"r{k + 1}"] for k in range(n - 1)]}}
+
+
+def test_patrol_row_is_planned_in_turn():
+    """Coupled patrollers in a row: Step 3 finds no consistent joint lasso, planning in turn does
+    (no Step 4), and the plan passes the independent re-checks."""
+    sc = scenario_from_dict(patrol_row_dict(3), source="row.toml")
+    p = plan(sc, mode="lasso")
+    check_lasso_plan(sc, p)
+    steps = {s.step: s for s in p.steps}
+    assert p.produced_by == "replanning" and steps["3b"].outcome == "consistent (in turn)" and "4" not in steps
+    for i in range(sc.N):  # each agent really alternates between its two regions on the cycle
+        letters = set().union(*(p.agents[i].word.letter(k) for k in range(p.loop.start, p.loop.positions)))
+        assert {f"a{i}", f"b{i}"} <= letters
