@@ -5,7 +5,8 @@ Büchi WTS `CoverAgentTS ⊗ A_i` completely, marking its good states. Step 3 se
 accepting lassos and unifies them into a joint lasso (`lasso.select`); Step 3b plans agents
 against the others' fixed lasso, first agent by agent (`lasso.replan_in_turn`), then from Step 3's
 best joint lasso (`lasso.replan`); Step 4 searches the joint product on the fly, pruned to good
-parts (`lasso_joint.joint_search`), and is complete. The first step yielding a joint lasso whose cells are a run of T_p forever (prefix, cycle and wrap-around) makes the plan.
+parts (`lasso_joint.joint_search`), and is complete. The first step yielding a joint lasso whose
+cells are a run of T_p forever (prefix, cycle and wrap-around) makes the plan.
 
 With a bound K (`--horizon K`) everything is restricted to configurations within K − 1 steps of the
 initial one, which holds every lasso with prefix + cycle ≤ K positions: a "no plan" is then
