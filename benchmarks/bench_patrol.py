@@ -18,10 +18,19 @@ Each N runs twice: "before" is the planner without Step 3b's planning in turn
 Step 3's best joint lasso and Step 4 as they were; "after" is the planner as it is. The ratio is
 before/after seconds (a lower bound when "before" ran out of time).
 
-Measured (x86_64, 2 cores shared with other jobs, load ≈ 4–5, Python 3.11.7):
+Measured in one run, `--timeout 70` (x86_64, 2 cores shared with other jobs, load 5.3, Python 3.11.7):
 
-      N version  found  produced by joint states Step 2 states cycle  seconds  peak MB  ratio
-      (filled in below from one run)
+      N version found  produced by joint states Step 2 states cycle  seconds  peak MB   ratio
+      3  before  True  centralized        12665         18270    14     5.67    179.9
+      3   after  True   replanning            0         18270     9     3.07    174.2    1.8x
+      4  before  None       > 70 s            -             -  None      nan      nan
+      4   after  True   replanning            0         31179    18     5.76    199.0 > 12.1x
+      6  before  None       > 70 s            -             -  None      nan      nan
+      6   after  True   replanning            0         68198    18    15.90    274.6  > 4.4x
+      8  before  None       > 70 s            -             -  None      nan      nan
+      8   after  True   replanning            0        114667    18    35.34    398.8  > 2.0x
+
+Both goals are met; "after" at N = 8 spends most of its time in Step 2 (eight cover products).
 """
 from __future__ import annotations
 
