@@ -11,7 +11,8 @@ them, both sound (they never miss a successor of a configuration drawn from the 
 
 * **lattice** (`method="exact"`, default): every cell centre is written on a per-axis lattice
   o + q·m (`CentreLattice`: the smallest or the most common cell width, divided by 1, 2 or 4, that
-  puts every centre on the lattice, else the candidate of least error; `CentreLattice.error` is what is left over,
+  puts every centre on the lattice, else the cell index at the mean spacing; `CentreLattice.error`
+  is what is left over,
   0 on uniform grids and on grids whose slabs have commensurate widths). The Minkowski sum of the
   integer coordinate sets is the support of the convolution of their occupancy masks
   (`scipy.signal.convolve`, thresholded after every factor), so its cost is polynomial in the
@@ -28,18 +29,22 @@ them, both sound (they never miss a successor of a configuration drawn from the 
   boxes, so p lies in a box R, and the result is every cell within distance r of R. O(cells); it
   **over-approximates** (the box contains sums that no configuration attains).
 
-`neighbour_moves` also returns, for every successor, one configuration drawn from the sets that
-produces it, recovered from the chain of partial sums and checked against the exact ball test.
+`neighbour_moves` (the planner's per-agent moves, one configuration per successor) needs witnesses
+and completeness, so it uses `exact_sums` instead: the distinct sums of the neighbours' actual
+centres, deduplicated after each factor (within 1e-9 of the workspace's extent), each with one
+decomposition; every listed move is re-checked with the exact ball test.
 """
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 from scipy import ndimage, signal
 
-from ..errors import MemoryBudgetExceeded
+from ..budget import resident_bytes
+from ..errors import ArgumentError, MemoryBudgetExceeded
 
 if TYPE_CHECKING:  # pragma: no cover
     from .abstraction import Abstraction
@@ -68,24 +73,26 @@ class CentreLattice:
 
     @classmethod
     def of(cls, breaks: Sequence[np.ndarray], shape: Sequence[int]) -> "CentreLattice":
-        """Per axis, the first exact lattice among the smallest cell width / 1, 2, 4 and the most common
-        width / 1, 2 whose extent is at most 4 × the axis's cells, else the one of least error."""
+        """Per axis the coarsest exact lattice among the smallest or the most common cell width / 1, 2, 4
+        (extent at most 4 × the axis's cells); else the cell index at the centres' mean spacing (dense
+        masks; error: the largest deviation of a centre from it)."""
         origin, spacing, err, axis_coords = [], [], [], []
         for b in breaks:
             x = (b[:-1] + b[1:]) / 2
             widths = np.diff(b)
             vals, counts = np.unique(np.round(widths, 12), return_counts=True)
+            mode, w = float(vals[np.argmax(counts)]), float(widths.min())
             chosen = None
-            mode = float(vals[np.argmax(counts)])
-            for q in (float(widths.min()), float(widths.min()) / 2, float(widths.min()) / 4, mode, mode / 2):
+            for q in sorted({w, w / 2, w / 4, mode, mode / 2, mode / 4}, reverse=True):
                 m = np.rint((x - x[0]) / q).astype(np.int64)
                 e = float(np.max(np.abs(x - x[0] - q * m)))
-                if m[-1] > 4 * len(x):
-                    continue
-                if chosen is None or e < chosen[2]:
+                if e <= 1e-9 * q and m[-1] <= 4 * len(x):
                     chosen = (q, m, e)
-                if e <= 1e-9 * q:
                     break
+            if chosen is None:
+                q = float(x[-1] - x[0]) / max(len(x) - 1, 1) or mode
+                m = np.arange(len(x), dtype=np.int64)
+                chosen = (q, m, float(np.max(np.abs(x - x[0] - q * m))))
             q, m, e = chosen
             origin.append(x[0])
             spacing.append(q)
@@ -98,43 +105,34 @@ class CentreLattice:
 
 @dataclass(frozen=True, eq=False)
 class MinkowskiSum:
-    """The lattice points of Σ_j C_j (integer coordinates), with the partial sums to recover witnesses.
-
-    `offset` + the True positions of `mask` are the sums; `partial[j]` is (offset, mask) of
-    C_1 ⊕ … ⊕ C_{j+1}; `factors[j]` = (ids, coords) of factor j (coords (len(ids), n) int64).
-    """
+    """The lattice points of Σ_j C_j (integer coordinates): `offset` + the True positions of `mask`."""
 
     offset: np.ndarray
     mask: np.ndarray
-    partial: tuple[tuple[np.ndarray, np.ndarray], ...]
-    factors: tuple[tuple[np.ndarray, np.ndarray], ...]
 
     @property
     def points(self) -> np.ndarray:
         return np.argwhere(self.mask).astype(np.int64) + self.offset
 
-    def witnesses(self, chunk: int = 1 << 22) -> np.ndarray:
-        """For every point of `points` (same order), one id per factor whose coordinates sum to it: (k, m)."""
-        pts = self.points
-        m = len(self.factors)
-        out = np.zeros((len(pts), m), dtype=np.int64)
-        rest = pts.copy()
+
+@dataclass(frozen=True, eq=False)
+class ExactSums:
+    """Distinct sums Σ_j c_j (`values`, (k, n)), with `back[j]` = (index into the sums of factors < j,
+    cell of factor j) of one decomposition of each; sums within `tolerance` of each other were merged."""
+
+    values: np.ndarray
+    back: tuple[tuple[np.ndarray, np.ndarray], ...]
+    tolerance: float
+
+    def witnesses(self) -> np.ndarray:
+        """(k, m): one cell per factor for every sum, in `values` order."""
+        k, m = len(self.values), len(self.back)
+        out = np.zeros((k, m), dtype=np.int64)
+        row = np.arange(k)
         for j in range(m - 1, -1, -1):
-            ids, coords = self.factors[j]
-            step = max(1, chunk // max(len(ids), 1))
-            for s0 in range(0, len(rest), step):
-                r = rest[s0:s0 + step][:, None, :] - coords[None, :, :]      # (b, |S_j|, n)
-                if j == 0:
-                    ok = np.all(r == 0, axis=2)
-                else:
-                    off, mask = self.partial[j - 1]
-                    idx = r - off
-                    inside = np.all((idx >= 0) & (idx < np.array(mask.shape)), axis=2)
-                    ok = np.zeros(inside.shape, dtype=bool)
-                    ok[inside] = mask[tuple(idx[inside].T)]
-                pick = np.argmax(ok, axis=1)                # every point of the sum has a decomposition
-                out[s0:s0 + step, j] = ids[pick]
-                rest[s0:s0 + step] = r[np.arange(len(r)), pick]
+            prev, cell = self.back[j]
+            out[:, j] = cell[row]
+            row = prev[row]
         return out
 
 
@@ -149,7 +147,6 @@ def minkowski(factors: Sequence[tuple[np.ndarray, np.ndarray]], n: int) -> Minko
     """
     off = np.zeros(n, dtype=np.int64)
     mask = np.ones((1,) * n, dtype=bool)
-    partial = []
     for ids, c in factors:
         if len(ids) == 0:
             return None
@@ -172,8 +169,7 @@ def minkowski(factors: Sequence[tuple[np.ndarray, np.ndarray]], n: int) -> Minko
             a, b = mask.astype(np.float64), fmask.astype(np.float64)
             mask = signal.convolve(a, b, method=signal.choose_conv_method(a, b)) > 0.5
         off = off + lo
-        partial.append((off.copy(), mask))
-    return MinkowskiSum(off, mask, tuple(partial), tuple(factors))
+    return MinkowskiSum(off, mask)
 
 
 class SuccessorCover:
@@ -184,11 +180,13 @@ class SuccessorCover:
         self.lattice = CentreLattice.of(ab.cells.breaks, ab.cells.shape)
         self.dt = float(ab.dt)
 
-    def _factors(self, sets: Sequence[Sequence[int]]) -> list[tuple[np.ndarray, np.ndarray]]:
+    def _factors(self, sets: Sequence[Sequence[int]], lat: CentreLattice | None = None
+                 ) -> list[tuple[np.ndarray, np.ndarray]]:
+        lat = lat or self.lattice
         out = []
         for s in sets:
             ids = np.unique(np.asarray(list(s), dtype=np.int64))
-            out.append((ids, self.lattice.coords[ids]))
+            out.append((ids, lat.coords[ids]))
         return out
 
     def _radius(self, extra: float = 0.0) -> float:
@@ -201,9 +199,9 @@ class SuccessorCover:
             found.append(np.unique(ids))
         return np.unique(np.concatenate(found))
 
-    def _centres(self, cell: int, n_i: int, total: MinkowskiSum) -> np.ndarray:
+    def _centres(self, cell: int, n_i: int, total: MinkowskiSum, lat: CentreLattice | None = None) -> np.ndarray:
         """Ball centres (1 − δt N_i) c + δt (N_i o + q·s) for one own cell and every lattice sum s."""
-        lat = self.lattice
+        lat = lat or self.lattice
         c = self.ab.cells.centres[int(cell)]
         return (1 - self.dt * n_i) * c + self.dt * (n_i * lat.origin + lat.spacing * total.points)
 
@@ -214,9 +212,9 @@ class SuccessorCover:
         ab = self.ab
         n_i = len(ab.neighbours(i))
         if len(neighbour_cell_sets) != n_i:
-            raise ValueError(f"agent {i} has {n_i} neighbours, got {len(neighbour_cell_sets)} cell sets")
+            raise ArgumentError("neighbour_cell_sets", f"agent {i} has {n_i} neighbours, got {len(neighbour_cell_sets)} cell sets")
         if method not in ("exact", "hull"):
-            raise ValueError(f"unknown cover method {method!r} (exact, hull)")
+            raise ArgumentError("method", f"unknown cover method {method!r} (exact, hull)")
         own = np.unique(np.asarray(list(own_cells), dtype=np.int64))
         if len(own) == 0 or any(len(s) == 0 for s in neighbour_cell_sets):
             return np.zeros(0, np.int64)
@@ -224,12 +222,13 @@ class SuccessorCover:
             return self._hull_cover(own, neighbour_cell_sets)
         if n_i == 0:
             return self._cells_of_balls(ab.cells.centres[own], self._radius())
-        lat, dim = self.lattice, self.lattice.coords.shape[1]
-        total = minkowski(self._factors(neighbour_cell_sets), dim)
-        pad = self.dt * float(np.linalg.norm(n_i * lat.error))
-        if len(own) * len(total.points) <= MAX_POINTS:
-            P = np.concatenate([self._centres(c, n_i, total) for c in own.tolist()])
-            return self._cells_of_balls(P, self._radius(pad))
+        lat = self.lattice
+        dim = lat.coords.shape[1]
+        sums = self.exact_sums(neighbour_cell_sets, limit=MAX_POINTS)
+        if sums is not None and len(own) * len(sums.values) <= MAX_POINTS:
+            C = ab.cells.centres
+            P = (C[own][:, None, :] * (1 - self.dt * n_i) + self.dt * sums.values[None]).reshape(-1, dim)
+            return self._cells_of_balls(P, self._radius(self.dt * sums.tolerance))
         # fold the own cells in as one more factor, on the finer lattice g = δt q:
         # (1 − δt N_i) c = (1 − δt N_i) o + g·κ m_c + (1 − δt N_i) e_c with κ = (1 − δt N_i)/δt
         kappa = (1 - self.dt * n_i) / self.dt
@@ -237,10 +236,11 @@ class SuccessorCover:
         rounded = np.rint(scaled).astype(np.int64)
         g = self.dt * lat.spacing
         err = (abs(1 - self.dt * n_i) + self.dt * n_i) * lat.error + g * np.max(np.abs(scaled - rounded), axis=0)
-        total = minkowski([(own, rounded), *self._factors(neighbour_cell_sets)], dim)
-        return self._cells_near(total.mask, total.offset, g, self._radius(float(np.linalg.norm(err))))
+        total = minkowski([(own, rounded), *self._factors(neighbour_cell_sets, lat)], dim)
+        return self._cells_near(total.mask, total.offset, g, self._radius(float(np.linalg.norm(err))), lat)
 
-    def _cells_near(self, mask: np.ndarray, offset: np.ndarray, g: np.ndarray, radius: float) -> np.ndarray:
+    def _cells_near(self, mask: np.ndarray, offset: np.ndarray, g: np.ndarray, radius: float,
+                    lat: CentreLattice) -> np.ndarray:
         """Cells within `radius` (+ half a lattice diagonal) of the points o + g·(offset + idx), idx ∈ mask.
 
         By a Euclidean distance transform of the mask (exact distances at the lattice nodes,
@@ -250,7 +250,6 @@ class SuccessorCover:
         the block's spread added to the radius) while it has more than MAX_EDT_ENTRIES entries.
         """
         cells = self.ab.cells
-        lat = self.lattice
         f = 1
         while True:
             pad_nodes = np.ceil((radius + float(np.linalg.norm(g * f))) / (g * f)).astype(np.int64) + 1
@@ -302,18 +301,85 @@ class SuccessorCover:
         r = self._radius()
         return np.flatnonzero(np.sum(gap * gap, axis=1) < r * r).astype(np.int64)
 
+    def exact_sums(self, sets: Sequence[Sequence[int]], limit: float = float("inf")) -> "ExactSums | None":
+        """Σ_j c_j over l_j ∈ S_j as distinct points, by pairwise sums deduplicated after each factor.
+
+        Exact up to `tolerance` (sums closer than 1e-9 of the workspace's extent are merged), with
+        one decomposition per point. The number of distinct sums stays polynomial when the cell
+        widths take few values; None when an intermediate product would exceed `limit` pairs.
+        """
+        C = self.ab.cells.centres
+        extent = float(np.max(C.max(axis=0) - C.min(axis=0))) or 1.0
+        tol = 1e-9 * extent
+        values = np.zeros((1, C.shape[1]))
+        back = []
+        for ids, _ in self._factors(sets):
+            if len(values) * len(ids) > limit:
+                return None
+            self._reserve(len(values) * len(ids) * C.shape[1] * 24)
+            pairs = (values[:, None, :] + C[ids][None, :, :]).reshape(-1, C.shape[1])
+            _, first = np.unique(np.rint(pairs / tol).astype(np.int64), axis=0, return_index=True)
+            values = pairs[first]
+            back.append((first // len(ids), ids[first % len(ids)]))
+        return ExactSums(values, tuple(back), tol * len(back))
+
+    def _reserve(self, nbytes: int) -> None:
+        mem = self.ab.memory
+        if mem is not None and resident_bytes() + nbytes > mem.limit:
+            raise MemoryBudgetExceeded(f"successor cover: {nbytes / 2**20:.0f} MiB more would exceed the memory "
+                                       f"budget of {mem.describe()}", None, limit=mem.limit)
+
+    def _targets(self, P: np.ndarray, k: int, groups: int, radius: float) -> tuple[np.ndarray, np.ndarray]:
+        """(cell, point) pairs with the cell within `radius` of the point, for the points of `groups` own
+        cells (k each), with one pair at least for every cell some point of its group reaches.
+
+        A cell holding a point of its group is paired with that point; a point is queried only
+        when some cell of its ball's bounding box holds no point of its group (else every cell its
+        ball can meet is already paired), which skips the interior of dense sums.
+        """
+        cells = self.ab.cells
+        shape = cells.shape
+        ncell = len(cells)
+        where = cells.locate(P)
+        grp = np.arange(len(P)) // k
+        inside = where >= 0
+        occ = np.zeros((groups, ncell), dtype=np.int32)
+        occ[grp[inside], where[inside]] = 1
+        table = occ.reshape((groups, *shape))
+        for ax in range(1, table.ndim):
+            table = np.cumsum(table, axis=ax)
+        table = np.pad(table, [(0, 0)] + [(1, 0)] * len(shape))      # table[g, i+1, j+1] = Σ occ[g, ≤i, ≤j]
+        pad = radius * (1 + 1e-9) + 1e-12
+        lo, hi = [], []
+        for ax, b in enumerate(cells.breaks):
+            lo.append(np.maximum(np.searchsorted(b, P[:, ax] - pad, side="right") - 1, 0))
+            hi.append(np.minimum(np.searchsorted(b, P[:, ax] + pad, side="left"), len(b) - 1) - 1)
+        lo, hi = np.stack(lo, axis=1), np.stack(hi, axis=1)
+        empty = np.any(hi < lo, axis=1)
+        count = np.zeros(len(P), dtype=np.int64)
+        for corner in itertools.product((0, 1), repeat=len(shape)):
+            idx = tuple(hi[:, ax] + 1 if c else lo[:, ax] for ax, c in enumerate(corner))
+            sign = (-1) ** (len(shape) - sum(corner))
+            count += sign * table[(grp, *idx)]
+        volume = np.prod(np.maximum(hi - lo + 1, 0), axis=1)
+        query = np.flatnonzero(~empty & (count < volume))
+        ids, counts = cells.cells_meeting_balls(P[query], radius)
+        rows = np.repeat(query, counts)
+        located = np.flatnonzero(inside)
+        return np.concatenate([ids, where[located]]), np.concatenate([rows, located])
+
     def neighbour_moves(self, i: int, own_cells: Sequence[int], neighbour_cell_sets: Sequence[Sequence[int]]
                         ) -> dict[int, list[tuple[tuple[int, ...], int]]]:
         """For every own cell, each geometric successor over the sets once, with a configuration producing it.
 
         Returns {cell: [((cell, l_j1, …), target), …]} (targets increasing; cells without successors
-        omitted). Every configuration is drawn from the sets and has `target` among
-        `ab.geometric_successors(cell, l_J)` (checked); every target some configuration from the
-        sets produces is listed.
+        omitted). The ball centres are (1 − δt N_i) c + δt s over the distinct exact sums s
+        (`exact_sums`), so every target some configuration from the sets produces is listed, and
+        each listed configuration (the sum's decomposition) has `target` among
+        `ab.geometric_successors(cell, l_J)`, re-checked with the exact strict ball test.
         """
         ab = self.ab
         n_i = len(ab.neighbours(i))
-        lat = self.lattice
         own = np.unique(np.asarray(list(own_cells), dtype=np.int64)).tolist()
         out: dict[int, list[tuple[tuple[int, ...], int]]] = {}
         if n_i == 0:
@@ -322,30 +388,29 @@ class SuccessorCover:
                 if succ:
                     out[cell] = [((cell,), t) for t in succ]
             return out
-        total = minkowski(self._factors(neighbour_cell_sets), lat.coords.shape[1])
-        if total is None:
+        if any(len(s) == 0 for s in neighbour_cell_sets):
             return out
-        wit = total.witnesses()                                   # (k, N_i) cells, shared by all own cells
+        sums = self.exact_sums(neighbour_cell_sets)
+        wit = sums.witnesses()
         C = ab.cells.centres
-        wsum = C[wit].sum(axis=1)                                  # true Σ_j c_j of each witness
-        pad = self.dt * float(np.linalg.norm(n_i * lat.error))
-        radius = self._radius(pad)
+        wsum = C[wit].sum(axis=1)                                   # each decomposition's own sum
+        radius = self._radius(self.dt * sums.tolerance)
         r2 = ab.ball_radius ** 2
         k = len(wsum)
-        group = max(1, (1 << 14) // max(k, 1))
+        ncell = len(C)
+        group = max(1, min(_POINT_CHUNK // max(k, 1), (1 << 22) // ncell))
         for g0 in range(0, len(own), group):
             cells = np.array(own[g0:g0 + group], dtype=np.int64)
-            P = np.concatenate([self._centres(c, n_i, total) for c in cells.tolist()])
-            ids, counts = ab.cells.cells_meeting_balls(P, radius)
-            rows = np.repeat(np.arange(len(counts)), counts)          # row = own index · k + sum index
+            P = (C[cells][:, None, :] * (1 - self.dt * n_i) + self.dt * sums.values[None]).reshape(-1, C.shape[1])
+            ids, rows = self._targets(P, k, len(cells), radius)          # row = own index · k + sum index
             own_c = C[cells[rows // k]]
-            true_p = own_c + self.dt * (wsum[rows % k] - n_i * own_c)  # each witness's own ball centre
+            true_p = own_c + self.dt * (wsum[rows % k] - n_i * own_c)
             gap = np.maximum(np.maximum(ab.cells.lower[ids] - true_p, true_p - ab.cells.upper[ids]), 0.0)
             ok = np.sum(gap * gap, axis=1) < r2                         # the exact test of `cells_meeting_ball`
             ids, rows = ids[ok], rows[ok]
-            key = (rows // k) * len(C) + ids
-            _, first = np.unique(key, return_index=True)                # one witness per (own cell, target)
+            _, first = np.unique((rows // k) * ncell + ids, return_index=True)   # one witness per (cell, target)
             for r in first.tolist():
                 cell = int(cells[rows[r] // k])
                 out.setdefault(cell, []).append(((cell, *wit[rows[r] % k].tolist()), int(ids[r])))
+            self.ab._check_memory("abstraction: agents' moves")
         return out

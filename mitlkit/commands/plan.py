@@ -17,7 +17,9 @@ import argparse
 import sys
 from pathlib import Path
 
+from ..budget import MemoryBudget
 from ..errors import InputError, SizeBudgetExceeded
+from ..executor import make_executor
 from ..outputs import check_output_dir, check_output_file, make_output_dir, write_atomic
 from .options import EXTENSIONS, FORMATS, input_file
 from .simulate import MAX_PERIODS
@@ -49,6 +51,12 @@ def add_parser(sub) -> None:
                    help="with --simulate: periods of a cycle plan's cycle simulated after its prefix (default 3)")
     p.add_argument("--plot", metavar="FILE", help="with --simulate: draw the simulation (.png or .svg)")
     p.add_argument("--no-progress", action="store_true", help="no progress bars on stderr")
+    p.add_argument("--max-memory", metavar="SIZE", default=None,
+                   help="memory budget of the abstraction, e.g. 2G (default: half the machine's RAM)")
+    p.add_argument("--jobs", type=int, metavar="N", default=None,
+                   help="worker processes for the per-agent tasks (default: the machine's cores)")
+    p.add_argument("--executor", metavar="WHERE", default=None,
+                   help="processes (default), serial, or dask://HOST:PORT (a Dask scheduler; extra mitlkit[dask])")
     p.set_defaults(run=run)
 
 
@@ -85,15 +93,18 @@ def run(args: argparse.Namespace) -> int:
         check_output_file(args.plot, "--plot", creates=out)
         if Path(args.plot).suffix.lower() not in (".png", ".svg"):
             raise InputError("--plot", f"{args.plot}: expected a .png or .svg file name")
+    memory = MemoryBudget.parse(args.max_memory) if args.max_memory is not None else MemoryBudget.default()
     scenario = _scenario(args.scenario)
 
     import json
 
+    from ..abstraction.abstraction import Abstraction
     from ..synthesis.planner import plan as make_plan
 
     progress = not args.no_progress and sys.stderr.isatty()
-    result = make_plan(scenario, mode=args.mode, horizon=args.horizon, max_states=args.max_states, progress=progress,
-                       seed=args.seed)
+    with make_executor(args.executor, args.jobs) as executor:
+        result = make_plan(scenario, mode=args.mode, horizon=args.horizon, abstraction=Abstraction(scenario, memory=memory),
+                           max_states=args.max_states, progress=progress, seed=args.seed, executor=executor)
     texts = {"plan.json": json.dumps(result.to_json(), indent=2, ensure_ascii=False) + "\n"}
     summary = result.summary()
     code = 0 if result.found else 1

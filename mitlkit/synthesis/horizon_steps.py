@@ -62,7 +62,7 @@ def step2(ctx: Planning, H: int) -> tuple[list[IndividualProduct], list[str], li
     accepting run, the cell sets R_i(k) per step)."""
     ts = time.perf_counter()
     ab = ctx.ab
-    allowed, reach_cells = neighbour_reachable_cells(ab, H)
+    allowed, reach_cells = neighbour_reachable_cells(ab, H, executor=ctx.executor)
     individual = [IndividualProduct(LayeredAgentTS(ab, i, allowed[i], H), ctx.automata[i], a.formula,
                                     cell_of=_second, max_states=ctx.max_states)
                   for i, a in enumerate(ctx.scenario.agents)]

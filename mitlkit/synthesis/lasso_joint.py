@@ -33,6 +33,7 @@ from ..abstraction.abstraction import Abstraction
 from ..budget import MemoryBudget
 from ..errors import SearchBudgetExceeded
 from ..graphs import accepting_cycle, couvreur_search
+from ..progress import progress_bar
 from .individual import IndividualProduct
 from .lasso import AgentLasso
 
@@ -142,11 +143,7 @@ def joint_search(ab: Abstraction, individual: Sequence[IndividualProduct], max_s
     if depth is not None:
         region = _within(jp, initial, depth, max_states)
         succ = lambda js: [t for t in jp.successors(js) if t in region]  # noqa: E731
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(desc="Step 4: joint lasso search", unit="states", leave=False, mininterval=0.5)
+    bar = progress_bar("Step 4: joint lasso search", unit="states") if progress else None
     memory = MemoryBudget.default()
 
     def tick(found) -> None:

@@ -2,7 +2,7 @@
 
 The recorder also owns what every exploration of the search checks as it grows: the state
 budget's message, the memory budget (`mitlkit.budget.MemoryBudget`, checked every few thousand
-states) and the optional tqdm progress bar.
+states) and the optional progress bar (`mitlkit.progress`).
 """
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ import time
 
 from ...budget import MemoryBudget
 from ...errors import MemoryBudgetExceeded, SearchBudgetExceeded
+from ...progress import progress_bar
 from ..run import SearchStats
 
 
@@ -26,11 +27,7 @@ class SearchRecorder:
         self.max_states = max_states
         self.memory = memory
         self.where = where
-        self.bar = None
-        if progress:
-            from tqdm import tqdm
-
-            self.bar = tqdm(total=max_states, unit="states", desc=label, mininterval=0.5)
+        self.bar = progress_bar(label, total=max_states, unit="states", enabled=True) if progress else None
         self.reported = 0
 
     def freeze(self, complete: bool) -> SearchStats:
