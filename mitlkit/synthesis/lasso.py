@@ -10,7 +10,11 @@ prefix, cycle and wrap-around).
 
 Step 3 (`select`) tries up to R_selec joint lassos made of individual ones (the first from first
 choices, then random walks through good states completed by the nearest accepting cycle). Step 3b
-(`replan`) replans agents one at a time against the others' fixed lasso (`FixedNeighboursLassoTS`).
+(`replan`) replans agents one at a time against the others' fixed lasso (`FixedNeighboursLassoTS`);
+`replan_in_turn` builds a joint lasso agent by agent instead: each agent in turn is planned against
+the lassos of the agents planned before it (the others holding their initial cell), keeping the
+planned agents' moves valid, so that once the last agent is planned every move is a transition of
+T_p and every automaton accepts its agent's lasso.
 """
 from __future__ import annotations
 
@@ -135,11 +139,13 @@ class FixedNeighboursLassoTS:
 
     States (p, cell): at position p agent i is at `cell`; it moves to (next(p), t) for t in
     `successors_under(i, cell, neighbours' cells at p)`, provided (p, cell) keeps valid every
-    neighbour move at p that was valid with agent i's old cell and, in "joint" well-posedness mode,
-    the joint input-bound check at p. Its lassos go round the others' cycle a whole number of times.
+    neighbour move at p that was valid with agent i's old cell (only the moves of the neighbours in
+    `keep`, if given) and, in "joint" well-posedness mode, the joint input-bound check at p. Its
+    lassos go round the others' cycle a whole number of times.
     """
 
-    def __init__(self, ab: Abstraction, i: int, cells: Sequence[Sequence[int]], loop_start: int):
+    def __init__(self, ab: Abstraction, i: int, cells: Sequence[Sequence[int]], loop_start: int,
+                 keep: frozenset[int] | None = None):
         self.ab = ab
         self.agent = i
         self.cells = [list(c) for c in cells]
@@ -147,7 +153,8 @@ class FixedNeighboursLassoTS:
         self.loop_start = loop_start
         self.dt = ab.dt
         self.name = f"T_{ab.scenario.agents[i].name}|neighbours fixed"
-        self._valid_before = [{j: self._move_ok(j, p, self.cells) for j in ab.neighbours(i)} for p in range(self.P)]
+        kept = [j for j in ab.neighbours(i) if keep is None or j in keep]
+        self._valid_before = [{j: self._move_ok(j, p, self.cells) for j in kept} for p in range(self.P)]
 
     def next(self, p: int) -> int:
         return p + 1 if p + 1 < self.P else self.loop_start
@@ -193,6 +200,11 @@ class Replanning:
     replans: int
     states: int
     transitions: int
+
+    @property
+    def consistent(self) -> bool:
+        """Whether the joint lasso is complete (one lasso per agent) and a run of T_p forever."""
+        return bool(self.lassos) and not self.bad
 
 
 def replan(ab: Abstraction, automata: Sequence[TimedBuchiAutomaton], formulas: Sequence[Formula],
@@ -240,3 +252,42 @@ def replan(ab: Abstraction, automata: Sequence[TimedBuchiAutomaton], formulas: S
 
 def _second(state) -> int:
     return int(state[1])
+
+
+def replan_in_turn(ab: Abstraction, automata: Sequence[TimedBuchiAutomaton], formulas: Sequence[Formula],
+                   max_states: int | None, max_positions: int | None) -> Replanning:
+    """A joint lasso built agent by agent (module docstring); `consistent` tells whether it made one.
+
+    Invariant: after agents 0..i are planned, each of their moves is valid under the neighbours'
+    cells of the current joint lasso (the unplanned agents holding their initial cell). Planning
+    agent i in `FixedNeighboursLassoTS` with `keep` = the planned agents keeps their moves valid,
+    makes agent i's own moves valid under its neighbours' actual cells, and only unrolls the others'
+    lassos (each still accepted by its automaton); the last agent also passes the joint input-bound
+    check at every position. A heuristic: an agent without an accepting lasso there (or beyond the
+    per-agent budget or `max_positions`) stops it with no lassos.
+    """
+    budget = REPLAN_STATES if max_states is None else min(max_states, REPLAN_STATES)
+    planned: list[AgentLasso | None] = [None] * ab.N
+    cells, k0 = [[int(ab.initial_cell(i))] for i in range(ab.N)], 0
+    replans = states = transitions = 0
+    for i in range(ab.N):
+        replans += 1
+        try:
+            ind = IndividualProduct(FixedNeighboursLassoTS(ab, i, cells, k0, keep=frozenset(range(i))), automata[i],
+                                    formulas[i], cell_of=_second, max_states=budget)
+        except SearchBudgetExceeded as e:
+            return Replanning([], [], replans, states + e.stats.states, transitions)
+        states += ind.states
+        transitions += ind.transitions
+        if not ind.has_run:
+            return Replanning([], [], replans, states, transitions)
+        mine = AgentLasso.of(ind, *ind.complete(ind.sample_walk(None, steps=0)))
+        if max_positions is not None and len(mine.codes) > max_positions:
+            return Replanning([], [], replans, states, transitions)
+        m, c = mine.loop_start, mine.cycle_length
+        cells = [mine.cells() if j == i else [row[p if p < k0 else k0 + (p - k0) % (len(row) - k0)] for p in range(m + c)]
+                 for j, row in enumerate(cells)]
+        planned = [mine if j == i else (x.unrolled(m, c) if x is not None else None) for j, x in enumerate(planned)]
+        k0 = m
+    lassos = [x for x in planned if x is not None]
+    return Replanning(lassos, lasso_violations(ab, joint_cells(lassos), k0), replans, states, transitions)
