@@ -21,7 +21,8 @@ def add_parser(sub) -> None:
     p = sub.add_parser("check", help="decide whether some run of a WTS satisfies a formula", description=__doc__)
     p.add_argument("formula", help="MITL formula, e.g. 'F[2,5] green'")
     p.add_argument("--wts", required=True, metavar="FILE", type=input_file,
-                   help="weighted transition system, JSON or TOML (format: README.md, section Files)")
+                   help='weighted transition system, JSON or TOML: {"states": [...], "initial": [...], "ap": [...], '
+                        '"labels": {state: [props]}, "transitions": [{"source", "target", "weight", "action"}]}')
     p.add_argument("--witness", action="store_true", help="print the accepting run position by position")
     p.add_argument("--json", action="store_true", help="print the verdict (and run) as JSON")
     order = p.add_mutually_exclusive_group()

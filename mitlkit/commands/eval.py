@@ -13,7 +13,8 @@ def add_parser(sub) -> None:
     p = sub.add_parser("eval", help="decide whether a lasso timed word satisfies a formula", description=__doc__)
     p.add_argument("formula")
     p.add_argument("--word", required=True, metavar="FILE", type=input_file,
-                   help="lasso word, JSON or TOML (format: README.md, section Files)")
+                   help='lasso timed word, JSON or TOML: {"prefix": [[t, [props]], ...], "loop": [[t, [props]], ...], '
+                        '"shift": P} (times are numbers or exact strings like "1/3")')
     p.add_argument("--position", type=int, default=0, metavar="I", help="position to evaluate at (default 0)")
     p.add_argument("--engine", choices=ENGINES, default="semantics",
                    help="reference semantics, or acceptance by the compiled TBA (position 0 only)")

@@ -1,7 +1,7 @@
 """`mitlkit plan [SCENARIO] [-o DIR] [--to FORMAT] [--max-states N] [--simulate [--periods K]] [--plot FILE]`.
 
-Runs the five-step synthesis (docs/synthesis.md) on SCENARIO (default: the bundled paper Example 1,
-λ = 0.14, with v_max chosen so that every transition is well-posed: examples/example1.toml) and
+Runs the paper's five-step synthesis on SCENARIO (default: the bundled paper Example 1,
+λ = 0.14, with v_max chosen so that every transition is well-posed: the bundled example1.toml) and
 writes, atomically, into DIR (default ./mitlkit-out, created with its missing parents):
 plan.json (per agent: formula, cells per step, times, automaton run, timed word under "word"; the
 producing step and per-step statistics), summary.txt (also printed), product.xml / .tck / .dot /
@@ -129,12 +129,12 @@ def run(args: argparse.Namespace) -> int:
     texts["summary.txt"] = summary
     texts.update(exports)
     make_output_dir(out, "-o")
-    for name, text in texts.items():
-        write_atomic(out / name, text)
-    if sim_report is not None and args.plot:
+    if sim_report is not None and args.plot:  # the slow rendering first, so an interrupt leaves no partial set
         from ..control.plot import plot_simulation
 
         plot_simulation(scenario, sim_report, args.plot, abstraction=result.source[0] if result.source else None)
+    for name, text in texts.items():
+        write_atomic(out / name, text)
     sys.stdout.write(summary)
     sys.stdout.write(f"wrote {', '.join(str(out / n) for n in texts)}" + (f", {args.plot}" if args.plot and sim_report else "")
                      + "\n")
