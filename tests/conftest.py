@@ -583,10 +583,6 @@ def _strip(text: str) -> str:
     return "\n".join(line.split("//", 1)[0] for line in (text or "").splitlines())
 
 
-def _strip(text: str) -> str:
-    return "\n".join(line.split("//", 1)[0] for line in (text or "").splitlines())
-
-
 # -- DOT --------------------------------------------------------------------------------------
 DOT_ID = r'"(?:[^"\\]|\\.)*"'
 

@@ -55,7 +55,6 @@ from typing import Callable
 
 from ..errors import SearchBudgetExceeded
 from ..graphs import accepting_components, accepting_cycle, couvreur_search, shortest_path
-from ..graphs import strongly_connected_components  # noqa: F401 - re-exported: the compiler imports it from here
 from ..logic.words import LassoWord
 from .tba import Edge, TimedBuchiAutomaton
 

@@ -15,7 +15,6 @@ from fractions import Fraction
 from typing import Iterable
 
 from mitlkit.errors import ArgumentError, InputError
-from mitlkit.logic.numbers import fraction_text as frac_text  # noqa: F401  (`p` or `p/q`, for comments and DOT labels)
 
 # UPPAAL (and C-like) keywords plus TChecker's reserved words: never used as generated names.
 RESERVED = frozenset(

@@ -9,7 +9,7 @@ from __future__ import annotations
 from mitlkit.automata.tba import TimedBuchiAutomaton
 from mitlkit.systems.wts import WTS
 
-from .common import frac_text
+from mitlkit.logic.numbers import fraction_text as frac_text
 from .model import as_buchi_graph, as_network
 
 

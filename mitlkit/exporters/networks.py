@@ -43,7 +43,8 @@ from mitlkit.errors import InputError
 from mitlkit.graphs import accepting_components
 from mitlkit.systems.wts import WTS
 
-from .common import Namer, Scale, frac_text
+from mitlkit.logic.numbers import fraction_text as frac_text
+from .common import Namer, Scale
 from .liveness import POSITION, add_divergence_gadget, declare_empty_sets, mark_positions
 from .model import BuchiGraph, Network, coupling
 from .ta import (

@@ -9,29 +9,16 @@ from __future__ import annotations
 
 import itertools
 from collections import deque
-from typing import Iterable
 
 from ...errors import CompileBudgetExceeded
-from ..acceptance import strongly_connected_components
+from ...graphs import accepting_components, closure
 from .bounds import as_constraints, holds_at_zero, merge
 from .effort import Effort
 from .build import clock_order
 from .product import LocalEdge, Raw, subsume
 from .skeletons import EMPTY
 
-__all__ = ["ReducibleAutomaton", "compose", "closure"]
-
-
-def closure(start: Iterable[int], succ: dict[int, set[int]]) -> set[int]:
-    """The locations reachable from `start` along `succ` (start included)."""
-    seen = set(start)
-    stack = list(seen)
-    while stack:
-        for t in succ[stack.pop()]:
-            if t not in seen:
-                seen.add(t)
-                stack.append(t)
-    return seen
+__all__ = ["ReducibleAutomaton", "compose"]
 
 
 class ReducibleAutomaton:
@@ -55,21 +42,17 @@ class ReducibleAutomaton:
         succ: dict[int, set[int]] = {q: set() for q in self.locs}
         for e in self.edges:
             succ[e.src].add(e.tgt)
-        self.restrict(closure(self.initial, succ))
+        self.restrict(closure(self.initial, succ.__getitem__))
         order = sorted(self.locs)
         index = {q: k for k, q in enumerate(order)}
         adj = [sorted(index[t] for t in succ[q] if t in index) for q in order]
-        good: set[int] = set()
-        for comp in strongly_connected_components(adj):
-            members = {order[v] for v in comp}
-            if len(comp) == 1 and comp[0] not in adj[comp[0]]:
-                continue
-            if all(members & a for a in self.acceptance):
-                good |= members
+        masks = [sum(1 << k for k, a in enumerate(self.acceptance) if q in a) for q in order]
+        good = {order[v] for comp in accepting_components(adj, masks.__getitem__, (1 << len(self.acceptance)) - 1)
+                for v in comp}
         pred: dict[int, set[int]] = {q: set() for q in self.locs}
         for e in self.edges:
             pred[e.tgt].add(e.src)
-        self.restrict(closure(good, pred))
+        self.restrict(closure(good, pred.__getitem__))
 
     def specialize_position_zero(self) -> None:
         """Edges leaving an initial location that no edge enters read position 0, where every clock

@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import random
 from fractions import Fraction as F
-from pathlib import Path
 
 import pytest
 
@@ -11,8 +10,9 @@ from mitlkit.automata.tba import ClockConstraint as CC, Edge, TimedBuchiAutomato
 from mitlkit.errors import InputError, SearchBudgetExceeded
 from mitlkit.systems.product import INF, BuchiWTS, BuchiWTSGraph, GraphEdge
 from mitlkit.systems.wts import WTS, Transition, TransitionSystem
+from tests.support.paths import WTS_EXAMPLE
 
-EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "wts_example.json"
+EXAMPLE = WTS_EXAMPLE
 
 
 def paper_tba(c1=2, c2=5) -> TBA:

@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import copy
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,8 +17,9 @@ from mitlkit.datafiles import read_data
 from mitlkit.errors import InputError, SimulationCheckFailed
 from mitlkit.logic.semantics import evaluate
 from mitlkit.scenario import load_scenario, scenario_from_dict
+from tests.support.paths import EXAMPLES
 
-EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+EXAMPLES = EXAMPLES
 TINY = EXAMPLES / "tiny.toml"
 
 

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from fractions import Fraction
 from numbers import Rational
-from pathlib import Path
 
 import pytest
 
@@ -18,8 +17,9 @@ from mitlkit.automata.tba import Edge, TimedBuchiAutomaton
 from mitlkit.systems.emptiness import find_run, search
 from mitlkit.systems.product import BuchiWTS
 from mitlkit.systems.wts import WTS, TransitionSystem
+from tests.support.paths import EXAMPLES
 
-EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+EXAMPLES = EXAMPLES
 EXPLORE = 150  # states of each system visited by the contract checks (breadth-first)
 
 #: one location reading anything, accepting: the product tracks nothing but the system

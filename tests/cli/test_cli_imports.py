@@ -7,16 +7,17 @@ import json
 import os
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parent.parent
+from tests.support.paths import ROOT
+
 HEAVY = ("numpy", "scipy", "networkx", "matplotlib")
 
 PROBE = """
 import json, sys
 from mitlkit.cli import main
+from tests.support.paths import ROOT
 code = main(sys.argv[1:])
 print(json.dumps({"code": code, "modules": sorted(m for m in sys.modules if m.startswith(("mitlkit", *HEAVY)))}))
 """

@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import types
 from fractions import Fraction
-from pathlib import Path
 
 import pytest
 
@@ -12,8 +11,9 @@ from mitlkit.errors import InputError
 from mitlkit.exporters import FORMATS, export_text, write
 from mitlkit.exporters.model import Agent, Network
 from mitlkit.systems.wts import WTS, Transition
+from tests.support.paths import WTS_EXAMPLE
 
-EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "wts_example.json"
+EXAMPLE = WTS_EXAMPLE
 
 
 def generalized_tba() -> TimedBuchiAutomaton:

@@ -4,7 +4,6 @@ from __future__ import annotations
 import random
 from mitlkit.datafiles import tomllib
 from fractions import Fraction
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -22,8 +21,9 @@ from mitlkit.synthesis.horizon import LayeredAgentTS, neighbour_reachable_cells
 from mitlkit.synthesis.individual import IndividualProduct
 from mitlkit.synthesis.planner import plan
 from mitlkit.synthesis.result import Plan
+from tests.support.paths import EXAMPLES
 
-EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+EXAMPLES = EXAMPLES
 
 
 # -- independent checks (they use the scenario geometry, not the planner) ---------------------------

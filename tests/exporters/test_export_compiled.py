@@ -4,7 +4,6 @@ compiled automata is in test_export_semantics.py, next to its interpreter)."""
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import pytest
 
@@ -14,10 +13,11 @@ from mitlkit.exporters.json import load_tba
 from mitlkit.logic.parser import parse
 from mitlkit.systems.product import BuchiWTS
 from mitlkit.systems.wts import WTS
+from tests.support.paths import WTS_EXAMPLE
 
 FORMULAS = ["F[2,5] green", "G (p -> F[1/2,2] q)", "p U[1,3] q", "G[0,2] p", "X[0,1) q && G(0,inf) !q",
             "F (p && F[0,1] q)", "G F p", "(p R[1/3,1] q) || X(0,2] r"]
-EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "wts_example.json"
+EXAMPLE = WTS_EXAMPLE
 
 
 @pytest.mark.parametrize("text", FORMULAS)

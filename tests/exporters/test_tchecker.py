@@ -35,8 +35,9 @@ from mitlkit.logic.parser import parse
 from mitlkit.logic.printer import to_text
 from mitlkit.logic.semantics import evaluate
 from mitlkit.systems.wts import WTS, Transition
+from tests.support.paths import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = ROOT
 
 
 def tchecker_bin() -> Path | None:

@@ -15,6 +15,7 @@ from mitlkit.commands.compile import COMPILE_FORMATS, listing
 from tests.support.generate import random_lasso_word
 from mitlkit.logic.parser import parse
 from mitlkit.logic.semantics import evaluate
+from tests.support.paths import WTS_EXAMPLE
 
 
 @pytest.fixture(scope="module")
@@ -184,9 +185,7 @@ def test_non_zeno_gadget_for_tchecker(tmp_path, capsys):
 
 
 def test_check_non_zeno_export(tmp_path, capsys):
-    from pathlib import Path
-
-    wts = str(Path(__file__).resolve().parent.parent / "examples" / "wts_example.json")
+    wts = str(WTS_EXAMPLE)
     out = tmp_path / "p.tck"
     assert main(["check", "--wts", wts, "F[2,5] green", "--to", "tchecker", "--non-zeno", "-o", str(out)]) == 0
     assert "nonzeno" in out.read_text()

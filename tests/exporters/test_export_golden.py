@@ -6,16 +6,13 @@ from __future__ import annotations
 
 import os
 from fractions import Fraction
-from pathlib import Path
 
 import pytest
 
 from mitlkit.exporters import EXTENSIONS, FORMATS, export_text
 from mitlkit.systems.wts import WTS
 
-HERE = Path(__file__).resolve().parent
-GOLDEN = HERE / "golden"
-EXAMPLE = HERE.parent / "examples" / "wts_example.json"
+from tests.support.paths import GOLDEN, WTS_EXAMPLE as EXAMPLE
 
 
 def golden_objects(paper):

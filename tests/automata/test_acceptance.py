@@ -11,7 +11,8 @@ from fractions import Fraction as Fr
 
 import pytest
 
-from mitlkit.automata.acceptance import accepting_run, accepts, live_clocks, strongly_connected_components
+from mitlkit.automata.acceptance import accepting_run, accepts, live_clocks
+from mitlkit.graphs import strongly_connected_components
 from mitlkit.automata.tba import ClockConstraint as C
 from mitlkit.automata.tba import Edge, TimedBuchiAutomaton
 from mitlkit.logic.ast import Always, And, Atom, Eventually, Interval, Next, Until
@@ -372,7 +373,6 @@ def plain_accepts(a: TimedBuchiAutomaton, w: LassoWord) -> bool:
     import networkx as nx
 
     caps = a.largest_constant_per_clock()
-    n = len(w.prefix) + len(w.loop)
 
     def cap(nu):
         return tuple(sorted((x, v if v is not None and v <= caps[x] else None) for x, v in nu.items()))

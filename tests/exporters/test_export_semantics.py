@@ -22,6 +22,7 @@ from mitlkit.automata.tba import ClockConstraint as C, Edge, TimedBuchiAutomaton
 from mitlkit.exporters import export_text
 from mitlkit.systems.product import INF, BuchiWTS
 from mitlkit.systems.wts import WTS, Transition
+from tests.support.paths import WTS_EXAMPLE
 
 OPS = {"<": operator.lt, "<=": operator.le, ">": operator.gt, ">=": operator.ge, "==": operator.eq, "!=": operator.ne}
 
@@ -62,7 +63,7 @@ def network_positions(wts: WTS, tba: TimedBuchiAutomaton, checks, caps, fmt: str
 
 @pytest.mark.parametrize("c1,c2", [(2, 5), (Fraction(3, 2), Fraction(7, 3)), (0, 1), (Fraction(1, 2), 4)])
 def test_wts_times_tba_network_equals_the_buchi_wts(c1, c2, paper, checks):
-    wts = WTS.load(__import__("pathlib").Path(__file__).resolve().parents[1] / "examples" / "wts_example.json")
+    wts = WTS.load(WTS_EXAMPLE)
     tba = paper(c1, c2)
     expected, caps = product_positions(wts, tba)
     assert len(expected) > 3
@@ -76,7 +77,7 @@ def test_compiled_automata_networks_equal_the_buchi_wts(text, checks):
     from mitlkit.automata.compile import compile_tba
     from mitlkit.logic.parser import parse
 
-    wts = WTS.load(__import__("pathlib").Path(__file__).resolve().parents[1] / "examples" / "wts_example.json")
+    wts = WTS.load(WTS_EXAMPLE)
     tba = compile_tba(parse(text))
     expected, caps = product_positions(wts, tba)
     for fmt in ("tchecker", "uppaal"):

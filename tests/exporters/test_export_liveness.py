@@ -9,7 +9,6 @@ The UPPAAL queries are evaluated the same way and must mean what their comments 
 from __future__ import annotations
 
 import re
-from fractions import Fraction
 
 import pytest
 
@@ -19,6 +18,7 @@ from mitlkit.exporters import export_text
 from mitlkit.exporters.liveness import NONZENO, POSITION
 from mitlkit.logic.parser import parse
 from mitlkit.systems.wts import WTS, Transition
+from tests.support.paths import WTS_EXAMPLE
 
 
 def header_labels(text: str) -> list[str]:
@@ -64,7 +64,7 @@ def test_interpreter_checks_time_divergence(checks):
 
 
 def test_wts_driven_exports_need_no_gadget(checks, paper):
-    wts = WTS.load(__import__("pathlib").Path(__file__).resolve().parents[1] / "examples" / "wts_example.json")
+    wts = WTS.load(WTS_EXAMPLE)
     for tba, sat in ((paper(2, 5), True), (compile_tba(parse("G !green")), False)):
         text = export_text((wts, tba), "tchecker")
         assert NONZENO not in header_labels(text) and POSITION in header_labels(text)

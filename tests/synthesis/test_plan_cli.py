@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import json
 from mitlkit.datafiles import tomllib
-from pathlib import Path
 
 import pytest
 
@@ -11,8 +10,9 @@ from mitlkit.cli import main
 from mitlkit.logic.parser import parse
 from mitlkit.logic.semantics import evaluate
 from mitlkit.logic.words import LassoWord
+from tests.support.paths import EXAMPLES
 
-EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+EXAMPLES = EXAMPLES
 
 
 def _toml(d: dict) -> str:

@@ -5,7 +5,6 @@ from __future__ import annotations
 import itertools
 import random
 from fractions import Fraction as F
-from pathlib import Path
 
 import networkx as nx
 import pytest
@@ -20,8 +19,9 @@ from mitlkit.systems.emptiness import find_run, search
 from mitlkit.systems.product import BuchiWTS
 from mitlkit.systems.run import Run
 from mitlkit.systems.wts import WTS, Transition
+from tests.support.paths import WTS_EXAMPLE
 
-EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "wts_example.json"
+EXAMPLE = WTS_EXAMPLE
 
 
 # -- hand-made TBAs for position-0 obligations F_I l and G_I l (l a literal) ------------------------

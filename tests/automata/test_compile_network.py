@@ -17,7 +17,7 @@ from mitlkit.exporters.components import export
 from mitlkit.logic.parser import parse
 from mitlkit.logic.semantics import evaluate
 from tests.support.generate import random_lasso_word
-from tests.test_tchecker import BIN, SAT, UNSAT, TChecker
+from tests.exporters.test_tchecker import BIN, SAT, UNSAT, TChecker
 
 DEPTH4 = "((((F[2,inf) q) U[8,inf) (F[3,6] q))) U[0,7] (G(6,8] (G(5,7) p)))"
 

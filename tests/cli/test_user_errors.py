@@ -8,8 +8,9 @@ from pathlib import Path
 import pytest
 
 from mitlkit.cli import main
+from tests.support.paths import EXAMPLES
 
-EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+EXAMPLES = EXAMPLES
 WTS_EXAMPLE = str(EXAMPLES / "wts_example.json")
 TINY = EXAMPLES / "tiny.toml"
 

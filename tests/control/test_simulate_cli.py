@@ -5,7 +5,6 @@ import json
 import subprocess
 import sys
 from fractions import Fraction
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,8 +12,9 @@ import pytest
 from mitlkit.abstraction import Abstraction
 from mitlkit.cli import main
 from mitlkit.scenario import load_scenario
+from tests.support.paths import EXAMPLES
 
-EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+EXAMPLES = EXAMPLES
 TINY = str(EXAMPLES / "tiny.toml")
 
 

@@ -10,10 +10,11 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parent.parent
+from tests.support.paths import ROOT
 
 _LIST = """
 import json, pkgutil, mitlkit
+from tests.support.paths import ROOT
 names = ["mitlkit"] + [m.name for m in pkgutil.walk_packages(mitlkit.__path__, "mitlkit.") if m.ispkg]
 print(json.dumps({"file": mitlkit.__file__, "packages": sorted(names)}))
 """
