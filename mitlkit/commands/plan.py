@@ -1,7 +1,7 @@
 """`mitlkit plan [SCENARIO] [-o DIR] [--to FORMAT] [--max-states N] [--simulate [--periods K]] [--plot FILE]`.
 
-Runs the five-step synthesis (docs/synthesis.md) on SCENARIO (default: the bundled paper Example 1,
-λ = 0.14, with v_max chosen so that every transition is well-posed: examples/example1.toml) and
+Runs the paper's five-step synthesis on SCENARIO (default: the bundled paper Example 1,
+λ = 0.14, with v_max chosen so that every transition is well-posed: the bundled example1.toml) and
 writes, atomically, into DIR (default ./mitlkit-out, created with its missing parents):
 plan.json (per agent: formula, cells per step, times, automaton run, timed word under "word"; the
 producing step and per-step statistics), summary.txt (also printed), product.xml / .tck / .dot /
@@ -17,7 +17,9 @@ import argparse
 import sys
 from pathlib import Path
 
+from ..budget import MemoryBudget
 from ..errors import InputError, SizeBudgetExceeded
+from ..executor import make_executor
 from ..outputs import check_output_dir, check_output_file, make_output_dir, write_atomic
 from .options import EXTENSIONS, FORMATS, input_file
 from .simulate import MAX_PERIODS
@@ -49,6 +51,12 @@ def add_parser(sub) -> None:
                    help="with --simulate: periods of a cycle plan's cycle simulated after its prefix (default 3)")
     p.add_argument("--plot", metavar="FILE", help="with --simulate: draw the simulation (.png or .svg)")
     p.add_argument("--no-progress", action="store_true", help="no progress bars on stderr")
+    p.add_argument("--max-memory", metavar="SIZE", default=None,
+                   help="memory budget of the abstraction, e.g. 2G (default: half the machine's RAM)")
+    p.add_argument("--jobs", type=int, metavar="N", default=None,
+                   help="worker processes for the per-agent tasks (default: the machine's cores)")
+    p.add_argument("--executor", metavar="WHERE", default=None,
+                   help="processes (default), serial, or dask://HOST:PORT (a Dask scheduler; extra mitlkit[dask])")
     p.set_defaults(run=run)
 
 
@@ -85,15 +93,18 @@ def run(args: argparse.Namespace) -> int:
         check_output_file(args.plot, "--plot", creates=out)
         if Path(args.plot).suffix.lower() not in (".png", ".svg"):
             raise InputError("--plot", f"{args.plot}: expected a .png or .svg file name")
+    memory = MemoryBudget.from_option(args.max_memory)
     scenario = _scenario(args.scenario)
 
     import json
 
+    from ..abstraction.abstraction import Abstraction
     from ..synthesis.planner import plan as make_plan
 
     progress = not args.no_progress and sys.stderr.isatty()
-    result = make_plan(scenario, mode=args.mode, horizon=args.horizon, max_states=args.max_states, progress=progress,
-                       seed=args.seed)
+    with make_executor(args.executor, args.jobs) as executor:
+        result = make_plan(scenario, mode=args.mode, horizon=args.horizon, abstraction=Abstraction(scenario, memory=memory),
+                           max_states=args.max_states, progress=progress, seed=args.seed, executor=executor)
     texts = {"plan.json": json.dumps(result.to_json(), indent=2, ensure_ascii=False) + "\n"}
     summary = result.summary()
     code = 0 if result.found else 1
@@ -118,12 +129,12 @@ def run(args: argparse.Namespace) -> int:
     texts["summary.txt"] = summary
     texts.update(exports)
     make_output_dir(out, "-o")
-    for name, text in texts.items():
-        write_atomic(out / name, text)
-    if sim_report is not None and args.plot:
+    if sim_report is not None and args.plot:  # the slow rendering first, so an interrupt leaves no partial set
         from ..control.plot import plot_simulation
 
         plot_simulation(scenario, sim_report, args.plot, abstraction=result.source[0] if result.source else None)
+    for name, text in texts.items():
+        write_atomic(out / name, text)
     sys.stdout.write(summary)
     sys.stdout.write(f"wrote {', '.join(str(out / n) for n in texts)}" + (f", {args.plot}" if args.plot and sim_report else "")
                      + "\n")

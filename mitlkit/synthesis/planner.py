@@ -26,7 +26,9 @@ from dataclasses import dataclass, field, replace
 from ..abstraction.abstraction import Abstraction
 from ..automata.tba import TimedBuchiAutomaton
 from ..errors import ArgumentError, SearchBudgetExceeded
+from ..executor import AgentExecutor
 from ..logic.ast import Formula
+from ..progress import progress_bar
 from ..scenario import Scenario
 from .automata import agent_automaton
 from .result import Loop, Plan, StepReport
@@ -49,6 +51,7 @@ class Planning:
     reachable: tuple[tuple[int, int, int], ...] = ()
     steps: list[StepReport] = field(default_factory=list)
     t0: float = field(default_factory=time.perf_counter)
+    executor: AgentExecutor | None = None   # runs the abstraction's per-agent tasks (mitlkit.executor)
 
     @property
     def names(self) -> list[str]:
@@ -66,7 +69,8 @@ class Planning:
 
 def plan(scenario: Scenario, *, mode: str = "auto", horizon: int | None = None, abstraction: Abstraction | None = None,
          max_states: int | None = None, progress: bool = False, seed: int = 0, replan: bool = True,
-         decentralized: bool = True, reachability: bool = False, centralized: str = "pruned") -> Plan:
+         decentralized: bool = True, reachability: bool = False, centralized: str = "pruned",
+         executor: AgentExecutor | None = None) -> Plan:
     """Steps 1-4 for `scenario`: a `Plan` (found or not, and why); see the module docstring.
 
     `mode`: "lasso", "horizon" or "auto". `horizon`: in "lasso" mode an optional bound K (the
@@ -76,7 +80,8 @@ def plan(scenario: Scenario, *, mode: str = "auto", horizon: int | None = None, 
     fixes Step 3's random selections; `replan=False` skips Step 3b and `decentralized=False` goes
     straight to Step 4 (for comparisons); `reachability=True` also computes the reachable
     product-WTS layers (the paper's Tables 1-2); `centralized` picks horizon mode's Step 4 engine:
-    "pruned" or "product" (`BuchiWTS(T_p, [A_1..A_N])` and the emptiness search).
+    "pruned" or "product" (`BuchiWTS(T_p, [A_1..A_N])` and the emptiness search). `executor`
+    (`mitlkit.executor`) runs the abstraction's per-agent tasks (default: in this process).
 
     Raises:
         ArgumentError: an unknown mode or engine, a horizon or budget below 1.
@@ -103,7 +108,8 @@ def plan(scenario: Scenario, *, mode: str = "auto", horizon: int | None = None, 
     H = horizon if horizon is not None and mode == "horizon" else scenario.horizon
     reachable = _reachable_layers(ab, H, max_states, progress) if reachability else ()
     ctx = Planning(scenario, ab, (), max_states, seed, progress,
-                   time.perf_counter() - t0 + (ab.build_seconds if abstraction is None else 0.0), reachable)
+                   time.perf_counter() - t0 + (ab.build_seconds if abstraction is None else 0.0), reachable,
+                   executor=executor)
     ctx.automata = step1_automata(ctx)
     options = dict(replan=replan, decentralized=decentralized)
     if mode == "lasso" or (mode == "auto" and not all(bounded(a.formula) for a in scenario.agents)):
@@ -141,11 +147,7 @@ def step1_automata(ctx: Planning) -> tuple[TimedBuchiAutomaton, ...]:
 
 def _reachable_layers(ab: Abstraction, H: int, max_states: int | None, progress: bool) -> tuple[tuple[int, int, int], ...]:
     """The reachable product-WTS layers up to H (the paper's Tables 1-2)."""
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=H, desc="abstraction: reachable T_p", unit="step", leave=False)
+    bar = progress_bar("abstraction: reachable T_p", total=H, unit="step") if progress else None
     try:
         reach = ab.reachable_by_step(H, progress=(lambda k: bar.update(1)) if bar else None, max_states=max_states)
     finally:

@@ -94,14 +94,26 @@ def test_folded_cover_of_many_own_cells_is_sound():
 
 @settings(max_examples=30, deadline=None)
 @given(st.lists(st.sets(st.tuples(st.integers(0, 6), st.integers(0, 6)), min_size=1, max_size=5), min_size=1, max_size=4))
-def test_minkowski_sum_of_masks_and_witnesses(point_sets):
+def test_minkowski_sum_of_masks(point_sets):
     factors = [(np.arange(len(s)), np.array(sorted(s), dtype=np.int64)) for s in point_sets]
     total = minkowski(factors, 2)
     expected = {tuple(map(int, np.sum(c, axis=0))) for c in itertools.product(*[f[1] for f in factors])}
     assert {tuple(p) for p in total.points.tolist()} == expected
-    wit = total.witnesses()
-    for p, w in zip(total.points, wit):
-        assert np.array_equal(sum(f[1][k] for f, k in zip(factors, w)), p)
+
+
+@pytest.mark.parametrize("sc", [UNEVEN, STAR], ids=["uneven", "star"])
+def test_exact_sums_and_their_decompositions(sc):
+    ab = Abstraction(sc)
+    rng = np.random.default_rng(5)
+    i = 1 if sc is UNEVEN else 0
+    sets = [set(rng.choice(len(ab.cells), 4, replace=False).tolist()) for _ in ab.neighbours(i)]
+    sums = ab.cover.exact_sums(sets)
+    C = ab.cells.centres
+    brute = {tuple(np.round(C[list(c)].sum(axis=0), 9)) for c in itertools.product(*[sorted(s) for s in sets])}
+    assert {tuple(np.round(v, 9)) for v in sums.values} == brute
+    for v, w in zip(sums.values, sums.witnesses()):
+        assert all(c in s for c, s in zip(w, sets))
+        assert np.allclose(C[w].sum(axis=0), v)
 
 
 @pytest.mark.parametrize("sc", [UNIFORM, UNEVEN], ids=["uniform", "uneven"])
@@ -144,3 +156,87 @@ def test_cover_argument_errors():
     with pytest.raises(ValueError, match="method"):
         ab.successor_cover(0, 0, [{0}], method="magic")
     assert ab.successor_cover(0, 0, [set()]) == ()
+
+
+# -- executors, budgets, CLI -------------------------------------------------------------------------
+from mitlkit.cli import main  # noqa: E402
+from mitlkit.errors import InputError, MemoryBudgetExceeded, SearchBudgetExceeded  # noqa: E402
+from mitlkit.executor import DaskExecutor, ProcessExecutor, SerialExecutor, make_executor  # noqa: E402
+from mitlkit.budget import MemoryBudget  # noqa: E402
+
+SMALL = scenario([(0, 1), (1, 2)], 3, v_max=4.0, lam=0.3, d_max=0.5)
+
+
+def test_per_step_covers_are_the_same_on_every_executor():
+    ab = Abstraction(SMALL)
+    expected = ab.reachable_cells_by_step(3)
+    with make_executor("processes", 2) as ex:
+        assert isinstance(ex, ProcessExecutor)
+        assert ab.reachable_cells_by_step(3, executor=ex) == expected
+        assert ab.reachable_cover(executor=ex) == Abstraction(SMALL).reachable_cover()
+    assert isinstance(make_executor(None, 1), SerialExecutor)
+
+
+def test_dask_executor_on_a_local_cluster():
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cl, \
+            distributed.Client(cl) as client:
+        ab = Abstraction(SMALL)
+        ex = DaskExecutor(client)
+        assert ab.reachable_cells_by_step(3, executor=ex) == Abstraction(SMALL).reachable_cells_by_step(3)
+
+
+def test_executor_errors():
+    with pytest.raises(InputError, match="--jobs"):
+        make_executor(None, 0)
+    with pytest.raises(InputError, match="unknown executor"):
+        make_executor("threads")
+
+
+def test_reachability_budgets_stop_with_the_steps_completed():
+    ab = Abstraction(SMALL)
+    full = ab.reachable_by_step(3)
+    with pytest.raises(SearchBudgetExceeded) as e:
+        Abstraction(SMALL).reachable_by_step(3, max_states=full.steps[0].states)
+    assert e.value.stats.steps == () or e.value.stats.steps[0].states == full.steps[0].states
+    need = sum(s.transitions for s in full.steps[:2])
+    with pytest.raises(SearchBudgetExceeded) as e:
+        Abstraction(SMALL).reachable_by_step(3, max_transitions=need)
+    assert [s.states for s in e.value.stats.steps] == [s.states for s in full.steps[:2]]
+    with pytest.raises(MemoryBudgetExceeded):
+        Abstraction(SMALL, memory=MemoryBudget(1 << 20)).reachable_by_step(3)
+
+
+def test_reachability_in_small_pieces_gives_the_same_layers(monkeypatch):
+    from mitlkit.abstraction import reach
+
+    full = Abstraction(SMALL).reachable_by_step(3)
+    monkeypatch.setattr(reach, "ROW_LIMIT", 7)
+    pieces = Abstraction(SMALL).reachable_by_step(3, chunk=5)
+    assert [(s.states, s.cumulative, s.transitions) for s in pieces.steps] == \
+        [(s.states, s.cumulative, s.transitions) for s in full.steps]
+
+
+def test_cli_abstract_budgets_exit_2_with_statistics(capsys):
+    from importlib import resources
+
+    with resources.as_file(resources.files("mitlkit.examples").joinpath("example1_lambda021.toml")) as p:
+        assert main(["abstract", str(p), "--max-transitions", "2000"]) == 2
+        out, err = capsys.readouterr()
+        assert "step(s) completed" in err and "Traceback" not in err
+        assert main(["abstract", str(p), "--steps", "2", "--max-memory", "1M"]) == 2
+        assert "memory budget" in capsys.readouterr().err
+        assert main(["abstract", str(p), "--max-memory", "lots"]) == 2
+        assert main(["abstract", str(p), "--max-states", "0"]) == 2
+
+
+def test_progress_helper(capsys):
+    from mitlkit.progress import ProgressBar, progress_bar
+
+    with progress_bar("phase", total=2, unit="step", enabled=False) as bar:
+        bar.update(2)
+    assert isinstance(bar, ProgressBar) and bar.n == 2
+    with progress_bar("phase name", total=3, unit="step", enabled=True) as bar:
+        bar.update(3)
+    err = capsys.readouterr().err
+    assert "phase name" in err and "/3" in err and "step" in err  # name and counts
