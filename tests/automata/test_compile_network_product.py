@@ -26,7 +26,7 @@ from mitlkit.systems.wts import WTS, Transition
 
 from tests.support.generate import random_formula
 
-EXAMPLE = str(Path(__file__).resolve().parent.parent / "examples" / "wts_example.json")
+EXAMPLE = str(Path(__file__).resolve().parents[2] / "examples" / "wts_example.json")
 
 
 def _random_wts(rng: random.Random) -> WTS:
