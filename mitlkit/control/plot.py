@@ -7,8 +7,10 @@ Public interface (stable; `mitlkit plan --simulate --plot FILE` calls it)::
 `path` ends in .png or .svg (the format follows the suffix); the file is written atomically.
 Left panel: the workspace with the service regions coloured by service, the agents' initial
 positions and the zoom window. Middle panel (zoomed on the agents' motion): the cell grid, each
-agent's reachable cells up to the horizon (the projection of the reachable product WTS, from the
-abstraction's reachability), the planned runs as arrows between cell centres (a cycle plan's cycle in the agent's
+agent's reachable cells (a horizon plan: the projection of the product WTS reachable up to the
+horizon; a plan that lasts forever: the abstraction's time-invariant cover of every cell the agent
+can occupy, which lasso planning computed — the exact layers of a long run are far too many), the
+planned runs as arrows between cell centres (a cycle plan's cycle in the agent's
 colour, its start starred) and the simulated trajectories (nominal solid — a cycle plan's
 prefix dashed, its patrol loop thick —, other initial points thin). Right panel: ||v_i(t)|| against v_max.
 """
@@ -76,12 +78,13 @@ def _outline(ab, cells) -> list:
     return segs
 
 
-def _reachable_cells(ab, horizon: int) -> list[list[int]]:
-    """Per agent, the cells of the reachable product WTS projected on the agent, up to `horizon`.
-
-    `agent_wts` reuses the abstraction's reachability when it was computed for this horizon (the
-    planner's), so pass the planner's abstraction to avoid recomputing it.
-    """
+def _reachable_cells(ab, horizon: int, forever: bool) -> list[list[int]]:
+    """Per agent: for a plan that lasts forever (`forever`), the time-invariant reachable cover
+    (`Abstraction.reachable_cover`, cached by the lasso planner); otherwise the cells of the
+    reachable product WTS projected on the agent up to `horizon` (`agent_wts` reuses the planner's
+    reachability for this horizon, so pass the planner's abstraction)."""
+    if forever:
+        return [sorted(c) for c in ab.reachable_cover()]
     return [ab.agent_wts(i, horizon).states() for i in range(ab.N)]
 
 
@@ -146,7 +149,7 @@ def plot_simulation(scenario: Scenario, report, path, *, abstraction=None, reach
     plan = report.plan
     cycle = plan.loop.real
     H = scenario.horizon
-    reach = _reachable_cells(ab, H) if reachable else [[] for _ in range(ab.N)]
+    reach = _reachable_cells(ab, H, cycle) if reachable else [[] for _ in range(ab.N)]
 
     fig, axes = plt.subplots(1, 3, figsize=(17, 6.6), gridspec_kw={"width_ratios": [1, 1.35, 1.1]})
     ax0, ax1, ax2 = axes
@@ -179,7 +182,7 @@ def plot_simulation(scenario: Scenario, report, path, *, abstraction=None, reach
             ax1.add_collection(PatchCollection(rects, facecolor=col, edgecolor="none", alpha=0.10, zorder=2))
             ax1.add_collection(LineCollection(_outline(ab, c), colors=col, linewidths=1.8, zorder=3))
             ax1.plot([], [], "-", color=col, linewidth=1.8, alpha=0.6,
-                     label=f"{report.agents[i]} reachable cells ({len(c)})")
+                     label=f"{report.agents[i]} {'cover of its reachable' if cycle else 'reachable'} cells ({len(c)})")
     _grid(ax1, ab, lo, hi)
     S = report.x.shape[0]
     G = len(report.t) // K if K else 1                 # grid points per step
@@ -207,7 +210,7 @@ def plot_simulation(scenario: Scenario, report, path, *, abstraction=None, reach
     ax1.set_xlim(lo[0], hi[0])
     ax1.set_ylim(lo[1], hi[1])
     ax1.set_aspect("equal")
-    ax1.set_title(f"cells, reachable cells up to step {H}, plan and trajectories"
+    ax1.set_title(("cells, reachable cover" if cycle else f"cells, reachable cells up to step {H}") + ", plan and trajectories"
                   + (f"\npatrol loop: prefix {plan.loop.start} steps, cycle {plan.loop.length} steps"
                      if cycle else ""))
     ax1.legend(loc="upper center", bbox_to_anchor=(0.5, -0.07), ncol=3, fontsize=7, framealpha=0.85)

@@ -9,7 +9,6 @@ from pathlib import Path
 import pytest
 from tests.support.paths import ROOT
 
-ROOT = ROOT
 DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 _BLOCK = re.compile(r"^```python[ \t]*\n(.*?)^```[ \t]*$", re.MULTILINE | re.DOTALL)
 

@@ -20,7 +20,6 @@ from mitlkit.synthesis.result import Plan
 from mitlkit.systems.wts import WTS
 from tests.support.paths import EXAMPLES
 
-EXAMPLES = EXAMPLES
 FUZZ = settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 scalars = (st.none() | st.booleans() | st.integers() | st.integers(min_value=-10**4200, max_value=10**4200)

@@ -10,7 +10,6 @@ import pytest
 from mitlkit.cli import main
 from tests.support.paths import EXAMPLES
 
-EXAMPLES = EXAMPLES
 WTS_EXAMPLE = str(EXAMPLES / "wts_example.json")
 TINY = EXAMPLES / "tiny.toml"
 

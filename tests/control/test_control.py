@@ -19,7 +19,6 @@ from mitlkit.logic.semantics import evaluate
 from mitlkit.scenario import load_scenario, scenario_from_dict
 from tests.support.paths import EXAMPLES
 
-EXAMPLES = EXAMPLES
 TINY = EXAMPLES / "tiny.toml"
 
 

@@ -14,7 +14,6 @@ from mitlkit.cli import main
 from mitlkit.scenario import load_scenario
 from tests.support.paths import EXAMPLES
 
-EXAMPLES = EXAMPLES
 TINY = str(EXAMPLES / "tiny.toml")
 
 

@@ -37,8 +37,6 @@ from mitlkit.logic.semantics import evaluate
 from mitlkit.systems.wts import WTS, Transition
 from tests.support.paths import ROOT
 
-ROOT = ROOT
-
 
 def tchecker_bin() -> Path | None:
     """The directory holding tck-syntax and tck-liveness, or None."""

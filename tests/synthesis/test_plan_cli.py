@@ -12,8 +12,6 @@ from mitlkit.logic.semantics import evaluate
 from mitlkit.logic.words import LassoWord
 from tests.support.paths import EXAMPLES
 
-EXAMPLES = EXAMPLES
-
 
 def _toml(d: dict) -> str:
     """A minimal TOML writer for scenario dicts (tables, arrays of tables, lists, numbers, strings)."""
@@ -120,3 +118,20 @@ def test_bad_input_exits_2_without_outputs(tmp_path, monkeypatch, capsys, args, 
     assert err.startswith("mitlkit: error:") and len(err.strip().splitlines()) == 1
     assert says in err
     assert not (tmp_path / "mitlkit-out").exists()
+
+
+    assert err.startswith("mitlkit: error:") and len(err.strip().splitlines()) == 1
+    assert says in err
+    assert not (tmp_path / "mitlkit-out").exists()
+
+
+def test_patrol_plans_simulates_and_plots(tmp_path, capsys):
+    """The README's patrol command: a lasso plan, K = 3 periods simulated and checked, and a picture
+    (its reachable cells are the time-invariant cover: the exact layers of a 40-step run are
+    beyond any budget, and drawing them made the command exit 2)."""
+    png = tmp_path / "patrol.png"
+    assert main(["plan", str(EXAMPLES / "patrol.toml"), "-o", str(tmp_path), "--simulate", "--plot", str(png)]) == 0
+    out = capsys.readouterr().out
+    assert "wts-cycle" in out and "all checks passed" in out
+    assert png.stat().st_size > 10_000
+    assert json.loads((tmp_path / "plan.json").read_text())["loop"]["kind"] == "wts-cycle"

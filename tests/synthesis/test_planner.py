@@ -23,8 +23,6 @@ from mitlkit.synthesis.planner import plan
 from mitlkit.synthesis.result import Plan
 from tests.support.paths import EXAMPLES
 
-EXAMPLES = EXAMPLES
-
 
 # -- independent checks (they use the scenario geometry, not the planner) ---------------------------
 def independent_violations(ab: Abstraction, cells: list[list[int]]) -> list[tuple[int, int]]:

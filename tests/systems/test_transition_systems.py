@@ -19,7 +19,6 @@ from mitlkit.systems.product import BuchiWTS
 from mitlkit.systems.wts import WTS, TransitionSystem
 from tests.support.paths import EXAMPLES
 
-EXAMPLES = EXAMPLES
 EXPLORE = 150  # states of each system visited by the contract checks (breadth-first)
 
 #: one location reading anything, accepting: the product tracks nothing but the system
