@@ -17,7 +17,6 @@ HEAVY = ("numpy", "scipy", "networkx", "matplotlib")
 PROBE = """
 import json, sys
 from mitlkit.cli import main
-from tests.support.paths import ROOT
 code = main(sys.argv[1:])
 print(json.dumps({"code": code, "modules": sorted(m for m in sys.modules if m.startswith(("mitlkit", *HEAVY)))}))
 """

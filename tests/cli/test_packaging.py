@@ -14,7 +14,6 @@ from tests.support.paths import ROOT
 
 _LIST = """
 import json, pkgutil, mitlkit
-from tests.support.paths import ROOT
 names = ["mitlkit"] + [m.name for m in pkgutil.walk_packages(mitlkit.__path__, "mitlkit.") if m.ispkg]
 print(json.dumps({"file": mitlkit.__file__, "packages": sorted(names)}))
 """
@@ -28,8 +27,9 @@ def test_installed_package_has_every_subpackage(tmp_path):
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     proc = subprocess.run([sys.executable, "-c", _LIST], capture_output=True, text=True, cwd=tmp_path, env=env,
                           timeout=120)
-    if proc.returncode != 0:
+    if proc.returncode != 0 and "No module named 'mitlkit'" in proc.stderr:
         pytest.skip("mitlkit is not installed in this environment (only the checkout is importable)")
+    assert proc.returncode == 0, proc.stderr
     found = json.loads(proc.stdout)
     if Path(found["file"]).resolve().is_relative_to(ROOT):
         pytest.skip("the installed mitlkit is this checkout (editable install)")
