@@ -10,7 +10,7 @@ a real transition of the WTS (every agent may stay in its cell) is reported by t
 - `HorizonTS(ts, H, dt)`: any `TransitionSystem` unrolled (used for the product WTS T_p).
 - `LayeredAgentTS`: agent i's WTS T_i whose action at step k is restricted to the neighbour
   configurations met at step k (an over-approximation of the projection of T_p at step k).
-- `FixedNeighboursTS`: agent i's moves given its neighbours' fixed cell sequences (replanning).
+- `FixedNeighboursTS`: agent i's moves given the others' fixed runs, horizon-indexed or lassos (replanning).
 """
 from __future__ import annotations
 
@@ -21,6 +21,7 @@ from typing import Callable, Hashable, Sequence
 import numpy as np
 
 from ..abstraction.abstraction import Abstraction, moves_task
+from ..errors import ArgumentError
 from ..executor import AgentExecutor, run_per_agent
 
 CLOSURE = "horizon-closure"
@@ -138,28 +139,43 @@ class LayeredAgentTS:
 
 
 class FixedNeighboursTS:
-    """Agent i's moves (Def. consistent_runs) given every other agent's fixed cells per step.
+    """Agent i's moves (Def. consistent_runs) given every other agent's fixed cells per position.
 
-    From (k, cell), k < H, agent i moves to `successors_under(i, cell, neighbours' cells at k)`,
-    provided (k, cell) keeps valid every neighbour move at step k that was valid with i's old cell
-    and, in "joint" well-posedness mode, the joint input-bound check at step k. Moves of other
+    The others' runs are horizon-indexed (`horizon` H: positions 0..H, the horizon closure at H) or
+    a lasso (`loop_start` k0: positions 0..P−1 of `cells`, P−1 moving back to k0; the lassos of
+    this system go round the others' cycle a whole number of times). From (p, cell) agent i moves
+    to `successors_under(i, cell, neighbours' cells at p)`, provided (p, cell) keeps valid every
+    neighbour move at p that was valid with i's old cell (only those of the neighbours in `keep`,
+    if given) and, in "joint" well-posedness mode, the joint input-bound check at p. Moves of other
     agents that were already invalid are left to their own replanning: the number of invalid moves
     never grows, and agent i's own moves all become valid.
     """
 
-    def __init__(self, ab: Abstraction, i: int, cells: Sequence[Sequence[int]], horizon: int):
+    def __init__(self, ab: Abstraction, i: int, cells: Sequence[Sequence[int]], horizon: int | None = None, *,
+                 loop_start: int | None = None, keep: frozenset[int] | None = None):
+        if (horizon is None) == (loop_start is None):
+            raise ArgumentError("FixedNeighboursTS", "give either a horizon or a loop start")
         self.ab = ab
         self.agent = i
         self.cells = [list(c) for c in cells]
         self.horizon = horizon
+        self.loop_start = loop_start
+        self.P = horizon + 1 if horizon is not None else len(self.cells[0])
         self.dt = ab.dt
         self.name = f"T_{ab.scenario.agents[i].name}|neighbours fixed"
-        self._valid_before = []
-        for k in range(horizon):
-            row = {}
-            for j in ab.neighbours(i):
-                row[j] = _move_ok(ab, j, k, self.cells)
-            self._valid_before.append(row)
+        kept = [j for j in ab.neighbours(i) if keep is None or j in keep]
+        moving = self.P - 1 if horizon is not None else self.P
+        self._valid_before = [{j: self._move_ok(j, p, [c[p] for c in self.cells]) for j in kept}
+                              for p in range(moving)]
+
+    def next(self, p: int) -> int:
+        """The position after p (after the last position of a lasso: its loop start)."""
+        return p + 1 if p + 1 < self.P else self.loop_start
+
+    def _move_ok(self, j: int, p: int, column: Sequence[int]) -> bool:
+        """Whether agent j's fixed move at position p is valid with the agents in the cells `column`."""
+        nbrs = [column[m] for m in self.ab.neighbours(j)]
+        return self.cells[j][self.next(p)] in self.ab.successors_under(j, self.cells[j][p], nbrs)
 
     def initial_states(self):
         return ((0, self.ab.initial_cell(self.agent)),)
@@ -167,34 +183,23 @@ class FixedNeighboursTS:
     def label(self, state) -> frozenset[str]:
         return self.ab.label(self.agent, state[1])
 
-    def admissible(self, k: int, cell: int) -> bool:
-        """Whether agent i at `cell` at step k keeps the neighbours' valid moves valid (and the joint check)."""
+    def admissible(self, p: int, cell: int) -> bool:
+        """Whether agent i at `cell` at position p keeps the neighbours' valid moves valid (and the joint check)."""
         ab, i = self.ab, self.agent
-        column = [self.cells[j][k] if j != i else cell for j in range(ab.N)]
-        for j, ok in self._valid_before[k].items():
-            if ok:
-                nbrs = [column[m] for m in ab.neighbours(j)]
-                if self.cells[j][k + 1] not in ab.successors_under(j, self.cells[j][k], nbrs):
-                    return False
-        if ab.well_posedness == "joint" and np.any(ab.joint_input_bound_margins(column) < 0):
+        column = [self.cells[j][p] if j != i else cell for j in range(ab.N)]
+        if any(ok and not self._move_ok(j, p, column) for j, ok in self._valid_before[p].items()):
             return False
-        return True
+        return not (ab.well_posedness == "joint" and np.any(ab.joint_input_bound_margins(column) < 0))
 
     def successors(self, state):
-        k, cell = state
-        if k >= self.horizon:
+        p, cell = state
+        if self.horizon is not None and p >= self.horizon:
             return ((CLOSURE, state, self.dt),)
-        if not self.admissible(k, cell):
+        if not self.admissible(p, cell):
             return ()
-        ab, i = self.ab, self.agent
-        nbrs = tuple(self.cells[j][k] for j in ab.neighbours(i))
-        action = (cell, *nbrs)
-        return tuple((action, (k + 1, t), self.dt) for t in ab.successors_under(i, cell, nbrs))
+        nbrs = tuple(self.cells[j][p] for j in self.ab.neighbours(self.agent))
+        q = self.next(p)
+        return tuple(((cell, *nbrs), (q, t), self.dt) for t in self.ab.successors_under(self.agent, cell, nbrs))
 
     def weights(self) -> tuple[Fraction, ...]:
         return (self.dt,)
-
-
-def _move_ok(ab: Abstraction, j: int, k: int, cells: Sequence[Sequence[int]]) -> bool:
-    nbrs = [cells[m][k] for m in ab.neighbours(j)]
-    return cells[j][k + 1] in ab.successors_under(j, cells[j][k], nbrs)

@@ -10,7 +10,7 @@ prefix, cycle and wrap-around).
 
 Step 3 (`select`) tries up to R_selec joint lassos made of individual ones (the first from first
 choices, then random walks through good states completed by the nearest accepting cycle). Step 3b
-(`replan`) replans agents one at a time against the others' fixed lasso (`FixedNeighboursLassoTS`);
+(`replan`) replans agents one at a time against the others' fixed lasso (`FixedNeighboursTS`);
 `replan_in_turn` builds a joint lasso agent by agent instead: each agent in turn is planned against
 the lassos of the agents planned before it (the others holding their initial cell), keeping the
 planned agents' moves valid, so that once the last agent is planned every move is a transition of
@@ -23,8 +23,6 @@ import random
 from dataclasses import dataclass
 from typing import Callable, Hashable, Sequence
 
-import numpy as np
-
 from ..abstraction.abstraction import Abstraction
 from ..automata.tba import TimedBuchiAutomaton
 from ..errors import SearchBudgetExceeded
@@ -33,6 +31,7 @@ from ..systems.emptiness import build_run
 from ..systems.product import BuchiWTS
 from ..systems.run import Run, SearchStats
 from .consistency import Violation, lasso_violations
+from .horizon import FixedNeighboursTS
 from .individual import IndividualProduct
 
 
@@ -134,63 +133,6 @@ def select(ab: Abstraction, individual: Sequence[IndividualProduct], R: int, see
 
 
 # -- Step 3b: replanning against the others' fixed lasso -------------------------------------------------
-class FixedNeighboursLassoTS:
-    """Agent i's moves along the others' fixed joint lasso (positions 0..P−1, back to `loop_start`).
-
-    States (p, cell): at position p agent i is at `cell`; it moves to (next(p), t) for t in
-    `successors_under(i, cell, neighbours' cells at p)`, provided (p, cell) keeps valid every
-    neighbour move at p that was valid with agent i's old cell (only the moves of the neighbours in
-    `keep`, if given) and, in "joint" well-posedness mode, the joint input-bound check at p. Its
-    lassos go round the others' cycle a whole number of times.
-    """
-
-    def __init__(self, ab: Abstraction, i: int, cells: Sequence[Sequence[int]], loop_start: int,
-                 keep: frozenset[int] | None = None):
-        self.ab = ab
-        self.agent = i
-        self.cells = [list(c) for c in cells]
-        self.P = len(self.cells[0])
-        self.loop_start = loop_start
-        self.dt = ab.dt
-        self.name = f"T_{ab.scenario.agents[i].name}|neighbours fixed"
-        kept = [j for j in ab.neighbours(i) if keep is None or j in keep]
-        self._valid_before = [{j: self._move_ok(j, p, self.cells) for j in kept} for p in range(self.P)]
-
-    def next(self, p: int) -> int:
-        return p + 1 if p + 1 < self.P else self.loop_start
-
-    def _move_ok(self, j: int, p: int, cells) -> bool:
-        nbrs = [cells[m][p] for m in self.ab.neighbours(j)]
-        return cells[j][self.next(p)] in self.ab.successors_under(j, cells[j][p], nbrs)
-
-    def initial_states(self):
-        return ((0, self.ab.initial_cell(self.agent)),)
-
-    def label(self, state) -> frozenset[str]:
-        return self.ab.label(self.agent, state[1])
-
-    def admissible(self, p: int, cell: int) -> bool:
-        ab, i = self.ab, self.agent
-        column = [self.cells[j][p] if j != i else cell for j in range(ab.N)]
-        for j, ok in self._valid_before[p].items():
-            if ok:
-                nbrs = [column[m] for m in ab.neighbours(j)]
-                if self.cells[j][self.next(p)] not in ab.successors_under(j, self.cells[j][p], nbrs):
-                    return False
-        return not (ab.well_posedness == "joint" and np.any(ab.joint_input_bound_margins(column) < 0))
-
-    def successors(self, state):
-        p, cell = state
-        if not self.admissible(p, cell):
-            return ()
-        nbrs = tuple(self.cells[j][p] for j in self.ab.neighbours(self.agent))
-        q = self.next(p)
-        return tuple(((cell, *nbrs), (q, t), self.dt) for t in self.ab.successors_under(self.agent, cell, nbrs))
-
-    def weights(self):
-        return (self.dt,)
-
-
 @dataclass(frozen=True)
 class Replanning:
     """Step 3b's outcome: the joint lasso reached, its remaining invalid moves, work done."""
@@ -226,7 +168,7 @@ def replan(ab: Abstraction, automata: Sequence[TimedBuchiAutomaton], formulas: S
             if not any(v.agent == i for v in lasso_violations(ab, cells, k0)):
                 continue
             try:
-                ind = IndividualProduct(FixedNeighboursLassoTS(ab, i, cells, k0), automata[i], formulas[i],
+                ind = IndividualProduct(FixedNeighboursTS(ab, i, cells, loop_start=k0), automata[i], formulas[i],
                                         cell_of=_second, max_states=budget)
             except SearchBudgetExceeded as e:  # a heuristic step: give up on this agent, Step 4 is complete
                 replans += 1
@@ -260,7 +202,7 @@ def replan_in_turn(ab: Abstraction, automata: Sequence[TimedBuchiAutomaton], for
 
     Invariant: after agents 0..i are planned, each of their moves is valid under the neighbours'
     cells of the current joint lasso (the unplanned agents holding their initial cell). Planning
-    agent i in `FixedNeighboursLassoTS` with `keep` = the planned agents keeps their moves valid,
+    agent i in `FixedNeighboursTS` with `keep` = the planned agents keeps their moves valid,
     makes agent i's own moves valid under its neighbours' actual cells, and only unrolls the others'
     lassos (each still accepted by its automaton); the last agent also passes the joint input-bound
     check at every position. A heuristic: an agent without an accepting lasso there (or beyond the
@@ -273,7 +215,7 @@ def replan_in_turn(ab: Abstraction, automata: Sequence[TimedBuchiAutomaton], for
     for i in range(ab.N):
         replans += 1
         try:
-            ind = IndividualProduct(FixedNeighboursLassoTS(ab, i, cells, k0, keep=frozenset(range(i))), automata[i],
+            ind = IndividualProduct(FixedNeighboursTS(ab, i, cells, loop_start=k0, keep=frozenset(range(i))), automata[i],
                                     formulas[i], cell_of=_second, max_states=budget)
         except SearchBudgetExceeded as e:
             return Replanning([], [], replans, states + e.stats.states, transitions)
