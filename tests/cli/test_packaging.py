@@ -31,6 +31,6 @@ def test_installed_package_has_every_subpackage(tmp_path):
         pytest.skip("mitlkit is not installed in this environment (only the checkout is importable)")
     assert proc.returncode == 0, proc.stderr
     found = json.loads(proc.stdout)
-    if Path(found["file"]).resolve().is_relative_to(ROOT):
+    if Path(found["file"]).resolve().is_relative_to(ROOT / "mitlkit"):  # (a venv inside the checkout is fine)
         pytest.skip("the installed mitlkit is this checkout (editable install)")
     assert found["packages"] == _source_packages()
