@@ -109,7 +109,7 @@ class _Prepared:
         self.inv: dict[str, Callable[[tuple[int, ...]], bool]] = {
             q: _compile_test(cs) for q, cs in self.inv_checks.items() if cs}
         self.advance = _compile_advance(self.top)
-        self._sources: dict[str, Callable] = {}
+        self._take = TakeFunctions()
         self._reading: dict[tuple[str, frozenset], Callable[[tuple[int, ...], int], list[Node]]] = {}
 
     def zero_mask(self, e: Edge) -> tuple[bool, ...] | None:
@@ -139,11 +139,22 @@ class _Prepared:
                     targets = groups.setdefault(effect, [])
                     if e.target not in targets:
                         targets.append(e.target)
-            source = _take_source(groups)
-            got = self._sources.get(source)
-            if got is None:
-                got = self._sources[source] = _compile(source, "take")
-            self._reading[key] = got
+            got = self._reading[key] = self._take(groups)
+        return got
+
+
+class TakeFunctions:
+    """The generated `take(v, pos)` step functions for groups of edges (effect -> targets), compiled
+    once per distinct source: many (location, letter) pairs, of a TBA or of a network, share one."""
+
+    def __init__(self):
+        self._by_source: dict[str, Callable] = {}
+
+    def __call__(self, groups: dict[tuple, list]) -> Callable:
+        source = _take_source(groups)
+        got = self._by_source.get(source)
+        if got is None:
+            got = self._by_source[source] = _compile(source, "take")
         return got
 
 

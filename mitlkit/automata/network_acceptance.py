@@ -17,7 +17,7 @@ import math
 from typing import Callable
 
 from ..logic.words import LassoWord
-from .acceptance import _compile, _compile_advance, _take_source, live_clocks, search
+from .acceptance import TakeFunctions, _compile_advance, live_clocks, search
 from .network import Network
 
 __all__ = ["accepts"]
@@ -64,7 +64,7 @@ class _Prepared:
         self.initial = [sorted(c.initial) for c in comps]
         self.acc = [(k, acc) for k, c in enumerate(comps) for acc in c.acceptance]
         self._reading: dict[tuple, Callable] = {}
-        self._sources: dict[str, Callable] = {}
+        self._take = TakeFunctions()
 
     def reading(self, loc: tuple[str, ...], letter: frozenset) -> Callable:
         """`(v, pos) -> nodes`: the nodes reached from the tuple `loc` reading `letter`."""
@@ -105,11 +105,7 @@ class _Prepared:
             ts = groups.setdefault(effect, [])
             if targets not in ts:
                 ts.append(targets)
-        source = _take_source(groups)
-        got = self._sources.get(source)
-        if got is None:
-            got = self._sources[source] = _compile(source, "take")
-        self._reading[key] = got
+        got = self._reading[key] = self._take(groups)
         return got
 
 
