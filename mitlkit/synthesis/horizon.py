@@ -72,35 +72,48 @@ def neighbour_reachable_cells(ab: Abstraction, horizon: int, progress: Callable[
     N = ab.N
     cells: list[list[set[int]]] = [[{ab.initial_cell(i)} for i in range(N)]]
     per_agent: list[list[dict[int, list]]] = [[] for _ in range(N)]
+    # The moves at step k depend only on (R_i(k), R_j(k) for j ∈ N(i)); once the layers saturate a
+    # step repeats an earlier one, whose (read-only) layer dict and successor set it shares.
+    memo: dict[tuple, tuple[dict[int, list], frozenset[int]]] = {}
     for k in range(horizon):
-        nxt: list[set[int]] = [set() for _ in range(N)]
-        if ab.well_posedness != "agent":  # the agents' moves are independent tasks (on `executor`)
-            tasks = [(i, sorted(cells[k][i]), [cells[k][j] for j in ab.neighbours(i)]) for i in range(N)]
-            computed = run_per_agent(executor, moves_task, ab, tasks)
+        keys = [(i, frozenset(cells[k][i]), tuple(frozenset(cells[k][j]) for j in ab.neighbours(i)))
+                for i in range(N)]
+        todo = [i for i in range(N) if keys[i] not in memo]
+        if ab.well_posedness != "agent" and todo:  # the agents' moves are independent tasks (on `executor`)
+            tasks = [(i, sorted(cells[k][i]), [cells[k][j] for j in ab.neighbours(i)]) for i in todo]
+            for i, moves in zip(todo, run_per_agent(executor, moves_task, ab, tasks)):
+                layer = {cell: [(a, (t,)) for a, t in lst] for cell, lst in moves.items()}
+                memo[keys[i]] = (layer, frozenset(t for lst in moves.values() for _, t in lst))
+        elif todo:  # "agent" mode: successors_under per configuration (its input-bound check removes moves)
+            for i in todo:
+                memo[keys[i]] = _enumerated_layer(ab, i, cells[k])
+        nxt: list[set[int]] = []
         for i in range(N):
-            nbrs = ab.neighbours(i)
-            own = np.array(sorted(cells[k][i]), dtype=np.int64)
-            layer: dict[int, list] = {}
-            if ab.well_posedness == "agent":
-                combos = np.array(list(itertools.product(*(sorted(cells[k][j]) for j in nbrs))), dtype=np.int64)
-                combos = combos.reshape(len(combos), len(nbrs))
-                for cell in own.tolist():
-                    seen: dict[int, tuple] = {}
-                    for combo in combos.tolist():
-                        for t in ab.successors_under(i, cell, combo):
-                            seen.setdefault(int(t), (cell, *combo))
-                    if seen:
-                        layer[cell] = [(a, (t,)) for t, a in sorted(seen.items())]
-                        nxt[i].update(seen)
-            else:  # Minkowski sums of the neighbours' cell sets: no enumeration (abstraction/cover.py)
-                for cell, lst in computed[i].items():
-                    layer[cell] = [(a, (t,)) for a, t in lst]
-                    nxt[i].update(t for _, t in lst)
+            layer, reached = memo[keys[i]]
             per_agent[i].append(layer)
+            nxt.append(set(reached))
         cells.append(nxt)
         if progress is not None:
             progress(k + 1)
     return per_agent, cells
+
+
+def _enumerated_layer(ab: Abstraction, i: int, cells_k: Sequence[set[int]]) -> tuple[dict[int, list], frozenset[int]]:
+    """Agent i's layer by `successors_under` over every configuration from the sets (well-posedness "agent")."""
+    nbrs = ab.neighbours(i)
+    combos = np.array(list(itertools.product(*(sorted(cells_k[j]) for j in nbrs))), dtype=np.int64)
+    combos = combos.reshape(len(combos), len(nbrs))
+    layer: dict[int, list] = {}
+    reached: set[int] = set()
+    for cell in sorted(cells_k[i]):
+        seen: dict[int, tuple] = {}
+        for combo in combos.tolist():
+            for t in ab.successors_under(i, cell, combo):
+                seen.setdefault(int(t), (cell, *combo))
+        if seen:
+            layer[cell] = [(a, (t,)) for t, a in sorted(seen.items())]
+            reached.update(seen)
+    return layer, frozenset(reached)
 
 
 class LayeredAgentTS:
