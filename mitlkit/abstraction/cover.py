@@ -36,7 +36,6 @@ decomposition; every listed move is re-checked with the exact ball test.
 """
 from __future__ import annotations
 
-import itertools
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Sequence
 
@@ -45,7 +44,7 @@ from scipy import ndimage, signal
 
 from ..budget import resident_bytes
 from ..errors import ArgumentError, MemoryBudgetExceeded
-from .cells import meets_interior
+from .moves import neighbour_moves
 
 if TYPE_CHECKING:  # pragma: no cover
     from .abstraction import Abstraction
@@ -330,54 +329,16 @@ class SuccessorCover:
             raise MemoryBudgetExceeded(f"successor cover: {nbytes / 2**20:.0f} MiB more would exceed the memory "
                                        f"budget of {mem.describe()}", None, limit=mem.limit)
 
-    def _targets(self, P: np.ndarray, k: int, groups: int, radius: float) -> tuple[np.ndarray, np.ndarray]:
-        """(cell, point) pairs with the cell within `radius` of the point, for the points of `groups` own
-        cells (k each), with one pair at least for every cell some point of its group reaches.
-
-        A cell holding a point of its group is paired with that point; a point is queried only
-        when some cell of its ball's bounding box holds no point of its group (else every cell its
-        ball can meet is already paired), which skips the interior of dense sums.
-        """
-        cells = self.ab.cells
-        shape = cells.shape
-        ncell = len(cells)
-        where = cells.locate(P)
-        grp = np.arange(len(P)) // k
-        inside = where >= 0
-        occ = np.zeros((groups, ncell), dtype=np.int32)
-        occ[grp[inside], where[inside]] = 1
-        table = occ.reshape((groups, *shape))
-        for ax in range(1, table.ndim):
-            table = np.cumsum(table, axis=ax)
-        table = np.pad(table, [(0, 0)] + [(1, 0)] * len(shape))      # table[g, i+1, j+1] = Σ occ[g, ≤i, ≤j]
-        pad = radius * (1 + 1e-9) + 1e-12
-        lo, hi = [], []
-        for ax, b in enumerate(cells.breaks):
-            lo.append(np.maximum(np.searchsorted(b, P[:, ax] - pad, side="right") - 1, 0))
-            hi.append(np.minimum(np.searchsorted(b, P[:, ax] + pad, side="left"), len(b) - 1) - 1)
-        lo, hi = np.stack(lo, axis=1), np.stack(hi, axis=1)
-        empty = np.any(hi < lo, axis=1)
-        count = np.zeros(len(P), dtype=np.int64)
-        for corner in itertools.product((0, 1), repeat=len(shape)):
-            idx = tuple(hi[:, ax] + 1 if c else lo[:, ax] for ax, c in enumerate(corner))
-            sign = (-1) ** (len(shape) - sum(corner))
-            count += sign * table[(grp, *idx)]
-        volume = np.prod(np.maximum(hi - lo + 1, 0), axis=1)
-        query = np.flatnonzero(~empty & (count < volume))
-        ids, counts = cells.cells_meeting_balls(P[query], radius)
-        rows = np.repeat(query, counts)
-        located = np.flatnonzero(inside)
-        return np.concatenate([ids, where[located]]), np.concatenate([rows, located])
-
     def neighbour_moves(self, i: int, own_cells: Sequence[int], neighbour_cell_sets: Sequence[Sequence[int]]
                         ) -> dict[int, list[tuple[tuple[int, ...], int]]]:
         """For every own cell, each geometric successor over the sets once, with a configuration producing it.
 
         Returns {cell: [((cell, l_j1, …), target), …]} (targets increasing; cells without successors
         omitted). The ball centres are (1 − δt N_i) c + δt s over the distinct exact sums s
-        (`exact_sums`), so every target some configuration from the sets produces is listed, and
-        each listed configuration (the sum's decomposition) has `target` among
-        `ab.geometric_successors(cell, l_J)`, re-checked with the exact strict ball test.
+        (`exact_sums`), binned and resolved exactly (`moves.py`), so every target some
+        configuration from the sets produces is listed, and each listed configuration (the sum's
+        decomposition) has `target` among `ab.geometric_successors(cell, l_J)`, re-checked with
+        the exact strict ball test.
         """
         ab = self.ab
         n_i = len(ab.neighbours(i))
@@ -391,26 +352,4 @@ class SuccessorCover:
             return out
         if any(len(s) == 0 for s in neighbour_cell_sets):
             return out
-        sums = self.exact_sums(neighbour_cell_sets)
-        wit = sums.witnesses()
-        C = ab.cells.centres
-        wsum = C[wit].sum(axis=1)                                   # each decomposition's own sum
-        radius = self._radius(self.dt * sums.tolerance)
-        k = len(wsum)
-        ncell = len(C)
-        group = max(1, min(_POINT_CHUNK // max(k, 1), (1 << 22) // ncell))
-        for g0 in range(0, len(own), group):
-            cells = np.array(own[g0:g0 + group], dtype=np.int64)
-            P = (C[cells][:, None, :] * (1 - self.dt * n_i) + self.dt * sums.values[None]).reshape(-1, C.shape[1])
-            ids, rows = self._targets(P, k, len(cells), radius)          # row = own index · k + sum index
-            own_c = C[cells[rows // k]]
-            true_p = own_c + self.dt * (wsum[rows % k] - n_i * own_c)
-            gap = np.maximum(np.maximum(ab.cells.lower[ids] - true_p, true_p - ab.cells.upper[ids]), 0.0)
-            ok = meets_interior(np.sum(gap * gap, axis=1), ab.ball_radius)   # the test of `cells_meeting_ball`
-            ids, rows = ids[ok], rows[ok]
-            _, first = np.unique((rows // k) * ncell + ids, return_index=True)   # one witness per (cell, target)
-            for r in first.tolist():
-                cell = int(cells[rows[r] // k])
-                out.setdefault(cell, []).append(((cell, *wit[rows[r] % k].tolist()), int(ids[r])))
-            self.ab._check_memory("abstraction: agents' moves")
-        return out
+        return neighbour_moves(self, i, own, neighbour_cell_sets)

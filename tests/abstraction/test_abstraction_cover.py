@@ -131,6 +131,28 @@ def test_neighbour_moves_are_real_and_complete(sc):
             assert t in ab.geometric_successors(cell, conf[1:])
 
 
+@pytest.mark.parametrize("sc, i, size, binned", [(UNEVEN, 1, 14, True), (STAR, 0, 4, False)], ids=["uneven", "star"])
+def test_binned_neighbour_moves_match_enumeration(sc, i, size, binned):
+    """On the uneven grid the sets are large enough that the sums are binned (fewer bins than sums;
+    on the star's lattice grid they coincide and are not): the moves per own cell are exactly the
+    enumerated successors, each with a configuration from the sets that produces it."""
+    from mitlkit.abstraction.moves import BIN_FRACTION, _bins
+
+    ab = Abstraction(sc)
+    rng = np.random.default_rng(7)
+    sets = [set(rng.choice(len(ab.cells), size, replace=False).tolist()) for _ in ab.neighbours(i)]
+    own = set(rng.choice(len(ab.cells), 5, replace=False).tolist()) | {ab.initial_cell(i)}
+    Q = ab.cover.dt * ab.cells.centres[ab.cover.exact_sums(sets).witnesses()].sum(axis=1)
+    width = 2 * ab.ball_radius / BIN_FRACTION / np.sqrt(2)
+    assert (2 * len(_bins(Q, width)[2]) <= len(Q)) == binned          # which path is taken
+    moves = ab.neighbour_moves(i, own, sets)
+    for cell in own:
+        assert [t for _, t in moves.get(cell, [])] == sorted(enumerate_successors(ab, i, {cell}, sets))
+        for conf, t in moves.get(cell, []):
+            assert conf[0] == cell and all(c in s for c, s in zip(conf[1:], sets))
+            assert t in ab.geometric_successors(cell, conf[1:])
+
+
 def test_per_step_covers_contain_the_exact_reachable_layers():
     ab = Abstraction(scenario([(0, 1), (1, 2)], 3, v_max=4.0, lam=0.3, d_max=0.5))
     layers = ab.reachable_cells_by_step(3)
