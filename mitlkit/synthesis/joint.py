@@ -24,6 +24,7 @@ from typing import Sequence
 import numpy as np
 
 from ..abstraction.abstraction import Abstraction
+from ..budget import MemoryBudget
 from ..errors import SearchBudgetExceeded
 from ..progress import progress_bar
 from .individual import IndividualProduct
@@ -34,6 +35,10 @@ def joint_search(ab: Abstraction, individual: Sequence[IndividualProduct], horiz
     """A path of joint tuples from step 0 to step H, as one code path per agent, or None.
 
     Returns (paths or None, states visited, transitions generated, seconds).
+
+    Raises:
+        SearchBudgetExceeded: more than `max_states` joint states.
+        MemoryBudgetExceeded: the process outgrew `ab.memory` (default: `MemoryBudget.default()`).
     """
     t0 = time.perf_counter()
     N = ab.N
@@ -41,6 +46,7 @@ def joint_search(ab: Abstraction, individual: Sequence[IndividualProduct], horiz
     nbrs = [ab.neighbours(i) for i in range(N)]
     joint_mode = ab.well_posedness == "joint"
     bar = progress_bar("Step 4: joint search", unit="states") if progress else None
+    memory = ab.memory or MemoryBudget.default()   # the user's --max-memory, carried by the abstraction
 
     def successors(js: tuple[int, ...]):
         cells = [wts_state[i](c)[1] for i, c in enumerate(js)]
@@ -80,8 +86,11 @@ def joint_search(ab: Abstraction, individual: Sequence[IndividualProduct], horiz
                 if max_states is not None and len(visited) > max_states:
                     raise SearchBudgetExceeded(f"Step 4: more than {max_states} joint product states "
                                                f"(raise --max-states); no verdict")
-                if bar is not None and not len(visited) % 4096:
-                    bar.update(4096)
+                if not len(visited) % 4096:
+                    memory.check("Step 4: the joint product T_p ⊗ A_1 ⊗ … ⊗ A_N within the horizon",
+                                 {"states": len(visited), "transitions": transitions})
+                    if bar is not None:
+                        bar.update(4096)
                 stack.append((nxt, successors(nxt)))
     finally:
         if bar is not None:

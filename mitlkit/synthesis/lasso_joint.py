@@ -135,6 +135,7 @@ def joint_search(ab: Abstraction, individual: Sequence[IndividualProduct], max_s
 
     Raises:
         SearchBudgetExceeded: more than `max_states` joint states.
+        MemoryBudgetExceeded: the process outgrew `ab.memory` (default: `MemoryBudget.default()`).
     """
     t0 = time.perf_counter()
     jp = JointProduct(ab, individual)
@@ -144,7 +145,7 @@ def joint_search(ab: Abstraction, individual: Sequence[IndividualProduct], max_s
         region = _within(jp, initial, depth, max_states)
         succ = lambda js: [t for t in jp.successors(js) if t in region]  # noqa: E731
     bar = progress_bar("Step 4: joint lasso search", unit="states") if progress else None
-    memory = MemoryBudget.default()
+    memory = ab.memory or MemoryBudget.default()   # the user's --max-memory, carried by the abstraction
 
     def tick(found) -> None:
         memory.check("Step 4: the joint product T_p ⊗ A_1 ⊗ … ⊗ A_N", found.counts())

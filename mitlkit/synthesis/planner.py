@@ -15,19 +15,21 @@ Two modes (docs/synthesis.md): "lasso" searches the time-invariant T_p for an ac
 every move, the wrap-around included, is a transition (`lasso_steps`); "horizon" is the paper's
 horizon-bounded procedure with the horizon closure after step H (`horizon_steps`). "auto" plans
 scenarios whose formulas are all bounded (every interval finite, the paper's fragment) in "horizon"
-mode and, when that finds no plan, in "lasso" mode; any other scenario in "lasso" mode. Every plan is re-checked before it
+mode and, when that finds no plan, in "lasso" mode (unless every formula is decided within the
+horizon, `decided_by`: then the horizon verdict is final); any other scenario in "lasso" mode. Every plan is re-checked before it
 is returned: consistency of its lasso and each agent's word against φ_i (reference semantics).
 """
 from __future__ import annotations
 
 import time
+from fractions import Fraction
 from dataclasses import dataclass, field, replace
 
 from ..abstraction.abstraction import Abstraction
 from ..automata.tba import TimedBuchiAutomaton
 from ..errors import ArgumentError, SearchBudgetExceeded
 from ..executor import AgentExecutor
-from ..logic.ast import Formula
+from ..logic.ast import Formula, Temporal
 from ..progress import progress_bar
 from ..scenario import Scenario
 from .automata import agent_automaton
@@ -117,6 +119,9 @@ def plan(scenario: Scenario, *, mode: str = "auto", horizon: int | None = None, 
     result = horizon_steps.plan_horizon(ctx, H, centralized=centralized, **options)
     if mode == "horizon" or result.found:
         return result
+    if all((d := decided_by(a.formula)) is not None and d <= H * scenario.dt for a in scenario.agents):
+        return replace(result, reason=f"{result.reason}; every formula is decided by the first {H} steps (its "
+                       "nested time bounds add up to at most the horizon), so no lasso plan exists either")
     ctx.steps.append(StepReport("-", "horizon mode", outcome=f"no plan within the horizon ({result.reason}); "
                                 "searching lasso plans over the product WTS"))
     try:
@@ -133,6 +138,30 @@ def bounded(formula: Formula) -> bool:
     """Whether every temporal operator of `formula` has a bounded interval: its truth is then decided
     by a finite prefix of the word (the paper's `F[a,b] p` fragment)."""
     return all(i.bounded for i in formula.intervals())
+
+
+def decided_by(formula: Formula) -> Fraction | None:
+    """The time after which `formula`'s truth at position 0 no longer depends on the word: the largest
+    sum of upper bounds along a chain of nested temporal operators (0 without any; None when an
+    interval is unbounded). In the pointwise semantics only letters at times ≤ it matter, so a word
+    prefix up to it decides the formula: in "auto" mode a horizon H with H·δt at least this for
+    every agent makes the horizon search's "no plan" final (a lasso plan's first H + 1 positions
+    would be a plan within the horizon, which that search, complete, would have found).
+
+    Examples:
+        >>> from mitlkit.logic.parser import parse
+        >>> decided_by(parse("G[0,1] (p -> F[0,2] q)")), decided_by(parse("F p"))
+        (Fraction(3, 1), None)
+    """
+    def combine(node: Formula, below: tuple) -> Fraction | None:
+        if any(b is None for b in below):
+            return None
+        deepest = max(below, default=Fraction(0))
+        if isinstance(node, Temporal):
+            return None if node.interval.hi is None else deepest + node.interval.hi
+        return deepest
+
+    return formula.fold(combine)
 
 
 def step1_automata(ctx: Planning) -> tuple[TimedBuchiAutomaton, ...]:

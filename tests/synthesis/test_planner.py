@@ -19,7 +19,7 @@ from mitlkit.synthesis.automata import agent_automaton
 from mitlkit.synthesis.consistency import violations
 from mitlkit.synthesis.horizon import LayeredAgentTS, neighbour_reachable_cells
 from mitlkit.synthesis.individual import IndividualProduct
-from mitlkit.synthesis.planner import plan
+from mitlkit.synthesis.planner import decided_by, plan
 from mitlkit.synthesis.result import Plan
 from tests.support.paths import EXAMPLES
 
@@ -195,6 +195,19 @@ def test_formulas_met_alone_but_not_jointly():
     # moving a2's goal one cell left makes it jointly feasible
     ok = plan(scenario_from_dict(pull_scenario(([2.62, 5.0], [2.76, 5.14]), ([6.82, 5.0], [6.96, 5.14])), source="pull"))
     check_plan(ok.source[0].scenario, ok)
+
+
+def test_auto_mode_stops_when_the_horizon_decides_every_formula():
+    """With H·δt = 0.4 ≥ 0.35 both formulas are decided within the horizon: auto mode keeps the
+    horizon verdict without a lasso search, and the lasso search itself agrees that there is none."""
+    d = pull_scenario(([2.62, 5.0], [2.76, 5.14]), ([7.24, 5.0], [7.38, 5.14]))
+    d["horizon"] = 4
+    sc = scenario_from_dict(d, source="pull")
+    assert decided_by(sc.agents[0].formula) == Fraction(7, 20)
+    auto = plan(sc)
+    assert not auto.found and auto.mode == "horizon" and "no lasso plan exists either" in auto.reason
+    assert not plan(sc, mode="lasso").found
+    assert [decided_by(parse(f)) for f in ("p", "F p", "G[0,1] F[0,2] q", "p U[1,2] X[0,1] q")] == [0, None, 3, 3]
 
 
 def test_closure_dependence_is_reported(tiny):
