@@ -69,6 +69,35 @@ def _box_d2(cells, ids: np.ndarray, p: np.ndarray) -> np.ndarray:
     return np.sum(gap * gap, axis=1)
 
 
+class _Level:
+    """One level of the bin hierarchy: node centres, spreads (every sum below a node lies within its
+    spread of its centre), children (CSR into the next level, or into the sums) and one sum below
+    each node (its witness candidate)."""
+
+    def __init__(self, centres, spread, order, starts, leaf):
+        self.centres, self.spread, self.order, self.starts, self.leaf = centres, spread, order, starts, leaf
+
+
+def _hierarchy(Q: np.ndarray, r: float, dim: int) -> list[_Level]:
+    """Bins of half-diagonal ≈ r/BIN_FRACTION over the sums Q, and coarser bins (4× wider) over
+    those; a level that would not reduce its points by half is left out."""
+    levels: list[_Level] = []
+    width = 2 * r / BIN_FRACTION / np.sqrt(dim)
+    order, starts, Z, spread = _bins(Q, width)
+    if 2 * len(Z) <= len(Q):
+        levels.append(_Level(Z, spread, order, starts, order[starts[:-1]]))
+        corder, cstarts, Zc, _ = _bins(Z, 4 * width)
+        if 2 * len(Zc) <= len(Z):
+            child = corder
+            far = np.linalg.norm(Z[child] - np.repeat(Zc, np.diff(cstarts), axis=0), axis=1) + spread[child]
+            cspread = np.maximum.reduceat(far, cstarts[:-1])
+            levels.insert(0, _Level(Zc, cspread, corder, cstarts, levels[0].leaf[corder[cstarts[:-1]]]))
+    if not levels:  # one node per sum
+        k = len(Q)
+        levels.append(_Level(Q, np.zeros(k), np.arange(k), np.arange(k + 1), np.arange(k)))
+    return levels
+
+
 def neighbour_moves(cover: "SuccessorCover", i: int, own: Sequence[int], sets: Sequence[Sequence[int]]
                     ) -> dict[int, list[tuple[tuple[int, ...], int]]]:
     """{cell: [((cell, l_j1, …), target), …]} over the own cells, targets increasing (module docstring).
@@ -89,43 +118,51 @@ def neighbour_moves(cover: "SuccessorCover", i: int, own: Sequence[int], sets: S
     reach = r * (1 - TANGENT_MARGIN)                          # `meets_interior`: d < reach
     extent = float(np.max(cells.upper.max(axis=0) - cells.lower.min(axis=0))) or 1.0
     eps = 1e-9 * max(extent, r)                               # rounding of the centres' arithmetic
-    width = 2 * r / BIN_FRACTION / np.sqrt(C.shape[1])
-    order, starts, Z, spread = _bins(Q, width)
-    if 2 * len(Z) > len(Q):                                   # binning would not pay: one bin per sum
-        order, starts, Z, spread = _bins(Q, 0.0)
-    B = len(Z)
-    radius = (reach + float(spread.max()) + 2 * eps) / (1 - TANGENT_MARGIN)
+    levels = _hierarchy(Q, r, C.shape[1])
+    top = levels[0]
+    B = len(top.centres)
+    radius = (reach + float(top.spread.max()) + 2 * eps) / (1 - TANGENT_MARGIN)
     ncell = len(cells)
     own_arr = np.asarray(own, dtype=np.int64)
     found_keys, found_sums = [], []
     group = max(1, _CHUNK // max(B * 16, 1))
     for g0 in range(0, len(own_arr), group):
         grp = own_arr[g0:g0 + group]
-        base = C[grp] * (1 - dt * n_i)                        # (m, n)
-        P = (base[:, None, :] + Z[None]).reshape(-1, C.shape[1])
+        base = C[grp] * (1 - dt * n_i)                        # (m, n): ball centre = base + q
+        P = (base[:, None, :] + top.centres[None]).reshape(-1, C.shape[1])
         ids, counts = cells.cells_meeting_balls(P, radius)
         rows = np.repeat(np.arange(len(P)), counts)
-        o, b = rows // B, rows % B
-        d = np.sqrt(_box_d2(cells, ids, P[rows]))
-        cand = d < reach + spread[b] + eps
-        o, b, ids, d = o[cand], b[cand], ids[cand], d[cand]
-        key = o * ncell + ids
-        # targets every member of a bin reaches: its first member is the witness (re-checked below)
-        sure = d < reach - spread[b] - eps
-        k_sure, first = np.unique(key[sure], return_index=True)
-        s_sure = order[starts[b[sure][first]]]
-        ok = _reaches(cells, C, grp, dt, n_i, wsum, k_sure, s_sure, reach, ncell)
-        k_done, s_done = k_sure[ok], s_sure[ok]
-        # the others: every member of every candidate bin, until one reaches the target
-        rest = ~np.isin(key, k_done)
-        k_rest, s_rest = _resolve(cells, C, grp, dt, n_i, wsum, key[rest], b[rest], order, starts, reach, ncell)
-        found_keys += [k_done + g0 * ncell, k_rest + g0 * ncell]
-        found_sums += [s_done, s_rest]
+        key, node = (rows // B) * ncell + ids, rows % B       # key = own index · cells + target
+        exact = _Exact(cells, C, grp, dt, n_i, wsum, reach, ncell)
+        done_k, done_s = [], []
+        for depth, level in enumerate(levels):
+            if len(key) == 0:
+                break
+            d = np.sqrt(_box_d2(cells, key % ncell, base[key // ncell] + level.centres[node]))
+            cand = d < reach + level.spread[node] + eps
+            key, node, d = key[cand], node[cand], d[cand]
+            # targets every sum below the node reaches: one of them is the witness (re-checked)
+            sure = d < reach - level.spread[node] - eps
+            k_sure, first = np.unique(key[sure], return_index=True)
+            s_sure = level.leaf[node[sure][first]]
+            ok = exact.reaches(k_sure, s_sure)
+            done_k.append(k_sure[ok])
+            done_s.append(s_sure[ok])
+            rest = ~np.isin(key, k_sure[ok])
+            key, node = key[rest], node[rest]
+            # the others: the node's children (the next level's bins, or the sums themselves)
+            sizes = level.starts[node + 1] - level.starts[node]
+            rep = np.repeat(np.arange(len(node)), sizes)
+            pos = np.arange(int(sizes.sum())) - np.repeat(np.cumsum(sizes) - sizes, sizes)
+            key, node = key[rep], level.order[level.starts[node][rep] + pos]
+        k_last, s_last = exact.first_reaching(key, node)      # candidate sums, tested one by one
+        found_keys += [k + g0 * ncell for k in (*done_k, k_last)]
+        found_sums += [*done_s, s_last]
         ab._check_memory("abstraction: agents' moves")
-    keys = np.concatenate(found_keys) if found_keys else np.zeros(0, np.int64)
-    sidx = np.concatenate(found_sums) if found_sums else np.zeros(0, np.int64)
-    srt = np.argsort(keys, kind="stable")
-    keys, sidx = keys[srt], sidx[srt]
+    keys = np.concatenate(found_keys)
+    sidx = np.concatenate(found_sums)
+    keys, first = np.unique(keys, return_index=True)
+    sidx = sidx[first]
     out: dict[int, list[tuple[tuple[int, ...], int]]] = {}
     wl = wit.tolist()
     for kk, s in zip(keys.tolist(), sidx.tolist()):
@@ -134,43 +171,30 @@ def neighbour_moves(cover: "SuccessorCover", i: int, own: Sequence[int], sets: S
     return out
 
 
-def _reaches(cells, C, grp, dt, n_i, wsum, keys, sidx, reach, ncell) -> np.ndarray:
-    """The exact test for (own cell, target) keys with sum sidx: the ball of the sum's own
-    configuration meets the target's interior (the arithmetic of `geometric_successors`' check)."""
-    if len(keys) == 0:
-        return np.zeros(0, dtype=bool)
-    own_c = C[grp[keys // ncell]]
-    p = own_c + dt * (wsum[sidx] - n_i * own_c)
-    return _box_d2(cells, keys % ncell, p) < reach * reach
+class _Exact:
+    """The exact test of one group of own cells: (own index · cells + target) keys with a sum index
+    reach the target when the ball of the sum's own configuration meets its interior (the
+    arithmetic of `geometric_successors`, the strict test of `meets_interior`)."""
 
+    def __init__(self, cells, C, grp, dt, n_i, wsum, reach, ncell):
+        self.cells, self.C, self.grp, self.dt, self.n_i = cells, C, grp, dt, n_i
+        self.wsum, self.reach, self.ncell = wsum, reach, ncell
 
-def _resolve(cells, C, grp, dt, n_i, wsum, keys, bins, order, starts, reach, ncell):
-    """For (key, bin) candidates: per key the first member sum of its bins that reaches the target."""
-    if len(keys) == 0:
-        return np.zeros(0, np.int64), np.zeros(0, np.int64)
-    srt = np.argsort(keys, kind="stable")
-    keys, bins = keys[srt], bins[srt]
-    sizes = starts[bins + 1] - starts[bins]
-    hit_k, hit_s = [], []
-    done = np.zeros(0, np.int64)
-    lo = 0
-    ends = np.cumsum(sizes)
-    while lo < len(keys):  # chunks of whole candidates, about _CHUNK members each
-        hi = int(np.searchsorted(ends, (ends[lo - 1] if lo else 0) + _CHUNK, side="right"))
-        hi = max(hi, lo + 1)
-        kk, bb, ss = keys[lo:hi], bins[lo:hi], sizes[lo:hi]
-        keep = ~np.isin(kk, done)
-        kk, bb, ss = kk[keep], bb[keep], ss[keep]
-        rep = np.repeat(np.arange(len(kk)), ss)
-        pos = np.arange(int(ss.sum())) - np.repeat(np.cumsum(ss) - ss, ss)
-        member = order[starts[bb][rep] + pos]
-        k_m = kk[rep]
-        ok = _reaches(cells, C, grp, dt, n_i, wsum, k_m, member, reach, ncell)
-        uk, first = np.unique(k_m[ok], return_index=True)
-        hit_k.append(uk)
-        hit_s.append(member[ok][first])
-        done = np.union1d(done, uk)
-        lo = hi
-    k_all, s_all = np.concatenate(hit_k), np.concatenate(hit_s)
-    uk, first = np.unique(k_all, return_index=True)
-    return uk, s_all[first]
+    def reaches(self, keys: np.ndarray, sidx: np.ndarray) -> np.ndarray:
+        if len(keys) == 0:
+            return np.zeros(0, dtype=bool)
+        own_c = self.C[self.grp[keys // self.ncell]]
+        p = own_c + self.dt * (self.wsum[sidx] - self.n_i * own_c)
+        return _box_d2(self.cells, keys % self.ncell, p) < self.reach * self.reach
+
+    def first_reaching(self, keys: np.ndarray, sidx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Per key the first of its (key, sum) candidates that reaches the target (in chunks)."""
+        hit_k, hit_s = [np.zeros(0, np.int64)], [np.zeros(0, np.int64)]
+        for c0 in range(0, len(keys), _CHUNK):
+            kk, ss = keys[c0:c0 + _CHUNK], sidx[c0:c0 + _CHUNK]
+            ok = self.reaches(kk, ss)
+            hit_k.append(kk[ok])
+            hit_s.append(ss[ok])
+        k_all, s_all = np.concatenate(hit_k), np.concatenate(hit_s)
+        uk, first = np.unique(k_all, return_index=True)
+        return uk, s_all[first]
