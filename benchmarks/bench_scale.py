@@ -11,11 +11,14 @@ star or a grid, N agents. Per case, in a fresh process each (so that peak RSS is
   kept only here), skipped when Π_j |R_j(k)| would exceed --before-limit configurations.
 
 Columns: seconds, peak RSS, reachable cells per agent at step H (mean / max), before seconds and
-the ratio before / after (same machine, same run). Usage:
+the ratio before / after (same machine, same run). With `--baseline DIR` (a checkout of an earlier
+mitlkit, e.g. `git archive main | tar -x -C /tmp/base`) the same "after" moves and `plan` are also
+timed with that code, in the same run: columns "base s" and "base/after". Usage:
 
     python benchmarks/bench_scale.py                       # N = 4, 8, 16; H = 6
     python benchmarks/bench_scale.py --n 4 8 16 32 --steps 10 --plan
     python benchmarks/bench_scale.py --scenario benchmarks/scenarios/issue12_110cells.toml --plan
+    python benchmarks/bench_scale.py --families path star --n 16 7 --plan --baseline /tmp/base
 """
 from __future__ import annotations
 
@@ -132,15 +135,22 @@ def one_case(spec: dict) -> dict:
     return out
 
 
-def run_child(spec: dict, timeout: float) -> dict:
+def run_child(spec: dict, timeout: float, code: str | None = None) -> dict:
+    """One case in a fresh process; `code`: a checkout whose mitlkit is imported instead of this one."""
+    path = os.pathsep.join(([os.path.abspath(code)] if code else []) + sys.path)
     try:
         r = subprocess.run([sys.executable, __file__, "--child", json.dumps(spec)], capture_output=True, text=True,
-                           timeout=timeout, env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)})
+                           timeout=timeout, env={**os.environ, "PYTHONPATH": path}, cwd=code or None)
     except subprocess.TimeoutExpired:
         return {"seconds": None, "timeout": True}
     if r.returncode:
         return {"seconds": None, "error": (r.stderr.strip().splitlines() or ["?"])[-1]}
     return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def base_spec(spec: dict) -> dict:
+    """The case without its measurements' mode (the baseline runs the same case)."""
+    return {k: v for k, v in spec.items() if k in ("file", "scenario")}
 
 
 def fmt(x, spec=".2f") -> str:
@@ -158,18 +168,21 @@ def main() -> None:
     ap.add_argument("--before-limit", type=float, default=2e7, help="largest enumeration the 'before' may try")
     ap.add_argument("--timeout", type=float, default=120.0, help="seconds per case and method")
     ap.add_argument("--scenario", action="append", help="a scenario file instead of the families (repeatable)")
+    ap.add_argument("--baseline", metavar="DIR", help="also time the moves and plan with the mitlkit checkout in DIR")
     args = ap.parse_args()
     if args.child:
         print(json.dumps(one_case(json.loads(args.child))))
         return
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, load "
           f"{os.getloadavg()[0]:.1f}, Python {platform.python_version()}; H = {args.steps}")
-    cases = [(os.path.basename(f), {"file": f}) for f in (args.scenario or [])]
+    cases = [(os.path.basename(f), {"file": os.path.abspath(f)}) for f in (args.scenario or [])]
     if not args.scenario:
         cases = [(f"{fam}{n}/{par}", {"scenario": scenario_dict(fam, n, par, args.steps)})
                  for par in args.params for fam in args.families for n in args.n]
     head = (f"{'case':<24} {'cells':>7} {'after s':>8} {'RSS MB':>7} {'R_i(H) mean/max':>16} "
-            f"{'before s':>9} {'RSS MB':>7} {'ratio':>7}" + (f" {'plan s':>7} {'RSS MB':>7} found" if args.plan else ""))
+            f"{'before s':>9} {'RSS MB':>7} {'ratio':>7}" + (f" {'plan s':>7} {'RSS MB':>7} found" if args.plan else "")
+            + (f" {'base s':>7} {'base/after':>10}" + (f" {'plan base s':>11} {'RSS MB':>7}" if args.plan else "")
+               if args.baseline else ""))
     print(head)
     for name, base in cases:
         after = run_child({**base, "mode": "after", "steps": args.steps}, args.timeout)
@@ -185,7 +198,16 @@ def main() -> None:
         if args.plan:
             pl = run_child({**base, "mode": "plan", "steps": args.steps}, args.timeout)
             line += (f" {fmt(pl.get('seconds')) if pl.get('seconds') else ('timeout' if pl.get('timeout') else pl.get('error', '-')):>7} "
-                     f"{fmt(pl.get('rss', 0) / 2**20, '.0f'):>7} {pl.get('found', '-')}")
+                     f"{fmt(pl.get('rss', 0) / 2**20, '.0f'):>7} {str(pl.get('found', '-')):>5}")
+        if args.baseline:
+            bl = run_child({**base_spec(base), "mode": "after", "steps": args.steps}, args.timeout, args.baseline)
+            r = (bl["seconds"] / after["seconds"]) if bl.get("seconds") and after.get("seconds") else None
+            line += (f" {fmt(bl.get('seconds')) if bl.get('seconds') else ('timeout' if bl.get('timeout') else 'error'):>7}"
+                     f" {(fmt(r, '.1f') + 'x') if r else '-':>10}")
+            if args.plan:
+                bp = run_child({**base_spec(base), "mode": "plan", "steps": args.steps}, args.timeout, args.baseline)
+                line += (f" {fmt(bp.get('seconds')) if bp.get('seconds') else ('timeout' if bp.get('timeout') else 'error'):>11}"
+                         f" {fmt(bp.get('rss', 0) / 2**20, '.0f') if bp.get('seconds') else '-':>7}")
         print(line, flush=True)
 
 
