@@ -164,10 +164,9 @@ def neighbour_moves(cover: "SuccessorCover", i: int, own: Sequence[int], sets: S
     keys, first = np.unique(keys, return_index=True)
     sidx = sidx[first]
     out: dict[int, list[tuple[tuple[int, ...], int]]] = {}
-    wl = wit.tolist()
-    for kk, s in zip(keys.tolist(), sidx.tolist()):
+    for kk, conf in zip(keys.tolist(), wit[sidx].tolist()):
         cell = int(own_arr[kk // ncell])
-        out.setdefault(cell, []).append(((cell, *wl[s]), kk % ncell))
+        out.setdefault(cell, []).append(((cell, *conf), kk % ncell))
     return out
 
 
