@@ -28,6 +28,7 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass, field
+from typing import Sequence, TypeVar
 
 from ..budget import MemoryBudget
 from ..errors import CompileBudgetExceeded, MitlkitError
@@ -43,7 +44,7 @@ from .compile.skeletons import EMPTY, Skeletons, Term
 from .components import Component, NextComponent, ReleaseComponent, UntilComponent
 from .tba import TimedBuchiAutomaton
 
-__all__ = ["Network", "compile_network", "MAX_COMPONENT_LOCATIONS"]
+__all__ = ["Network", "compile_network", "choices_in_order", "MAX_COMPONENT_LOCATIONS"]
 
 #: default bound on the locations of one component before `CompileBudgetExceeded`
 MAX_COMPONENT_LOCATIONS = 200_000
@@ -114,6 +115,56 @@ class Network:
         from .network_acceptance import accepts
 
         return accepts(self, word, max_configurations=max_configurations)
+
+
+T = TypeVar("T")
+
+
+def choices_in_order(options: Sequence[Sequence[tuple[frozenset, frozenset, T]]],
+                     own: Sequence[str | None]) -> list[tuple[T, ...]]:
+    """The reading rule of a network at one position: which edge combinations the components take.
+
+    `options[k]` lists component k's candidate edges in the network's order as (literals they
+    set true, literals they set false, payload): the bits of their guards (and, when the letter
+    is chosen rather than read, their propositions). `own[k]` is the bit component k owns (None
+    if it owns none). A combination takes one candidate per component such that no literal is set
+    both true and false, and each owner reads its own bit as raised iff a component before it set
+    it true: a bit is raised exactly when an edge chosen earlier demands it (every demander comes
+    before the owner). These are the network's runs with the fewest bits raised, which is exact:
+    raising more is never needed (the completeness argument in the module docstring). The one
+    rule of `Network.accepts` and of the Büchi WTS of a network
+    (`mitlkit.systems.product.discrete_network`).
+
+    Returns the payload tuples (one payload per component) of every combination.
+
+    Examples
+    --------
+    >>> choices_in_order([[({"o"}, set(), "demand"), (set(), set(), "idle")],
+    ...                   [({"o"}, set(), "record"), (set(), {"o"}, "rest")]], [None, "o"])
+    [('demand', 'record'), ('idle', 'rest')]
+    """
+    partial: list[tuple[dict, tuple]] = [({}, ())]
+    for k, opts in enumerate(options):
+        bit = own[k]
+        nxt = []
+        for fixed, chosen in partial:
+            raised = bit is not None and fixed.get(bit, False)
+            for up, down, payload in opts:
+                if bit is not None and ((bit in up and not raised) or (bit in down and raised)):
+                    continue
+                if any(fixed.get(b) is False for b in up) or any(fixed.get(b) is True for b in down):
+                    continue
+                if up or down:
+                    fixed2 = dict(fixed)
+                    fixed2.update(dict.fromkeys(up, True))
+                    fixed2.update(dict.fromkeys(down, False))
+                else:
+                    fixed2 = fixed
+                nxt.append((fixed2, chosen + (payload,)))
+        partial = nxt
+        if not partial:
+            break
+    return [chosen for _, chosen in partial]
 
 
 def _bit_names(temporal: list[Formula], names: dict[Formula, str], ap: frozenset[str]) -> dict[Formula, str]:

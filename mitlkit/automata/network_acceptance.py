@@ -5,8 +5,9 @@ positions, same inactive-clock zeroing), with a tuple of component locations in 
 location. Reading a letter from a tuple, each component takes one edge reading the letter, and
 the components are visited in the network's order, where every bit's owner comes after every
 component that demands it. A bit is raised exactly when an edge chosen before its owner demands
-it: the product of docs/compiler.md §4, whose runs are the network's runs with the fewest bits
-raised (exact: raising more is never needed, by the completeness argument). Only the tuples
+it (`mitlkit.automata.network.choices_in_order`, the rule the Büchi WTS of a network shares): the
+product of docs/compiler.md §4, whose runs are the network's runs with the fewest bits raised
+(exact: raising more is never needed, by the completeness argument). Only the tuples
 reachable on the word are ever built: the product of the components is never formed. The successors of a (tuple, letter) pair are computed once and turned into a
 generated function, as for a single automaton.
 """
@@ -18,7 +19,7 @@ from typing import Callable
 
 from ..logic.words import LassoWord
 from .acceptance import TakeFunctions, _compile_advance, live_clocks, search
-from .network import Network
+from .network import Network, choices_in_order
 
 __all__ = ["accepts"]
 
@@ -72,34 +73,14 @@ class _Prepared:
         got = self._reading.get(key)
         if got is not None:
             return got
-        # combinations, component by component: (bits fixed so far, checks, zeroed, targets)
-        partial: list[tuple[dict, tuple, frozenset, tuple]] = [({}, (), frozenset(), ())]
-        for k, q in enumerate(loc):
-            options = [o for o in self.out[k].get(q, ()) if o[0] <= letter and not (o[1] & letter)]
-            nxt = []
-            own = self.own[k]
-            raised = None
-            for bits, checks, zero, targets in partial:
-                if own is not None:
-                    raised = bits.get(own, False)
-                for _, _, up, down, ochecks, ozero, target in options:
-                    if own is not None and ((own in up and not raised) or (own in down and raised)):
-                        continue
-                    if any(bits.get(b) is False for b in up) or any(bits.get(b) is True for b in down):
-                        continue
-                    if up or down:
-                        bits2 = dict(bits)
-                        bits2.update(dict.fromkeys(up, True))
-                        bits2.update(dict.fromkeys(down, False))
-                    else:
-                        bits2 = bits
-                    nxt.append((bits2, checks + ochecks, zero | ozero, targets + (target,)))
-            partial = nxt
-            if not partial:
-                break
+        options = [[(up, down, (checks, zero, target)) for pos, neg, up, down, checks, zero, target in self.out[k].get(q, ())
+                    if pos <= letter and not (neg & letter)] for k, q in enumerate(loc)]
         groups: dict[tuple, list] = {}
         n = len(self.clock_names)
-        for _, checks, zero, targets in partial:
+        for chosen in choices_in_order(options, self.own):
+            checks = tuple(c for o in chosen for c in o[0])
+            zero = frozenset().union(*(o[1] for o in chosen))
+            targets = tuple(o[2] for o in chosen)
             mask = tuple(i in zero for i in range(n))
             effect = (tuple(sorted(set(checks))), mask if any(mask) else None, ())
             ts = groups.setdefault(effect, [])
