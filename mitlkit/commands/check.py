@@ -2,11 +2,13 @@
 
 Builds the Büchi WTS of T and the formula's network of components (one small automaton per temporal
 subformula; docs/compiler.md) on the fly and searches it for an accepting lasso (discrete clocks,
-weights scaled to integers); `--flat` uses the monolithic TBA `A_φ` instead, as do `--to` and
-`--subset-letters`. Exit 0 and print the run when one exists, exit 1 and "no run
-satisfies" when none does, exit 2 on bad input or an exhausted `--max-states` / `--max-memory` budget
-(no verdict).
-`--to FORMAT -o FILE` also writes the explicit reachable Büchi WTS through the exporters.
+weights scaled to integers); `--flat` uses the monolithic TBA `A_φ` instead. With
+`--subset-letters` the formula's propositions read any subset of a state's label. Exit 0 and print
+the run when one exists, exit 1 and "no run satisfies" when none does, exit 2 on bad input or an
+exhausted `--max-states` / `--max-memory` budget (no verdict).
+`--to FORMAT -o FILE` also writes the explicit reachable Büchi WTS through the exporters (its
+states name the WTS state and the configuration of the network's components, or of the flat TBA
+with `--flat`; its acceptance sets are the product's, so the export needs no automaton).
 """
 from __future__ import annotations
 
@@ -55,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
     from ..budget import MemoryBudget
     from ..logic.parser import parse
     from ..logic.words import to_fraction
-    from ..systems.emptiness import search, search_network, to_automaton
+    from ..systems.emptiness import search, to_automaton
     from ..systems.product import BuchiWTS
     from ..systems.wts import WTS
 
@@ -85,11 +87,8 @@ def run(args: argparse.Namespace) -> int:
     strategy = "fewest_steps" if args.fewest_steps else "least_time" if args.least_time else "first"
     options = dict(strategy=strategy, horizon_steps=args.horizon_steps, horizon_time=horizon_time,
                    max_states=args.max_states, memory=memory, progress=args.progress)
-    if not (args.flat or args.to or args.subset_letters):
-        found, product = search_network(wts, formula, **options)
-        return _report(args, formula, found, product.scale, horizon_time)
-    tba, _ = to_automaton(formula)
-    product = BuchiWTS(wts, tba, subset_letters=args.subset_letters)
+    automaton, _ = to_automaton(formula, network=not args.flat)
+    product = BuchiWTS(wts, automaton, subset_letters=args.subset_letters)
     if args.to:
         from ..exporters import export_text
 

@@ -21,7 +21,6 @@ from mitlkit.errors import CompileTimeExceeded, InputError
 from mitlkit.logic.parser import parse
 from mitlkit.logic.semantics import evaluate
 from mitlkit.systems.emptiness import find_run, search_network
-from mitlkit.systems.product.network import BitGuessingTS
 from mitlkit.systems.wts import WTS, Transition
 
 from tests.support.generate import random_formula
@@ -96,17 +95,18 @@ def test_proposition_named_like_a_bit_is_hidden_from_the_components():
     net = compile_network("F[0,2] (q U p)")
     bit = net.bits[0][0]
     ts = WTS(("a",), frozenset({"a"}), frozenset({bit}), (("a", frozenset({bit})),), (Transition("a", "a", F(1)),))
-    assert BitGuessingTS(ts, [bit]).label(("a", frozenset())) == frozenset()
     assert find_run(ts, "F[0,2] (q U p)", network=True) is None
     assert find_run(ts, "F[0,2] (q U p)") is None
 
 
-def test_network_option_takes_one_formula():
+def test_network_option_takes_several_formulas_and_subset_letters():
     ts = _response_wts(1)
+    assert find_run(ts, ["F p0", "F q0"], network=True) is not None
+    assert find_run(ts, ["G p0", "F q0"], network=True) is None
+    assert find_run(ts, "G !p0", network=True) is None
+    assert find_run(ts, "G !p0", network=True, subset_letters=True) is not None
     with pytest.raises(InputError):
-        find_run(ts, ["F p0", "F q0"], network=True)
-    with pytest.raises(InputError):
-        find_run(ts, "F p0", network=True, subset_letters=True)
+        find_run(ts, [], network=True)
 
 
 @pytest.mark.parametrize("formula", ["F[2,5] green", "G[0,5] green", "G F green && G (green -> F[1,3] !green)"])

@@ -3,9 +3,10 @@ from __future__ import annotations
 
 from typing import Sequence
 
+from ...automata.network import Network
 from ...automata.tba import TimedBuchiAutomaton
 from ...budget import MemoryBudget
-from ...errors import InputError, InternalCheckError, SearchBudgetExceeded
+from ...errors import InputError, SearchBudgetExceeded
 from ...logic.ast import Formula
 from ..product import BuchiWTS, Projection
 from ..run import Run, SearchResult
@@ -18,8 +19,10 @@ def find_run(wts: TransitionSystem, formula_or_tba, *, projections: Sequence[Pro
              horizon_steps: int | None = None, horizon_time=None, max_states: int | None = None,
              memory: MemoryBudget | None = None, progress: bool = False, check: bool = True,
              engine: str = "auto", network: bool = False) -> Run | None:
-    """A run of `wts` accepted by the automaton of each spec (formula text, `Formula` or TBA; a list
-    for several at once, each with its own acceptance sets and projection), or None if none exists.
+    """A run of `wts` accepted by the automaton of each spec (formula text, `Formula`, TBA or
+    `Network`; a list for several at once, each with its own acceptance sets and projection), or
+    None if none exists. Formulas are compiled to their flat TBA, or with `network=True` to their
+    network of components (`mitlkit.automata.network`: the flat TBA is never built).
 
     The one-call form of `BuchiWTS(...)` then `search(...)` (the search's statistics are the run's
     `stats`; call `search` for those of an empty search).
@@ -36,15 +39,10 @@ def find_run(wts: TransitionSystem, formula_or_tba, *, projections: Sequence[Pro
     specs = formula_or_tba if isinstance(formula_or_tba, (list, tuple)) else [formula_or_tba]
     if not specs:
         raise InputError("formula", "no formula or automaton given")
-    if network:
-        return _find_network_run(wts, specs, projections, subset_letters, time_scale,
-                                 dict(strategy=strategy, horizon_steps=horizon_steps, horizon_time=horizon_time,
-                                      max_states=max_states, memory=memory, progress=progress, check=check,
-                                      engine=engine))
     automata, formulas = [], []
     for k, spec in enumerate(specs):
-        tba, f = to_automaton(spec, where=f"formula[{k}]" if len(specs) > 1 else "formula")
-        automata.append(tba)
+        auto, f = to_automaton(spec, where=f"formula[{k}]" if len(specs) > 1 else "formula", network=network)
+        automata.append(auto)
         formulas.append(f)
     product = BuchiWTS(wts, automata, projections, subset_letters=subset_letters, time_scale=time_scale)
     return search(product, strategy=strategy, horizon_steps=horizon_steps, horizon_time=horizon_time,
@@ -52,49 +50,37 @@ def find_run(wts: TransitionSystem, formula_or_tba, *, projections: Sequence[Pro
                   engine=engine).run
 
 
-def _find_network_run(wts: TransitionSystem, specs, projections, subset_letters, time_scale,
-                      options: dict) -> Run | None:
-    if len(specs) != 1 or projections is not None or subset_letters is not False:
-        raise InputError("network", "the network product takes one formula, the default projection and no "
-                         "subset letters")
-    return search_network(wts, specs[0], time_scale=time_scale, **options)[0].run
-
-
-def search_network(wts: TransitionSystem, formula, *, time_scale: int | None = None,
+def search_network(wts: TransitionSystem, formula, *, time_scale: int | None = None, subset_letters: bool = False,
                    **options) -> tuple[SearchResult, BuchiWTS]:
-    """(search result, product) of the network product of `wts` and `formula` (text or `Formula`):
-    `search(network_product(...), **options)` with the run unwrapped to `wts`'s states and its
-    word re-checked against `formula` by the reference semantics (`InternalCheckError` if not)."""
-    from ...automata.network import compile_network
-    from ...logic.parser import parse
-    from ...logic.semantics import evaluate
-    from ..product.network import network_product, unwrap_run
-
-    if isinstance(formula, str):
-        formula = parse(formula)
-    if not isinstance(formula, Formula):
-        raise InputError("formula", f"the network product needs a formula, got {type(formula).__name__}")
-    product = network_product(wts, compile_network(formula), time_scale=time_scale)
-    found = search(product, formulas=[formula] + [None] * (len(product.tbas) - 1), **options)
-    run = unwrap_run(found.run, wts)
-    if run is not None and options.get("check", True) and not evaluate(formula, run.word):
-        raise InternalCheckError(f"the witness word {run.word.to_json()} violates {formula}")
-    return SearchResult(run, found.stats), product
+    """(search result, product) of the Büchi WTS of `wts` and the network of `formula` (text or
+    `Formula`): `search(BuchiWTS(wts, compile_network(formula)), **options)`, its witness
+    re-checked against `formula` by the reference semantics."""
+    net, formula = to_automaton(formula, network=True)
+    if formula is None:
+        raise InputError("formula", "the network product needs a formula, got an automaton")
+    product = BuchiWTS(wts, net, subset_letters=subset_letters, time_scale=time_scale)
+    return search(product, formulas=[formula], **options), product
 
 
-def to_automaton(spec, where: str = "formula") -> tuple[TimedBuchiAutomaton, Formula | None]:
-    """(TBA, formula or None) for a formula text, a `Formula` or a TBA."""
-    if isinstance(spec, TimedBuchiAutomaton):
-        return spec, None
+def to_automaton(spec, where: str = "formula", *, network: bool = False
+                 ) -> tuple[TimedBuchiAutomaton | Network, Formula | None]:
+    """(automaton, formula or None) for a formula text, a `Formula`, a TBA or a `Network`: a formula
+    is compiled to its flat TBA, or with `network` to its network of components."""
+    if isinstance(spec, (TimedBuchiAutomaton, Network)):
+        return spec, spec.formula if isinstance(spec, Network) else None
     if isinstance(spec, str):
         from ...logic.parser import parse
 
         spec = parse(spec)
     if isinstance(spec, Formula):
+        if network:
+            from ...automata.network import compile_network
+
+            return compile_network(spec), spec
         from ...automata.compile import compile_tba
 
         return compile_tba(spec), spec
-    raise InputError(where, f"expected a formula or a TimedBuchiAutomaton, got {type(spec).__name__}")
+    raise InputError(where, f"expected a formula, a TimedBuchiAutomaton or a Network, got {type(spec).__name__}")
 
 
 def reachable_states(product: BuchiWTS, max_states: int | None = None, memory: MemoryBudget | None = None) -> int:

@@ -3,7 +3,9 @@
 Before a `Run` is returned it is re-checked: each automaton's location run is replayed with exact
 rational clocks against the `TimedBuchiAutomaton` itself (prefix and two cycle iterations,
 acceptance sets met on the cycle), each automaton accepts its word by
-`mitlkit.automata.acceptance.accepts`, and each given formula holds on its word by the point-wise
+`mitlkit.automata.acceptance.accepts` (a network: its location tuples name configurations whose
+loop meets every component's acceptance sets, and `Network.accepts` decides its word exactly,
+on its own configuration graph), and each given formula holds on its word by the point-wise
 reference semantics `mitlkit.logic.semantics.evaluate` (linear in the word's length, so long
 witnesses are re-checked too). A mismatch raises `InternalCheckError`.
 """
@@ -13,12 +15,14 @@ from fractions import Fraction
 from typing import Sequence
 
 from ...automata.acceptance import accepts
+from ...automata.network import Network
 from ...automata.tba import TimedBuchiAutomaton
 from ...errors import InternalCheckError
 from ...logic.ast import Formula
 from ...logic.semantics import evaluate
 from ...logic.words import LassoWord
 from ..product import INF, BuchiWTS
+from ..product.discrete_network import LOCATION_SEPARATOR
 from ..run import Run, SearchStats
 
 
@@ -51,7 +55,7 @@ def build_run(product: BuchiWTS, prefix: Sequence[int], cycle: Sequence[int], st
     auto_words = []
     for i in range(k):
         if product.subset_letters[i]:
-            letters = [product.edge_taken(i, codes[j - 1] if j else None, codes[j], weights[j - 1] if j else None).positive
+            letters = [product.services(i, codes[j - 1] if j else None, codes[j], weights[j - 1] if j else None)
                        for j in range(len(codes))]
         elif product.projections[i] == product.ts.label:  # the default projection reads the labels
             letters = labels
@@ -82,7 +86,7 @@ def _steps(product: BuchiWTS, codes: list[int], back: int) -> tuple[list[int], l
 
 
 def _chosen_letters(product: BuchiWTS, codes: list[int], weights: list[int], j: int) -> tuple:
-    return tuple(product.edge_taken(i, codes[j - 1] if j else None, codes[j], weights[j - 1] if j else None).positive
+    return tuple(product.services(i, codes[j - 1] if j else None, codes[j], weights[j - 1] if j else None)
                  if product.subset_letters[i] else None for i in range(len(product.automata)))
 
 
@@ -95,14 +99,18 @@ def recheck(product: BuchiWTS, run: Run, formulas: Sequence[Formula | None] | No
     """Re-check a run independently of the product tables; raise `InternalCheckError` on a mismatch."""
     for i, tba in enumerate(product.tbas):
         word = run.automaton_words[i]
-        _replay(tba, word, run.locations[i], run.valuations[i], run.loop_start, product.automata[i].caps, product.scale)
+        if isinstance(tba, Network):
+            _replay_network(tba, word, run.locations[i], run.loop_start)
+        else:
+            _replay(tba, word, run.locations[i], run.valuations[i], run.loop_start, product.automata[i].caps,
+                    product.scale)
         if not product.subset_letters[i] and not all(
                 word.letter(j) == frozenset(product.projections[i](s)) for j, s in enumerate(run.states)):
             raise InternalCheckError(f"automaton {tba.name}: witness letters differ from the projection")
         if product.subset_letters[i] and not all(
                 word.letter(j) <= frozenset(product.projections[i](s)) for j, s in enumerate(run.states)):
             raise InternalCheckError(f"automaton {tba.name}: chosen services are not a subset of the label")
-        if not accepts(tba, word):
+        if not (tba.accepts(word) if isinstance(tba, Network) else accepts(tba, word)):
             raise InternalCheckError(f"automaton {tba.name} rejects the witness word {word.to_json()}")
     if formulas is not None:
         for i, f in enumerate(formulas):
@@ -151,3 +159,18 @@ def _replay(tba: TimedBuchiAutomaton, word: LassoWord, locations, valuations, m:
     for acc in tba.acceptance:
         if not acc & loop_locs:
             raise InternalCheckError(f"automaton {tba.name}: the witness cycle misses an acceptance set")
+
+
+def _replay_network(net: Network, word: LassoWord, locations, m: int) -> None:
+    """The location tuples of a network's run name one location per component, and the loop
+    meets every acceptance set of every component (the clocks and bits are re-checked by
+    `Network.accepts` on the word, independently of the product's tables)."""
+    comps = net.components
+    tuples = [loc.split(LOCATION_SEPARATOR) if comps else [] for loc in locations]
+    for j, locs in enumerate(tuples):
+        if len(locs) != len(comps) or any(q not in c.locations for q, c in zip(locs, comps)):
+            raise InternalCheckError(f"network {net.name}: position {j} of the witness names no configuration")
+    for k, c in enumerate(comps):
+        loop = {locs[k] for locs in tuples[m:]}
+        if any(not acc & loop for acc in c.acceptance):
+            raise InternalCheckError(f"network {net.name}: the witness cycle misses an acceptance set of {c.name}")

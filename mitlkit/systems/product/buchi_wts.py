@@ -57,11 +57,13 @@ import math
 from fractions import Fraction
 from typing import TYPE_CHECKING, Callable, Hashable, Iterable, Sequence
 
+from ...automata.network import Network
 from ...automata.tba import Edge, TimedBuchiAutomaton
 from ...errors import InputError, InternalCheckError
 from ...logic.numbers import fraction_text
 from ..wts import TransitionSystem
 from .discrete import INF, DiscreteTBA, Projection, ProductState, time_scale_for
+from .discrete_network import DiscreteNetwork
 
 if TYPE_CHECKING:
     from ...budget import MemoryBudget
@@ -74,7 +76,7 @@ class BuchiWTS:
     def __init__(self, ts: TransitionSystem, automata: TimedBuchiAutomaton | Sequence[TimedBuchiAutomaton],
                  projections: Sequence[Projection | None] | None = None, *,
                  subset_letters: bool | Sequence[bool] = False, time_scale: int | None = None, name: str | None = None):
-        auts = (automata,) if isinstance(automata, TimedBuchiAutomaton) else tuple(automata)
+        auts = (automata,) if isinstance(automata, (TimedBuchiAutomaton, Network)) else tuple(automata)
         if not auts:
             raise InputError("automata", "a Büchi WTS needs at least one automaton")
         k = len(auts)
@@ -94,8 +96,13 @@ class BuchiWTS:
         self.subset_letters = subs
         bit, comp = 0, []
         for a, sub in zip(auts, subs):
-            comp.append(DiscreteTBA(a, time_scale, sub, bit))
-            bit += len(a.acceptance)
+            if isinstance(a, Network):
+                comp.append(DiscreteNetwork(a, time_scale, sub, bit))
+            elif isinstance(a, TimedBuchiAutomaton):
+                comp.append(DiscreteTBA(a, time_scale, sub, bit))
+            else:
+                raise InputError("automata", f"expected a TimedBuchiAutomaton or a Network, got {type(a).__name__}")
+            bit += comp[-1].nsets
         self.automata = tuple(comp)
         self.tbas = auts
         self.full_mask = (1 << bit) - 1
@@ -373,24 +380,18 @@ class BuchiWTS:
                 out.append((action, w))
         return out
 
-    def edge_taken(self, index: int, code_before: int | None, code: int, weight: int | None) -> Edge:
-        """An edge of automaton `index` realising its part of the step into `code` (position 0 if `code_before` is None)."""
-        aut = self.automata[index]
+    def edges_taken(self, index: int, code_before: int | None, code: int, weight: int | None) -> tuple[Edge, ...]:
+        """The edges of automaton `index` realising its part of the step into `code` (position 0 if
+        `code_before` is None): one edge for a TBA, one per component for a network."""
         s2, parts2 = self._split(code)
-        lid = self._lids[s2][index]
-        target = parts2[index]
-        if code_before is None:
-            zero = [0] * len(aut.clocks)
-            cands = [(q, zero) for q in aut.initial]
-        else:
-            _, parts = self._split(code_before)
-            q, vcode = divmod(parts[index], aut.nv)
-            cands = [(q, aut.advance(aut.decode_vals(vcode), weight))]
-        for q, vals in cands:
-            for c, e, _ in aut.fire(q, vals, lid):
-                if c == target:
-                    return e
-        raise InternalCheckError("no edge realises this product step")  # pragma: no cover - search invariant
+        before = None if code_before is None else self._split(code_before)[1][index]
+        return self.automata[index].taken(before, self._lids[s2][index], weight, parts2[index])
+
+    def services(self, index: int, code_before: int | None, code: int, weight: int | None) -> frozenset[str]:
+        """The letter automaton `index` reads at `code` with `subset_letters`: the propositions its
+        taken edges need (the bits of a network's edges are not propositions)."""
+        edges = self.edges_taken(index, code_before, code, weight)
+        return frozenset().union(*(e.positive for e in edges)) & self.automata[index].ap
 
     # -- TransitionSystem protocol (labels L(s), unscaled weights) --------------------------------
     def initial_states(self) -> list[int]:

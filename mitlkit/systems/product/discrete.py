@@ -12,8 +12,9 @@ import math
 from fractions import Fraction
 from typing import Callable, Hashable, Iterable, Sequence
 
+from ...automata.network import Network
 from ...automata.tba import Edge, TimedBuchiAutomaton
-from ...errors import InputError
+from ...errors import InputError, InternalCheckError
 from ..wts import TransitionSystem
 
 INF = math.inf  # the paper's "∞" clock value in decoded product states
@@ -24,9 +25,10 @@ ProductState = tuple  # (s, ((q_1, ν_1), ..., (q_k, ν_k))), ν_i a tuple of Fr
 _OPS = {"<": int.__lt__, "<=": int.__le__, ">": int.__gt__, ">=": int.__ge__, "==": int.__eq__}
 
 
-def time_scale_for(ts: TransitionSystem, automata: Sequence[TimedBuchiAutomaton]) -> int:
-    """LCM of the denominators of the automata's constants and, if `ts` lists them, its weights."""
-    dens = [a.denominator_lcm() for a in automata]
+def time_scale_for(ts: TransitionSystem, automata: Sequence[TimedBuchiAutomaton | Network]) -> int:
+    """LCM of the denominators of the automata's (or networks' components') constants and, if `ts`
+    lists them, its weights."""
+    dens = [c.denominator_lcm() for a in automata for c in (a.components if isinstance(a, Network) else (a,))]
     weights = getattr(ts, "weights", None)
     if callable(weights):
         dens += [Fraction(w).denominator for w in weights()]
@@ -166,6 +168,20 @@ class DiscreteTBA:
             got = tuple(sorted(codes))
             self.init_table[lid] = got
         return got
+
+    def taken(self, before: int | None, lid: int, w: int | None, after: int) -> tuple[Edge]:
+        """The edge (a 1-tuple, as `DiscreteNetwork.taken` gives one per component) realising the
+        step from automaton state `before` (None: position 0) to `after` reading `lid`."""
+        if before is None:
+            starts = [(q, [0] * len(self.clocks)) for q in self.initial]
+        else:
+            q, vcode = divmod(before, self.nv)
+            starts = [(q, self.advance(self.decode_vals(vcode), w))]
+        for q, vals in starts:
+            for c, e, _ in self.fire(q, vals, lid):
+                if c == after:
+                    return (e,)
+        raise InternalCheckError("no edge realises this product step")  # pragma: no cover - search invariant
 
     def decode(self, a: int) -> tuple[str, tuple]:
         """(location, unscaled clock values with `INF` above the caps) of automaton state `a`
