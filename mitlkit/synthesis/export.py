@@ -2,6 +2,11 @@
 configurations met in the reachable product WTS within the horizon) with their TBAs A_i, whose
 composition is T_p ⊗ A_1 ⊗ … ⊗ A_N (paper Def. product_TS, one TBA per agent).
 
+Each A_i is written as the monolithic TBA of φ_i (compiled here, within the compile budget, when
+the planner searched with φ_i's network of components): the exporters' agent networks take one
+TBA per agent, and the flat TBA accepts exactly the timed words the network accepts, so the
+export's header and queries describe what the planner checked.
+
 Actions are the configurations (l_i, l_j1, …) as JSON lists of cell names, which the exporters turn
 into the coupling guards of Def. product_TS. Cells first reached at the horizon have no explored
 configuration; they get the unconstrained closing self-loop "horizon-closure" (the planner's
@@ -13,7 +18,9 @@ import json
 from pathlib import Path
 
 from ..abstraction.abstraction import cell_name
+from ..automata.network import Network as AutomataNetwork
 from ..errors import InputError
+from .automata import flat_automaton
 from .horizon import CLOSURE
 from .result import Plan
 
@@ -28,7 +35,10 @@ def product_network(plan: Plan):
     agents = []
     for i, sc_agent in enumerate(ab.scenario.agents):
         wts = ab.agent_wts(i, plan.horizon).to_wts(lambda a: json.dumps([cell_name(c) for c in a]), CLOSURE)
-        agents.append(Agent(sc_agent.name, wts, automata[i], tuple(ab.scenario.agents[j].name for j in ab.neighbours(i))))
+        tba = automata[i]
+        if isinstance(tba, AutomataNetwork):
+            tba = flat_automaton(tba.formula, tba.name)
+        agents.append(Agent(sc_agent.name, wts, tba, tuple(ab.scenario.agents[j].name for j in ab.neighbours(i))))
     return Network(tuple(agents), name=f"{plan.scenario}_product")
 
 

@@ -27,6 +27,7 @@ from collections import deque
 from typing import Callable, Hashable, Sequence
 
 
+from ..automata.network import Network
 from ..automata.tba import TimedBuchiAutomaton
 from ..errors import InternalCheckError, SearchBudgetExceeded
 from ..logic.ast import Formula
@@ -48,7 +49,7 @@ class IndividualProduct:
         SearchBudgetExceeded: more than `max_states` product states.
     """
 
-    def __init__(self, ts, tba: TimedBuchiAutomaton, formula: Formula, *, cell_of: Callable[[Hashable], int] = int,
+    def __init__(self, ts, tba: Network | TimedBuchiAutomaton, formula: Formula, *, cell_of: Callable[[Hashable], int] = int,
                  max_states: int | None = None, time_scale: int | None = None):
         t0 = time.perf_counter()
         self.formula = formula

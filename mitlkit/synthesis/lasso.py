@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from typing import Callable, Hashable, Sequence
 
 from ..abstraction.abstraction import Abstraction
+from ..automata.network import Network
 from ..automata.tba import TimedBuchiAutomaton
 from ..errors import SearchBudgetExceeded
 from ..logic.ast import Formula
@@ -149,7 +150,7 @@ class Replanning:
         return bool(self.lassos) and not self.bad
 
 
-def replan(ab: Abstraction, automata: Sequence[TimedBuchiAutomaton], formulas: Sequence[Formula],
+def replan(ab: Abstraction, automata: Sequence[Network | TimedBuchiAutomaton], formulas: Sequence[Formula],
            start: tuple[list[Violation], list[AgentLasso]], max_states: int | None,
            max_positions: int | None) -> Replanning:
     """From `start`, replan agents with invalid moves (most first) against the others' fixed lasso
@@ -196,7 +197,7 @@ def _second(state) -> int:
     return int(state[1])
 
 
-def replan_in_turn(ab: Abstraction, automata: Sequence[TimedBuchiAutomaton], formulas: Sequence[Formula],
+def replan_in_turn(ab: Abstraction, automata: Sequence[Network | TimedBuchiAutomaton], formulas: Sequence[Formula],
                    max_states: int | None, max_positions: int | None) -> Replanning:
     """A joint lasso built agent by agent (module docstring); `consistent` tells whether it made one.
 

@@ -1,6 +1,8 @@
 """The paper's five-step synthesis (Sec. "Controller Synthesis"): `plan(scenario) -> Plan`.
 
-1. A TBA A_i per agent for φ_i, reading agent i's own labels L_i(l_i) (`synthesis.automata`).
+1. An automaton A_i per agent for φ_i, reading agent i's own labels L_i(l_i) (`synthesis.automata`):
+   the network of components of φ_i, composed on the fly by every product below (or, with
+   `flat=True`, the monolithic TBA).
 2. Per agent a Büchi WTS T_i ⊗ A_i over an over-approximation of agent i's projection of the
    product WTS T_p, explored completely; its *good* states (from which an accepting lasso exists)
    are marked. No accepting run for agent i: φ_i cannot be met even alone, no plan.
@@ -24,6 +26,7 @@ import time
 from dataclasses import dataclass, field, replace
 
 from ..abstraction.abstraction import Abstraction
+from ..automata.network import Network
 from ..automata.tba import TimedBuchiAutomaton
 from ..errors import ArgumentError, SearchBudgetExceeded
 from ..executor import AgentExecutor
@@ -43,7 +46,7 @@ class Planning:
 
     scenario: Scenario
     ab: Abstraction
-    automata: tuple[TimedBuchiAutomaton, ...]
+    automata: tuple[Network | TimedBuchiAutomaton, ...]
     max_states: int | None
     seed: int
     progress: bool
@@ -52,6 +55,7 @@ class Planning:
     steps: list[StepReport] = field(default_factory=list)
     t0: float = field(default_factory=time.perf_counter)
     executor: AgentExecutor | None = None   # runs the abstraction's per-agent tasks (mitlkit.executor)
+    flat: bool = False   # Step 1 compiles monolithic TBAs instead of networks
 
     @property
     def names(self) -> list[str]:
@@ -70,7 +74,7 @@ class Planning:
 def plan(scenario: Scenario, *, mode: str = "auto", horizon: int | None = None, abstraction: Abstraction | None = None,
          max_states: int | None = None, progress: bool = False, seed: int = 0, replan: bool = True,
          decentralized: bool = True, reachability: bool = False, centralized: str = "pruned",
-         executor: AgentExecutor | None = None) -> Plan:
+         executor: AgentExecutor | None = None, flat: bool = False) -> Plan:
     """Steps 1-4 for `scenario`: a `Plan` (found or not, and why); see the module docstring.
 
     `mode`: "lasso", "horizon" or "auto". `horizon`: in "lasso" mode an optional bound K (the
@@ -82,6 +86,8 @@ def plan(scenario: Scenario, *, mode: str = "auto", horizon: int | None = None, 
     product-WTS layers (the paper's Tables 1-2); `centralized` picks horizon mode's Step 4 engine:
     "pruned" or "product" (`BuchiWTS(T_p, [A_1..A_N])` and the emptiness search). `executor`
     (`mitlkit.executor`) runs the abstraction's per-agent tasks (default: in this process).
+    `flat=True` makes each A_i the monolithic TBA of φ_i instead of its network of components
+    (within the compile budget; the plans found are the same runs' plans, re-checked alike).
 
     Raises:
         ArgumentError: an unknown mode or engine, a horizon or budget below 1.
@@ -109,7 +115,7 @@ def plan(scenario: Scenario, *, mode: str = "auto", horizon: int | None = None, 
     reachable = _reachable_layers(ab, H, max_states, progress) if reachability else ()
     ctx = Planning(scenario, ab, (), max_states, seed, progress,
                    time.perf_counter() - t0 + (ab.build_seconds if abstraction is None else 0.0), reachable,
-                   executor=executor)
+                   executor=executor, flat=flat)
     ctx.automata = step1_automata(ctx)
     options = dict(replan=replan, decentralized=decentralized)
     if mode == "lasso" or (mode == "auto" and not all(bounded(a.formula) for a in scenario.agents)):
@@ -135,14 +141,23 @@ def bounded(formula: Formula) -> bool:
     return all(i.bounded for i in formula.intervals())
 
 
-def step1_automata(ctx: Planning) -> tuple[TimedBuchiAutomaton, ...]:
-    """Step 1: A_i per agent, named A_<agent>; its StepReport is appended to `ctx.steps`."""
+def step1_automata(ctx: Planning) -> tuple[Network | TimedBuchiAutomaton, ...]:
+    """Step 1: A_i per agent, named A_<agent> (a network, or a TBA with `ctx.flat`); its
+    StepReport is appended to `ctx.steps`."""
     ts = time.perf_counter()
-    automata = tuple(agent_automaton(a.formula, f"A_{a.name}") for a in ctx.scenario.agents)
-    outcome = ", ".join(f"{n}: {_count(len(t.locations), 'location')}, {_count(len(t.clocks), 'clock')}"
-                        for n, t in zip(ctx.names, automata))
-    ctx.steps.append(StepReport("1", "TBA per agent", seconds=time.perf_counter() - ts, outcome=outcome))
+    automata = tuple(agent_automaton(a.formula, f"A_{a.name}", flat=ctx.flat) for a in ctx.scenario.agents)
+    outcome = ", ".join(f"{n}: {_size(t)}" for n, t in zip(ctx.names, automata))
+    what = "TBA per agent" if ctx.flat else "network of components per agent"
+    ctx.steps.append(StepReport("1", what, seconds=time.perf_counter() - ts, outcome=outcome))
     return automata
+
+
+def _size(automaton: Network | TimedBuchiAutomaton) -> str:
+    if isinstance(automaton, Network):
+        st = automaton.stats()
+        return (f"{_count(st['components'], 'component')}, {_count(st['locations'], 'location')}, "
+                f"{_count(st['clocks'], 'clock')}")
+    return f"{_count(len(automaton.locations), 'location')}, {_count(len(automaton.clocks), 'clock')}"
 
 
 def _reachable_layers(ab: Abstraction, H: int, max_states: int | None, progress: bool) -> tuple[tuple[int, int, int], ...]:

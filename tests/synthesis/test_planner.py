@@ -11,6 +11,7 @@ import pytest
 import mitlkit
 from mitlkit.abstraction.abstraction import Abstraction
 from mitlkit.automata.acceptance import accepts
+from mitlkit.automata.network import Network
 from mitlkit.logic.parser import parse
 from mitlkit.logic.semantics import evaluate
 from mitlkit.logic.words import LassoWord
@@ -50,6 +51,11 @@ def independent_violations(ab: Abstraction, cells: list[list[int]]) -> list[tupl
     return bad
 
 
+def accepted(automaton, word) -> bool:
+    """Whether the agent's automaton (a network of components, or a TBA with flat=True) accepts `word`."""
+    return automaton.accepts(word) if isinstance(automaton, Network) else accepts(automaton, word)
+
+
 def check_plan(sc, p: Plan) -> None:
     """Every word satisfies its formula, letters are the cells' services, runs are consistent."""
     assert p.found, p.reason
@@ -62,7 +68,7 @@ def check_plan(sc, p: Plan) -> None:
     for i, a in enumerate(p.agents):
         word = LassoWord.from_json(p.to_json()["agents"][i]["word"])
         assert evaluate(parse(sc.agents[i].formula_text), word)
-        assert accepts(p.source[1][i], word)
+        assert accepted(p.source[1][i], word)
         for k in range(H + 1):
             assert word.time(k) == k * sc.dt
             centre = ab.cells.centres[cells[i][k]]
@@ -333,7 +339,7 @@ def check_lasso_plan(sc, p: Plan) -> None:
             expected = {r.name for r in sc.regions if r.name in sc.agents[i].services and r.contains(centre)}
             assert word.time(k) == k * sc.dt and word.letter(k) == frozenset(expected)
         assert evaluate(parse(sc.agents[i].formula_text), word)
-        assert accepts(automata[i], word)
+        assert accepted(automata[i], word)
 
 
 def recurrence_dict() -> dict:
@@ -493,7 +499,7 @@ def test_planning_in_turn_gives_a_run_of_the_product_wts():
     assert independent_violations(ab, [c + [c[k0]] for c in cells]) == []
     for x, a in zip(out.lassos, sc.agents):
         word = x.run().automaton_words[0]
-        assert evaluate(parse(a.formula_text), word) and accepts(automata[sc.agents.index(a)], word)
+        assert evaluate(parse(a.formula_text), word) and accepted(automata[sc.agents.index(a)], word)
     # a bound on prefix + cycle below the lasso found stops it: no lassos, not consistent
     short = replan_in_turn(ab, automata, [a.formula for a in sc.agents], None, len(cells[0]) - 1)
     assert not short.consistent and short.lassos == []
