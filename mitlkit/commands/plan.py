@@ -46,6 +46,9 @@ def add_parser(sub) -> None:
                    help="lasso mode: search only lassos within K steps of the start (prefix + cycle <= K; "
                         "a 'no plan' is then bounded); horizon mode: H instead of the scenario's horizon")
     p.add_argument("--seed", type=int, default=0, help="seed of Step 3's random selections (default 0)")
+    p.add_argument("--flat", action="store_true",
+                   help="plan with each formula's monolithic TBA (within the compile budget) instead of its network "
+                        "of components")
     p.add_argument("--simulate", action="store_true", help="lift the plan to feedback laws and simulate it")
     p.add_argument("--periods", type=int, default=3, metavar="K",
                    help="with --simulate: periods of a cycle plan's cycle simulated after its prefix (default 3)")
@@ -104,7 +107,8 @@ def run(args: argparse.Namespace) -> int:
     progress = not args.no_progress and sys.stderr.isatty()
     with make_executor(args.executor, args.jobs) as executor:
         result = make_plan(scenario, mode=args.mode, horizon=args.horizon, abstraction=Abstraction(scenario, memory=memory),
-                           max_states=args.max_states, progress=progress, seed=args.seed, executor=executor)
+                           max_states=args.max_states, progress=progress, seed=args.seed, executor=executor,
+                           flat=args.flat)
     texts = {"plan.json": json.dumps(result.to_json(), indent=2, ensure_ascii=False) + "\n"}
     summary = result.summary()
     code = 0 if result.found else 1

@@ -7,7 +7,9 @@ TBA of the formula is never built. An automaton state is a *configuration*: one 
 component and the capped integer valuation of all their clocks (the capping of `DiscreteTBA`,
 exact for the same reason). Configurations are interned to dense ids in the order they are met,
 so codes stay small whatever the size of the components' joint space; `na` bounds the ids
-(the joint space, or `CAPACITY` when that is smaller).
+(the joint space, or `CAPACITY` when that is smaller). A clock that its component never reads
+again before resetting it (`mitlkit.automata.acceptance.live_clocks`) is kept at 0, as in
+`Network.accepts`: configurations that differ only there behave alike, so they are one.
 
 Reading a letter at a position, every component takes one edge whose propositions read the
 letter and whose clock guards hold, and the bits are raised on demand by
@@ -26,6 +28,7 @@ import math
 from fractions import Fraction
 from typing import Iterable
 
+from ...automata.acceptance import live_clocks
 from ...automata.network import Network, choices_in_order
 from ...automata.tba import Edge
 from ...errors import InputError, InternalCheckError, SearchBudgetExceeded
@@ -71,10 +74,12 @@ class DiscreteNetwork:
         self.out: list[list[list[tuple]]] = []
         for k, c in enumerate(comps):
             rows: list[list[tuple]] = [[] for _ in c.locations]
+            live = live_clocks(c)
             for e in c.edges:
                 checks = tuple((cidx[g.clock], _OPS[g.op], self._scaled(g.bound, f"network {net.name}: constant {g}"))
                                for g in e.constraints)
-                resets = tuple(sorted(cidx[x] for x in e.resets))
+                alive = live.get(e.target, frozenset())
+                resets = tuple(sorted(cidx[x] for x in c.clocks if x in e.resets or x not in alive))
                 rows[index[k][e.source]].append((e.positive & self.ap, e.negative & self.ap, e.positive - self.ap,
                                                  e.negative - self.ap, checks, resets, index[k][e.target], e))
             self.out.append(rows)
@@ -203,7 +208,7 @@ class DiscreteNetwork:
 
     def decode(self, a: int) -> tuple[str, tuple]:
         """(the components' locations joined by `LOCATION_SEPARATOR`, unscaled clock values of all
-        components with `INF` above the caps) of configuration `a`."""
+        components with `INF` above the caps, 0 for clocks not live) of configuration `a`."""
         got = self.decoded.get(a)
         if got is None:
             locs, vals = self.configs[a]
