@@ -3,6 +3,7 @@
     python3 benchmarks/bench_emptiness.py [--n 160] [--bound 12] [--repeat 1] [--compiled]
     python3 benchmarks/bench_emptiness.py --graphs      # SCC implementations of mitlkit.graphs
     python3 benchmarks/bench_emptiness.py --chain 100000 [--baseline OLD_CHECKOUT]
+    python3 benchmarks/bench_emptiness.py --networks [--n 30] [--baseline OLD_CHECKOUT] [--timeout 60]
 
 The WTS is an n×n grid (moves to the 4 neighbours and staying, weight 1); cells on every 7th
 diagonal are labelled `p` (a request), cells in every 6th column `q` (service). The formula is the
@@ -18,7 +19,12 @@ every engine, which must explore everything to prove emptiness.
 random successor lists of 100 to 300,000 ids. `--chain N` times `mitlkit check --wts chainN.json
 'F goal'` (a chain s0 → … → s(N−1) with `goal` at the end: building, re-checking and printing a
 witness of N positions) in a fresh process, and with `--baseline DIR` the same command run from
-another checkout (e.g. the main branch before a change), printing the ratio.
+another checkout (e.g. the main branch before a change), printing the ratio. `--networks` times
+`mitlkit check` on a random WTS of n states (default 30) for the depth-4 formula of issue 16 and
+conjunctions of 6, 8 and 10 responses `G (p_i -> F[0,2] q_i)`: with the formula's network, with
+`--flat`, and from the `--baseline` checkout (CPU seconds of the whole process; the verdicts of
+network and flat must agree); then `mitlkit plan --mode lasso` of a scenario whose agent a1 must
+answer k = 2, 3, 4 request regions `G (p_i -> F[0,0.3] q_i)`, the same three ways.
 Reports product states/second (by wall clock and by the process's CPU time, which stays
 meaningful when other jobs share the cores), peak traced memory (tracemalloc) and bytes per stored state, plus
 the maximum resident set size of the process (resource).
@@ -95,13 +101,18 @@ def main(argv=None) -> int:
     ap.add_argument("--skip-dfs", action="store_true", help="skip the (slower) exhaustive dfs-engine run")
     ap.add_argument("--graphs", action="store_true", help="time the SCC implementations instead")
     ap.add_argument("--chain", type=int, metavar="N", help="time `check` on a chain WTS of N states instead")
-    ap.add_argument("--baseline", metavar="DIR", help="with --chain: also time the checkout DIR")
+    ap.add_argument("--networks", action="store_true",
+                    help="time `check` with networks, --flat and (with --baseline) a checkout before on a random WTS")
+    ap.add_argument("--baseline", metavar="DIR", help="with --chain / --networks: also time the checkout DIR")
     ap.add_argument("--timeout", type=float, default=60.0, help="with --baseline: seconds per baseline run")
     args = ap.parse_args(argv)
     if args.graphs:
         return bench_graphs()
     if args.chain:
         return bench_chain(args.chain, args.baseline, args.timeout)
+    if args.networks:
+        bench_networks(args.baseline, args.timeout, args.n if args.n != 240 else 30)
+        return bench_plan_networks(args.baseline, args.timeout)
     if args.compiled:
         from mitlkit.automata.compile import compile_tba
         from mitlkit.logic.parser import parse
@@ -205,9 +216,11 @@ def bench_graphs() -> int:
         print(f"{n:>9}{t:>10.2f}{x:>10.2f}{c:>10.2f}{x / t:>11.1f}{c / t:>14.2f}")
     return 0
 
-def _timed_check(root: str, wts: str, formula: str, timeout: float | None) -> tuple[float, float] | None:
-    """(wall s, CPU s) of `mitlkit check --wts WTS FORMULA` run from checkout `root`, None on timeout
-    (in WTS's folder: `python -c` would import a `mitlkit` in the current directory first)."""
+def _timed_check(root: str, wts: str, formula: str, timeout: float | None, *extra: str,
+                 verdict: bool = False) -> tuple[float, float] | tuple[float, float, bool] | None:
+    """(wall s, CPU s) of `mitlkit check --wts WTS FORMULA [EXTRA]` run from checkout `root`, None on
+    timeout (in WTS's folder: `python -c` would import a `mitlkit` in the current directory first);
+    with `verdict` also whether a run exists (else a "no run" is a failure)."""
     import resource as res
     import subprocess
 
@@ -216,15 +229,18 @@ def _timed_check(root: str, wts: str, formula: str, timeout: float | None) -> tu
     before = res.getrusage(res.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     try:
-        proc = subprocess.run([sys.executable, "-c", code, "check", "--wts", wts, formula], env=env,
+        proc = subprocess.run([sys.executable, "-c", code, "check", "--wts", wts, formula, *extra], env=env,
                               cwd=os.path.dirname(wts), capture_output=True, text=True, timeout=timeout)
     except subprocess.TimeoutExpired:
         return None
     wall = time.perf_counter() - t0
     after = res.getrusage(res.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    if verdict and proc.returncode in (0, 1):
+        return wall, cpu, proc.returncode == 0
     if proc.returncode != 0 or not proc.stdout.startswith("a run satisfies"):
         raise SystemExit(f"check failed from {root}: {proc.stderr.strip() or proc.stdout[:200]}")
-    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return wall, cpu
 
 
 def bench_chain(n: int, baseline: str | None, timeout: float) -> int:
@@ -256,6 +272,129 @@ def bench_chain(n: int, baseline: str | None, timeout: float) -> int:
                     line += f"{'>' + format(timeout, '.0f'):>11}{'':>10}{'>' + format(timeout / wall, '.0f') + 'x':>12}"
                 else:
                     line += f"{got[0]:>11.2f}{got[1]:>10.2f}{got[0] / wall:>11.1f}x{got[1] / cpu:>10.1f}x"
+            print(line)
+    return 0
+
+
+DEPTH4 = "((((F[2,inf) q) U[8,inf) (F[3,6] q))) U[0,7] (G(6,8] (G(5,7) p)))"
+
+
+def _random_wts(n: int, ap: list[str], seed: int) -> dict:
+    """A random WTS of `n` states, 2 to 3 successors each, weights 1 to 3, each proposition in a
+    state's label with probability 1/2 (seeded)."""
+    import random
+
+    rng = random.Random(seed)
+    states = [f"s{i}" for i in range(n)]
+    return {"name": f"random{n}", "states": states, "initial": ["s0"], "ap": ap,
+            "labels": {s: [p for p in ap if rng.random() < 0.5] for s in states},
+            "transitions": [{"source": s, "target": t, "weight": rng.randint(1, 3)}
+                            for s in states for t in rng.sample(states, rng.randint(2, 3))]}
+
+
+def bench_networks(baseline: str | None, timeout: float, n: int) -> int:
+    """`check` with the formula's network (bits raised on demand), `--flat`, and from `baseline` (a
+    checkout before the change, whose network product guessed every valuation of the bits at every
+    position), on a random WTS: the issue's depth-4 formula and conjunctions of k responses."""
+    import json
+    import tempfile
+    from pathlib import Path
+
+    here = str(Path(__file__).resolve().parent.parent)
+    cases = [("depth 4", DEPTH4, ["p", "q"], ()), ("depth 4 (all)", DEPTH4, ["p", "q"], ("--fewest-steps",))]
+    for k in (6, 8, 10):
+        cases.append((f"k={k} responses", " && ".join(f"G (p{i} -> F[0,2] q{i})" for i in range(k)),
+                      [f"p{i}" for i in range(k)] + [f"q{i}" for i in range(k)], ()))
+    print(f"# python {sys.version.split()[0]}, {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f}; "
+          f"mitlkit check --wts random{n}.json FORMULA (whole process, CPU seconds; runs over {timeout:.0f} s stopped)")
+    if baseline:
+        print(f"# before: {baseline}")
+    head = f"{'formula':<16}{'run':>5}{'network':>9}{'--flat':>9}"
+    print(head + (f"{'before':>9}{'before/network':>16}" if baseline else ""))
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, formula, ap, extra in cases:
+            wts = os.path.join(tmp, f"random{n}.json")
+            with open(wts, "w") as f:
+                json.dump(_random_wts(n, ap, 1), f)
+            wall, cpu, found = _timed_check(here, wts, formula, None, *extra, verdict=True)
+            flat = _timed_check(here, wts, formula, timeout, "--flat", *extra, verdict=True)
+            cell = lambda got: f"{'>' + format(timeout, '.0f'):>9}" if got is None else f"{got[1]:>9.2f}"  # noqa: E731
+            if flat is not None and flat[2] != found:
+                raise SystemExit(f"{name}: the network and --flat disagree")
+            line = f"{name:<16}{'yes' if found else 'no':>5}{cpu:>9.2f}{cell(flat)}"
+            if baseline:
+                got = _timed_check(baseline, wts, formula, timeout, *extra, verdict=True)
+                line += cell(got) + (f"{'>' + format(timeout / cpu, '.0f') + 'x':>16}" if got is None
+                                     else f"{got[1] / cpu:>15.1f}x")
+            print(line)
+    return 0
+
+
+def _response_scenario(k: int) -> dict:
+    """Two agents in a 2 x 2 workspace; a1 must answer each request region p_i by reaching q_i
+    within 0.3 s (`G (p_i -> F[0,0.3] q_i)`, k conjuncts), a2 stays out of a corner region."""
+    services = {}
+    for i in range(k):
+        x = 0.2 + 1.6 * i / max(k - 1, 1)
+        services[f"p{i}"] = {"lower": [x - 0.1, 0.4], "upper": [x + 0.1, 0.6]}
+        services[f"q{i}"] = {"lower": [x - 0.15, 0.7], "upper": [x + 0.15, 0.9]}
+    services["far"] = {"lower": [1.75, 1.75], "upper": [2.0, 2.0]}
+    formula = " && ".join(f"G (p{i} -> F[0,0.3] q{i})" for i in range(k))
+    return {"name": f"responses{k}", "dimension": 2, "v_max": 8.0, "lambda": 0.15, "d_max": 0.5, "dt": 0.1,
+            "horizon": 3, "well_posedness": "joint", "workspace": {"lower": [0.0, 0.0], "upper": [2.0, 2.0]},
+            "agents": [{"name": "a1", "position": [0.6, 0.6], "services": sorted(set(services) - {"far"}),
+                        "formula": formula},
+                       {"name": "a2", "position": [1.1, 1.3], "services": ["far"], "formula": "G !far"}],
+            "services": services, "graph": {"edges": [["a1", "a2"]]}}
+
+
+def _timed_plan(root: str, scenario: str, timeout: float, *extra: str) -> tuple[float, bool] | None:
+    """(CPU s, plan found) of `mitlkit plan SCENARIO --mode lasso [EXTRA]` from checkout `root` in a
+    fresh process, None on timeout."""
+    import resource as res
+    import subprocess
+
+    code = "import sys; from mitlkit.cli import main; sys.exit(main())"
+    out = os.path.join(os.path.dirname(scenario), "out")
+    before = res.getrusage(res.RUSAGE_CHILDREN)
+    try:
+        proc = subprocess.run([sys.executable, "-c", code, "plan", scenario, "--mode", "lasso", "--no-progress",
+                               "-o", out, *extra], env=dict(os.environ, PYTHONPATH=root),
+                              cwd=os.path.dirname(scenario), capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return None
+    after = res.getrusage(res.RUSAGE_CHILDREN)
+    if proc.returncode not in (0, 1):
+        raise SystemExit(f"plan failed from {root}: {proc.stderr.strip()[-300:]}")
+    return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime), proc.returncode == 0
+
+
+def bench_plan_networks(baseline: str | None, timeout: float) -> int:
+    """`plan --mode lasso` of a scenario whose a1 formula is a conjunction of k responses: with
+    networks (default), `--flat`, and the `baseline` checkout (which planned with flat TBAs)."""
+    import json
+    import tempfile
+    from pathlib import Path
+
+    here = str(Path(__file__).resolve().parent.parent)
+    print(f"# mitlkit plan responsesK.json --mode lasso: a1 answers k requests G (p_i -> F[0,0.3] q_i) "
+          f"(whole process, CPU seconds; runs over {timeout:.0f} s stopped)")
+    print(f"{'k':>4}{'plan':>6}{'network':>9}{'--flat':>9}" + (f"{'before':>9}{'before/network':>16}" if baseline else ""))
+    cell = lambda got: f"{'>' + format(timeout, '.0f'):>9}" if got is None else f"{got[0]:>9.2f}"  # noqa: E731
+    with tempfile.TemporaryDirectory() as tmp:
+        for k in (2, 3, 4):
+            path = os.path.join(tmp, f"responses{k}.json")
+            with open(path, "w") as f:
+                json.dump(_response_scenario(k), f)
+            cpu, found = _timed_plan(here, path, None)
+            flat = _timed_plan(here, path, timeout, "--flat")
+            if flat is not None and flat[1] != found:
+                raise SystemExit(f"k={k}: the network and --flat plans disagree")
+            line = f"{k:>4}{'yes' if found else 'no':>6}{cpu:>9.2f}{cell(flat)}"
+            if baseline:
+                got = _timed_plan(baseline, path, timeout)
+                line += cell(got) + (f"{'>' + format(timeout / cpu, '.0f') + 'x':>16}" if got is None
+                                     else f"{got[0] / cpu:>15.1f}x")
             print(line)
     return 0
 

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass, field
-from typing import Sequence, TypeVar
+from typing import Callable, Hashable, Sequence, TypeVar
 
 from ..budget import MemoryBudget
 from ..errors import CompileBudgetExceeded, MitlkitError
@@ -121,7 +121,7 @@ T = TypeVar("T")
 
 
 def choices_in_order(options: Sequence[Sequence[tuple[frozenset, frozenset, T]]],
-                     own: Sequence[str | None]) -> list[tuple[T, ...]]:
+                     own: Sequence[str | None], effect: Callable[[T], Hashable] | None = None) -> list[tuple[T, ...]]:
     """The reading rule of a network at one position: which edge combinations the components take.
 
     `options[k]` lists component k's candidate edges in the network's order as (literals they
@@ -135,6 +135,14 @@ def choices_in_order(options: Sequence[Sequence[tuple[frozenset, frozenset, T]]]
     rule of `Network.accepts` and of the Büchi WTS of a network
     (`mitlkit.systems.product.discrete_network`).
 
+    A candidate is left out when another candidate of the same component has the same `effect`
+    (default: the payload; the caller's target location, resets and clock checks) and sets a
+    strict subset of its literals: the component's own run is then the same either way, and it
+    demands fewer obligations (or reads its own bit, or chooses propositions, less). That is
+    exact for the same reason: a component accepts whenever every obligation raised for it holds,
+    so fewer obligations never lose a run. It removes the voluntary demands of a disjunction
+    such as `!p || F q` read where `!p` holds (2^k combinations for k such responses).
+
     Returns the payload tuples (one payload per component) of every combination.
 
     Examples
@@ -142,9 +150,13 @@ def choices_in_order(options: Sequence[Sequence[tuple[frozenset, frozenset, T]]]
     >>> choices_in_order([[({"o"}, set(), "demand"), (set(), set(), "idle")],
     ...                   [({"o"}, set(), "record"), (set(), {"o"}, "rest")]], [None, "o"])
     [('demand', 'record'), ('idle', 'rest')]
+    >>> choices_in_order([[({"o"}, set(), "stay"), (set(), set(), "stay")],
+    ...                   [({"o"}, set(), "record"), (set(), {"o"}, "rest")]], [None, "o"])
+    [('stay', 'rest')]
     """
     partial: list[tuple[dict, tuple]] = [({}, ())]
     for k, opts in enumerate(options):
+        opts = _undominated(opts, effect)
         bit = own[k]
         nxt = []
         for fixed, chosen in partial:
@@ -165,6 +177,22 @@ def choices_in_order(options: Sequence[Sequence[tuple[frozenset, frozenset, T]]]
         if not partial:
             break
     return [chosen for _, chosen in partial]
+
+
+def _undominated(opts: Sequence[tuple[frozenset, frozenset, T]],
+                 effect: Callable[[T], Hashable] | None) -> Sequence[tuple[frozenset, frozenset, T]]:
+    """`opts` without the candidates that another one with the same effect and strictly fewer
+    literals dominates (`choices_in_order`)."""
+    if len(opts) < 2:
+        return opts
+    keys = [payload if effect is None else effect(payload) for _, _, payload in opts]
+    out = []
+    for i, (up, down, payload) in enumerate(opts):
+        if not any(j != i and keys[j] == keys[i] and up2 <= up and down2 <= down and (len(up2) + len(down2) <
+                                                                                    len(up) + len(down))
+                   for j, (up2, down2, _) in enumerate(opts)):
+            out.append((up, down, payload))
+    return out
 
 
 def _bit_names(temporal: list[Formula], names: dict[Formula, str], ap: frozenset[str]) -> dict[Formula, str]:

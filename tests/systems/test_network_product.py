@@ -18,7 +18,7 @@ import pytest
 from mitlkit.automata.compile import compile_tba
 from mitlkit.automata.network import compile_network
 from mitlkit.cli import main
-from mitlkit.errors import CompileTimeExceeded, InternalCheckError
+from mitlkit.errors import CompileTimeExceeded, InternalCheckError, SearchBudgetExceeded
 from mitlkit.logic.parser import parse
 from mitlkit.logic.semantics import evaluate
 from mitlkit.logic.words import LassoWord
@@ -139,6 +139,34 @@ def test_configurations_are_interned_densely():
     batch = search(BuchiWTS(ts, compile_network(formula)), strategy="fewest_steps", engine="batch")
     assert dfs.stats.states == batch.stats.states == n
     assert len(dfs.run) == len(batch.run)
+
+
+def test_voluntary_demands_are_dominated():
+    """Where `!p_i` holds, `G (p_i -> F[0,2] q_i)` may also demand `F[0,2] q_i`; that combination
+    reaches the same location of the response's component with one obligation more, so it is left
+    out (`choices_in_order`): a WTS without requests has one product state, not 2^k."""
+    formula, _ = _responses(12)
+    quiet = WTS(("a",), frozenset({"a"}), frozenset(), (("a", frozenset()),), (Transition("a", "a", F(1)),))
+    product = BuchiWTS(quiet, compile_network(formula))
+    assert reachable_states(product) == 1
+    assert len(product.automata[0].configs) == 1
+
+
+def test_code_sizes_are_bounded_and_the_batch_engine_refuses_what_it_cannot_hold():
+    formula, _ = _responses(12)
+    net = compile_network(formula)
+    quiet = WTS(("a",), frozenset({"a"}), frozenset(), (("a", frozenset()),), (Transition("a", "a", F(1)),))
+    one = BuchiWTS(quiet, net)
+    assert one.automata[0].na == 2 ** 32 and one.batch_ok()  # the joint space is larger: ids are interned
+    two = BuchiWTS(quiet, [net, net])
+    assert not two.batch_ok()
+    found = search(two, strategy="fewest_steps")  # "auto" takes the dfs engine
+    assert found.run is not None and found.stats.states == 1
+    small = DiscreteNetwork(compile_network("G (p -> F[0,2] q)"), 1, False, 0, capacity=2)
+    first = small.start(small.letter_id({"p"}))
+    with pytest.raises(SearchBudgetExceeded, match="configurations"):
+        for w in (1, 2, 3):
+            small.step(first[0], small.letter_id({"p"}), w)
 
 
 def test_a_corrupted_network_table_is_caught():

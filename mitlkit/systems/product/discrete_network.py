@@ -42,6 +42,11 @@ CAPACITY = 1 << 32
 LOCATION_SEPARATOR = ";"
 
 
+def _effect(payload: tuple) -> tuple:
+    """What an edge does to its component once its guard holds: target and zeroed clocks."""
+    return payload[0], payload[1]
+
+
 class DiscreteNetwork:
     """A `Network` as integer tables over interned configurations (module docstring).
 
@@ -157,7 +162,7 @@ class DiscreteNetwork:
             if not opts:
                 return []
             options.append(opts)
-        return choices_in_order(options, self.own)
+        return choices_in_order(options, self.own, _effect)
 
     def _targets(self, locs: tuple[int, ...], vals: tuple[int, ...], lid: int) -> list[tuple[int, tuple[Edge, ...]]]:
         out = []
