@@ -1,4 +1,4 @@
-"""The Büchi WTS of a WTS and a formula's network of components (mitlkit.systems.product.network).
+"""The Büchi WTS of a WTS and a formula's network of components (`BuchiWTS` with a `Network`).
 
 Differential: on random small WTSs and random formulas the network product's verdict equals the
 flat product's, and every network witness is a run of the WTS whose word satisfies the formula by

@@ -1,5 +1,8 @@
 """The on-the-fly Büchi WTS `T ⊗ A_1 ⊗ … ⊗ A_k` (paper Def. def: buchi_WTS) over integer codes.
 
+Each A_i is a `TimedBuchiAutomaton` or a `Network` of components (`mitlkit.automata.network`),
+composed on the fly by `DiscreteNetwork` (its location is then the tuple of the components'
+locations, joined by ";", and its clocks are all the components' clocks; see that module).
 A product state is `(s, (q_1, ν_1), …, (q_k, ν_k))`: a WTS state and, per automaton, the location
 reached by the edge that read the current position and the clock valuation after that edge's
 resets (the reading convention of `mitlkit.automata.tba`). All WTS weights and TBA constants are
@@ -29,7 +32,8 @@ Letters: automaton i reads `projection_i(s)` (default `ts.label(s)`; the planner
 letter (the paper's "services the agent may provide"): an edge is then enabled iff its positive
 literals are in the letter. The witness word of such an automaton (`Run.automaton_words`) is the
 word of services actually provided: at each position the positive literals of the edge taken, a
-subset of the state's label, not the label itself.
+subset of the state's label, not the label itself. For a network the components must agree on
+the chosen subset (`DiscreteNetwork`), and its bits are always read exactly.
 
 Lower-level API used by the search and the planner (states are `int` codes):
   `BuchiWTS(ts, automata, projections=None, subset_letters=False, time_scale=None)`
@@ -38,7 +42,8 @@ Lower-level API used by the search and the planner (states are `int` codes):
   (bit j = the j-th product acceptance set, automaton by automaton), `.full_mask`,
   `.mask_function()` (a fast closure), `.decode(code) -> ProductState`, `.wts_state(code)`,
   `.steps(code, code2) -> [(action, scaled weight)]` (the WTS transitions realising a product
-  step), `.scale` (the time scale), `.explore(max_states=None) -> BuchiWTSGraph` (explicit,
+  step), `.edges_taken(i, code_before, code, w)` / `.services(...)` (automaton i's edges into
+  `code`, and the letter they read with subset letters), `.scale` (the time scale), `.explore(max_states=None) -> BuchiWTSGraph` (explicit,
   immutable, for exporters), `.explore_arrays(...) -> ExploredArrays` (numpy, for the batch engine).
 A typical planner use, one automaton per agent reading its own cell's label:
 
@@ -59,7 +64,7 @@ from typing import TYPE_CHECKING, Callable, Hashable, Iterable, Sequence
 
 from ...automata.network import Network
 from ...automata.tba import Edge, TimedBuchiAutomaton
-from ...errors import InputError, InternalCheckError
+from ...errors import InputError
 from ...logic.numbers import fraction_text
 from ..wts import TransitionSystem
 from .discrete import INF, DiscreteTBA, Projection, ProductState, time_scale_for
