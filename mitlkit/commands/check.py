@@ -40,7 +40,7 @@ def add_parser(sub) -> None:
     horizon.add_argument("--horizon-steps", type=int, metavar="K", help="search only states reachable in K steps")
     horizon.add_argument("--horizon-time", metavar="T", help="search only states reachable within time T")
     p.add_argument("--subset-letters", action="store_true",
-                   help="the automaton may read any subset of a state's label (services the agent may provide)")
+                   help="the formula's propositions read any subset of a state's label (services the agent may provide)")
     p.add_argument("--flat", action="store_true",
                    help="search the product with the monolithic TBA of the formula (within the compile budget) "
                         "instead of its network of components")

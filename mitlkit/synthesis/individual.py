@@ -2,7 +2,7 @@
 
 `IndividualProduct(ts, tba, formula, cell_of)` explores the product of an agent transition system
 (the horizon-indexed `horizon.LayeredAgentTS`, or the time-invariant `cover.CoverAgentTS`) with
-the agent's TBA, finds its accepting SCCs (non-trivial, meeting every acceptance set) and the
+the agent's automaton (its network of components, composed on the fly, or a TBA), finds its accepting SCCs (non-trivial, meeting every acceptance set) and the
 *good* states, those from which an accepting lasso exists. Because the agent systems
 over-approximate agent i's projection of the product WTS T_p, a state of T_p ⊗ A_1 ⊗ … ⊗ A_N whose
 agent-i part is not good has no accepting continuation: the joint searches never enter it.
