@@ -155,8 +155,8 @@ def step1_automata(ctx: Planning) -> tuple[Network | TimedBuchiAutomaton, ...]:
 def _size(automaton: Network | TimedBuchiAutomaton) -> str:
     if isinstance(automaton, Network):
         st = automaton.stats()
-        return (f"{_count(st['components'], 'component')}, {_count(st['locations'], 'location')}, "
-                f"{_count(st['clocks'], 'clock')}")
+        return (f"{_count(st['locations'], 'location')}, {_count(st['clocks'], 'clock')}, "
+                f"{_count(st['components'], 'component')}")
     return f"{_count(len(automaton.locations), 'location')}, {_count(len(automaton.clocks), 'clock')}"
 
 
