@@ -20,11 +20,11 @@ random successor lists of 100 to 300,000 ids. `--chain N` times `mitlkit check -
 'F goal'` (a chain s0 → … → s(N−1) with `goal` at the end: building, re-checking and printing a
 witness of N positions) in a fresh process, and with `--baseline DIR` the same command run from
 another checkout (e.g. the main branch before a change), printing the ratio. `--networks` times
-`mitlkit check` on a random WTS of n states (default 30) for the depth-4 formula of issue 16 and
+`mitlkit check` on a random WTS of n states (default 30) for the depth-4 formula `DEPTH4` and
 conjunctions of 6, 8 and 10 responses `G (p_i -> F[0,2] q_i)`: with the formula's network, with
 `--flat`, and from the `--baseline` checkout (CPU seconds of the whole process; the verdicts of
 network and flat must agree); then `mitlkit plan --mode lasso` of a scenario whose agent a1 must
-answer k = 2, 3, 4 request regions `G (p_i -> F[0,0.3] q_i)`, the same three ways.
+answer k = 2, 4, 6, 8 request regions `G (p_i -> F[0,0.3] q_i)`, the same three ways.
 Reports product states/second (by wall clock and by the process's CPU time, which stays
 meaningful when other jobs share the cores), peak traced memory (tracemalloc) and bytes per stored state, plus
 the maximum resident set size of the process (resource).
@@ -382,7 +382,7 @@ def bench_plan_networks(baseline: str | None, timeout: float) -> int:
     print(f"{'k':>4}{'plan':>6}{'network':>9}{'--flat':>9}" + (f"{'before':>9}{'before/network':>16}" if baseline else ""))
     cell = lambda got: f"{'>' + format(timeout, '.0f'):>9}" if got is None else f"{got[0]:>9.2f}"  # noqa: E731
     with tempfile.TemporaryDirectory() as tmp:
-        for k in (2, 3, 4):
+        for k in (2, 4, 6, 8):
             path = os.path.join(tmp, f"responses{k}.json")
             with open(path, "w") as f:
                 json.dump(_response_scenario(k), f)
