@@ -22,7 +22,8 @@ INF = math.inf  # the paper's "∞" clock value in decoded product states
 Projection = Callable[[Hashable], Iterable[str]]
 ProductState = tuple  # (s, ((q_1, ν_1), ..., (q_k, ν_k))), ν_i a tuple of Fraction or INF
 
-_OPS = {"<": int.__lt__, "<=": int.__le__, ">": int.__gt__, ">=": int.__ge__, "==": int.__eq__}
+#: clock-constraint operators on scaled integer clock values
+INT_OPS = {"<": int.__lt__, "<=": int.__le__, ">": int.__gt__, ">=": int.__ge__, "==": int.__eq__}
 
 
 def time_scale_for(ts: TransitionSystem, automata: Sequence[TimedBuchiAutomaton | Network]) -> int:
@@ -35,7 +36,41 @@ def time_scale_for(ts: TransitionSystem, automata: Sequence[TimedBuchiAutomaton 
     return math.lcm(1, *dens)
 
 
-class DiscreteTBA:
+class DiscreteAutomaton:
+    """What `DiscreteTBA` and `DiscreteNetwork` share: the time scale, interned letters (the
+    automaton's propositions in a label) and the integer key of their memoized step table,
+    `(state, letter id, delay capped at wcap)` packed into `lbits` and `wbits` bits."""
+
+    scale: int
+    ap: frozenset[str]
+    lbits: int
+    wbits: int
+    wcap: int
+
+    def _init_letters(self) -> None:
+        self.letters: dict[frozenset, int] = {}
+        self.letter_list: list[frozenset] = []
+
+    def _scaled(self, q: Fraction, what: str) -> int:
+        v = Fraction(q) * self.scale
+        if v.denominator != 1:
+            raise InputError("time_scale", f"{what} times the time scale {self.scale} is not an integer")
+        return int(v)
+
+    def letter_id(self, letter: Iterable[str]) -> int:
+        key = self.ap.intersection(letter)
+        lid = self.letters.get(key)
+        if lid is None:
+            lid = len(self.letter_list)
+            self.letters[key] = lid
+            self.letter_list.append(key)
+        return lid
+
+    def key(self, a: int, lid: int, w: int) -> int:
+        return (((a << self.lbits) | lid) << self.wbits) | min(w, self.wcap)
+
+
+class DiscreteTBA(DiscreteAutomaton):
     """One TBA compiled to integer tables: locations × capped integer clock valuations.
 
     An automaton state is the integer `location index * nv + valuation code` (mixed radix over
@@ -60,11 +95,10 @@ class DiscreteTBA:
         self.ap = frozenset(tba.ap)
         self.lbits = max(len(self.ap), 1)
         self.wbits = (self.wcap + 1).bit_length()
-        self.letters: dict[frozenset, int] = {}
-        self.letter_list: list[frozenset] = []
+        self._init_letters()
 
         def constraints(cs) -> tuple[tuple[int, Callable, int], ...]:
-            return tuple((cidx[c.clock], _OPS[c.op], self._scaled(c.bound, f"automaton {tba.name}: constant {c}")) for c in cs)
+            return tuple((cidx[c.clock], INT_OPS[c.op], self._scaled(c.bound, f"automaton {tba.name}: constant {c}")) for c in cs)
 
         self.inv = [constraints(tba.invariant(q)) for q in self.locs]
         self.out: list[list[tuple[Edge, int, tuple, tuple[int, ...]]]] = [[] for _ in self.locs]
@@ -81,12 +115,6 @@ class DiscreteTBA:
         self.init_table: dict[int, tuple[int, ...]] = {}  # letter -> initial codes
         self.decoded: dict[int, tuple[str, tuple]] = {}  # automaton state -> (location, clock values)
 
-    def _scaled(self, q: Fraction, what: str) -> int:
-        v = Fraction(q) * self.scale
-        if v.denominator != 1:
-            raise InputError("time_scale", f"{what} times the time scale {self.scale} is not an integer")
-        return int(v)
-
     # -- valuations ---------------------------------------------------------------------------
     def encode(self, vals: Sequence[int]) -> int:
         code = 0
@@ -99,15 +127,6 @@ class DiscreteTBA:
         for i in range(len(self.radix) - 1, -1, -1):
             code, out[i] = divmod(code, self.radix[i])
         return out
-
-    def letter_id(self, letter: Iterable[str]) -> int:
-        key = self.ap.intersection(letter)
-        lid = self.letters.get(key)
-        if lid is None:
-            lid = len(self.letter_list)
-            self.letters[key] = lid
-            self.letter_list.append(key)
-        return lid
 
     def reads(self, e: Edge, letter: frozenset) -> bool:
         if self.subset:
@@ -152,9 +171,6 @@ class DiscreteTBA:
                 got = tuple(sorted({c for c, _, _ in self.fire(q, vals, lid)}))
             self.table[key] = got
         return got
-
-    def key(self, a: int, lid: int, w: int) -> int:
-        return (((a << self.lbits) | lid) << self.wbits) | min(w, self.wcap)
 
     def start(self, lid: int) -> tuple[int, ...]:
         """Codes after reading position 0 (all clocks 0) with letter `lid`."""

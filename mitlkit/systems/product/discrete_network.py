@@ -31,8 +31,8 @@ from typing import Iterable
 from ...automata.acceptance import live_clocks
 from ...automata.network import Network, choices_in_order
 from ...automata.tba import Edge
-from ...errors import InputError, InternalCheckError, SearchBudgetExceeded
-from .discrete import INF, _OPS
+from ...errors import InternalCheckError, SearchBudgetExceeded
+from .discrete import INF, INT_OPS, DiscreteAutomaton
 
 __all__ = ["DiscreteNetwork", "CAPACITY", "LOCATION_SEPARATOR"]
 
@@ -47,7 +47,7 @@ def _effect(payload: tuple) -> tuple:
     return payload[0], payload[1]
 
 
-class DiscreteNetwork:
+class DiscreteNetwork(DiscreteAutomaton):
     """A `Network` as integer tables over interned configurations (module docstring).
 
     `bit0` is the position of the network's first acceptance set in the product's mask; `nv` is 1
@@ -71,8 +71,7 @@ class DiscreteNetwork:
         self.ap = frozenset(net.ap)
         self.lbits = max(len(self.ap), 1)
         self.wbits = (self.wcap + 1).bit_length()
-        self.letters: dict[frozenset, int] = {}
-        self.letter_list: list[frozenset] = []
+        self._init_letters()
         self.locs = tuple(tuple(c.locations) for c in comps)
         index = [{q: i for i, q in enumerate(locs)} for locs in self.locs]
         # per component, per location index: (ap true, ap false, bits true, bits false, checks, resets, target, edge)
@@ -81,7 +80,7 @@ class DiscreteNetwork:
             rows: list[list[tuple]] = [[] for _ in c.locations]
             live = live_clocks(c)
             for e in c.edges:
-                checks = tuple((cidx[g.clock], _OPS[g.op], self._scaled(g.bound, f"network {net.name}: constant {g}"))
+                checks = tuple((cidx[g.clock], INT_OPS[g.op], self._scaled(g.bound, f"network {net.name}: constant {g}"))
                                for g in e.constraints)
                 alive = live.get(e.target, frozenset())
                 resets = tuple(sorted(cidx[x] for x in c.clocks if x in e.resets or x not in alive))
@@ -106,21 +105,6 @@ class DiscreteNetwork:
         self.table: dict[int, tuple[int, ...]] = {}
         self.init_table: dict[int, tuple[int, ...]] = {}
         self.decoded: dict[int, tuple[str, tuple]] = {}
-
-    def _scaled(self, q: Fraction, what: str) -> int:
-        v = Fraction(q) * self.scale
-        if v.denominator != 1:
-            raise InputError("time_scale", f"{what} times the time scale {self.scale} is not an integer")
-        return int(v)
-
-    def letter_id(self, letter: Iterable[str]) -> int:
-        key = self.ap.intersection(letter)
-        lid = self.letters.get(key)
-        if lid is None:
-            lid = len(self.letter_list)
-            self.letters[key] = lid
-            self.letter_list.append(key)
-        return lid
 
     # -- configurations -----------------------------------------------------------------------------
     def _intern(self, locs: tuple[int, ...], vals: tuple[int, ...]) -> int:
@@ -173,9 +157,6 @@ class DiscreteNetwork:
                     v2[i] = 0
             out.append((self._intern(tuple(t for t, _, _ in chosen), tuple(v2)), tuple(e for _, _, e in chosen)))
         return out
-
-    def key(self, a: int, lid: int, w: int) -> int:
-        return (((a << self.lbits) | lid) << self.wbits) | min(w, self.wcap)
 
     def step(self, a: int, lid: int, w: int) -> tuple[int, ...]:
         """Successor ids of configuration `a` after a delay `w` (scaled) reading letter `lid`."""
