@@ -81,3 +81,22 @@ def test_deep_and_long_formulas_stay_within_the_budgets():
     assert len(Skeletons().of(wide)) == 16
     with pytest.raises(CompileBudgetExceeded, match="more than 8 terms in disjunctive normal form"):
         Skeletons(max_terms=8).of(wide)
+
+
+def test_compile_tba_has_a_default_time_budget(monkeypatch):
+    """From Python, without `max_seconds`, the compile stops after `MAX_SECONDS` of wall time, naming
+    the budget and suggesting the network; `max_seconds=None` lifts it. The wall clock is faked:
+    every reading is 1 s after the previous one."""
+    import itertools
+
+    from mitlkit.automata.compile import MAX_LOCATIONS, MAX_SECONDS
+    from mitlkit.automata.compile import effort as effort_module
+
+    assert (MAX_SECONDS, MAX_LOCATIONS) == (20.0, 200_000)
+    ticks, base = itertools.count(), effort_module.time.perf_counter()  # the start is read unpatched
+    monkeypatch.setattr(effort_module.time, "perf_counter", lambda: base + next(ticks))
+    text = " && ".join(f"G (p{i} -> F[0,2] (q{i} || q{i + 1}))" for i in range(5))  # one product: > 20 ticks
+    with pytest.raises(CompileTimeExceeded) as e:
+        compile_tba(parse(text))
+    assert "budget of 20 s" in str(e.value) and "compile_network" in str(e.value) and e.value.limit == 20.0
+    assert compile_tba(parse(text), max_seconds=None).stats()["locations"] > 20

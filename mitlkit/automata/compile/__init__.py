@@ -29,31 +29,38 @@ from .normal import prepare
 from .product import Product
 from .reduce import ReducibleAutomaton, compose
 
-__all__ = ["compile_tba", "prepare", "MAX_LOCATIONS"]
+__all__ = ["compile_tba", "prepare", "MAX_LOCATIONS", "MAX_SECONDS"]
 
 #: default bound on product locations explored before giving up with `CompileBudgetExceeded`
 MAX_LOCATIONS = 200_000
+#: default wall-clock budget of one flat compilation before `CompileTimeExceeded` (the CLI's default too)
+MAX_SECONDS = 20.0
 
 
 def compile_tba(formula: Formula | str, *, name: str = "A", reduce: bool = True,
-                max_locations: int = MAX_LOCATIONS, max_seconds: float | None = None,
+                max_locations: int = MAX_LOCATIONS, max_seconds: float | None = MAX_SECONDS,
                 memory: MemoryBudget | None = None, _max_groups: int | None = None) -> TimedBuchiAutomaton:
     """The timed Büchi automaton accepting exactly the timed words that satisfy `formula`.
 
     `formula` is a `Formula` or formula text. The automaton is edge-labelled (see
     `mitlkit.automata.tba`); `tba.to_location_labelled()` gives the paper's location-labelled form.
     `reduce=False` skips the language-preserving reductions (for inspection and tests).
-    The work is bounded by `max_locations` (explored product locations; a component whose group
-    count alone exceeds it is refused before any exploration), `max_seconds` of wall time and the
-    resident `memory` (None: unbounded). `compile_network` never builds the product.
+    The work is bounded by default, as on the command line: `max_locations` explored product
+    locations (`MAX_LOCATIONS`, 200,000; a component whose group count alone exceeds it is refused
+    before any exploration) and `max_seconds` of wall time (`MAX_SECONDS`, 20 s), and optionally by
+    the resident `memory`. Pass `max_seconds=None` for an unbounded compile (and a large
+    `max_locations`). The product is exponential in the number of temporal subformulas in the worst
+    case; `compile_network` gives the same language as a network of components, in size linear in
+    the formula, and never builds the product: the budget errors suggest it.
     `_max_groups` caps the number of groups per component below the proven bound: the automaton is
     then incomplete in general; it exists only so that tests can show the bounds are needed.
 
     Raises
     ------
     CompileBudgetExceeded
-        (a `MitlkitError`) when the product exceeds `max_locations`; `CompileTimeExceeded`, a
-        subclass, past `max_seconds`; `MemoryBudgetExceeded` past `memory`.
+        (a `MitlkitError`, exit 2 on the command line) when the product exceeds `max_locations`;
+        `CompileTimeExceeded`, a subclass, past `max_seconds`; `MemoryBudgetExceeded` past `memory`.
+        The message names the budget and suggests `compile_network`.
 
     Examples
     --------
