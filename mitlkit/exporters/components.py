@@ -1,14 +1,35 @@
 """Exports of a network of compiled components (`mitlkit.automata.network.Network`).
 
-Encoding (TChecker and UPPAAL, built once as a `ta.TANetwork`): as for a TBA alone
-(`networks.build_tba`), a letter process `Env` chooses each position's letter along a chain of
-committed locations, one proposition per step; here it also chooses each *obligation bit* (a
-global boolean per bit). It then hands the position over on `read`, which every component takes
-together (TChecker: one `sync` of all processes; UPPAAL: a broadcast channel, each component
-counting itself in `moved`, and `Env` going on only when all of them moved). So every component
-takes exactly one edge per position, all reading the same letter and the same bits, which are
-guessed freely: the network's semantics (`Network`'s docstring). Büchi checks get the position
-marker and the time-divergence gadget of `liveness.py`; the header names the exact check.
+Encoding (TChecker and UPPAAL, built once as a `ta.TANetwork`). A scheduler-and-letter process
+`Env` hands each position to the components **one at a time, in the network's order** (parents
+before children): along a chain of committed locations `turn_<C>`, one binary synchronisation
+`read_<C>` per component C. So the components of one position move in a fixed order, with no
+time passing and no interleavings to explore. Each component takes exactly one edge per position:
+the network's semantics (`Network`'s docstring). Nothing is guessed up front:
+
+- **Obligation bits on demand** (the reading rule of `mitlkit.automata.network_acceptance`): a bit
+  is a shared bounded int, 0 at the start of a position. An edge that demands the obligation
+  (positive literal on a bit it does not own) raises it (`o = 1`); its owner, which comes after
+  every component that demands it, reads it (`o == 1`: record the obligation; `o == 0`: not
+  raised) and clears it (`o = 0`) on every edge, for the next position. A bit is therefore raised
+  exactly when an edge chosen earlier at this position demands it: the runs with the fewest bits
+  raised, which are enough by the completeness argument of that module. (A negative literal on a
+  foreign bit, which the compiler does not produce, would forbid it: value 2.)
+- **Propositions on demand**: each is an int, 2 ("not read yet") at the start of a position; the
+  first edge reading it fixes it (`p != 0` then `p = 1`, or `p != 1` then `p = 0`), later edges
+  read the fixed value. Propositions no edge reads stay open: one state instead of one per value.
+  `Env` sets them back to 2 when the last component has moved.
+- **Clocks.** A component clock read only one position after it was reset (the X components'
+  clock) equals the time since the previous position: TChecker exports read `Env`'s step clock
+  `Env_t` instead, which `Env` resets once per position after every component moved. A clock no
+  guard reads is dropped. A clock is reset on every edge into a location where it is inactive
+  (never read again before a reset), so states differing only in inactive clocks coincide.
+
+Büchi checks get the position marker on `Env`'s first turn and the time-divergence gadget of
+`liveness.py`; the acceptance labels are those of the Büchi components only (a safety
+component accepts every infinite run). The header names the exact check. UPPAAL exports use the
+same encoding with binary channels (their clocks are template-local, so X components keep their
+own clock there).
 
 `dot` draws one cluster per component; `json` lists the components (each a TBA document of
 `json.dump_tba`), the bits, their owners and the propositions.
@@ -16,76 +37,205 @@ marker and the time-divergence gadget of `liveness.py`; the header names the exa
 from __future__ import annotations
 
 import json as _json
+from dataclasses import dataclass
+from fractions import Fraction
 
+from mitlkit.automata.acceptance import live_clocks
 from mitlkit.automata.network import Network
+from mitlkit.automata.tba import TimedBuchiAutomaton
 
 from . import dot as dotfmt
 from . import tchecker as _tchecker
 from . import uppaal as _uppaal
 from .json import dump_tba
-from .liveness import mark_positions
-from .networks import NO_BUCHI, _Builder, _loc_query
-from .ta import (
-    BoolVar, ClockAtom, EdgeTA, Increment, IntAtom, IntVar, Location, Query, Reset, SetBool, SetInt, Sync, TANetwork,
-)
+from .liveness import NONZENO, declare_empty_sets, mark_positions
+from .networks import NO_BUCHI, _Builder, _loc_query, acceptance_labels
+from .ta import ClockAtom, EdgeTA, IntAtom, IntVar, Location, Process, Query, Reset, SetInt, Sync, TANetwork
 
-__all__ = ["FORMATS", "build_components", "dump", "export"]
+__all__ = ["FORMATS", "build_components", "dump", "export", "step_clocks"]
 
 FORMATS = ("tchecker", "uppaal", "dot", "json")
 
+UNREAD = 2  # a proposition's value before an edge of this position reads it
+FORBIDDEN = 2  # a bit some earlier edge demanded to be not raised
 
-def build_components(net: Network, divergence: bool = True, name: str | None = None) -> TANetwork:
-    """The network as a tool-neutral timed-automata network (see the module docstring)."""
+
+def step_clocks(tba: TimedBuchiAutomaton) -> frozenset[str]:
+    """Clocks of `tba` that are only read one position after a reset: every edge into the source
+    of an edge guarding the clock resets it. Such a clock, read at position j, holds
+    τ(j) − τ(j−1) (and 0 at position 0, where every clock is 0): the time since the previous
+    position, the same for every component. Clocks no guard reads are not included.
+
+    Examples:
+        >>> from mitlkit.automata.network import compile_network
+        >>> [sorted(step_clocks(c)) for c in compile_network("G (p -> X[0,1] q)").components]
+        [[], ['X1_c']]
+    """
+    guarded: dict[str, set[str]] = {}
+    for e in tba.edges:
+        for c in e.constraints:
+            guarded.setdefault(c.clock, set()).add(e.source)
+    out = set()
+    for x, sources in guarded.items():
+        if all(x in e.resets for e in tba.edges if e.target in sources):
+            out.add(x)
+    return frozenset(out)
+
+
+@dataclass(frozen=True)
+class _Shared:
+    """The global variables components read and write: propositions, bits, their owners."""
+
+    props: dict[str, str]
+    bits: dict[str, str]
+    owner: dict[str, str]
+    forbiddable: frozenset[str]  # bits some non-owner edge demands to be not raised
+
+
+def build_components(net: Network, divergence: bool = True, name: str | None = None,
+                     share_step_clock: bool = True) -> TANetwork:
+    """The network as a tool-neutral timed-automata network (see the module docstring).
+
+    `share_step_clock`: components read `Env`'s step clock instead of their own step clocks
+    (`step_clocks`; TChecker, where clocks are global; UPPAAL clocks are template-local).
+    """
     constants = [c.bound for comp in net.components for e in comp.edges for c in e.constraints]
     b = _Builder(name or net.name, constants)
-    props = b.props(net.ap)
+    props = {}
+    for p in sorted(net.ap):
+        props[p] = b.names(p, "prop")
+        b.net.variables.append(IntVar(props[p], 0, 2, UNREAD, f"proposition {p}: 1 true, 0 false, "
+                                      f"{UNREAD} not read yet at this position"))
     bit_text = dict(net.bits)
+    owner = dict(net.owner)
+    forbiddable = frozenset(x for comp in net.components for e in comp.edges for x in e.negative
+                            if x in bit_text and owner[x] != comp.name)
+    bits = {}
     for bit in sorted(bit_text):
-        props[bit] = b.names(bit, "prop")
-        b.net.variables.append(BoolVar(props[bit], False, f"obligation bit: {bit_text[bit]} is raised at this position"))
-    moved = b.names("moved", "var")
-    n = len(net.components)
-    b.net.variables.append(IntVar(moved, 0, n, 0, "components that took the current position"))
-    read = b.names("read", "event")
+        bits[bit] = b.names(bit, "prop")
+        b.net.variables.append(IntVar(bits[bit], 0, FORBIDDEN if bit in forbiddable else 1, 0,
+                                      f"obligation bit of {bit_text[bit]}: 1 raised at this position by a component "
+                                      f"before its owner {owner[bit]}, which reads and clears it"))
+    shared = _Shared(props, bits, owner, forbiddable)
     env, loc = b.process("Env")
-    env.comment = "letter process: sets the letter and the obligation bits, then hands them to every component on read"
+    env.comment = ("scheduler and letter process: hands each position to the components one by one, in the "
+                   "network's order; propositions and obligation bits are fixed on demand by the components' edges")
     t = b.clock(env, "t")
-    order = sorted(net.ap) + sorted(bit_text)
-    chain = [loc(f"set{k}") for k in range(len(order) + 1)]
-    counted, wait = loc("counted"), loc("wait")
+    reads = [b.names(f"read_{comp.name}", "event") for comp in net.components]
+    turns = [loc(f"turn_{comp.name}") for comp in net.components]
+    done, wait = loc("done"), loc("wait")
+    chain = turns + [done]
     env.initial = chain[0]
-    for k, c in enumerate(chain):
-        env.add(Location(c, committed=True, grid=(0, k),
-                         comment=f"choosing {order[k]}" if k < len(order) else "letter and bits set: read now"))
-    env.add(Location(counted, committed=True, comment="every component took the position", grid=(1, len(order))))
-    env.add(Location(wait, comment="time passes between positions", grid=(2, len(order))))
-    for k, p in enumerate(order):
-        for v in (False, True):
-            env.edges.append(EdgeTA(chain[k], chain[k + 1], [], None, [SetBool(props[p], v)]))
-    env.edges.append(EdgeTA(chain[-1], counted, [], read, [Reset(t)]))
-    env.edges.append(EdgeTA(counted, wait, [IntAtom(moved, "==", n)], None, [SetInt(moved, 0)],
-                            "all components moved"))
+    for k, c in enumerate(turns):
+        env.add(Location(c, committed=True, grid=(0, k), comment=f"position: {net.components[k].name} moves now"))
+    env.add(Location(done, committed=True, grid=(0, len(turns)), comment="every component moved"))
+    env.add(Location(wait, grid=(1, len(turns)), comment="time passes between positions"))
+    for k, ev in enumerate(reads):
+        env.edges.append(EdgeTA(chain[k], chain[k + 1], [], ev))
+    settle = [Reset(t)] + [SetInt(v, UNREAD) for v in props.values()]
+    if divergence:  # the gadget, on the positions: `tick` when a model time unit passed since the last tick
+        z = b.clock(env, "z")
+        unit = b.scale.int(Fraction(1))
+        tick = loc("tick")
+        env.add(Location(tick, committed=True, labels=[NONZENO], grid=(1, len(turns) + 1),
+                         comment="a position one model time unit or more after the previous tick"))
+        env.edges.append(EdgeTA(done, tick, [ClockAtom(z, ">=", unit)], None, [Reset(z)]))
+        env.edges.append(EdgeTA(done, wait, [ClockAtom(z, "<", unit)], None, settle,
+                                "the next position starts with every proposition unread"))
+        env.edges.append(EdgeTA(tick, wait, [], None, list(settle)))
+    else:
+        env.edges.append(EdgeTA(done, wait, [], None, settle, "the next position starts with every proposition unread"))
     env.edges.append(EdgeTA(wait, chain[0], [ClockAtom(t, ">", 0)], None, [], "positions strictly later in time"))
     b.net.processes.append(env)
-    procs = []
     buchi = []
-    for comp in net.components:
-        prefix = f"accepting_{comp.name}"
-        proc, locs = b.tba(comp, props, read, prefix, name=comp.name)
-        for e in proc.edges:
-            e.updates.append(Increment(moved))
-        procs.append(proc.name)
+    for comp, ev in zip(net.components, reads):
+        proc, locs = _component(b, comp, ev, shared, t if share_step_clock else None)
+        b.net.syncs.append(Sync(ev, (env.name, proc.name)))
         if comp.acceptance:
             buchi.append((proc, comp, locs))
-    b.net.syncs.append(Sync(read, (env.name, *procs), all_of=True))
-    mark_positions(b.net, env, [chain[-1]], read)
+    declare_empty_sets(b.net, env)
+    mark_positions(b.net, env, [chain[0]], reads[0] if reads else None)
     if divergence:
-        b.divergence()
-    b.net.notes.append(f"Network of {n} components for {net.formula}: every component takes one edge per position "
-                       f"(the {read} synchronisation), reading the same propositions and obligation bits; the bits "
-                       "are chosen freely by Env. Runs of the network project to runs of the flat automaton and back.")
+        b.net.liveness_labels = tuple(b.net.liveness_labels) + (NONZENO,)
+    b.net.notes.append(
+        f"Network of {len(net.components)} components for {net.formula}: at each position {env.name} hands the "
+        "position to every component in turn (parents before children), each taking one edge; an edge demanding "
+        "a subformula raises its obligation bit, which the subformula's component reads and clears; propositions "
+        f"are fixed by the first edge reading them ({UNREAD}: not read yet). Runs of the network project to runs "
+        "of the flat automaton and back.")
     b.net.queries.extend(_queries(buchi, env.name, wait))
     return b.net
+
+
+def _component(b: _Builder, comp: TimedBuchiAutomaton, event: str, shared: _Shared,
+               step: str | None) -> tuple[Process, dict[str, str]]:
+    """One component as a process reading on `event`, with on-demand bits and propositions."""
+    proc, loc = b.process(comp.name)
+    proc.comment = f"component {comp.name}: {dict(comp.meta).get('component', 'one edge per position')}"
+    read = {c.clock for e in comp.edges for c in e.constraints}
+    shared_step = step_clocks(comp) if step is not None else frozenset()
+    clocks = {}
+    for x in comp.clocks:
+        if x in shared_step:
+            clocks[x] = step
+        elif x in read:
+            clocks[x] = _own_clock(b, proc, x)
+    own_clocks = [x for x in comp.clocks if x in read and x not in shared_step]
+    live = live_clocks(comp)
+    locs = {q: loc(q) for q in comp.locations}
+    labels = acceptance_labels(f"accepting_{proc.name}", len(comp.acceptance)) if comp.acceptance else []
+    for q in comp.locations:
+        lab = [labels[i] for i, acc in enumerate(comp.acceptance) if q in acc]
+        proc.add(Location(locs[q], labels=lab, comment=q if locs[q] != q else ""))
+    own = next((bit for bit, o in shared.owner.items() if o == comp.name), None)
+    props, bits = shared.props, shared.bits
+
+    def edge(source: str, e) -> EdgeTA:
+        guard, updates = [], []
+        for p in sorted(e.positive):
+            if p in props:
+                guard.append(IntAtom(props[p], "!=", 0))
+                updates.append(SetInt(props[p], 1))
+            elif p == own:
+                guard.append(IntAtom(bits[p], "==", 1))
+            else:
+                if p in shared.forbiddable:
+                    guard.append(IntAtom(bits[p], "!=", FORBIDDEN))
+                updates.append(SetInt(bits[p], 1))
+        for p in sorted(e.negative):
+            if p in props:
+                guard.append(IntAtom(props[p], "!=", 1))
+                updates.append(SetInt(props[p], 0))
+            elif p == own:
+                guard.append(IntAtom(bits[p], "!=", 1))
+            else:
+                guard.append(IntAtom(bits[p], "!=", 1))
+                updates.append(SetInt(bits[p], FORBIDDEN))
+        if own is not None:
+            updates.append(SetInt(bits[own], 0))
+        guard += [ClockAtom(clocks[c.clock], c.op, b.scale.int(c.bound)) for c in e.constraints]
+        alive = live.get(e.target, frozenset())
+        resets = [x for x in own_clocks if x in e.resets or x not in alive]
+        updates += [Reset(clocks[x]) for x in resets]
+        return EdgeTA(source, locs[e.target], guard, event, updates)
+
+    if len(comp.initial) == 1:
+        proc.initial = locs[next(iter(comp.initial))]
+    else:  # one initial location whose edges are those of every initial location (position 0)
+        proc.initial = loc("start")
+        proc.locations.insert(0, Location(proc.initial, comment="initial: any of " + ", ".join(sorted(comp.initial))))
+        for q in sorted(comp.initial):
+            proc.edges.extend(edge(proc.initial, e) for e in comp.out_edges(q))
+    proc.edges.extend(edge(locs[e.source], e) for e in comp.edges)
+    b.net.processes.append(proc)
+    b.net.liveness_labels = tuple(b.net.liveness_labels) + tuple(labels)
+    return proc, locs
+
+
+def _own_clock(b: _Builder, proc: Process, x: str) -> str:
+    ident = b.names(x, "clock")
+    proc.clocks.append(ident)
+    return ident
 
 
 def _queries(buchi, env: str, wait: str) -> list[Query]:
@@ -142,7 +292,7 @@ def export(net: Network, fmt: str, name: str | None = None) -> str:
     if fmt == "tchecker":
         return _tchecker.render(build_components(net, divergence=True, name=name))
     if fmt == "uppaal":
-        return _uppaal.render(build_components(net, divergence=False, name=name))
+        return _uppaal.render(build_components(net, divergence=False, name=name, share_step_clock=False))
     if fmt == "dot":
         return _dot_text(net)
     if fmt == "json":

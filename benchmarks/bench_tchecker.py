@@ -1,0 +1,159 @@
+"""TChecker on the network exports of `mitlkit compile φ --to tchecker`: before and after on-demand bits.
+
+    python3 benchmarks/bench_tchecker.py [--random N] [--timeout S] [--memory GB] [--before COMMIT]
+
+For each formula: the network's components and clocks, and the CPU seconds of the Büchi check
+that the export's header names (`tck-liveness ...`), run on two exports of the same network:
+
+- *before*: the encoding of `mitlkit/exporters/components.py` at `--before` (default 926a0b7, the
+  last commit with the letter process guessing every proposition and obligation bit at every
+  position, one clock per component clock, all components synchronised on one `read`), loaded from
+  the git history of this checkout;
+- *after*: today's encoding (`mitlkit.exporters.components`: components move one at a time in
+  the network's order, bits raised on demand, propositions fixed on demand, the X components'
+  clocks replaced by the step clock, inactive clocks reset).
+
+Formulas: the depth-4 formula of issue 16 (MightyPPL's compositional output: 7.85 s on this
+machine), the 6-conjunct response `G (p_i -> F[0,2] q_i)` (MightyPPL's network: 4.14 s) and
+`--random` seeded random depth-3 formulas with at least 3 components
+(`tests.support.generate.random_formula` over p, q, r, fractional bounds). Each check runs under a CPU limit (`--timeout`, a check past
+it is shown as `>S`, a lower bound) and an address-space limit (`--memory`; past it: `mem`).
+The verdicts of both encodings must agree where both finish (exit 1 otherwise). Without the
+TChecker binaries (`$MITLKIT_TCHECKER_BIN` or `../shared/bin`) only the sizes are printed. Run
+from the repository root (it imports `tests.support`).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import random
+import re
+import resource
+import subprocess
+import sys
+import tempfile
+import types
+from pathlib import Path
+
+from mitlkit.automata.network import compile_network
+from mitlkit.exporters import components as after
+from mitlkit.logic.parser import parse
+
+ROOT = Path(__file__).resolve().parents[1]
+DEPTH4 = "((((F[2,inf) q) U[8,inf) (F[3,6] q))) U[0,7] (G(6,8] (G(5,7) p)))"
+RESPONSE6 = " && ".join(f"G (p{i} -> F[0,2] q{i})" for i in range(1, 7))
+HEADER = re.compile(r"^# Büchi check: (tck-liveness .*) FILE$", re.M)
+
+
+def tchecker_bin() -> Path | None:
+    env = os.environ.get("MITLKIT_TCHECKER_BIN")
+    candidates = [Path(env)] if env else [d / "shared" / "bin" for d in ROOT.parents]
+    return next((d for d in candidates if (d / "tck-liveness").is_file()), None)
+
+
+def load_before(commit: str) -> types.ModuleType | None:
+    """The network exporter as it was at `commit` (None when git or the commit is unavailable)."""
+    try:
+        src = subprocess.run(["git", "-C", str(ROOT), "show", f"{commit}:mitlkit/exporters/components.py"],
+                             capture_output=True, text=True, check=True).stdout
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    mod = types.ModuleType("mitlkit.exporters._components_before")
+    mod.__package__ = "mitlkit.exporters"
+    exec(compile(src, f"{commit}:components.py", "exec"), mod.__dict__)  # noqa: S102 - our own history
+    return mod
+
+
+def run_check(binary: Path, text: str, timeout: float, memory_gb: float) -> tuple[str, float, str]:
+    """(verdict 'true'/'false'/'>S'/'mem', CPU seconds of TChecker, visited states)."""
+    cmd = HEADER.search(text).group(1).split()
+    with tempfile.NamedTemporaryFile("w", suffix=".tck", delete=False, encoding="utf-8") as f:
+        f.write(text)
+    limit = int(memory_gb * 2 ** 30)
+
+    def limits() -> None:
+        resource.setrlimit(resource.RLIMIT_CPU, (int(timeout) + 1, int(timeout) + 2))
+        resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    try:
+        out = subprocess.run([str(binary / cmd[0]), *cmd[1:], f.name], capture_output=True, text=True,
+                             preexec_fn=limits, timeout=3 * timeout + 10)
+        stdout, rc = out.stdout, out.returncode
+    except subprocess.TimeoutExpired:
+        stdout, rc = "", -1
+    finally:
+        os.unlink(f.name)
+    used = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (used.ru_utime - before.ru_utime) + (used.ru_stime - before.ru_stime)
+    m = re.search(r"^CYCLE (true|false)$", stdout, re.M)
+    states = re.search(r"^VISITED_STATES (\d+)$", stdout, re.M)
+    if m:
+        return m.group(1), cpu, states.group(1) if states else "?"
+    return (f">{timeout:g}" if cpu >= timeout or rc == -1 else "mem"), cpu, "-"
+
+
+def formulas(n_random: int) -> list[tuple[str, str]]:
+    from tests.support.generate import random_formula
+
+    rng = random.Random(20261216)
+    rows = [("issue 16 depth 4", DEPTH4), ("response k=6", RESPONSE6)]
+    while len(rows) < n_random + 2:
+        f = random_formula(rng, ("p", "q", "r"), 3)
+        if len(compile_network(f).components) >= 3:  # skip the near-propositional ones
+            rows.append((f"random d3 #{len(rows) - 2}", str(f)))
+    return rows
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--random", type=int, default=8, help="random depth-3 formulas")
+    ap.add_argument("--timeout", type=float, default=60.0, help="CPU seconds per TChecker check")
+    ap.add_argument("--memory", type=float, default=4.0, help="address-space limit of TChecker, GB")
+    ap.add_argument("--before", default="926a0b7", help="commit of the 'before' exporter")
+    args = ap.parse_args(argv)
+    binary = tchecker_bin()
+    old = load_before(args.before)
+    load = os.getloadavg()[0]
+    print(f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+          f"load average {load:.2f} at start; TChecker: {binary or 'not found (sizes only)'}; "
+          f"before: {args.before if old else 'unavailable'}")
+    print(f"CPU seconds of the header's tck-liveness check; limits {args.timeout:g} s, {args.memory:g} GB\n")
+    head = f"{'case':<17} {'comp':>4} {'clk b':>5} {'clk a':>5} {'before s':>9} {'after s':>9} {'ratio':>7} " \
+           f"{'states b':>9} {'states a':>9} {'verdict':>7}  formula"
+    print(head)
+    print("-" * len(head))
+    bad = []
+    for case, text in formulas(args.random):
+        net = compile_network(parse(text))
+        new_text = after.export(net, "tchecker")
+        old_text = old.export(net, "tchecker") if old else None
+        clk_a = sum(line.startswith("clock:") for line in new_text.splitlines())
+        clk_b = sum(line.startswith("clock:") for line in old_text.splitlines()) if old_text else 0
+        shown = text if len(text) <= 70 else text[:67] + "..."
+        if binary is None:
+            print(f"{case:<17} {len(net.components):>4} {clk_b:>5} {clk_a:>5} {'-':>9} {'-':>9} {'-':>7} "
+                  f"{'-':>9} {'-':>9} {'-':>7}  {shown}")
+            continue
+        va, ta, sa = run_check(binary, new_text, args.timeout, args.memory)
+        if old_text is not None:
+            vb, tb, sb = run_check(binary, old_text, args.timeout, args.memory)
+        else:
+            vb, tb, sb = "-", float("nan"), "-"
+        tb_s = f"{tb:.2f}" if vb in ("true", "false") else vb
+        ta_s = f"{ta:.2f}" if va in ("true", "false") else va
+        ratio = f"{tb / max(ta, 1e-3):.0f}x" if vb in ("true", "false") and va in ("true", "false") else (
+            f">{tb / max(ta, 1e-3):.0f}x" if va in ("true", "false") and vb.startswith(">") else "-")
+        if vb in ("true", "false") and va in ("true", "false") and va != vb:
+            bad.append(case)
+        print(f"{case:<17} {len(net.components):>4} {clk_b:>5} {clk_a:>5} {tb_s:>9} {ta_s:>9} {ratio:>7} "
+              f"{sb:>9} {sa:>9} {va:>7}  {shown}")
+    print(f"\nload average {os.getloadavg()[0]:.2f} at the end")
+    if bad:
+        print("verdicts differ: " + ", ".join(bad))
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
