@@ -206,7 +206,7 @@ def _tck_expr(expr: str, clocks: set, ints: set, where: str) -> list[tuple[str, 
 def parse_tchecker(text: str) -> types.SimpleNamespace:
     """Parse a TChecker file by the documented grammar; returns processes, syncs, labels."""
     system = None
-    events, clocks, ints, procs = set(), set(), {}, {}
+    events, clocks, ints, inits, procs = set(), set(), {}, {}, {}
     syncs, comments = [], []
     for n, raw in enumerate(text.splitlines(), 1):
         line, _, comment = raw.partition("#")
@@ -238,6 +238,7 @@ def parse_tchecker(text: str) -> types.SimpleNamespace:
             size, lo, hi, init, name = args
             assert size == "1" and int(lo) <= int(init) <= int(hi) and name not in ints and name not in clocks, f"{where}: int {args}"
             ints[name] = (int(lo), int(hi))
+            inits[name] = int(init)
         elif kind == "process":
             assert args[0] not in procs, f"{where}: process {args[0]} twice"
             procs[args[0]] = types.SimpleNamespace(locations={}, edges=[], initial=[])
@@ -288,7 +289,7 @@ def parse_tchecker(text: str) -> types.SimpleNamespace:
     assert system is not None, "no system declaration"
     for name, p in procs.items():
         assert p.initial, f"process {name} has no initial location"
-    return types.SimpleNamespace(system=system, events=events, clocks=clocks, ints=ints, processes=procs,
+    return types.SimpleNamespace(system=system, events=events, clocks=clocks, ints=ints, inits=inits, processes=procs,
                                  syncs=syncs, comments=comments)
 
 
@@ -324,7 +325,7 @@ class Interpreter:
 
     def initial(self):
         locs = tuple(self.doc.processes[p].initial[0] for p in self.procs)
-        return locs, tuple(0 for _ in self.ints), tuple(0 for _ in self.clocks)
+        return locs, tuple(self.doc.inits[i] for i in self.ints), tuple(0 for _ in self.clocks)
 
     def _val(self, config):
         _, ints, clocks = config

@@ -62,22 +62,25 @@ FORBIDDEN = 2  # a bit some earlier edge demanded to be not raised
 
 def step_clocks(tba: TimedBuchiAutomaton) -> frozenset[str]:
     """Clocks of `tba` that are only read one position after a reset: every edge into the source
-    of an edge guarding the clock resets it. Such a clock, read at position j, holds
-    τ(j) − τ(j−1) (and 0 at position 0, where every clock is 0): the time since the previous
-    position, the same for every component. Clocks no guard reads are not included.
+    of an edge guarding the clock resets it, or leaves an initial location without incoming
+    edges (taken at position 0, time 0, where every clock is 0 anyway). Such a clock, read at
+    position j, holds τ(j) − τ(j−1) (and 0 at position 0): the time since the previous position,
+    the same for every component. Clocks no guard reads are not included.
 
     Examples:
         >>> from mitlkit.automata.network import compile_network
-        >>> [sorted(step_clocks(c)) for c in compile_network("G (p -> X[0,1] q)").components]
-        [[], ['X1_c']]
+        >>> [sorted(step_clocks(c)) for c in compile_network("G (p -> X[0,1] q) && X[1,2] p").components]
+        [[], ['X1_c'], ['X2_c']]
     """
+    entered = {e.target for e in tba.edges}
+    at_zero = {q for q in tba.initial if q not in entered}  # left only at position 0
     guarded: dict[str, set[str]] = {}
     for e in tba.edges:
         for c in e.constraints:
             guarded.setdefault(c.clock, set()).add(e.source)
     out = set()
     for x, sources in guarded.items():
-        if all(x in e.resets for e in tba.edges if e.target in sources):
+        if all(x in e.resets or e.source in at_zero for e in tba.edges if e.target in sources):
             out.add(x)
     return frozenset(out)
 

@@ -17,7 +17,9 @@ from mitlkit.exporters.components import export
 from mitlkit.logic.parser import parse
 from mitlkit.logic.semantics import evaluate
 from tests.support.generate import random_lasso_word
-from tests.exporters.test_tchecker import BIN, SAT, UNSAT, TChecker
+from tests.exporters.test_tchecker import (
+    BIN, POSITION_TRAPS, SAT, UNSAT, ZENO_TRAPS, ZERO_DELAY_TRAPS, TChecker, _generated,
+)
 
 DEPTH4 = "((((F[2,inf) q) U[8,inf) (F[3,6] q))) U[0,7] (G(6,8] (G(5,7) p)))"
 
@@ -117,7 +119,7 @@ def tck(tmp_path_factory):
     return TChecker(tmp_path_factory.mktemp("tchecker_network"))
 
 
-@pytest.mark.parametrize("text,expected", [(t, True) for t in SAT[:18]] + [(t, False) for t in UNSAT[:18]])
+@pytest.mark.parametrize("text,expected", [(t, True) for t in SAT] + [(t, False) for t in UNSAT])
 def test_tchecker_verdicts_on_network_and_flat_exports(tck, text, expected):
     f = parse(text)
     network_text = export(compile_network(f), "tchecker")
@@ -126,3 +128,100 @@ def test_tchecker_verdicts_on_network_and_flat_exports(tck, text, expected):
     from mitlkit.exporters import export_text
 
     assert tck.cycle(export_text(compile_tba(f), "tchecker")) == expected
+
+
+def test_every_trap_needs_its_mechanism_in_the_network_export(tck):
+    """Without the label or guard that excludes them, the traps' non-words are found: the Zeno
+    traps without `nonzeno`; issue 13's traps (no more positions while time passes in `wait`)
+    when `position` and `nonzeno` give way to a label on `wait` (the divergence tick sits on
+    positions here, so `nonzeno` alone already demands infinitely many: removing `position` alone
+    is not enough); the zero-delay traps without the guard `Env_t>0` that puts each position
+    strictly after the previous one."""
+    for text in ZENO_TRAPS:
+        export_ = export(compile_network(parse(text)), "tchecker")
+        assert not tck.cycle(export_) and tck.cycle(export_, [x for x in tck.labels(export_) if x != "nonzeno"]), text
+    for text in POSITION_TRAPS:
+        export_ = export(compile_network(parse(text)), "tchecker")
+        labels = tck.labels(export_)
+        assert not tck.cycle(export_) and not tck.cycle(export_, [x for x in labels if x != "position"]), text
+        idle = export_.replace("location:Env:wait{}", "location:Env:wait{labels: idle}")
+        assert idle != export_ and tck.cycle(idle, [x for x in labels if x not in ("position", "nonzeno")] + ["idle"])
+    for text in ZERO_DELAY_TRAPS:
+        export_ = export(compile_network(parse(text)), "tchecker")
+        loose = export_.replace("{provided: Env_t>0}", "{}")
+        assert loose != export_ and not tck.cycle(export_) and tck.cycle(loose), text
+
+
+@pytest.mark.parametrize("want_sat", [False, True], ids=["unsat_phi_and_not_rewrite", "sat_with_lasso_word"])
+def test_generated_formulas_in_the_network_export(want_sat, tck):
+    """Generated φ && !ψ (ψ an equivalent rewrite of φ: unsatisfiable) and φ with a lasso word the
+    reference semantics accepts (satisfiable): every one decided, none skipped for its size."""
+    for _, f in _generated(1616 + want_sat, 16, want_sat):
+        assert tck.cycle(export(compile_network(f), "tchecker")) == want_sat, str(f)
+
+
+def test_the_issue_formula_and_the_response_conjunction_in_tchecker(tck):
+    """The two formulas of issue 16 whose TChecker checks took minutes (the letter process guessed
+    every obligation bit): both satisfiable, as the lasso words below show."""
+    assert tck.cycle(export(compile_network(DEPTH4), "tchecker"))
+    assert tck.cycle(export(compile_network(responses(6)), "tchecker"))
+    assert not tck.cycle(export(compile_network(responses(3) + " && F (p1 && G[0,3] !q1)"), "tchecker"))
+
+
+# -- the encoding: bits and propositions on demand, turns, shared and inactive clocks --------------
+
+def test_bits_are_raised_by_their_demanders_and_read_and_cleared_by_their_owner(checks):
+    """G (p -> F[1,2] q) = G (!p || F[1,2] q): the G component R1 either reads !p (fixing p to 0) or
+    raises o_U1 (leaving p unread); U1, after it in Env's turns, reads the bit and clears it on
+    every edge; nobody guesses it."""
+    net = compile_network("G (p -> F[1,2] q)")
+    doc = checks.parse_tchecker(export(net, "tchecker"))
+    assert doc.ints["o_U1"] == (0, 1) and doc.ints["p"] == (0, 2)
+    env = doc.processes["Env"]
+    assert not [s for e in env.edges for s in e.do if s.startswith("o_")]
+    assert [e.target for e in env.edges if e.source.startswith("turn_")] == ["turn_U1", "done"]
+    r1, u1 = doc.processes["R1"].edges, doc.processes["U1"].edges
+    raising = [e for e in r1 if "o_U1=1" in e.do]
+    assert len(raising) == 1 and raising[0].guard == [] and raising[0].do == ["o_U1=1"]
+    assert [(e.guard, e.do) for e in r1 if e not in raising] == [([("p", "!=", 1)], ["p=0"])]
+    assert all("o_U1=0" in e.do for e in u1) and any(("o_U1", "==", 1) in e.guard for e in u1)
+    assert all(e.event == "read_U1" for e in u1) and all(e.event == "read_R1" for e in r1)
+
+
+def test_step_clocks_and_inactive_clocks():
+    """X components read Env's step clock (none of their own); a clock is reset on every edge into a
+    location where it is inactive; UPPAAL keeps the X clocks (template-local clocks)."""
+    from mitlkit.exporters.components import build_components, step_clocks
+
+    net = compile_network("G (p -> X[1,2] q) && F[0,3] r")
+    x = next(c for c in net.components if c.name == "X1")
+    assert step_clocks(x) == frozenset(x.clocks) != frozenset()
+    ta = build_components(net)
+    assert [p.clocks for p in ta.processes if p.name == "X1"] == [[]]
+    guards = [a for p in ta.processes if p.name == "X1" for e in p.edges for a in e.guard]
+    assert {getattr(a, "clock", None) for a in guards} >= {"Env_t"}
+    assert [p.clocks for p in build_components(net, share_step_clock=False).processes if p.name == "X1"] == [["X1_c"]]
+    u = next(p for p in ta.processes if p.name == "U1")  # F[0,3] r: its clock is inactive once r was seen
+    (c,) = u.clocks
+    from mitlkit.automata.acceptance import live_clocks
+
+    comp = next(k for k in net.components if k.name == "U1")
+    dead = {q for q, live in live_clocks(comp).items() if not live}
+    assert dead and all(any(getattr(a, "clock", None) == c for a in e.updates) for e in u.edges if e.target in dead)
+
+
+@pytest.mark.parametrize("text,expected", [("G (p -> X[1,2] q) && F[0,1] p", True), ("F[1,2] p && G[0,3] !p", False),
+                                           ("G (p -> F[1,2] q) && p && G[0,3] !q", False), ("p U[1,2] q", True),
+                                           ("X[0,1) q && G(0,1) !q", False), ("G F[0,1] p && G F[0,1] !p", True),
+                                           ("p && (p -> F[1,2] q) && G[3,inf) !q", True)])  # a bit left raised: no model
+def test_interpreters_of_the_network_exports(checks, text, expected):
+    """conftest's interpreters (discrete time, steps of 1/2; no external tool) on both network
+    exports: the TChecker file's Büchi list and the UPPAAL document's labels give the formula's
+    satisfiability (every case has a model at half-integer times; the UPPAAL export has no
+    divergence gadget, which discrete time does not need: each position is a step later)."""
+    net = compile_network(text)
+    tck_text = export(net, "tchecker")
+    labels = TChecker.labels(tck_text)
+    assert checks.Interpreter(checks.parse_tchecker(tck_text), 2).buchi(labels) == expected
+    uppaal = checks.UppaalInterpreter(checks.check_uppaal(export(net, "uppaal")), 2)
+    assert uppaal.buchi([x for x in labels if x != "nonzeno"]) == expected
