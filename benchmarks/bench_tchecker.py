@@ -14,7 +14,9 @@ that the export's header names (`tck-liveness ...`), run on two exports of the s
   clocks replaced by the step clock, inactive clocks reset).
 
 Formulas: the depth-4 formula of issue 16 (MightyPPL's compositional output: 7.85 s on this
-machine), the 6-conjunct response `G (p_i -> F[0,2] q_i)` (MightyPPL's network: 4.14 s) and
+machine), the 6-conjunct response `G (p_i -> F[0,2] q_i)` (MightyPPL's network: 4.14 s), the
+unsatisfiable `G (p_i -> F[0,2] q_i)` (k = 2, 3) `&& F (p1 && G[0,3] !q1)` (the whole zone graph
+is explored) and
 `--random` seeded random depth-3 formulas with at least 3 components
 (`tests.support.generate.random_formula` over p, q, r, fractional bounds). Each check runs under a CPU limit (`--timeout`, a check past
 it is shown as `>S`, a lower bound) and an address-space limit (`--memory`; past it: `mem`).
@@ -99,10 +101,14 @@ def formulas(n_random: int) -> list[tuple[str, str]]:
 
     rng = random.Random(20261216)
     rows = [("issue 16 depth 4", DEPTH4), ("response k=6", RESPONSE6)]
-    while len(rows) < n_random + 2:
+    for k in (2, 3):  # unsatisfiable: the whole zone graph is explored
+        rows.append((f"resp k={k} violated", " && ".join(f"G (p{i} -> F[0,2] q{i})" for i in range(1, k + 1))
+                     + " && F (p1 && G[0,3] !q1)"))
+    fixed = len(rows)
+    while len(rows) < n_random + fixed:
         f = random_formula(rng, ("p", "q", "r"), 3)
         if len(compile_network(f).components) >= 3:  # skip the near-propositional ones
-            rows.append((f"random d3 #{len(rows) - 2}", str(f)))
+            rows.append((f"random d3 #{len(rows) - fixed}", str(f)))
     return rows
 
 
@@ -120,7 +126,7 @@ def main(argv: list[str] | None = None) -> int:
           f"load average {load:.2f} at start; TChecker: {binary or 'not found (sizes only)'}; "
           f"before: {args.before if old else 'unavailable'}")
     print(f"CPU seconds of the header's tck-liveness check; limits {args.timeout:g} s, {args.memory:g} GB\n")
-    head = f"{'case':<17} {'comp':>4} {'clk b':>5} {'clk a':>5} {'before s':>9} {'after s':>9} {'ratio':>7} " \
+    head = f"{'case':<19} {'comp':>4} {'clk b':>5} {'clk a':>5} {'before s':>9} {'after s':>9} {'ratio':>7} " \
            f"{'states b':>9} {'states a':>9} {'verdict':>7}  formula"
     print(head)
     print("-" * len(head))
@@ -133,7 +139,7 @@ def main(argv: list[str] | None = None) -> int:
         clk_b = sum(line.startswith("clock:") for line in old_text.splitlines()) if old_text else 0
         shown = text if len(text) <= 70 else text[:67] + "..."
         if binary is None:
-            print(f"{case:<17} {len(net.components):>4} {clk_b:>5} {clk_a:>5} {'-':>9} {'-':>9} {'-':>7} "
+            print(f"{case:<19} {len(net.components):>4} {clk_b:>5} {clk_a:>5} {'-':>9} {'-':>9} {'-':>7} "
                   f"{'-':>9} {'-':>9} {'-':>7}  {shown}")
             continue
         va, ta, sa = run_check(binary, new_text, args.timeout, args.memory)
@@ -147,8 +153,8 @@ def main(argv: list[str] | None = None) -> int:
             f">{tb / max(ta, 1e-3):.0f}x" if va in ("true", "false") and vb.startswith(">") else "-")
         if vb in ("true", "false") and va in ("true", "false") and va != vb:
             bad.append(case)
-        print(f"{case:<17} {len(net.components):>4} {clk_b:>5} {clk_a:>5} {tb_s:>9} {ta_s:>9} {ratio:>7} "
-              f"{sb:>9} {sa:>9} {va:>7}  {shown}")
+        print(f"{case:<19} {len(net.components):>4} {clk_b:>5} {clk_a:>5} {tb_s:>9} {ta_s:>9} {ratio:>7} "
+              f"{sb:>9} {sa:>9} {va:>7}  {shown}", flush=True)
     print(f"\nload average {os.getloadavg()[0]:.2f} at the end")
     if bad:
         print("verdicts differ: " + ", ".join(bad))
