@@ -225,3 +225,26 @@ def test_interpreters_of_the_network_exports(checks, text, expected):
     assert checks.Interpreter(checks.parse_tchecker(tck_text), 2).buchi(labels) == expected
     uppaal = checks.UppaalInterpreter(checks.check_uppaal(export(net, "uppaal")), 2)
     assert uppaal.buchi([x for x in labels if x != "nonzeno"]) == expected
+
+
+@pytest.mark.parametrize("forbid", [False, True])
+def test_a_foreign_bit_demanded_unraised_is_forbidden_for_later_components(checks, forbid):
+    """A hand-built network (the compiler only demands foreign bits raised): A either raises o or
+    demands it not raised, then C raises it, and B, o's owner, can only move once o is raised. The
+    export's verdict is `Network.accepts`'s (network_acceptance: a bit fixed unraised stays
+    unraised, so C cannot move after A forbade o)."""
+    from mitlkit.automata.tba import Edge, TimedBuchiAutomaton
+    from mitlkit.logic.words import LassoWord
+
+    ap = frozenset({"p", "o"})
+    lit = {"negative": {"o"}} if forbid else {"positive": {"o"}}
+    a = TimedBuchiAutomaton(("a",), {"a"}, (), (Edge("a", "a", **lit),), ap, (), name="A")
+    c = TimedBuchiAutomaton(("c",), {"c"}, (), (Edge("c", "c", {"o"}),), ap, (), name="C")
+    b = TimedBuchiAutomaton(("b0", "b1"), {"b0"}, (), (Edge("b0", "b1", {"o"}), Edge("b1", "b1")), ap, (), name="B")
+    net = Network(parse("p"), parse("p"), (a, c, b), (("o", "p"),), (("o", "B"),), frozenset({"p"}))
+    expected = net.accepts(LassoWord.periodic([], [(0, [])], 1))
+    assert expected == (not forbid)
+    text = export(net, "tchecker")
+    doc = checks.parse_tchecker(text)
+    assert doc.ints["o"] == ((0, 2) if forbid else (0, 1))
+    assert checks.Interpreter(doc, 2).buchi(TChecker.labels(text)) == expected
