@@ -14,7 +14,8 @@ that the export's header names (`tck-liveness ...`), run on two exports of the s
   clocks replaced by the step clock, inactive clocks reset).
 
 Formulas: the depth-4 formula of issue 16 (MightyPPL's compositional output: 7.85 s on this
-machine), the 6-conjunct response `G (p_i -> F[0,2] q_i)` (MightyPPL's network: 4.14 s), the
+machine) alone and with `&& G !q` (satisfiable: p at every position, q never, but the search
+meets many runs raising obligations on q first), the 6-conjunct response `G (p_i -> F[0,2] q_i)` (MightyPPL's network: 4.14 s), the
 unsatisfiable `G (p_i -> F[0,2] q_i)` (k = 2, 3) `&& F (p1 && G[0,3] !q1)` (the whole zone graph
 is explored) and
 `--random` seeded random depth-3 formulas with at least 3 components
@@ -100,7 +101,7 @@ def formulas(n_random: int) -> list[tuple[str, str]]:
     from tests.support.generate import random_formula
 
     rng = random.Random(20261216)
-    rows = [("issue 16 depth 4", DEPTH4), ("response k=6", RESPONSE6)]
+    rows = [("issue 16 depth 4", DEPTH4), ("issue 16 && G !q", f"({DEPTH4}) && G !q"), ("response k=6", RESPONSE6)]
     for k in (2, 3):  # unsatisfiable: the whole zone graph is explored
         rows.append((f"resp k={k} violated", " && ".join(f"G (p{i} -> F[0,2] q{i})" for i in range(1, k + 1))
                      + " && F (p1 && G[0,3] !q1)"))

@@ -43,6 +43,7 @@ from fractions import Fraction
 from mitlkit.automata.acceptance import live_clocks
 from mitlkit.automata.network import Network
 from mitlkit.automata.tba import TimedBuchiAutomaton
+from mitlkit.logic.numbers import fraction_text as frac_text
 
 from . import dot as dotfmt
 from . import tchecker as _tchecker
@@ -52,7 +53,7 @@ from .liveness import NONZENO, declare_empty_sets, mark_positions
 from .networks import NO_BUCHI, _Builder, _loc_query, acceptance_labels
 from .ta import ClockAtom, EdgeTA, IntAtom, IntVar, Location, Process, Query, Reset, SetInt, Sync, TANetwork
 
-__all__ = ["FORMATS", "build_components", "dump", "export", "step_clocks"]
+__all__ = ["FORMATS", "build_components", "dump", "export", "step_clocks", "tick_period"]
 
 FORMATS = ("tchecker", "uppaal", "dot", "json")
 
@@ -83,6 +84,17 @@ def step_clocks(tba: TimedBuchiAutomaton) -> frozenset[str]:
         if all(x in e.resets or e.source in at_zero for e in tba.edges if e.target in sources):
             out.add(x)
     return frozenset(out)
+
+
+def tick_period(net: Network) -> Fraction:
+    """The period of the divergence tick: twice the network's largest constant (1 without constants).
+
+    Any positive period is exact (infinitely many ticks at least a period apart iff time
+    diverges, given infinitely many positions). A period beyond every constant is measured to keep
+    TChecker's zone graph far smaller than one model time unit (benchmarks/bench_tchecker.py: the
+    tick clock's relations to the components' clocks are then mostly forgotten by extrapolation)."""
+    top = max((c.bound for comp in net.components for e in comp.edges for c in e.constraints), default=Fraction(0))
+    return 2 * top if top > 0 else Fraction(1)
 
 
 @dataclass(frozen=True)
@@ -136,12 +148,15 @@ def build_components(net: Network, divergence: bool = True, name: str | None = N
     for k, ev in enumerate(reads):
         env.edges.append(EdgeTA(chain[k], chain[k + 1], [], ev))
     settle = [Reset(t)] + [SetInt(v, UNREAD) for v in props.values()]
-    if divergence:  # the gadget, on the positions: `tick` when a model time unit passed since the last tick
+    if divergence:  # the gadget, on the positions: `tick` once a period has passed since the last tick
         z = b.clock(env, "z")
-        unit = b.scale.int(Fraction(1))
+        period = tick_period(net)
+        unit = b.scale.int(period)
         tick = loc("tick")
         env.add(Location(tick, committed=True, labels=[NONZENO], grid=(1, len(turns) + 1),
-                         comment="a position one model time unit or more after the previous tick"))
+                         comment=f"a position {frac_text(period)} model time units or more after the previous tick"))
+        b.net.label_meanings[NONZENO] = (f"a position {frac_text(period)} model time units or more after the "
+                                         "previous visit (infinitely often: infinitely many positions, diverging time)")
         env.edges.append(EdgeTA(done, tick, [ClockAtom(z, ">=", unit)], None, [Reset(z)]))
         env.edges.append(EdgeTA(done, wait, [ClockAtom(z, "<", unit)], None, settle,
                                 "the next position starts with every proposition unread"))

@@ -117,7 +117,7 @@ def describe(net: TANetwork) -> list[str]:
     """Header lines saying what the check answers and what each label in its list means."""
     labels = list(net.liveness_labels)
     meaning = {POSITION: "the letter process hands over a position (infinitely often: infinitely many positions)",
-               NONZENO: "one more model time unit has passed (infinitely often: time diverges)"}
+               NONZENO: "one more model time unit has passed (infinitely often: time diverges)", **net.label_meanings}
     out = [f"Büchi check: {check_command(net)}",
            "  CYCLE true iff some run visits every one of these labels infinitely often, i.e. iff some infinite "
            "run with infinitely many positions and diverging time is accepted; CYCLE false iff none is"]

@@ -146,6 +146,7 @@ class TANetwork:
     notes: list[str] = field(default_factory=list)
     liveness_labels: tuple[str, ...] = ()
     tau: str = "tau"
+    label_meanings: dict[str, str] = field(default_factory=dict)  # header text of a label, beyond liveness.py's
 
     def events(self) -> list[str]:
         seen: list[str] = []
