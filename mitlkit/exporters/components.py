@@ -25,9 +25,12 @@ the network's semantics (`Network`'s docstring). Nothing is guessed up front:
   guard reads is dropped. A clock is reset on every edge into a location where it is inactive
   (never read again before a reset), so states differing only in inactive clocks coincide.
 
-Büchi checks get the position marker on `Env`'s first turn and the time-divergence gadget of
-`liveness.py`; the acceptance labels are those of the Büchi components only (a safety
-component accepts every infinite run). The header names the exact check. UPPAAL exports use the
+Büchi checks get the position marker of `liveness.py` on `Env`'s first turn and a time-divergence
+tick on the positions: after the last component moved, `Env` passes a committed location labelled
+`nonzeno` when its clock `Env_z` has reached a period (`tick_period`) since the last tick, and
+resets it; a run visits it infinitely often iff it has infinitely many positions and diverging
+time. The acceptance labels are those of the Büchi components only (a safety component accepts
+every infinite run). The header names the exact check. UPPAAL exports use the
 same encoding with binary channels (their clocks are template-local, so X components keep their
 own clock there).
 
@@ -92,7 +95,13 @@ def tick_period(net: Network) -> Fraction:
     Any positive period is exact (infinitely many ticks at least a period apart iff time
     diverges, given infinitely many positions). A period beyond every constant is measured to keep
     TChecker's zone graph far smaller than one model time unit (benchmarks/bench_tchecker.py: the
-    tick clock's relations to the components' clocks are then mostly forgotten by extrapolation)."""
+    tick clock's relations to the components' clocks are then mostly forgotten by extrapolation).
+
+    Examples:
+        >>> from mitlkit.automata.network import compile_network
+        >>> tick_period(compile_network("G (p -> F[1/2,3] q)")), tick_period(compile_network("G p"))
+        (Fraction(6, 1), Fraction(1, 1))
+    """
     top = max((c.bound for comp in net.components for e in comp.edges for c in e.constraints), default=Fraction(0))
     return 2 * top if top > 0 else Fraction(1)
 
