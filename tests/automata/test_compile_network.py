@@ -248,3 +248,16 @@ def test_a_foreign_bit_demanded_unraised_is_forbidden_for_later_components(check
     doc = checks.parse_tchecker(text)
     assert doc.ints["o"] == ((0, 2) if forbid else (0, 1))
     assert checks.Interpreter(doc, 2).buchi(TChecker.labels(text)) == expected
+
+
+def test_the_divergence_tick_and_its_period_in_the_header(checks):
+    """The tick fires at a position once twice the largest constant (3, scaled by 2) has passed
+    since the last tick, and the header says so; UPPAAL exports have no tick."""
+    net = compile_network("G (p -> F[1/2,3] q)")
+    text = export(net, "tchecker")
+    assert "#   nonzeno: a position 6 model time units or more after the previous visit" in text
+    env = checks.parse_tchecker(text).processes["Env"]
+    ticks = [e for e in env.edges if e.target == "tick"]
+    assert [(e.source, e.guard, e.do) for e in ticks] == [("done", [("Env_z", ">=", 12)], ["Env_z=0"])]
+    assert env.locations["tick"].labels == ["nonzeno"] and env.locations["tick"].committed
+    assert "Env_z" not in export(net, "uppaal")
