@@ -11,7 +11,8 @@ that the export's header names (`tck-liveness ...`), run on two exports of the s
   the git history of this checkout;
 - *after*: today's encoding (`mitlkit.exporters.components`: components move one at a time in
   the network's order, bits raised on demand, propositions fixed on demand, the X components'
-  clocks replaced by the step clock, inactive clocks reset).
+  clocks replaced by the step clock, inactive clocks reset, the divergence tick on the positions
+  with a period of twice the largest constant).
 
 Formulas: the depth-4 formula of issue 16 (MightyPPL's compositional output: 7.85 s on this
 machine) alone and with `&& G !q` (satisfiable: p at every position, q never, but the search
