@@ -45,7 +45,7 @@ from __future__ import annotations
 import itertools
 import time
 from fractions import Fraction
-from typing import Callable, Iterable, Sequence
+from typing import Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 
@@ -102,7 +102,7 @@ class Abstraction:
         self._succ: dict[tuple, tuple[int, ...]] = {}
         self._adjacency = -self.graph.laplacian.copy()
         np.fill_diagonal(self._adjacency, 0.0)
-        self._observed: dict[int, dict[tuple, tuple[int, ...]]] | None = None
+        self._observed: Mapping[int, dict[tuple, tuple[int, ...]]] | None = None   # per agent (reach.py)
         self._observed_horizon: int | None = None
         self._cover: SuccessorCover | None = None
         self._fixpoint: tuple[frozenset[int], ...] | None = None
@@ -190,7 +190,7 @@ class Abstraction:
             sub = confs[missing]
             c = self.cells.centres
             n_i = sub.shape[1] - 1
-            p = c[sub[:, 0]] + self._dt * (np.sum(c[sub[:, 1:]], axis=1) - n_i * c[sub[:, 0]])
+            p = c[sub[:, 0]] + self._dt * (np.sum(c[np.sort(sub[:, 1:], axis=1)], axis=1) - n_i * c[sub[:, 0]])
             flat, counts = self.cells.cells_meeting_balls(p, self.ball_radius)
             if self.well_posedness == "agent":
                 counts = counts.copy()
@@ -363,14 +363,17 @@ class Abstraction:
     # -- reachability (paper Tables 1-2) -------------------------------------------------------------
     def reachable_by_step(self, horizon: int | None = None, progress: Callable[[int], None] | None = None,
                           chunk: int = 200_000, max_states: int | None = None,
-                          max_transitions: int | None = None) -> Reachability:
+                          max_transitions: int | None = None, method: str = "auto",
+                          executor: AgentExecutor | None = None) -> Reachability:
         """Layers of the product WTS: the joint states reachable in exactly k steps, k = 1..horizon (exact).
 
         Bounded memory and work (`reach.py`): raises `SearchBudgetExceeded` past `max_states` or
-        `max_transitions` and `MemoryBudgetExceeded` past `self.memory`, with the steps completed.
+        `max_transitions` (rows written out) and `MemoryBudgetExceeded` past `self.memory`, with the
+        steps completed. `method` ("auto", "enumerate", "products", "dense") only changes how the
+        layers are computed (`reach.reachable_layers`); per-agent successor tables are built on `executor`.
         """
         H = horizon if horizon is not None else self.scenario.horizon
-        result, observed = reachable_layers(self, H, progress, chunk, max_states, max_transitions)
+        result, observed = reachable_layers(self, H, progress, chunk, max_states, max_transitions, method, executor)
         self._observed = observed
         self._observed_horizon = H
         return result

@@ -23,17 +23,25 @@ from typing import TYPE_CHECKING, Callable
 import numpy as np
 
 from ..budget import resident_bytes
-from ..errors import MemoryBudgetExceeded, SearchBudgetExceeded
+from ..errors import ArgumentError, MemoryBudgetExceeded, SearchBudgetExceeded
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .abstraction import Abstraction
+    from collections.abc import Mapping
 
-__all__ = ["StepStats", "Reachability", "reachable_layers", "ROW_LIMIT", "DEFAULT_MAX_TRANSITIONS"]
+    from ..executor import AgentExecutor
+    from .abstraction import Abstraction
+    from .reach_tables import TableEngine
+
+__all__ = ["StepStats", "Reachability", "reachable_layers", "ROW_LIMIT", "DEFAULT_MAX_TRANSITIONS", "METHODS"]
 
 #: rows of joint successors materialized at once (each row N int64)
 ROW_LIMIT = 1 << 21
 #: default bound on the successor rows one reachability computation may generate
 DEFAULT_MAX_TRANSITIONS = 10**8
+#: ways of computing the layers (`reachable_layers`)
+METHODS = ("auto", "enumerate", "products", "dense")
+#: "auto" switches to successor tables when the next layer would need at least this many rows
+SWITCH_ROWS = 1 << 22
 
 
 @dataclass(frozen=True)
@@ -94,6 +102,11 @@ class _Layers:
             raise MemoryBudgetExceeded(
                 f"{where}: {nbytes / 2**20:.0f} MiB more would exceed the memory budget of {mem.describe()} "
                 f"({self.result().summary()}); raise --max-memory or lower --steps", self.result(), limit=mem.limit)
+
+    def headroom(self) -> int:
+        """Bytes this process may still take under its memory budget (unbounded without one: 2^62)."""
+        mem = self.ab.memory
+        return 1 << 62 if mem is None else max(0, mem.limit - resident_bytes())
 
     def check_memory(self, where: str) -> None:
         if self.ab.memory is not None:
@@ -165,81 +178,151 @@ class _Layers:
         self.expand(per_agent, np.repeat(rows, cnt), [np.repeat(c, cnt) for c in chosen] + [col], i + 1, emit)
 
 
+class _Collector:
+    """Distinct joint states emitted piece by piece (sorted codes, or rows without codes), merged as they grow."""
+
+    def __init__(self, st: _Layers, k: int):
+        self.st, self.k = st, k
+        self.parts: list[np.ndarray] = []
+        self.held = 0
+
+    def emit(self, chosen: list[np.ndarray]) -> None:
+        st = self.st
+        if st.use_code:
+            code = np.zeros(len(chosen[0]), dtype=np.int64)
+            for col in reversed(chosen):
+                code *= st.ncell
+                code += col
+            self.parts.append(_unique_ints(code))
+        else:
+            self.parts.append(np.unique(np.stack(chosen, axis=1), axis=0))
+        self.held += len(self.parts[-1])
+        if self.held > 2 * ROW_LIMIT:
+            merged = _merge(self.parts, st.use_code)
+            self.parts[:] = [merged]
+            self.held = len(merged)
+            if st.max_states is not None and self.held > st.max_states:
+                raise st.too_many(self.held, f"step {self.k} has at least")
+        st.check_memory(f"abstraction: reachable T_p, step {self.k}")
+
+    def result(self) -> np.ndarray:
+        if self.parts:
+            return _merge(self.parts, self.st.use_code)
+        return np.zeros(0, np.int64) if self.st.use_code else np.zeros((0, self.st.ab.N), np.int64)
+
+    def count_rows(self, rows: float) -> None:
+        """Account for `rows` successor rows about to be written (the --max-transitions budget)."""
+        st = self.st
+        if st.transitions + rows > st.max_transitions:
+            raise SearchBudgetExceeded(
+                f"abstraction: step {self.k} needs more than {st.max_transitions} joint successor rows in all "
+                f"(the product WTS branches too much to count its states exactly; {st.result().summary()})",
+                st.result(), limit=st.max_transitions)
+        st.transitions += int(rows)
+
+
+def _enumerated_step(st: _Layers, src: np.ndarray, k: int, chunk: int) -> tuple[np.ndarray, int, int, int]:
+    """Layer k from the source rows by writing out every joint successor: (codes or rows, nconf, nbad, transitions)."""
+    out = _Collector(st, k)
+    nconf = nbad = ntrans = 0
+    for start in range(0, len(src), chunk):
+        block = src[start:start + chunk]
+        per_agent, prod, c, b = st.successor_lists(block, k)
+        nconf, nbad = nconf + c, nbad + b
+        rows_here = float(prod.sum())
+        out.count_rows(rows_here)
+        ntrans += int(rows_here)
+        st.expand(per_agent, np.arange(len(block)), [], 0, out.emit)
+    return out.result(), nconf, nbad, ntrans
+
+
 def reachable_layers(ab: "Abstraction", horizon: int, progress: Callable[[int], None] | None = None,
                      chunk: int = 200_000, max_states: int | None = None,
-                     max_transitions: int | None = None) -> tuple[Reachability, dict]:
+                     max_transitions: int | None = None, method: str = "auto",
+                     executor: "AgentExecutor | None" = None) -> tuple[Reachability, "Mapping[int, dict]"]:
     """Layers 1..horizon of T_p from the initial configuration; returns (Reachability, observed configurations).
 
+    `method`: "enumerate" writes out every joint successor row; "products" and "dense" use per-agent
+    successor tables (`dense.py`, built on `executor`) and expand the product sets row by row, or
+    unite them on a dense array of the joint cell space; "auto" enumerates while that is cheap, then
+    switches to the tables when they fit in memory, choosing per step. All give the same layers.
+    A layer equal to the previous one repeats for every later step (the successors of a layer
+    depend on it alone), so the remaining steps are copied, not recomputed.
+
     Raises:
+        ArgumentError: an unknown method.
         SearchBudgetExceeded: a layer, or all layers together, exceed `max_states`; or the successor
-            rows of the next layer would exceed `max_transitions` (known before expanding it).
+            rows to write out would exceed `max_transitions` (known before expanding them).
         MemoryBudgetExceeded: the abstraction's memory budget would be exceeded.
     """
+    from .reach_tables import TableEngine  # it builds on this module's helpers
+
+    if method not in METHODS:
+        raise ArgumentError("method", f"unknown reachability method {method!r} ({', '.join(METHODS)})")
     st = _Layers(ab, max_states, max_transitions)
     ncell, N = st.ncell, ab.N
     layer = np.array([ab.initial_configuration()], dtype=np.int64)
     seen = _encode(layer, ncell) if st.use_code else None
     seen_rows = None if st.use_code else {tuple(r) for r in layer.tolist()}
     bad_rows = _joint_bad(ab, layer, 0, st.examples)
+    engine: TableEngine | None = None
+    tables_tried = method == "enumerate" or not st.use_code
+    prev_src = None
     for k in range(1, horizon + 1):
         t0 = time.perf_counter()
         src = layer[~bad_rows] if ab.well_posedness == "joint" else layer
-        parts: list[np.ndarray] = []
-        held = [0]
-        nconf = nbad = ntrans = 0
-
-        def emit(chosen: list[np.ndarray]) -> None:
-            if st.use_code:
-                code = np.zeros(len(chosen[0]), dtype=np.int64)
-                for col in reversed(chosen):
-                    code *= ncell
-                    code += col
-                parts.append(_unique_ints(code))
-            else:
-                parts.append(np.unique(np.stack(chosen, axis=1), axis=0))
-            held[0] += len(parts[-1])
-            if held[0] > 2 * ROW_LIMIT:
-                merged = _merge(parts, st.use_code)
-                parts[:] = [merged]
-                held[0] = len(merged)
-                if st.max_states is not None and held[0] > st.max_states:
-                    raise st.too_many(held[0], f"step {k} has at least")
-            st.check_memory(f"abstraction: reachable T_p, step {k}")
-
-        for start in range(0, len(src), chunk):
-            block = src[start:start + chunk]
-            per_agent, prod, c, b = st.successor_lists(block, k)
-            nconf, nbad = nconf + c, nbad + b
-            rows_here = float(prod.sum())
-            if st.transitions + rows_here > st.max_transitions:
-                raise SearchBudgetExceeded(
-                    f"abstraction: step {k} needs more than {st.max_transitions} joint successor rows in all "
-                    f"(the product WTS branches too much to count its states exactly; {st.result().summary()})",
-                    st.result(), limit=st.max_transitions)
-            st.transitions += int(rows_here)
-            ntrans += int(rows_here)
-            st.expand(per_agent, np.arange(len(block)), [], 0, emit)
-        codes_or_rows = _merge(parts, st.use_code) if parts else (np.zeros(0, np.int64) if st.use_code
-                                                                  else np.zeros((0, N), np.int64))
-        if st.max_states is not None and len(codes_or_rows) > st.max_states:
-            raise st.too_many(len(codes_or_rows), f"step {k} has")
-        st.reserve(len(codes_or_rows) * 8 * (N + 2), f"abstraction: reachable T_p, step {k}")
+        if not tables_tried and (method != "auto" or _tables_pay(st, len(src))):
+            tables_tried = True
+            engine = TableEngine.build(st, method, executor)
+        codes = _encode(layer, ncell) if st.use_code else None
+        if engine is not None:
+            src_codes = _encode(src, ncell)
+            new, nconf, nbad, ntrans = engine.step(k, codes, src_codes, prev_src,
+                                                   st.steps[-1].transitions if st.steps else 0)
+            prev_src = src_codes
+        else:
+            new, nconf, nbad, ntrans = _enumerated_step(st, src, k, chunk)
+            prev_src = _encode(src, ncell) if st.use_code else None
+        if st.max_states is not None and len(new) > st.max_states:
+            raise st.too_many(len(new), f"step {k} has")
+        st.reserve(len(new) * 8 * (N + 2), f"abstraction: reachable T_p, step {k}")
         if st.use_code:
-            layer = _decode(codes_or_rows, ncell, N)
-            seen = _unique_ints(np.concatenate([seen, codes_or_rows]))
+            layer = _decode(new, ncell, N)
+            seen = _union_sorted(seen, new)
             cumulative = len(seen)
         else:
-            layer = codes_or_rows
+            layer = new
             seen_rows.update(tuple(r) for r in layer.tolist())
             cumulative = len(seen_rows)
-        bad_rows = _joint_bad(ab, layer, k, st.examples)
+        bad_rows = engine.joint_bad(new, codes, bad_rows, k) if engine is not None else \
+            _joint_bad(ab, layer, k, st.examples)
         st.steps.append(StepStats(k, len(layer), cumulative, time.perf_counter() - t0, int(bad_rows.sum()),
                                   nbad, nconf, ntrans))
         if st.max_states is not None and cumulative > st.max_states:
             raise st.too_many(cumulative, "in total")
         if progress is not None:
             progress(k)
-    return st.result(), st.observed
+        if codes is not None and np.array_equal(new, codes):
+            last = st.steps[-1]
+            for j in range(k + 1, horizon + 1):   # a fixpoint: every later layer is this one
+                st.steps.append(StepStats(j, last.states, last.cumulative, 0.0, last.joint_ill_posed, 0, 0,
+                                          last.transitions))
+                if progress is not None:
+                    progress(j)
+            break
+    return st.result(), (engine.observed() if engine is not None else st.observed)
+
+
+def _tables_pay(st: _Layers, sources: int) -> bool:
+    """Whether the next layer is likely to need more than `SWITCH_ROWS` rows (from the last step's branching)."""
+    if not st.steps or st.steps[-1].transitions == 0:
+        return False
+    prev = st.steps[-2].states if len(st.steps) > 1 else 1
+    return sources * st.steps[-1].transitions / max(prev, 1) >= SWITCH_ROWS
+
+
+def _union_sorted(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return _unique_ints(np.concatenate([a, b]))
 
 
 def _joint_bad(ab: "Abstraction", layer: np.ndarray, step: int, examples: list[dict],
