@@ -209,6 +209,9 @@ def next_layer(src: np.ndarray, tables: list[AgentTable], slice_agents: tuple[in
     R = bitmap.reshape((n,) * N).transpose(tuple(range(N - 1, -1, -1)))      # axis j: agent j's cell
     sig = [t.sigma.reshape((n,) * len(t.scope)).transpose(tuple(range(len(t.scope) - 1, -1, -1)))
            for t in tables]                                                  # axis p: cell of scope[p]
+    shape = _bitwise_shape(tables, V)
+    if shape is not None:
+        return _next_layer_bitwise(R, sig, tables, V, shape)
     low, up = "abcdefghijkl", "ABCDEFGHIJKL"
     out = np.zeros((n,) * N, dtype=np.float32)
     for vals in itertools.product(range(n), repeat=len(V)):
@@ -256,3 +259,70 @@ def next_layer(src: np.ndarray, tables: list[AgentTable], slice_agents: tuple[in
         fsubs += [up[i] for i, _ in const]
         out += np.einsum(",".join([xsub] + fsubs) + "->" + up[:N], X, *fops, optimize=True)
     return np.flatnonzero(out.transpose(tuple(range(N - 1, -1, -1))) > 0).astype(np.int64)
+
+
+def _bitwise_shape(tables: list[AgentTable], V: tuple[int, ...]) -> tuple[int, dict[int, int]] | None:
+    """(w, {unfixed cell: its leaf agent}) when, with the cells of V fixed, one agent w depends on every
+    unfixed cell and each other agent on exactly one unfixed cell of its own (a path's middle
+    agent, a star's hub); None otherwise."""
+    N = len(tables)
+    U = [a for a in range(N) if a not in V]
+    free = [[a for a in t.scope if a not in V] for t in tables]
+    wide = [i for i in range(N) if len(free[i]) >= 2]
+    if len(wide) != 1 or sorted(free[wide[0]]) != U:
+        return None
+    leaf = {}
+    for i in range(N):
+        if i != wide[0]:
+            if len(free[i]) != 1 or free[i][0] in leaf:
+                return None
+            leaf[free[i][0]] = i
+    return (wide[0], leaf) if sorted(leaf) == U else None
+
+
+def _next_layer_bitwise(R: np.ndarray, sig: list[np.ndarray], tables: list[AgentTable], V: tuple[int, ...],
+                        shape: tuple[int, dict[int, int]]) -> np.ndarray:
+    """`next_layer` with or-ed bit rows instead of sums (the structure of `_bitwise_shape`).
+
+    Per slice, W[u] = the wide agent's successor set as packed bits where R holds, else 0; each
+    unfixed cell u is then replaced by its leaf agent's successor cell m: W'[m] = OR over the u
+    whose set contains m (padded lists of those u, gathered, or-reduced). The slices' results are
+    or-ed into one bit array over (the leaf agents' cells, the wide agent's cell).
+    """
+    w, leaf = shape
+    N, n = len(tables), tables[0].cells
+    U = [a for a in range(N) if a not in V]
+    packed = np.packbits(tables[w].sets.astype(bool), axis=1, bitorder="little")
+    pad = (-packed.shape[1]) % 8
+    bits_w = np.ascontiguousarray(np.pad(packed, ((0, 0), (0, pad)))).view(np.uint64)   # 64 cells a word
+    words = bits_w.shape[1]
+    out = np.zeros((n,) * len(U) + (words,), dtype=np.uint64)
+    order_w = [tables[w].scope.index(a) for a in U]
+    for vals in itertools.product(range(n), repeat=len(V)):
+        fixed = dict(zip(V, vals))
+        Rs = R[tuple(fixed.get(a, slice(None)) for a in range(N))]
+        if not Rs.any():
+            continue
+        sw = sig[w][tuple(fixed.get(a, slice(None)) for a in tables[w].scope)]
+        sw = np.transpose(sw, np.argsort(order_w))        # axes in U order
+        W = np.where(Rs[..., None], bits_w[sw], np.uint64(0))
+        axes = list(U)                                       # the label of each axis but the last (words)
+        for a in U:
+            t = tables[leaf[a]]
+            s = sig[leaf[a]][tuple(fixed.get(b, slice(None)) for b in t.scope)]
+            M = t.sets[s].astype(bool)                      # (u values, m values)
+            W = np.ascontiguousarray(np.moveaxis(W, axes.index(a), 0))   # gathers along the first axis are fast
+            axes = [a] + [b for b in axes if b != a]
+            new = np.zeros((n,) + W.shape[1:], dtype=np.uint64)
+            count = M.sum(axis=0)
+            order = np.argsort(~M.T, axis=1, kind="stable")       # per m: the u whose set holds m, first
+            for k in range(int(count.max())):
+                has = count > k
+                new[has] |= W[order[has, k]]
+            W = new
+        out |= W.transpose([axes.index(a) for a in U] + [len(U)])
+    cells = np.unpackbits(out.view(np.uint8), axis=-1, count=n, bitorder="little").astype(bool)  # (U..., wide cell)
+    axes_of = {a: q for q, a in enumerate(U)}
+    axes_of[w] = len(U)
+    full = cells.transpose([axes_of[a] for a in range(N - 1, -1, -1)])
+    return np.flatnonzero(full).astype(np.int64)
