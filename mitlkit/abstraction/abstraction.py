@@ -219,8 +219,9 @@ class Abstraction:
         G = lap @ F                                     # N_i F_i − Σ_j F_j
         deg = np.asarray(self.graph.degrees, dtype=float)
         dt, lv = self._dt, self.lam * self.v_max
-        b0 = rho * abs(1 / dt - deg) + rho @ self._adjacency.T
-        b1 = rho / dt + dt * np.linalg.norm(G, axis=2) + 2 * dt * deg * lv
+        # einsum, not `@`: a matmul with a tiny inner dimension is ten times slower here
+        b0 = rho * abs(1 / dt - deg) + np.einsum("mj,ij->mi", rho, self._adjacency)
+        b1 = rho / dt + dt * np.sqrt(np.einsum("mik,mik->mi", G, G)) + 2 * dt * deg * lv
         m = self.v_max - (np.maximum(b0, b1) + lv)
         return m[0] if single else m
 
