@@ -30,7 +30,6 @@ if TYPE_CHECKING:  # pragma: no cover
 
     from ..executor import AgentExecutor
     from .abstraction import Abstraction
-    from .reach_tables import TableEngine
 
 __all__ = ["StepStats", "Reachability", "reachable_layers", "ROW_LIMIT", "DEFAULT_MAX_TRANSITIONS", "METHODS"]
 
@@ -265,7 +264,7 @@ def reachable_layers(ab: "Abstraction", horizon: int, progress: Callable[[int], 
     seen = _encode(layer, ncell) if st.use_code else None
     seen_rows = None if st.use_code else {tuple(r) for r in layer.tolist()}
     bad_rows = _joint_bad(ab, layer, 0, st.examples)
-    engine: TableEngine | None = None
+    engine: "TableEngine | None" = None
     tables_tried = method == "enumerate" or not st.use_code
     prev_src = None
     for k in range(1, horizon + 1):

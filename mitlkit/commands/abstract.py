@@ -1,8 +1,10 @@
-"""`mitlkit abstract SCENARIO [--report] [--json] [--steps K] [--to FMT -o DIR]`: build the abstraction.
+"""`mitlkit abstract SCENARIO [--report] [--json] [--steps K] [--to FMT -o DIR] [--jobs N] [--executor WHERE]`.
 
 Prints the paper's constants and conditions (`--report`) and the per-step reachable states of the
 product WTS (the paper's Tables 1-2) up to K steps (default: the scenario's horizon). `--to` writes
 each agent's reachable explicit WTS (states "c123") with `mitlkit.exporters.write` into DIR.
+Per-agent work (successor tables when the product branches widely, the exports) runs on
+`--jobs N` local processes or on a Dask cluster (`--executor dask://HOST:PORT`).
 """
 from __future__ import annotations
 
@@ -12,10 +14,11 @@ from pathlib import Path
 
 from ..budget import MemoryBudget
 from ..errors import BudgetExceeded, InputError, SizeBudgetExceeded
+from ..executor import AgentExecutor, make_executor, run_per_agent
 from ..outputs import check_output_dir, make_output_dir, write_atomic
 from ..progress import progress_bar
 from ..scenario import MAX_HORIZON, WELL_POSEDNESS_MODES
-from .options import EXTENSIONS, FORMATS, input_file
+from .options import EXTENSIONS, FORMATS, add_executor_options, input_file
 
 #: `abstraction.reach.DEFAULT_MAX_TRANSITIONS` (not imported here: the parser loads without numpy)
 MAX_TRANSITIONS_DEFAULT = 10**8
@@ -37,11 +40,13 @@ def add_parser(sub) -> None:
     p.add_argument("--max-states", type=int, default=None, metavar="N",
                    help="stop (exit 2, with the steps completed) past N reachable product-WTS states")
     p.add_argument("--max-transitions", type=int, default=None, metavar="N",
-                   help=f"stop past N joint successor rows in all (default {MAX_TRANSITIONS_DEFAULT:.0e}), "
-                        "counted before each step is expanded")
+                   help=f"stop past N joint successor rows written out in all (default {MAX_TRANSITIONS_DEFAULT:.0e}), "
+                        "counted before each step is expanded; steps united on a dense array of the joint "
+                        "cells count their transitions without writing rows")
     p.add_argument("--max-memory", default=None, metavar="SIZE",
                    help="memory budget, e.g. 2G (default: half the machine's RAM); past it, exit 2 with the "
                         "steps completed")
+    add_executor_options(p)
     p.set_defaults(run=run)
 
 
@@ -61,6 +66,11 @@ def run(args: argparse.Namespace) -> int:
         if value is not None and value < 1:
             raise InputError(flag, f"must be a positive integer, got {value}")
     memory = MemoryBudget.from_option(args.max_memory)
+    with make_executor(args.executor, args.jobs) as executor:
+        return _abstract(args, memory, executor)
+
+
+def _abstract(args: argparse.Namespace, memory: MemoryBudget, executor: AgentExecutor) -> int:
     import json
 
     from ..abstraction.abstraction import Abstraction, Reachability
@@ -80,7 +90,8 @@ def run(args: argparse.Namespace) -> int:
                           enabled=True if args.progress else None) as bar:
             try:
                 reach = ab.reachable_by_step(steps, progress=lambda k: bar.update(1), max_states=args.max_states,
-                                             max_transitions=args.max_transitions or MAX_TRANSITIONS_DEFAULT)
+                                             max_transitions=args.max_transitions or MAX_TRANSITIONS_DEFAULT,
+                                             executor=executor)
             except BudgetExceeded as e:
                 if isinstance(e.stats, Reachability) and e.stats.steps and not args.json:
                     print(format_reachability(reachability_report(e.stats)))  # the statistics so far
@@ -89,13 +100,11 @@ def run(args: argparse.Namespace) -> int:
         out["reachability"] = reachability_report(reach, PAPER_TABLES.get(key) if key else None)
     written = []
     if args.to:
-        from mitlkit import exporters
-
-        texts = {}  # every export first, then the files: no half-written set on an error
-        for i, agent in enumerate(scenario.agents):
-            wts = ab.agent_wts(i, steps).to_wts()
-            path = Path(args.output) / _file_name(f"{scenario.name}_{agent.name}{EXTENSIONS[args.to]}")
-            texts[path] = exporters.export_text(wts, args.to)
+        names = [Path(args.output) / _file_name(f"{scenario.name}_{agent.name}{EXTENSIONS[args.to]}")
+                 for agent in scenario.agents]
+        tasks = [(i, ab.agent_wts(i, steps), args.to) for i in range(scenario.N)]
+        # every export first, then the files: no half-written set on an error
+        texts = dict(zip(names, run_per_agent(executor, export_task, None, tasks)))
         make_output_dir(args.output, "-o")
         for path, text in texts.items():
             write_atomic(path, text)
@@ -120,3 +129,11 @@ def _file_name(name: str) -> str:
     """`name` as one file name inside the output directory: path separators and control characters
     of scenario or agent names become "_", leading dots are dropped."""
     return re.sub(r"[\\/\x00-\x1f]", "_", name).lstrip(".") or "_"
+
+
+def export_task(_shared: None, task: tuple) -> str:
+    """One agent's reachable WTS as export text (an executor task): task = (agent, AgentWTS, format)."""
+    from mitlkit import exporters
+
+    _, wts, fmt = task
+    return exporters.export_text(wts.to_wts(), fmt)

@@ -21,7 +21,7 @@ from ..budget import MemoryBudget
 from ..errors import InputError, SizeBudgetExceeded
 from ..executor import make_executor
 from ..outputs import check_output_dir, check_output_file, make_output_dir, write_atomic
-from .options import EXTENSIONS, FORMATS, input_file
+from .options import EXTENSIONS, FORMATS, add_executor_options, input_file
 from .simulate import MAX_PERIODS
 
 DEFAULT_EXAMPLE = "example1.toml"
@@ -53,10 +53,7 @@ def add_parser(sub) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bars on stderr")
     p.add_argument("--max-memory", metavar="SIZE", default=None,
                    help="memory budget of the abstraction, e.g. 2G (default: half the machine's RAM)")
-    p.add_argument("--jobs", type=int, metavar="N", default=None,
-                   help="worker processes for the per-agent tasks (default: the machine's cores)")
-    p.add_argument("--executor", metavar="WHERE", default=None,
-                   help="processes (default), serial, or dask://HOST:PORT (a Dask scheduler; extra mitlkit[dask])")
+    add_executor_options(p)
     p.set_defaults(run=run)
 
 
