@@ -45,7 +45,7 @@ from __future__ import annotations
 import itertools
 import time
 from fractions import Fraction
-from typing import Callable, Iterable, Mapping, Sequence
+from typing import TYPE_CHECKING, Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 
@@ -55,7 +55,9 @@ from ..executor import AgentExecutor, run_per_agent
 from ..scenario import WELL_POSEDNESS_MODES, Scenario
 from ..systems.wts import WTS, Transition
 from .cells import GridDecomposition
-from .cover import SuccessorCover
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .cover import SuccessorCover
 from .reach import Reachability, StepStats, reachable_layers
 from .dynamics import GraphConstants, conditions, coupling
 from .law import TransitionLaw, transition_law
@@ -257,6 +259,8 @@ class Abstraction:
     def cover(self) -> SuccessorCover:
         """The Minkowski-sum machinery behind `successor_cover` (built on first use)."""
         if self._cover is None:
+            from .cover import SuccessorCover  # scipy's signal module takes ~0.5 s to import; only covers need it
+
             self._cover = SuccessorCover(self)
         return self._cover
 

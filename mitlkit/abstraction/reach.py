@@ -260,8 +260,9 @@ def reachable_layers(ab: "Abstraction", horizon: int, progress: Callable[[int], 
         raise ArgumentError("method", f"unknown reachability method {method!r} ({', '.join(METHODS)})")
     st = _Layers(ab, max_states, max_transitions)
     ncell, N = st.ncell, ab.N
-    layer = np.array([ab.initial_configuration()], dtype=np.int64)
-    seen = _encode(layer, ncell) if st.use_code else None
+    layer = np.array([ab.initial_configuration()], dtype=np.int64)   # rows (decoded only when enumerating)
+    codes = _encode(layer, ncell) if st.use_code else None           # the layer as sorted codes
+    seen = codes
     seen_rows = None if st.use_code else {tuple(r) for r in layer.tolist()}
     bad_rows = _joint_bad(ab, layer, 0, st.examples)
     engine: "TableEngine | None" = None
@@ -269,41 +270,44 @@ def reachable_layers(ab: "Abstraction", horizon: int, progress: Callable[[int], 
     prev_src = None
     for k in range(1, horizon + 1):
         t0 = time.perf_counter()
-        src = layer[~bad_rows] if ab.well_posedness == "joint" else layer
-        if not tables_tried and (method != "auto" or _tables_pay(st, len(src))):
+        keep = ~bad_rows if ab.well_posedness == "joint" else None
+        sources = len(bad_rows) if keep is None else int(keep.sum())
+        if not tables_tried and (method != "auto" or _tables_pay(st, sources)):
             tables_tried = True
             engine = TableEngine.build(st, method, executor)
-        codes = _encode(layer, ncell) if st.use_code else None
+        src_codes = None if codes is None else (codes if keep is None else codes[keep])
         if engine is not None:
-            src_codes = _encode(src, ncell)
             new, nconf, nbad, ntrans = engine.step(k, codes, src_codes, prev_src,
                                                    st.steps[-1].transitions if st.steps else 0)
-            prev_src = src_codes
         else:
-            new, nconf, nbad, ntrans = _enumerated_step(st, src, k, chunk)
-            prev_src = _encode(src, ncell) if st.use_code else None
+            if layer is None:
+                layer = _decode(codes, ncell, N)
+            new, nconf, nbad, ntrans = _enumerated_step(st, layer if keep is None else layer[keep], k, chunk)
+        prev_src = src_codes
         if st.max_states is not None and len(new) > st.max_states:
             raise st.too_many(len(new), f"step {k} has")
         st.reserve(len(new) * 8 * (N + 2), f"abstraction: reachable T_p, step {k}")
         if st.use_code:
-            layer = _decode(new, ncell, N)
             seen = _union_sorted(seen, new)
             cumulative = len(seen)
+            layer = None if engine is not None else _decode(new, ncell, N)
         else:
             layer = new
             seen_rows.update(tuple(r) for r in layer.tolist())
             cumulative = len(seen_rows)
         bad_rows = engine.joint_bad(new, codes, bad_rows, k) if engine is not None else \
             _joint_bad(ab, layer, k, st.examples)
-        st.steps.append(StepStats(k, len(layer), cumulative, time.perf_counter() - t0, int(bad_rows.sum()),
+        st.steps.append(StepStats(k, len(new), cumulative, time.perf_counter() - t0, int(bad_rows.sum()),
                                   nbad, nconf, ntrans))
         if st.max_states is not None and cumulative > st.max_states:
             raise st.too_many(cumulative, "in total")
         if progress is not None:
             progress(k)
-        if codes is not None and np.array_equal(new, codes):
+        fixpoint = codes is not None and np.array_equal(new, codes)
+        codes = new if st.use_code else None
+        if fixpoint:
             last = st.steps[-1]
-            for j in range(k + 1, horizon + 1):   # a fixpoint: every later layer is this one
+            for j in range(k + 1, horizon + 1):   # every later layer is this one
                 st.steps.append(StepStats(j, last.states, last.cumulative, 0.0, last.joint_ill_posed, 0, 0,
                                           last.transitions))
                 if progress is not None:
