@@ -127,30 +127,63 @@ def build_table(ab: "Abstraction", i: int) -> AgentTable:
 
 def _ball_sets(cells, P: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
     """The distinct sets of cells meeting the balls B(p, radius), p a row of P, as 0/1 float32 rows,
-    and each row's set id. Per axis the squared gaps of the distinct coordinates are tabulated."""
-    ax_vals, ax_of = zip(*(np.unique(P[:, k], return_inverse=True) for k in range(P.shape[1])))
+    and each row's set id.
+
+    Per axis the squared gaps between the distinct coordinates and the cells' slabs are tabulated;
+    d² = Σ_k gap_k² is summed in axis order, as in `GridDecomposition.cells_meeting_balls`. When
+    the centres take most combinations of their distinct coordinates, the test runs on the whole
+    grid of combinations (broadcast sums, no gathers), else per distinct centre.
+    """
+    dim = P.shape[1]
+    ax_vals, ax_of = zip(*(np.unique(P[:, k], return_inverse=True) for k in range(dim)))
+    ax_of = [a.reshape(-1) for a in ax_of]
+    D = [len(v) for v in ax_vals]
     gaps = []
     for k, b in enumerate(cells.breaks):
         x = ax_vals[k][:, None]
         g = np.maximum(np.maximum(b[None, :-1] - x, x - b[None, 1:]), 0.0)
-        gaps.append(g * g)
-    point_code = _encode_rows(np.stack([a.reshape(-1) for a in ax_of], axis=1), max(len(v) for v in ax_vals))
-    _, first, point_of = np.unique(point_code, return_index=True, return_inverse=True)
+        gaps.append(g * g)                                   # (D_k, cells along axis k)
+    point = np.zeros(len(P), dtype=np.int64)
+    for k in range(dim):
+        point = point * D[k] + ax_of[k]
     ncell = len(cells)
+    used, point = np.unique(point, return_inverse=True)
+    point = point.reshape(-1)
+    combos = int(np.prod([float(d) for d in D]))
     packed = []
-    for lo in range(0, len(first), _BLOCK // 4):
-        rows = first[lo:lo + _BLOCK // 4]
-        d2 = np.zeros((len(rows),) + cells.shape)
-        for k, g in enumerate(gaps):
-            shape = [len(rows)] + [1] * len(cells.shape)
-            shape[k + 1] = cells.shape[k]
-            d2 = d2 + g[ax_of[k].reshape(-1)[rows]].reshape(shape)
-        packed.append(np.packbits(meets_interior(d2, radius).reshape(len(rows), ncell), axis=1))
-    packed = np.concatenate(packed) if packed else np.zeros((0, (ncell + 7) // 8), np.uint8)
-    uniq, set_of_point = np.unique(packed.view(np.dtype((np.void, packed.shape[1]))).reshape(-1),
-                                   return_inverse=True)
+    if combos <= 4 * len(used):
+        rest = int(np.prod(D[1:]))
+        step = max(1, (_BLOCK * 4) // max(1, rest * ncell))
+        for lo in range(0, D[0], step):
+            hi = min(D[0], lo + step)
+            d2 = 0.0
+            for k, g in enumerate(gaps):
+                g = g[lo:hi] if k == 0 else g
+                shape = [1] * (2 * dim)
+                shape[k], shape[dim + k] = g.shape
+                d2 = d2 + g.reshape(shape)
+            hit = meets_interior(d2, radius).reshape((hi - lo) * rest, ncell)
+            packed.append(np.packbits(hit, axis=1))
+        packed = np.concatenate(packed)[used]
+    else:
+        digits = []
+        rest_code = used.copy()
+        for k in range(dim - 1, -1, -1):
+            digits.append(rest_code % D[k])
+            rest_code //= D[k]
+        digits = digits[::-1]
+        for lo in range(0, len(used), _BLOCK // 4):
+            d2 = 0.0
+            for k, g in enumerate(gaps):
+                shape = [-1] + [1] * dim
+                shape[k + 1] = cells.shape[k]
+                d2 = d2 + g[digits[k][lo:lo + _BLOCK // 4]].reshape(shape)
+            packed.append(np.packbits(meets_interior(d2, radius).reshape(-1, ncell), axis=1))
+        packed = np.concatenate(packed) if packed else np.zeros((0, (ncell + 7) // 8), np.uint8)
+    uniq, set_of_used = np.unique(packed.view(np.dtype((np.void, packed.shape[1]))).reshape(-1),
+                                  return_inverse=True)
     rows = np.unpackbits(uniq.view(np.uint8).reshape(len(uniq), -1), axis=1, count=ncell).astype(np.float32)
-    return rows, set_of_point.reshape(-1)[point_of.reshape(-1)]
+    return rows, set_of_used.reshape(-1)[point]
 
 
 def _encode_rows(rows: np.ndarray, base: int) -> np.ndarray:

@@ -41,6 +41,8 @@ DEFAULT_MAX_TRANSITIONS = 10**8
 METHODS = ("auto", "enumerate", "products", "dense")
 #: "auto" switches to successor tables when the next layer would need at least this many rows
 SWITCH_ROWS = 1 << 22
+#: ... and at least this many rows per entry of the tables (`_tables_pay`)
+TABLE_ROWS = 8
 
 
 @dataclass(frozen=True)
@@ -317,11 +319,15 @@ def reachable_layers(ab: "Abstraction", horizon: int, progress: Callable[[int], 
 
 
 def _tables_pay(st: _Layers, sources: int) -> bool:
-    """Whether the next layer is likely to need more than `SWITCH_ROWS` rows (from the last step's branching)."""
+    """Whether writing out the next layer's rows (estimated from the last step's branching) would cost
+    more than building the successor tables: at least `SWITCH_ROWS` rows and `TABLE_ROWS` rows per
+    table entry (a row costs tens of nanoseconds, a table entry about a microsecond)."""
     if not st.steps or st.steps[-1].transitions == 0:
         return False
     prev = st.steps[-2].states if len(st.steps) > 1 else 1
-    return sources * st.steps[-1].transitions / max(prev, 1) >= SWITCH_ROWS
+    rows = sources * st.steps[-1].transitions / max(prev, 1)
+    entries = sum(st.ncell ** (1 + len(st.ab.neighbours(i))) for i in range(st.ab.N))
+    return rows >= max(SWITCH_ROWS, TABLE_ROWS * entries)
 
 
 def _union_sorted(a: np.ndarray, b: np.ndarray) -> np.ndarray:
