@@ -10,12 +10,14 @@ and uniting them needs far less:
   "agent" mode maps configurations failing the agent check to the empty set (no transition), as
   `Abstraction.successors_batch` does;
 * transitions from a set of states = Σ_l Π_i |sets_i[σ_i(l)]|, without writing a row;
-* the next layer = ∪_{t ∈ T} Π_i sets_i[t_i] over the distinct signatures t = (σ_1(l), …, σ_N(l))
-  of the source states, evaluated by `union_of_products` agent by agent: group the signatures by
-  their prefix, replace the last agent's set ids by their 0/1 rows summed per prefix (a sum of
-  outer products, BLAS matrix products), until one array over the joint cell space remains; its
-  non-zero entries are the next layer (all terms are ≥ 0, so a sum is > 0 exactly when some
-  product set contains the entry).
+* the next layer = ∪_l Π_i sets_i[σ_i(l)], computed by `next_layer` on an array over the joint
+  cell space, one slice per value of the cells of a few agents (`slicing` picks them: a path's
+  middle agent, a star's hub). When one agent then depends on every unfixed cell and each other
+  agent on one unfixed cell of its own, the wide agent's sets are or-ed as bit rows and each
+  unfixed cell replaced by its leaf agent's successor cell through padded lists of the cells
+  whose set holds it (`_next_layer_bitwise`); otherwise the slice's sum of product sets is one
+  `numpy.einsum` contraction (every term ≥ 0, so a sum is > 0 exactly where some product set
+  holds the state), unfixed cells with equal leaf sets summed first.
 
 Exact in every well-posedness mode ("joint" mode drops the source states failing the joint check
 before expansion, `reach.py`). Feasible when cells^N and each agent's cells^(1+N_i) are moderate;
@@ -29,6 +31,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..errors import ArgumentError
 from .cells import meets_interior
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -65,9 +68,9 @@ class AgentTable:
 
     def __post_init__(self):
         if len(self.sigma) != self.cells ** len(self.scope) or len(self.agent_bad) != len(self.sigma):
-            raise ValueError("a successor table needs one entry per configuration")
+            raise ArgumentError("sigma", "a successor table needs one entry per configuration")
         if self.sets.shape != (len(self.sizes), self.cells):
-            raise ValueError("a successor table needs one row of cells per set")
+            raise ArgumentError("sets", "a successor table needs one row of cells per set")
 
     def index(self, digits: np.ndarray) -> np.ndarray:
         """Configuration indices of joint states given as (m, N) cell columns."""

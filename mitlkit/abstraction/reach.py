@@ -8,9 +8,14 @@ counted, and a piece that would exceed `ROW_LIMIT` rows is split (depth first), 
 more than about `ROW_LIMIT` × N entries. Joint states are encoded as integers (when cells^N < 2^62)
 and deduplicated by sorting; accumulated pieces are merged as they grow.
 
+When the product branches so widely that writing the rows out would cost more than tabulating
+every agent's successor sets, the layers come from those tables instead (`reach_tables.py`,
+`dense.py`: counts without rows, unions on a dense array of the joint cells); the counts are the
+same. A layer equal to the previous one ends the computation (later layers repeat it).
+
 Budgets (each a `BudgetExceeded` carrying the `Reachability` of the steps completed):
 `max_states` (distinct states of one layer or in total), `max_transitions` (successor rows
-generated, counted exactly *before* a layer is expanded) and the abstraction's `MemoryBudget`
+written out, counted exactly *before* a layer is expanded) and the abstraction's `MemoryBudget`
 (checked every piece, and before each large merge).
 """
 from __future__ import annotations
