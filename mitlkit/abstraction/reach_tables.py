@@ -28,6 +28,8 @@ __all__ = ["TableEngine", "ObservedFromTables"]
 
 #: "auto" writes the product sets out row by row below this many rows, else unites them densely
 PRODUCT_ROWS = 4 * ROW_LIMIT
+#: ... or when a written row costs less than this many array entries of a dense step, times the rows
+ROW_WORK = 4
 #: source states handled at once
 _CHUNK = 1 << 20
 
@@ -35,8 +37,10 @@ _CHUNK = 1 << 20
 class TableEngine:
     """The per-step work of `reachable_layers` once successor tables exist (`build`)."""
 
-    def __init__(self, st: _Layers, method: str, tables: list[AgentTable], slice_agents: tuple[int, ...]):
+    def __init__(self, st: _Layers, method: str, tables: list[AgentTable], slice_agents: tuple[int, ...],
+                 dense_work: int):
         self.st, self.method, self.tables, self.slice_agents = st, method, tables, slice_agents
+        self.dense_work = dense_work          # array entries one dense step touches (`dense.slicing`)
         ab = st.ab
         self.obs = [np.zeros(len(t.sigma), dtype=bool) for t in tables]
         for i, t in enumerate(tables):   # configurations the enumerated steps met already
@@ -63,7 +67,7 @@ class TableEngine:
             return None
         tables = run_per_agent(executor, table_task, ab, list(range(N)))
         st.check_memory("abstraction: successor tables")
-        return cls(st, method, tables, plan[0])
+        return cls(st, method, tables, *plan)
 
     # -- one step ------------------------------------------------------------------------------------
     def step(self, k: int, layer: np.ndarray, src: np.ndarray, prev_src: np.ndarray | None,
@@ -90,7 +94,8 @@ class TableEngine:
             sigs.append(sig)
         ntrans = (prev_transitions if grow else 0) + rows
         products = self.method == "products" or (
-            self.method != "dense" and rows <= PRODUCT_ROWS and st.transitions + rows <= st.max_transitions)
+            self.method != "dense" and st.transitions + rows <= st.max_transitions
+            and (rows <= PRODUCT_ROWS or ROW_WORK * rows < self.dense_work))
         if products:
             out = _Collector(st, k)
             out.count_rows(rows)

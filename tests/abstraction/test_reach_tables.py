@@ -5,6 +5,7 @@ from importlib import resources
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, assume, given, settings, strategies as st
 
 from mitlkit.abstraction import Abstraction
 from mitlkit.abstraction import dense
@@ -79,6 +80,31 @@ def test_tables_give_the_enumerated_layers_statistics_and_configurations(sc, mod
                                                                 for s in ref.steps)
     if mode == "joint":
         assert any(s.joint_ill_posed for s in ref.steps)
+
+
+@st.composite
+def random_scenarios(draw):
+    """3 agents on a path, star or triangle, 16-36 cells, random start cells, λ, v_max and mode."""
+    edges = draw(st.sampled_from([[(0, 1), (1, 2)], [(0, 1), (0, 2)], [(0, 1), (1, 2), (0, 2)]]))
+    agents = [{"name": f"a{i}", "position": [draw(st.floats(0.05, 1.95)), draw(st.floats(0.05, 1.95))],
+               "services": [f"h{i}"], "formula": f"F[0,1] h{i}"} for i in range(3)]
+    return scenario_from_dict({
+        "name": "random", "dimension": 2, "v_max": draw(st.sampled_from([4.0, 8.0, 12.0])),
+        "lambda": draw(st.sampled_from([0.2, 0.3, 0.5])), "d_max": draw(st.sampled_from([0.7, 0.9])),
+        "dt": 0.1, "horizon": 3, "R_bar": 2.0, "well_posedness": draw(st.sampled_from(["report", "agent", "joint"])),
+        "workspace": {"lower": [0.0, 0.0], "upper": [2.0, 2.0]}, "agents": agents,
+        "services": {f"h{i}": {"lower": [0.0, 0.0], "upper": [0.5, 0.5]} for i in range(3)},
+        "graph": {"edges": [[f"a{a}", f"a{b}"] for a, b in edges]}})
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(sc=random_scenarios())
+def test_random_scenarios_dense_equals_enumeration(sc):
+    try:
+        ref = Abstraction(sc).reachable_by_step(3, method="enumerate", max_transitions=3 * 10**6)
+    except SearchBudgetExceeded:
+        assume(False)                       # too many rows to enumerate quickly
+    assert _rows(Abstraction(sc).reachable_by_step(3, method="dense")) == _rows(ref)
 
 
 def test_the_einsum_union_gives_the_bitwise_union(monkeypatch):
