@@ -37,7 +37,7 @@ from .cells import meets_interior
 if TYPE_CHECKING:  # pragma: no cover
     from .abstraction import Abstraction
 
-__all__ = ["AgentTable", "build_table", "table_task", "slicing", "next_layer", "TABLE_MAX_CONFIGURATIONS",
+__all__ = ["AgentTable", "build_table", "table_task", "slicing", "next_layer", "bitwise_shape", "TABLE_MAX_CONFIGURATIONS",
            "DENSE_MAX_STATES"]
 
 #: agent configurations (cells^(1+N_i)) one successor table may have
@@ -46,6 +46,8 @@ TABLE_MAX_CONFIGURATIONS = 1 << 24
 DENSE_MAX_STATES = 1 << 26
 #: configurations whose successor sets are computed at once while building a table
 _BLOCK = 1 << 18
+#: the fixed cost of one slice of `next_layer` (numpy calls), in array entries
+_SLICE_COST = 1 << 17
 
 
 @dataclass(frozen=True, eq=False)
@@ -209,7 +211,8 @@ def slicing(scopes: list[tuple[int, ...]], cells: int, max_elements: int) -> tup
     F_i = scope_i ∖ V: agents with |F_i| ≥ 2 are multiplied into one array X over the unfixed cells
     and their successor cells (cells^|U| · cells^#them entries); the others are grouped or constant.
     Each slice then adds an array over the whole joint cell space. Chooses V minimising
-    cells^|V| · (|X| + cells^N) among those whose arrays fit `max_elements`; None when none does.
+    cells^|V| · (|X| + cells^N + a slice's fixed cost) among those whose arrays fit `max_elements`;
+    None when none does.
     """
     N = len(scopes)
     if N > 12:
@@ -223,7 +226,7 @@ def slicing(scopes: list[tuple[int, ...]], cells: int, max_elements: int) -> tup
             peak = x + sum(cells ** (len(f) + 1) for f in wide) + 2 * cells ** N
             if peak > max_elements:
                 continue
-            work = cells ** r * (x + cells ** N)
+            work = cells ** r * (x + cells ** N + _SLICE_COST)
             if best is None or work < best[1]:
                 best = (V, work)
     return best
@@ -245,7 +248,7 @@ def next_layer(src: np.ndarray, tables: list[AgentTable], slice_agents: tuple[in
     R = bitmap.reshape((n,) * N).transpose(tuple(range(N - 1, -1, -1)))      # axis j: agent j's cell
     sig = [t.sigma.reshape((n,) * len(t.scope)).transpose(tuple(range(len(t.scope) - 1, -1, -1)))
            for t in tables]                                                  # axis p: cell of scope[p]
-    shape = _bitwise_shape(tables, V)
+    shape = bitwise_shape(tables, V)
     if shape is not None:
         return _next_layer_bitwise(R, sig, tables, V, shape)
     low, up = "abcdefghijkl", "ABCDEFGHIJKL"
@@ -297,7 +300,7 @@ def next_layer(src: np.ndarray, tables: list[AgentTable], slice_agents: tuple[in
     return np.flatnonzero(out.transpose(tuple(range(N - 1, -1, -1))) > 0).astype(np.int64)
 
 
-def _bitwise_shape(tables: list[AgentTable], V: tuple[int, ...]) -> tuple[int, dict[int, int]] | None:
+def bitwise_shape(tables: list[AgentTable], V: tuple[int, ...]) -> tuple[int, dict[int, int]] | None:
     """(w, {unfixed cell: its leaf agent}) when, with the cells of V fixed, one agent w depends on every
     unfixed cell and each other agent on exactly one unfixed cell of its own (a path's middle
     agent, a star's hub); None otherwise."""
@@ -318,7 +321,7 @@ def _bitwise_shape(tables: list[AgentTable], V: tuple[int, ...]) -> tuple[int, d
 
 def _next_layer_bitwise(R: np.ndarray, sig: list[np.ndarray], tables: list[AgentTable], V: tuple[int, ...],
                         shape: tuple[int, dict[int, int]]) -> np.ndarray:
-    """`next_layer` with or-ed bit rows instead of sums (the structure of `_bitwise_shape`).
+    """`next_layer` with or-ed bit rows instead of sums (the structure of `bitwise_shape`).
 
     Per slice, W[u] = the wide agent's successor set as packed bits where R holds, else 0; each
     unfixed cell u is then replaced by its leaf agent's successor cell m: W'[m] = OR over the u

@@ -17,8 +17,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..executor import run_per_agent
-from .dense import (DENSE_MAX_STATES, TABLE_MAX_CONFIGURATIONS, AgentTable, next_layer, slicing,
-                    table_task)
+from .dense import (DENSE_MAX_STATES, TABLE_MAX_CONFIGURATIONS, AgentTable, bitwise_shape, next_layer,
+                    slicing, table_task)
 from .reach import ROW_LIMIT, _Collector, _decode, _encode, _joint_bad, _Layers, _union_sorted, _unique_ints
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -28,8 +28,10 @@ __all__ = ["TableEngine", "ObservedFromTables"]
 
 #: "auto" writes the product sets out row by row below this many rows, else unites them densely
 PRODUCT_ROWS = 4 * ROW_LIMIT
-#: ... or when a written row costs less than this many array entries of a dense step, times the rows
+#: ... or when the rows cost less than the dense step, a row counting as this many of its array
+#: entries (measured on 2 cores: about 4 for the einsum union, 32 for the bit-row union)
 ROW_WORK = 4
+ROW_WORK_BITS = 32
 #: source states handled at once
 _CHUNK = 1 << 20
 
@@ -41,6 +43,7 @@ class TableEngine:
                  dense_work: int):
         self.st, self.method, self.tables, self.slice_agents = st, method, tables, slice_agents
         self.dense_work = dense_work          # array entries one dense step touches (`dense.slicing`)
+        self.row_work = ROW_WORK_BITS if bitwise_shape(tables, slice_agents) is not None else ROW_WORK
         ab = st.ab
         self.obs = [np.zeros(len(t.sigma), dtype=bool) for t in tables]
         for i, t in enumerate(tables):   # configurations the enumerated steps met already
@@ -95,7 +98,7 @@ class TableEngine:
         ntrans = (prev_transitions if grow else 0) + rows
         products = self.method == "products" or (
             self.method != "dense" and st.transitions + rows <= st.max_transitions
-            and (rows <= PRODUCT_ROWS or ROW_WORK * rows < self.dense_work))
+            and (rows <= PRODUCT_ROWS or self.row_work * rows < self.dense_work))
         if products:
             out = _Collector(st, k)
             out.count_rows(rows)

@@ -110,8 +110,8 @@ def test_random_scenarios_dense_equals_enumeration(sc):
 def test_the_einsum_union_gives_the_bitwise_union(monkeypatch):
     """The bit-row shortcut (a path's middle agent) and the general einsum contraction agree."""
     ref = _rows(_run(UNEVEN, "report", "dense")[1])
-    assert dense._bitwise_shape([build_table(Abstraction(UNEVEN), i) for i in range(3)], (1,)) is not None
-    monkeypatch.setattr(dense, "_bitwise_shape", lambda tables, V: None)
+    assert dense.bitwise_shape([build_table(Abstraction(UNEVEN), i) for i in range(3)], (1,)) is not None
+    monkeypatch.setattr(dense, "bitwise_shape", lambda tables, V: None)
     assert _rows(_run(UNEVEN, "report", "dense")[1]) == ref
     assert _rows(_run(CHECKS, "joint", "dense")[1]) == _rows(_run(CHECKS, "joint", "enumerate")[1])
 
