@@ -336,7 +336,14 @@ def _tables_pay(st: _Layers, sources: int) -> bool:
 
 
 def _union_sorted(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return _unique_ints(np.concatenate([a, b]))
+    """The sorted distinct values of two sorted int64 arrays (a stable sort merges the two runs in linear time)."""
+    s = np.sort(np.concatenate([a, b]), kind="stable")
+    if len(s) == 0:
+        return s
+    keep = np.empty(len(s), dtype=bool)
+    keep[0] = True
+    np.not_equal(s[1:], s[:-1], out=keep[1:])
+    return s[keep]
 
 
 def _joint_bad(ab: "Abstraction", layer: np.ndarray, step: int, examples: list[dict],

@@ -19,7 +19,7 @@ import numpy as np
 from ..executor import run_per_agent
 from .dense import (DENSE_MAX_STATES, TABLE_MAX_CONFIGURATIONS, AgentTable, bitwise_shape, next_layer,
                     slicing, table_task)
-from .reach import ROW_LIMIT, _Collector, _decode, _encode, _joint_bad, _Layers, _union_sorted, _unique_ints
+from .reach import ROW_LIMIT, _Collector, _decode, _encode, _joint_bad, _Layers, _union_sorted
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..executor import AgentExecutor
@@ -81,8 +81,14 @@ class TableEngine:
         `src` only the new sources are expanded (module docstring).
         """
         st = self.st
-        grow = prev_src is not None and _contains(src, prev_src)
-        todo = np.setdiff1d(src, prev_src, assume_unique=True) if grow else src
+        old = _positions(src, prev_src) if prev_src is not None else None
+        grow = old is not None
+        if grow:
+            fresh = np.ones(len(src), dtype=bool)
+            fresh[old] = False
+            todo = src[fresh]
+        else:
+            todo = src
         nconf = nbad = 0
         rows = 0
         sigs = []
@@ -125,9 +131,10 @@ class TableEngine:
         for i, t in enumerate(self.tables):
             idx = t.index(digits)
             sig.append(t.sigma[idx])
-            u = _unique_ints(idx)
-            fresh = u[~self.obs[i][u]]
-            self.obs[i][fresh] = True
+            met = np.zeros(len(t.sigma), dtype=bool)
+            met[idx] = True
+            fresh = np.flatnonzero(met & ~self.obs[i])
+            self.obs[i] |= met
             nconf += len(fresh)
             bad = fresh[t.agent_bad[fresh]]
             nbad += len(bad)
@@ -190,12 +197,11 @@ class ObservedFromTables:
         return len(self._tables)
 
 
-def _contains(big: np.ndarray, small: np.ndarray) -> bool:
-    """Whether the sorted codes `small` all occur in the sorted codes `big`."""
+def _positions(big: np.ndarray, small: np.ndarray) -> np.ndarray | None:
+    """Where the sorted codes `small` occur in the sorted codes `big`, or None when one does not."""
     if len(small) == 0:
-        return True
+        return np.zeros(0, dtype=np.int64)
     if len(big) == 0:
-        return False
+        return None
     pos = np.minimum(np.searchsorted(big, small), len(big) - 1)
-    return bool(np.all(big[pos] == small))
-
+    return pos if bool(np.all(big[pos] == small)) else None
