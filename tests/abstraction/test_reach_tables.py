@@ -10,6 +10,7 @@ from hypothesis import HealthCheck, assume, given, settings, strategies as st
 from mitlkit.abstraction import Abstraction
 from mitlkit.abstraction import dense
 from mitlkit.abstraction.dense import build_table
+from mitlkit.budget import MemoryBudget
 from mitlkit.cli import main
 from mitlkit.datafiles import tomllib
 from mitlkit.errors import ArgumentError, SearchBudgetExceeded
@@ -175,3 +176,27 @@ def test_cli_abstract_jobs_and_executor(tmp_path, capsys):
         assert "--jobs" in capsys.readouterr().err
         assert main(["abstract", str(p), "--executor", "threads"]) == 2
         assert "unknown executor" in capsys.readouterr().err
+
+
+def test_without_room_for_the_tables_the_layers_are_enumerated(monkeypatch):
+    """No room under the memory budget, or a joint cell space too large: no tables, the same layers."""
+    from mitlkit.abstraction import reach, reach_tables
+
+    ref = _rows(Abstraction(UNEVEN).reachable_by_step(3, method="enumerate"))
+    real = reach_tables.TableEngine.build.__func__
+    built = []
+
+    def spy(cls, *args):
+        built.append(real(cls, *args))
+        return built[-1]
+
+    monkeypatch.setattr(reach_tables.TableEngine, "build", classmethod(spy))
+    with monkeypatch.context() as m:
+        m.setattr(reach._Layers, "headroom", lambda self: 1 << 10)       # 1 KiB left under the budget
+        assert _rows(Abstraction(UNEVEN, memory=MemoryBudget(1 << 40)).reachable_by_step(3, method="dense")) == ref
+    with monkeypatch.context() as m:
+        m.setattr(reach_tables, "DENSE_MAX_STATES", 10)
+        assert _rows(Abstraction(UNEVEN).reachable_by_step(3, method="dense")) == ref
+    assert built == [None, None]
+    assert isinstance(real(reach_tables.TableEngine, reach._Layers(Abstraction(UNEVEN), None, None), "dense", None),
+                      reach_tables.TableEngine)
