@@ -168,12 +168,13 @@ def format_constants(rep: dict[str, Any]) -> str:
 
 def format_reachability(rep: dict[str, Any]) -> str:
     has_paper = any("paper_states" in s for s in rep["steps"])
-    head = f"{'step':>4} {'states':>10} {'cumulative':>11} {'seconds':>9} {'joint ill-posed':>16} {'agent ill-posed':>16}"
+    head = (f"{'step':>4} {'states':>10} {'cumulative':>11} {'transitions':>15} {'seconds':>9} {'joint ill-posed':>16} "
+            f"{'agent ill-posed':>16}")
     if has_paper:
         head += f" {'paper':>10}"
     lines = [head]
     for s in rep["steps"]:
-        line = (f"{s['step']:>4} {s['states']:>10} {s['cumulative']:>11} {s['seconds']:>9.3f} "
+        line = (f"{s['step']:>4} {s['states']:>10} {s['cumulative']:>11} {s['transitions']:>15} {s['seconds']:>9.3f} "
                 f"{s['joint_ill_posed']:>16} {s['agent_ill_posed']:>7}/{s['agent_configurations']:<8}")
         if has_paper:
             line += f" {s.get('paper_states', ''):>10}"
