@@ -365,6 +365,18 @@ class Abstraction:
         assert self._observed is not None
         return AgentWTS(self, i, self._observed[i], h)
 
+    def agent_wts_transitions(self, i: int, horizon: int | None = None) -> int:
+        """How many transitions `agent_wts(i, horizon).to_wts()` has, without building it (an upper bound:
+        the observed ones plus one closing self-loop per cell)."""
+        from .reach_tables import ObservedFromTables
+
+        h = horizon if horizon is not None else self.scenario.horizon
+        if self._observed is None or self._observed_horizon != h:
+            self.reachable_by_step(h)
+        obs = self._observed
+        seen = obs.transitions(i) if isinstance(obs, ObservedFromTables) else sum(len(v) for v in obs[i].values())
+        return seen + len(self.cells)
+
     # -- reachability (paper Tables 1-2) -------------------------------------------------------------
     def reachable_by_step(self, horizon: int | None = None, progress: Callable[[int], None] | None = None,
                           chunk: int = 200_000, max_states: int | None = None,

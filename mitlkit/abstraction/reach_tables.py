@@ -196,6 +196,11 @@ class ObservedFromTables:
     def __len__(self) -> int:
         return len(self._tables)
 
+    def transitions(self, i: int) -> int:
+        """Σ over agent i's configurations met of its successors: the size of `self[i]`, without building it."""
+        t = self._tables[i]
+        return int(t.sizes[t.sigma[np.flatnonzero(self._obs[i])]].sum())
+
 
 def _positions(big: np.ndarray, small: np.ndarray) -> np.ndarray | None:
     """Where the sorted codes `small` occur in the sorted codes `big`, or None when one does not."""

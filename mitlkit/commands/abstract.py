@@ -13,7 +13,7 @@ import re
 from pathlib import Path
 
 from ..budget import MemoryBudget
-from ..errors import BudgetExceeded, InputError, SizeBudgetExceeded
+from ..errors import BudgetExceeded, InputError, MemoryBudgetExceeded, SizeBudgetExceeded
 from ..executor import AgentExecutor, make_executor, run_per_agent
 from ..outputs import check_output_dir, make_output_dir, write_atomic
 from ..progress import progress_bar
@@ -22,6 +22,8 @@ from .options import EXTENSIONS, FORMATS, add_executor_options, input_file
 
 #: `abstraction.reach.DEFAULT_MAX_TRANSITIONS` (not imported here: the parser loads without numpy)
 MAX_TRANSITIONS_DEFAULT = 10**8
+#: bytes an exported transition takes while its WTS and text are built (measured: about 1.5 KB)
+EXPORT_BYTES_PER_TRANSITION = 1024
 
 
 def add_parser(sub) -> None:
@@ -100,6 +102,7 @@ def _abstract(args: argparse.Namespace, memory: MemoryBudget, executor: AgentExe
         out["reachability"] = reachability_report(reach, PAPER_TABLES.get(key) if key else None)
     written = []
     if args.to:
+        _check_export_size(ab, steps, memory)
         names = [Path(args.output) / _file_name(f"{scenario.name}_{agent.name}{EXTENSIONS[args.to]}")
                  for agent in scenario.agents]
         tasks = [(i, ab.agent_wts(i, steps), args.to) for i in range(scenario.N)]
@@ -123,6 +126,23 @@ def _abstract(args: argparse.Namespace, memory: MemoryBudget, executor: AgentExe
         for path in written:
             print(f"wrote {path}")
     return 0
+
+
+def _check_export_size(ab, steps: int, memory: MemoryBudget) -> None:
+    """Refuse `--to` before building exports that would not fit in the memory budget (exit 2, nothing written).
+
+    Raises:
+        MemoryBudgetExceeded: the agents' explicit WTSs would need more than the budget allows.
+    """
+    from ..budget import resident_bytes
+
+    counts = {a.name: ab.agent_wts_transitions(i, steps) for i, a in enumerate(ab.scenario.agents)}
+    need = EXPORT_BYTES_PER_TRANSITION * sum(counts.values())
+    if resident_bytes() + need > memory.limit:
+        raise MemoryBudgetExceeded(
+            f"--to: the agents' WTSs have {sum(counts.values())} transitions in all (about {need / 2**30:.1f} GiB "
+            f"as explicit WTSs and text), beyond the memory budget of {memory.describe()}; lower --steps or raise "
+            "--max-memory", counts, limit=memory.limit)
 
 
 def _file_name(name: str) -> str:

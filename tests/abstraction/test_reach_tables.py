@@ -200,3 +200,22 @@ def test_without_room_for_the_tables_the_layers_are_enumerated(monkeypatch):
     assert built == [None, None]
     assert isinstance(real(reach_tables.TableEngine, reach._Layers(Abstraction(UNEVEN), None, None), "dense", None),
                       reach_tables.TableEngine)
+
+
+def test_cli_abstract_refuses_exports_beyond_the_memory_budget(tmp_path, capsys, monkeypatch):
+    from mitlkit.commands import abstract
+
+    ab = Abstraction(_tiny())
+    ab.reachable_by_step(2)
+    for i in range(3):   # the observed transitions, plus at most one closing loop a cell
+        observed = sum(len(v) for v in ab._observed[i].values())
+        assert ab.agent_wts_transitions(i, 2) == observed + len(ab.cells)
+        assert observed < len(ab.agent_wts(i, 2).to_wts().transitions) <= observed + len(ab.cells)
+    dense_ab = Abstraction(UNEVEN)
+    dense_ab.reachable_by_step(3, method="dense")          # counted from the tables, not from dicts
+    assert dense_ab.agent_wts_transitions(1, 3) == sum(len(v) for v in dense_ab._observed[1].values()) + \
+        len(dense_ab.cells)
+    monkeypatch.setattr(abstract, "EXPORT_BYTES_PER_TRANSITION", 1 << 40)
+    with resources.as_file(resources.files("mitlkit.examples").joinpath("tiny.toml")) as p:
+        assert main(["abstract", str(p), "--steps", "2", "--to", "json", "-o", str(tmp_path / "out")]) == 2
+    assert "--to: the agents' WTSs have" in capsys.readouterr().err and not (tmp_path / "out").exists()
