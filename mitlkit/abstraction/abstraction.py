@@ -55,12 +55,12 @@ from ..executor import AgentExecutor, run_per_agent
 from ..scenario import WELL_POSEDNESS_MODES, Scenario
 from ..systems.wts import WTS, Transition
 from .cells import GridDecomposition
-
-if TYPE_CHECKING:  # pragma: no cover
-    from .cover import SuccessorCover
 from .reach import Reachability, StepStats, reachable_layers
 from .dynamics import GraphConstants, conditions, coupling
 from .law import TransitionLaw, transition_law
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .cover import SuccessorCover
 
 HORIZON_ACTION = "horizon"
 

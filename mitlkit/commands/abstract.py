@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import re
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..budget import MemoryBudget
 from ..errors import BudgetExceeded, InputError, MemoryBudgetExceeded, SizeBudgetExceeded
@@ -19,6 +20,9 @@ from ..outputs import check_output_dir, make_output_dir, write_atomic
 from ..progress import progress_bar
 from ..scenario import MAX_HORIZON, WELL_POSEDNESS_MODES
 from .options import EXTENSIONS, FORMATS, add_executor_options, input_file
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..abstraction.abstraction import Abstraction
 
 #: `abstraction.reach.DEFAULT_MAX_TRANSITIONS` (not imported here: the parser loads without numpy)
 MAX_TRANSITIONS_DEFAULT = 10**8
@@ -128,7 +132,7 @@ def _abstract(args: argparse.Namespace, memory: MemoryBudget, executor: AgentExe
     return 0
 
 
-def _check_export_size(ab, steps: int, memory: MemoryBudget) -> None:
+def _check_export_size(ab: "Abstraction", steps: int, memory: MemoryBudget) -> None:
     """Refuse `--to` before building exports that would not fit in the memory budget (exit 2, nothing written).
 
     Raises:
