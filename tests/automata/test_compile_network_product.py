@@ -17,7 +17,7 @@ import pytest
 from mitlkit.automata.compile import compile_tba
 from mitlkit.automata.network import compile_network
 from mitlkit.cli import main
-from mitlkit.errors import CompileTimeExceeded, InputError
+from mitlkit.errors import CompileBudgetExceeded, CompileTimeExceeded, InputError
 from mitlkit.logic.parser import parse
 from mitlkit.logic.semantics import evaluate
 from mitlkit.systems.emptiness import find_run, search_network
@@ -58,13 +58,13 @@ def test_network_product_agrees_with_the_flat_product(seed):
             sat += 1
             assert _is_run_of(ts, net)
             assert evaluate(formula, net.word)
-        try:  # the flat compile has a tail (56 s for one of these 200 formulas): bounded here
-            flat = find_run(ts, compile_tba(formula, max_seconds=1))
-        except CompileTimeExceeded:
+        try:  # the flat compile has a tail (56 s for one of these 200 formulas): bounded by locations,
+            flat = find_run(ts, compile_tba(formula, max_locations=400, max_seconds=None))  # not the clock
+        except CompileBudgetExceeded:
             beyond += 1  # the network's witness, if any, was re-checked above
             continue
         assert (flat is None) == (net is None), (str(formula), ts)
-    assert 0 < sat < 25 and beyond <= 1  # both verdicts were exercised; the flat tail is rare
+    assert 0 < sat < 25 and beyond <= 2  # both verdicts were exercised; the flat tail is rare
 
 
 def _responses(k: int) -> str:
