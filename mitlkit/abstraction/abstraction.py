@@ -45,7 +45,7 @@ from __future__ import annotations
 import itertools
 import time
 from fractions import Fraction
-from typing import Callable, Iterable, Sequence
+from typing import TYPE_CHECKING, Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 
@@ -55,10 +55,12 @@ from ..executor import AgentExecutor, run_per_agent
 from ..scenario import WELL_POSEDNESS_MODES, Scenario
 from ..systems.wts import WTS, Transition
 from .cells import GridDecomposition
-from .cover import SuccessorCover
 from .reach import Reachability, StepStats, reachable_layers
 from .dynamics import GraphConstants, conditions, coupling
 from .law import TransitionLaw, transition_law
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .cover import SuccessorCover
 
 HORIZON_ACTION = "horizon"
 
@@ -102,7 +104,7 @@ class Abstraction:
         self._succ: dict[tuple, tuple[int, ...]] = {}
         self._adjacency = -self.graph.laplacian.copy()
         np.fill_diagonal(self._adjacency, 0.0)
-        self._observed: dict[int, dict[tuple, tuple[int, ...]]] | None = None
+        self._observed: Mapping[int, dict[tuple, tuple[int, ...]]] | None = None   # per agent (reach.py)
         self._observed_horizon: int | None = None
         self._cover: SuccessorCover | None = None
         self._fixpoint: tuple[frozenset[int], ...] | None = None
@@ -190,7 +192,7 @@ class Abstraction:
             sub = confs[missing]
             c = self.cells.centres
             n_i = sub.shape[1] - 1
-            p = c[sub[:, 0]] + self._dt * (np.sum(c[sub[:, 1:]], axis=1) - n_i * c[sub[:, 0]])
+            p = c[sub[:, 0]] + self._dt * (np.sum(c[np.sort(sub[:, 1:], axis=1)], axis=1) - n_i * c[sub[:, 0]])
             flat, counts = self.cells.cells_meeting_balls(p, self.ball_radius)
             if self.well_posedness == "agent":
                 counts = counts.copy()
@@ -219,8 +221,9 @@ class Abstraction:
         G = lap @ F                                     # N_i F_i − Σ_j F_j
         deg = np.asarray(self.graph.degrees, dtype=float)
         dt, lv = self._dt, self.lam * self.v_max
-        b0 = rho * abs(1 / dt - deg) + rho @ self._adjacency.T
-        b1 = rho / dt + dt * np.linalg.norm(G, axis=2) + 2 * dt * deg * lv
+        # einsum, not `@`: a matmul with a tiny inner dimension is ten times slower here
+        b0 = rho * abs(1 / dt - deg) + np.einsum("mj,ij->mi", rho, self._adjacency)
+        b1 = rho / dt + dt * np.sqrt(np.einsum("mik,mik->mi", G, G)) + 2 * dt * deg * lv
         m = self.v_max - (np.maximum(b0, b1) + lv)
         return m[0] if single else m
 
@@ -256,6 +259,8 @@ class Abstraction:
     def cover(self) -> SuccessorCover:
         """The Minkowski-sum machinery behind `successor_cover` (built on first use)."""
         if self._cover is None:
+            from .cover import SuccessorCover  # scipy's signal module takes ~0.5 s to import; only covers need it
+
             self._cover = SuccessorCover(self)
         return self._cover
 
@@ -360,17 +365,32 @@ class Abstraction:
         assert self._observed is not None
         return AgentWTS(self, i, self._observed[i], h)
 
+    def agent_wts_transitions(self, i: int, horizon: int | None = None) -> int:
+        """How many transitions `agent_wts(i, horizon).to_wts()` has, without building it (an upper bound:
+        the observed ones plus one closing self-loop per cell)."""
+        from .reach_tables import ObservedFromTables
+
+        h = horizon if horizon is not None else self.scenario.horizon
+        if self._observed is None or self._observed_horizon != h:
+            self.reachable_by_step(h)
+        obs = self._observed
+        seen = obs.transitions(i) if isinstance(obs, ObservedFromTables) else sum(len(v) for v in obs[i].values())
+        return seen + len(self.cells)
+
     # -- reachability (paper Tables 1-2) -------------------------------------------------------------
     def reachable_by_step(self, horizon: int | None = None, progress: Callable[[int], None] | None = None,
                           chunk: int = 200_000, max_states: int | None = None,
-                          max_transitions: int | None = None) -> Reachability:
+                          max_transitions: int | None = None, method: str = "auto",
+                          executor: AgentExecutor | None = None) -> Reachability:
         """Layers of the product WTS: the joint states reachable in exactly k steps, k = 1..horizon (exact).
 
         Bounded memory and work (`reach.py`): raises `SearchBudgetExceeded` past `max_states` or
-        `max_transitions` and `MemoryBudgetExceeded` past `self.memory`, with the steps completed.
+        `max_transitions` (rows written out) and `MemoryBudgetExceeded` past `self.memory`, with the
+        steps completed. `method` ("auto", "enumerate", "products", "dense") only changes how the
+        layers are computed (`reach.reachable_layers`); per-agent successor tables are built on `executor`.
         """
         H = horizon if horizon is not None else self.scenario.horizon
-        result, observed = reachable_layers(self, H, progress, chunk, max_states, max_transitions)
+        result, observed = reachable_layers(self, H, progress, chunk, max_states, max_transitions, method, executor)
         self._observed = observed
         self._observed_horizon = H
         return result
