@@ -23,7 +23,7 @@ another checkout (e.g. the main branch before a change), printing the ratio. `--
 `mitlkit check` on a random WTS of n states (default 30) for the depth-4 formula `DEPTH4` and
 conjunctions of 6, 8 and 10 responses `G (p_i -> F[0,2] q_i)`: with the formula's network, with
 `--flat`, and from the `--baseline` checkout (CPU seconds of the whole process; the verdicts of
-network and flat must agree); then `mitlkit plan --mode lasso` of a scenario whose agent a1 must
+network and flat must agree; "budget": the flat compile stopped at its default budget); then `mitlkit plan --mode lasso` of a scenario whose agent a1 must
 answer k = 2, 4, 6, 8 request regions `G (p_i -> F[0,0.3] q_i)`, the same three ways.
 Reports product states/second (by wall clock and by the process's CPU time, which stays
 meaningful when other jobs share the cores), peak traced memory (tracemalloc) and bytes per stored state, plus
@@ -238,6 +238,8 @@ def _timed_check(root: str, wts: str, formula: str, timeout: float | None, *extr
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     if verdict and proc.returncode in (0, 1):
         return wall, cpu, proc.returncode == 0
+    if verdict and proc.returncode == 2 and "budget" in proc.stderr:  # e.g. the flat compile's default budget
+        return wall, cpu, None
     if proc.returncode != 0 or not proc.stdout.startswith("a run satisfies"):
         raise SystemExit(f"check failed from {root}: {proc.stderr.strip() or proc.stdout[:200]}")
     return wall, cpu
@@ -318,14 +320,15 @@ def bench_networks(baseline: str | None, timeout: float, n: int) -> int:
                 json.dump(_random_wts(n, ap, 1), f)
             wall, cpu, found = _timed_check(here, wts, formula, None, *extra, verdict=True)
             flat = _timed_check(here, wts, formula, timeout, "--flat", *extra, verdict=True)
-            cell = lambda got: f"{'>' + format(timeout, '.0f'):>9}" if got is None else f"{got[1]:>9.2f}"  # noqa: E731
-            if flat is not None and flat[2] != found:
+            cell = lambda got: (f"{'>' + format(timeout, '.0f'):>9}" if got is None else  # noqa: E731
+                                f"{'budget':>9}" if got[2] is None else f"{got[1]:>9.2f}")
+            if flat is not None and flat[2] is not None and flat[2] != found:
                 raise SystemExit(f"{name}: the network and --flat disagree")
             line = f"{name:<16}{'yes' if found else 'no':>5}{cpu:>9.2f}{cell(flat)}"
             if baseline:
                 got = _timed_check(baseline, wts, formula, timeout, *extra, verdict=True)
-                line += cell(got) + (f"{'>' + format(timeout / cpu, '.0f') + 'x':>16}" if got is None
-                                     else f"{got[1] / cpu:>15.1f}x")
+                line += cell(got) + (f"{'>' + format(timeout / cpu, '.0f') + 'x':>16}" if got is None else
+                                     f"{'-':>16}" if got[2] is None else f"{got[1] / cpu:>15.1f}x")
             print(line)
     return 0
 
@@ -364,9 +367,12 @@ def _timed_plan(root: str, scenario: str, timeout: float, *extra: str) -> tuple[
     except subprocess.TimeoutExpired:
         return None
     after = res.getrusage(res.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    if proc.returncode == 2 and "budget" in proc.stderr:  # e.g. the flat compile's default budget
+        return cpu, None
     if proc.returncode not in (0, 1):
         raise SystemExit(f"plan failed from {root}: {proc.stderr.strip()[-300:]}")
-    return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime), proc.returncode == 0
+    return cpu, proc.returncode == 0
 
 
 def bench_plan_networks(baseline: str | None, timeout: float) -> int:
@@ -380,7 +386,8 @@ def bench_plan_networks(baseline: str | None, timeout: float) -> int:
     print(f"# mitlkit plan responsesK.json --mode lasso: a1 answers k requests G (p_i -> F[0,0.3] q_i) "
           f"(whole process, CPU seconds; runs over {timeout:.0f} s stopped)")
     print(f"{'k':>4}{'plan':>6}{'network':>9}{'--flat':>9}" + (f"{'before':>9}{'before/network':>16}" if baseline else ""))
-    cell = lambda got: f"{'>' + format(timeout, '.0f'):>9}" if got is None else f"{got[0]:>9.2f}"  # noqa: E731
+    cell = lambda got: (f"{'>' + format(timeout, '.0f'):>9}" if got is None else  # noqa: E731
+                        f"{'budget':>9}" if got[1] is None else f"{got[0]:>9.2f}")
     with tempfile.TemporaryDirectory() as tmp:
         for k in (2, 4, 6, 8):
             path = os.path.join(tmp, f"responses{k}.json")
@@ -388,13 +395,13 @@ def bench_plan_networks(baseline: str | None, timeout: float) -> int:
                 json.dump(_response_scenario(k), f)
             cpu, found = _timed_plan(here, path, None)
             flat = _timed_plan(here, path, timeout, "--flat")
-            if flat is not None and flat[1] != found:
+            if flat is not None and flat[1] is not None and flat[1] != found:
                 raise SystemExit(f"k={k}: the network and --flat plans disagree")
             line = f"{k:>4}{'yes' if found else 'no':>6}{cpu:>9.2f}{cell(flat)}"
             if baseline:
                 got = _timed_plan(baseline, path, timeout)
-                line += cell(got) + (f"{'>' + format(timeout / cpu, '.0f') + 'x':>16}" if got is None
-                                     else f"{got[0] / cpu:>15.1f}x")
+                line += cell(got) + (f"{'>' + format(timeout / cpu, '.0f') + 'x':>16}" if got is None else
+                                     f"{'-':>16}" if got[1] is None else f"{got[0] / cpu:>15.1f}x")
             print(line)
     return 0
 
