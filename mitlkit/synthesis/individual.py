@@ -2,7 +2,7 @@
 
 `IndividualProduct(ts, tba, formula, cell_of)` explores the product of an agent transition system
 (the horizon-indexed `horizon.LayeredAgentTS`, or the time-invariant `cover.CoverAgentTS`) with
-the agent's TBA, finds its accepting SCCs (non-trivial, meeting every acceptance set) and the
+the agent's automaton (its network of components, composed on the fly, or a TBA), finds its accepting SCCs (non-trivial, meeting every acceptance set) and the
 *good* states, those from which an accepting lasso exists. Because the agent systems
 over-approximate agent i's projection of the product WTS T_p, a state of T_p ⊗ A_1 ⊗ … ⊗ A_N whose
 agent-i part is not good has no accepting continuation: the joint searches never enter it.
@@ -27,6 +27,7 @@ from collections import deque
 from typing import Callable, Hashable, Sequence
 
 
+from ..automata.network import Network
 from ..automata.tba import TimedBuchiAutomaton
 from ..errors import InternalCheckError, SearchBudgetExceeded
 from ..logic.ast import Formula
@@ -48,7 +49,7 @@ class IndividualProduct:
         SearchBudgetExceeded: more than `max_states` product states.
     """
 
-    def __init__(self, ts, tba: TimedBuchiAutomaton, formula: Formula, *, cell_of: Callable[[Hashable], int] = int,
+    def __init__(self, ts, tba: Network | TimedBuchiAutomaton, formula: Formula, *, cell_of: Callable[[Hashable], int] = int,
                  max_states: int | None = None, time_scale: int | None = None):
         t0 = time.perf_counter()
         self.formula = formula
