@@ -53,7 +53,7 @@ from . import tchecker as _tchecker
 from . import uppaal as _uppaal
 from .json import dump_tba
 from .liveness import NONZENO, declare_empty_sets, mark_positions
-from .networks import NO_BUCHI, _Builder, _loc_query, acceptance_labels
+from .networks import NO_BUCHI, _Builder, _loc_query, acceptance_labels, add_edges
 from .ta import ClockAtom, EdgeTA, IntAtom, IntVar, Location, Process, Query, Reset, SetInt, Sync, TANetwork
 
 __all__ = ["FORMATS", "build_components", "dump", "export", "step_clocks", "tick_period"]
@@ -219,25 +219,20 @@ def _component(b: _Builder, comp: TimedBuchiAutomaton, event: str, shared: _Shar
 
     def edge(source: str, e) -> EdgeTA:
         guard, updates = [], []
-        for p in sorted(e.positive):
-            if p in props:
-                guard.append(IntAtom(props[p], "!=", 0))
-                updates.append(SetInt(props[p], 1))
-            elif p == own:
-                guard.append(IntAtom(bits[p], "==", 1))
-            else:
-                if p in shared.forbiddable:
-                    guard.append(IntAtom(bits[p], "!=", FORBIDDEN))
-                updates.append(SetInt(bits[p], 1))
-        for p in sorted(e.negative):
-            if p in props:
-                guard.append(IntAtom(props[p], "!=", 1))
-                updates.append(SetInt(props[p], 0))
-            elif p == own:
-                guard.append(IntAtom(bits[p], "!=", 1))
-            else:
-                guard.append(IntAtom(bits[p], "!=", 1))
-                updates.append(SetInt(bits[p], FORBIDDEN))
+        for literals, value in ((e.positive, 1), (e.negative, 0)):
+            for p in sorted(literals):
+                if p in props:  # fixed by the first reader (2 = unread)
+                    guard.append(IntAtom(props[p], "!=", 1 - value))
+                    updates.append(SetInt(props[p], value))
+                elif p == own:
+                    guard.append(IntAtom(bits[p], "==" if value else "!=", 1))
+                elif value:  # a demand raises the bit unless an earlier edge forbade it
+                    if p in shared.forbiddable:
+                        guard.append(IntAtom(bits[p], "!=", FORBIDDEN))
+                    updates.append(SetInt(bits[p], 1))
+                else:
+                    guard.append(IntAtom(bits[p], "!=", 1))
+                    updates.append(SetInt(bits[p], FORBIDDEN))
         if own is not None:
             updates.append(SetInt(bits[own], 0))
         guard += [ClockAtom(clocks[c.clock], c.op, b.scale.int(c.bound)) for c in e.constraints]
@@ -246,14 +241,7 @@ def _component(b: _Builder, comp: TimedBuchiAutomaton, event: str, shared: _Shar
         updates += [Reset(clocks[x]) for x in resets]
         return EdgeTA(source, locs[e.target], guard, event, updates)
 
-    if len(comp.initial) == 1:
-        proc.initial = locs[next(iter(comp.initial))]
-    else:  # one initial location whose edges are those of every initial location (position 0)
-        proc.initial = loc("start")
-        proc.locations.insert(0, Location(proc.initial, comment="initial: any of " + ", ".join(sorted(comp.initial))))
-        for q in sorted(comp.initial):
-            proc.edges.extend(edge(proc.initial, e) for e in comp.out_edges(q))
-    proc.edges.extend(edge(locs[e.source], e) for e in comp.edges)
+    add_edges(proc, comp, locs, loc, edge)
     b.net.processes.append(proc)
     b.net.liveness_labels = tuple(b.net.liveness_labels) + tuple(labels)
     return proc, locs

@@ -69,6 +69,19 @@ def absorbing(tba: TimedBuchiAutomaton, q: str) -> bool:
                for e in tba.out_edges(q))
 
 
+def add_edges(proc: Process, tba: TimedBuchiAutomaton, locs: dict[str, str], loc, edge) -> None:
+    """Add `tba`'s edges to `proc` as `edge(source name, tba edge)` renders them; several initial
+    locations become one fresh initial location with the edges of all of them (position 0)."""
+    if len(tba.initial) == 1:
+        proc.initial = locs[next(iter(tba.initial))]
+    else:
+        proc.initial = loc("start")
+        proc.locations.insert(0, Location(proc.initial, comment="initial: any of " + ", ".join(sorted(tba.initial))))
+        for q in sorted(tba.initial):
+            proc.edges.extend(edge(proc.initial, e) for e in tba.out_edges(q))
+    proc.edges.extend(edge(locs[e.source], e) for e in tba.edges)
+
+
 class _Builder:
     """Shared state of one encoding: the scale, the global namer and the network being built."""
 
@@ -117,14 +130,7 @@ class _Builder:
             guard += [ClockAtom(clocks[c.clock], c.op, self.scale.int(c.bound)) for c in e.constraints]
             return EdgeTA(source, locs[e.target], guard, event, [Reset(clocks[c]) for c in sorted(e.resets)])
 
-        if len(tba.initial) == 1:
-            proc.initial = locs[next(iter(tba.initial))]
-        else:  # one initial location whose edges are those of every initial location (read at time 0)
-            proc.initial = loc("start")
-            proc.locations.insert(0, Location(proc.initial, comment="initial: any of " + ", ".join(sorted(tba.initial))))
-            for q in sorted(tba.initial):
-                proc.edges.extend(edge(proc.initial, e) for e in tba.out_edges(q))
-        proc.edges.extend(edge(locs[e.source], e) for e in tba.edges)
+        add_edges(proc, tba, locs, loc, edge)
         self.net.processes.append(proc)
         self.net.liveness_labels = tuple(self.net.liveness_labels) + tuple(labels)
         declare_empty_sets(self.net, proc)

@@ -24,25 +24,9 @@ from mitlkit.systems.emptiness import find_run, search_network
 from mitlkit.systems.wts import WTS, Transition
 
 from tests.support.generate import random_formula
+from tests.support.runs import is_run_of, random_wts
 
 EXAMPLE = str(Path(__file__).resolve().parents[2] / "examples" / "wts_example.json")
-
-
-def _random_wts(rng: random.Random) -> WTS:
-    n = rng.randint(1, 4)
-    states = [f"s{i}" for i in range(n)]
-    trans = [Transition(s, t, F(rng.randint(1, 3), rng.choice((1, 1, 2))))
-             for s in states for t in rng.sample(states, rng.randint(1, min(n, 3)))]
-    labels = [(s, frozenset(p for p in ("p", "q") if rng.random() < 0.5)) for s in states]
-    return WTS(tuple(states), frozenset({"s0"}), frozenset({"p", "q"}), tuple(labels), tuple(trans))
-
-
-def _is_run_of(ts: WTS, run) -> bool:
-    steps = {(t.source, t.target, t.weight) for t in ts.transitions}
-    times = list(run.times) + [run.times[run.loop_start] + run.period]
-    states = list(run.states) + [run.states[run.loop_start]]
-    return states[0] in ts.initial and all(
-        (a, b, t2 - t1) in steps for a, b, t1, t2 in zip(states, states[1:], times, times[1:]))
 
 
 @pytest.mark.parametrize("seed", range(8))
@@ -51,11 +35,11 @@ def test_network_product_agrees_with_the_flat_product(seed):
     sat = beyond = 0
     for _ in range(25):
         formula = random_formula(rng, ("p", "q"), rng.randint(1, 3))
-        ts = _random_wts(rng)
+        ts = random_wts(rng)
         net = find_run(ts, formula, network=True, strategy=rng.choice(("first", "fewest_steps", "least_time")))
         if net is not None:
             sat += 1
-            assert _is_run_of(ts, net)
+            assert is_run_of(ts, net)
             assert evaluate(formula, net.word)
         try:  # the flat compile has a tail (56 s for one of these 200 formulas): bounded by locations,
             flat = find_run(ts, compile_tba(formula, max_locations=400, max_seconds=None))  # not the clock
@@ -83,7 +67,7 @@ def test_formula_beyond_the_flat_budget_is_checked_through_the_network():
         compile_tba(formula, max_seconds=0.5)
     ts = _response_wts(4)
     run = find_run(ts, formula, network=True)
-    assert run is not None and evaluate(formula, run.word) and _is_run_of(ts, run)
+    assert run is not None and evaluate(formula, run.word) and is_run_of(ts, run)
     # a (all p_i) must see b (all q_i) 1 to 3 time units later: with a → b taking 4 no run does
     blocked = WTS(ts.states, ts.initial, ts.ap, ts.labels,
                   (Transition("a", "b", F(4)), Transition("b", "a", F(1)), Transition("a", "a", F(1))))

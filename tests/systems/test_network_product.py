@@ -27,23 +27,7 @@ from mitlkit.systems.product import BuchiWTS
 from mitlkit.systems.product.discrete_network import DiscreteNetwork
 from mitlkit.systems.wts import WTS, Transition
 from tests.support.generate import random_formula
-
-
-def _random_wts(rng: random.Random, atoms=("p", "q")) -> WTS:
-    n = rng.randint(1, 4)
-    states = [f"s{i}" for i in range(n)]
-    trans = [Transition(s, t, F(rng.randint(1, 3), rng.choice((1, 1, 2))))
-             for s in states for t in rng.sample(states, rng.randint(1, min(n, 3)))]
-    labels = [(s, frozenset(p for p in atoms if rng.random() < 0.5)) for s in states]
-    return WTS(tuple(states), frozenset({"s0"}), frozenset(atoms), tuple(labels), tuple(trans))
-
-
-def _is_run_of(ts: WTS, run) -> bool:
-    steps = {(t.source, t.target, t.weight) for t in ts.transitions}
-    times = list(run.times) + [run.times[run.loop_start] + run.period]
-    states = list(run.states) + [run.states[run.loop_start]]
-    return states[0] in ts.initial and all(
-        (a, b, t2 - t1) in steps for a, b, t1, t2 in zip(states, states[1:], times, times[1:]))
+from tests.support.runs import is_run_of, random_wts
 
 
 @pytest.mark.parametrize("seed", range(6))
@@ -52,7 +36,7 @@ def test_network_and_flat_products_agree_on_random_pairs(seed):
     verdicts = set()
     for _ in range(12):
         formula = random_formula(rng, ("p", "q"), rng.randint(1, 3))
-        ts = _random_wts(rng)
+        ts = random_wts(rng)
         try:  # the flat compile has a rare tail: bounded here, the network decides those alone
             tba = compile_tba(formula, max_seconds=1)
         except CompileTimeExceeded:
@@ -64,7 +48,7 @@ def test_network_and_flat_products_agree_on_random_pairs(seed):
             run = search(BuchiWTS(ts, net, subset_letters=subset), strategy=strategy, engine=engine,
                          formulas=[formula]).run
             if run is not None:
-                assert _is_run_of(ts, run)
+                assert is_run_of(ts, run)
                 word = run.automaton_words[0]
                 assert evaluate(formula, word) and net.accepts(word)
                 assert all(word.letter(j) <= ts.label(s) if subset else word.letter(j) == ts.label(s)
@@ -95,7 +79,7 @@ def test_several_networks_with_projections_agree_with_flat_automata():
     for _ in range(10):
         f1 = random_formula(rng, ("p",), rng.randint(1, 2))
         f2 = random_formula(rng, ("p",), rng.randint(1, 2))
-        ts = _random_wts(rng, ("p", "q"))
+        ts = random_wts(rng, ("p", "q"))
         flip = (lambda s: {"p"} if "q" in ts.label(s) else set())  # the second spec reads q as p
         projections = [None, flip]
         run = find_run(ts, [f1, f2], projections=projections, network=True)
