@@ -21,7 +21,7 @@ from ..budget import MemoryBudget
 from ..errors import InputError, SizeBudgetExceeded
 from ..executor import make_executor
 from ..outputs import check_output_dir, check_output_file, make_output_dir, write_atomic
-from .options import EXTENSIONS, FORMATS, input_file
+from .options import EXTENSIONS, FORMATS, add_executor_options, input_file
 from .simulate import MAX_PERIODS
 
 DEFAULT_EXAMPLE = "example1.toml"
@@ -46,6 +46,9 @@ def add_parser(sub) -> None:
                    help="lasso mode: search only lassos within K steps of the start (prefix + cycle <= K; "
                         "a 'no plan' is then bounded); horizon mode: H instead of the scenario's horizon")
     p.add_argument("--seed", type=int, default=0, help="seed of Step 3's random selections (default 0)")
+    p.add_argument("--flat", action="store_true",
+                   help="plan with each formula's monolithic TBA (within the compile budget) instead of its network "
+                        "of components")
     p.add_argument("--simulate", action="store_true", help="lift the plan to feedback laws and simulate it")
     p.add_argument("--periods", type=int, default=3, metavar="K",
                    help="with --simulate: periods of a cycle plan's cycle simulated after its prefix (default 3)")
@@ -53,10 +56,7 @@ def add_parser(sub) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bars on stderr")
     p.add_argument("--max-memory", metavar="SIZE", default=None,
                    help="memory budget of the abstraction, e.g. 2G (default: half the machine's RAM)")
-    p.add_argument("--jobs", type=int, metavar="N", default=None,
-                   help="worker processes for the per-agent tasks (default: the machine's cores)")
-    p.add_argument("--executor", metavar="WHERE", default=None,
-                   help="processes (default), serial, or dask://HOST:PORT (a Dask scheduler; extra mitlkit[dask])")
+    add_executor_options(p)
     p.set_defaults(run=run)
 
 
@@ -104,7 +104,8 @@ def run(args: argparse.Namespace) -> int:
     progress = not args.no_progress and sys.stderr.isatty()
     with make_executor(args.executor, args.jobs) as executor:
         result = make_plan(scenario, mode=args.mode, horizon=args.horizon, abstraction=Abstraction(scenario, memory=memory),
-                           max_states=args.max_states, progress=progress, seed=args.seed, executor=executor)
+                           max_states=args.max_states, progress=progress, seed=args.seed, executor=executor,
+                           flat=args.flat)
     texts = {"plan.json": json.dumps(result.to_json(), indent=2, ensure_ascii=False) + "\n"}
     summary = result.summary()
     code = 0 if result.found else 1

@@ -1,4 +1,4 @@
-"""The Büchi WTS of a WTS and a formula's network of components (mitlkit.systems.product.network).
+"""The Büchi WTS of a WTS and a formula's network of components (`BuchiWTS` with a `Network`).
 
 Differential: on random small WTSs and random formulas the network product's verdict equals the
 flat product's, and every network witness is a run of the WTS whose word satisfies the formula by
@@ -17,33 +17,16 @@ import pytest
 from mitlkit.automata.compile import compile_tba
 from mitlkit.automata.network import compile_network
 from mitlkit.cli import main
-from mitlkit.errors import CompileTimeExceeded, InputError
+from mitlkit.errors import CompileBudgetExceeded, CompileTimeExceeded, InputError
 from mitlkit.logic.parser import parse
 from mitlkit.logic.semantics import evaluate
 from mitlkit.systems.emptiness import find_run, search_network
-from mitlkit.systems.product.network import BitGuessingTS
 from mitlkit.systems.wts import WTS, Transition
 
 from tests.support.generate import random_formula
+from tests.support.runs import is_run_of, random_wts
 
 EXAMPLE = str(Path(__file__).resolve().parents[2] / "examples" / "wts_example.json")
-
-
-def _random_wts(rng: random.Random) -> WTS:
-    n = rng.randint(1, 4)
-    states = [f"s{i}" for i in range(n)]
-    trans = [Transition(s, t, F(rng.randint(1, 3), rng.choice((1, 1, 2))))
-             for s in states for t in rng.sample(states, rng.randint(1, min(n, 3)))]
-    labels = [(s, frozenset(p for p in ("p", "q") if rng.random() < 0.5)) for s in states]
-    return WTS(tuple(states), frozenset({"s0"}), frozenset({"p", "q"}), tuple(labels), tuple(trans))
-
-
-def _is_run_of(ts: WTS, run) -> bool:
-    steps = {(t.source, t.target, t.weight) for t in ts.transitions}
-    times = list(run.times) + [run.times[run.loop_start] + run.period]
-    states = list(run.states) + [run.states[run.loop_start]]
-    return states[0] in ts.initial and all(
-        (a, b, t2 - t1) in steps for a, b, t1, t2 in zip(states, states[1:], times, times[1:]))
 
 
 @pytest.mark.parametrize("seed", range(8))
@@ -52,19 +35,19 @@ def test_network_product_agrees_with_the_flat_product(seed):
     sat = beyond = 0
     for _ in range(25):
         formula = random_formula(rng, ("p", "q"), rng.randint(1, 3))
-        ts = _random_wts(rng)
+        ts = random_wts(rng)
         net = find_run(ts, formula, network=True, strategy=rng.choice(("first", "fewest_steps", "least_time")))
         if net is not None:
             sat += 1
-            assert _is_run_of(ts, net)
+            assert is_run_of(ts, net)
             assert evaluate(formula, net.word)
-        try:  # the flat compile has a tail (56 s for one of these 200 formulas): bounded here
-            flat = find_run(ts, compile_tba(formula, max_seconds=1))
-        except CompileTimeExceeded:
+        try:  # the flat compile has a tail (56 s for one of these 200 formulas): bounded by locations,
+            flat = find_run(ts, compile_tba(formula, max_locations=400, max_seconds=None))  # not the clock
+        except CompileBudgetExceeded:
             beyond += 1  # the network's witness, if any, was re-checked above
             continue
         assert (flat is None) == (net is None), (str(formula), ts)
-    assert 0 < sat < 25 and beyond <= 1  # both verdicts were exercised; the flat tail is rare
+    assert 0 < sat < 25 and beyond <= 2  # both verdicts were exercised; the flat tail is rare
 
 
 def _responses(k: int) -> str:
@@ -84,7 +67,7 @@ def test_formula_beyond_the_flat_budget_is_checked_through_the_network():
         compile_tba(formula, max_seconds=0.5)
     ts = _response_wts(4)
     run = find_run(ts, formula, network=True)
-    assert run is not None and evaluate(formula, run.word) and _is_run_of(ts, run)
+    assert run is not None and evaluate(formula, run.word) and is_run_of(ts, run)
     # a (all p_i) must see b (all q_i) 1 to 3 time units later: with a → b taking 4 no run does
     blocked = WTS(ts.states, ts.initial, ts.ap, ts.labels,
                   (Transition("a", "b", F(4)), Transition("b", "a", F(1)), Transition("a", "a", F(1))))
@@ -96,17 +79,18 @@ def test_proposition_named_like_a_bit_is_hidden_from_the_components():
     net = compile_network("F[0,2] (q U p)")
     bit = net.bits[0][0]
     ts = WTS(("a",), frozenset({"a"}), frozenset({bit}), (("a", frozenset({bit})),), (Transition("a", "a", F(1)),))
-    assert BitGuessingTS(ts, [bit]).label(("a", frozenset())) == frozenset()
     assert find_run(ts, "F[0,2] (q U p)", network=True) is None
     assert find_run(ts, "F[0,2] (q U p)") is None
 
 
-def test_network_option_takes_one_formula():
+def test_network_option_takes_several_formulas_and_subset_letters():
     ts = _response_wts(1)
+    assert find_run(ts, ["F p0", "F q0"], network=True) is not None
+    assert find_run(ts, ["G p0", "F q0"], network=True) is None
+    assert find_run(ts, "G !p0", network=True) is None
+    assert find_run(ts, "G !p0", network=True, subset_letters=True) is not None
     with pytest.raises(InputError):
-        find_run(ts, ["F p0", "F q0"], network=True)
-    with pytest.raises(InputError):
-        find_run(ts, "F p0", network=True, subset_letters=True)
+        find_run(ts, [], network=True)
 
 
 @pytest.mark.parametrize("formula", ["F[2,5] green", "G[0,5] green", "G F green && G (green -> F[1,3] !green)"])
