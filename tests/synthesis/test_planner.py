@@ -544,3 +544,28 @@ def test_patrol_row_is_planned_in_turn():
     for i in range(sc.N):  # each agent really alternates between its two regions on the cycle
         letters = set().union(*(p.agents[i].word.letter(k) for k in range(p.loop.start, p.loop.positions)))
         assert {f"a{i}", f"b{i}"} <= letters
+
+
+def test_lasso_joint_search_checks_the_users_memory_budget(tiny, monkeypatch):
+    """Step 4 of lasso mode checks the budget the abstraction carries (the user's --max-memory), not
+    the machine default: with a 1-byte budget its first progress check stops the search."""
+    from mitlkit.budget import MemoryBudget
+    from mitlkit.errors import MemoryBudgetExceeded
+    from mitlkit.synthesis import lasso_joint
+    from mitlkit.synthesis.cover import CoverAgentTS, reachable_cover
+
+    real = lasso_joint.couvreur_search
+
+    def checked_at_once(*args, on_progress=None, **kw):     # the first check, without 4096 states first
+        return real(*args, on_progress=on_progress, every=1, **kw)
+
+    monkeypatch.setattr(lasso_joint, "couvreur_search", checked_at_once)
+    ab = Abstraction(tiny)
+    cover = reachable_cover(ab)
+    automata = [agent_automaton(a.formula, f"A{i}") for i, a in enumerate(tiny.agents)]
+    individual = [IndividualProduct(CoverAgentTS(ab, i, cover), automata[i], a.formula)
+                  for i, a in enumerate(tiny.agents)]
+    assert lasso_joint.joint_search(ab, individual) is not None      # the default budget: no stop
+    ab.memory = MemoryBudget(1)
+    with pytest.raises(MemoryBudgetExceeded, match="Step 4"):
+        lasso_joint.joint_search(ab, individual)
