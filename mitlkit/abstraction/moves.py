@@ -1,0 +1,199 @@
+"""The planner's per-agent moves over sets of neighbour cells, each with a configuration producing it.
+
+`neighbour_moves(cover, i, own, sets)` answers, for every own cell c and every cell t, whether
+some configuration (c, l_J) with l_j ∈ S_j has t among its geometric successors, and names one.
+The ball centres are p = c + δt (s − N_i c) over the distinct exact neighbour-centre sums s
+(`SuccessorCover.exact_sums`, one decomposition each), so the answer is **exact** (up to sums
+merged within 1e-9 of the workspace's extent, as in `exact_sums`), and every listed configuration
+passes the strict ball test of `cells_meeting_ball` (`meets_interior`) on its own sum.
+
+On grids refined by region cuts the sums rarely coincide, so there are about Π_j |S_j| of them
+and querying one ball per (own cell, sum) costs as much as enumerating. Instead the points
+q = δt s are **binned**: bins of half-diagonal ≈ r/BIN_FRACTION (r = λ v_max δt), each with a
+centre z and the largest distance h of a member from it (computed from the members). Per own cell
+and bin one ball query with the radius enlarged by h gives candidate targets (sound: a member
+reaching t lies within h of z, so z is within r + h of t); a target whose box is within r − h of
+c' + z (c' = (1 − δt N_i) c) is reached by every member, and one member is taken as the witness;
+the other candidates are resolved by testing the members of their bins one by one. Every
+listed move is then re-checked with the exact test. When binning would not reduce the points
+(few sums), each sum is its own bin (h = 0) and this is a plain ball query per sum.
+"""
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Sequence
+
+import numpy as np
+
+from .cells import TANGENT_MARGIN
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .cover import SuccessorCover
+
+__all__ = ["neighbour_moves", "BIN_FRACTION"]
+
+#: bins have a half-diagonal of about (ball radius) / BIN_FRACTION: the thinner the band of
+#: uncertain targets, the more bins
+BIN_FRACTION = 16
+#: entries of the (point, candidate cell) arrays handled at once
+_CHUNK = 1 << 21
+
+
+def _bins(Q: np.ndarray, width: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Points Q grouped in cubes of side `width`: (order, starts, centres, spread).
+
+    The members of bin b are Q[order[starts[b]:starts[b + 1]]]; `centres[b]` is the midpoint of
+    their bounding box and `spread[b]` the largest distance of a member from it (0 for one point).
+    `width` 0 puts every point in its own bin.
+    """
+    k = len(Q)
+    if width <= 0:
+        return np.arange(k), np.arange(k + 1), Q.copy(), np.zeros(k)
+    key = np.floor((Q - Q.min(axis=0)) / width).astype(np.int64)
+    _, inverse = np.unique(key, axis=0, return_inverse=True)
+    inverse = inverse.reshape(-1)
+    order = np.argsort(inverse, kind="stable")
+    counts = np.bincount(inverse)
+    starts = np.concatenate([[0], np.cumsum(counts)])
+    grouped = Q[order]
+    lo = np.minimum.reduceat(grouped, starts[:-1], axis=0)
+    hi = np.maximum.reduceat(grouped, starts[:-1], axis=0)
+    centres = (lo + hi) / 2
+    dist = np.linalg.norm(grouped - np.repeat(centres, counts, axis=0), axis=1)
+    spread = np.maximum.reduceat(dist, starts[:-1])
+    return order, starts, centres, spread
+
+
+def _box_d2(cells, ids: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """Squared distances from points p[m] to the boxes of cells ids[m]."""
+    gap = np.maximum(np.maximum(cells.lower[ids] - p, p - cells.upper[ids]), 0.0)
+    return np.sum(gap * gap, axis=1)
+
+
+class _Level:
+    """One level of the bin hierarchy: node centres, spreads (every sum below a node lies within its
+    spread of its centre), children (CSR into the next level, or into the sums) and one sum below
+    each node (its witness candidate)."""
+
+    def __init__(self, centres, spread, order, starts, leaf):
+        self.centres, self.spread, self.order, self.starts, self.leaf = centres, spread, order, starts, leaf
+
+
+def _hierarchy(Q: np.ndarray, r: float, dim: int) -> list[_Level]:
+    """Bins of half-diagonal ≈ r/BIN_FRACTION over the sums Q, and coarser bins (4× wider) over
+    those; a level that would not reduce its points by half is left out."""
+    levels: list[_Level] = []
+    width = 2 * r / BIN_FRACTION / np.sqrt(dim)
+    order, starts, Z, spread = _bins(Q, width)
+    if 2 * len(Z) <= len(Q):
+        levels.append(_Level(Z, spread, order, starts, order[starts[:-1]]))
+        corder, cstarts, Zc, _ = _bins(Z, 4 * width)
+        if 2 * len(Zc) <= len(Z):
+            child = corder
+            far = np.linalg.norm(Z[child] - np.repeat(Zc, np.diff(cstarts), axis=0), axis=1) + spread[child]
+            cspread = np.maximum.reduceat(far, cstarts[:-1])
+            levels.insert(0, _Level(Zc, cspread, corder, cstarts, levels[0].leaf[corder[cstarts[:-1]]]))
+    if not levels:  # one node per sum
+        k = len(Q)
+        levels.append(_Level(Q, np.zeros(k), np.arange(k), np.arange(k + 1), np.arange(k)))
+    return levels
+
+
+def neighbour_moves(cover: "SuccessorCover", i: int, own: Sequence[int], sets: Sequence[Sequence[int]]
+                    ) -> dict[int, list[tuple[tuple[int, ...], int]]]:
+    """{cell: [((cell, l_j1, …), target), …]} over the own cells, targets increasing (module docstring).
+
+    Cells without successors are omitted; `sets` are the neighbours' cell sets in `neighbours(i)`
+    order, none empty.
+    """
+    ab = cover.ab
+    cells = ab.cells
+    C = cells.centres
+    dt = cover.dt
+    n_i = len(sets)
+    sums = cover.exact_sums(sets)
+    wit = sums.witnesses()                                   # (k, n_i) one configuration per sum
+    wsum = C[wit].sum(axis=1)                                # each decomposition's own sum
+    Q = dt * wsum
+    r = ab.ball_radius
+    reach = r * (1 - TANGENT_MARGIN)                          # `meets_interior`: d < reach
+    extent = float(np.max(cells.upper.max(axis=0) - cells.lower.min(axis=0))) or 1.0
+    eps = 1e-9 * max(extent, r)                               # rounding of the centres' arithmetic
+    levels = _hierarchy(Q, r, C.shape[1])
+    top = levels[0]
+    B = len(top.centres)
+    radius = (reach + float(top.spread.max()) + 2 * eps) / (1 - TANGENT_MARGIN)
+    ncell = len(cells)
+    own_arr = np.asarray(own, dtype=np.int64)
+    found_keys, found_sums = [], []
+    group = max(1, _CHUNK // max(B * 16, 1))
+    for g0 in range(0, len(own_arr), group):
+        grp = own_arr[g0:g0 + group]
+        base = C[grp] * (1 - dt * n_i)                        # (m, n): ball centre = base + q
+        P = (base[:, None, :] + top.centres[None]).reshape(-1, C.shape[1])
+        ids, counts = cells.cells_meeting_balls(P, radius)
+        rows = np.repeat(np.arange(len(P)), counts)
+        key, node = (rows // B) * ncell + ids, rows % B       # key = own index · cells + target
+        exact = _Exact(cells, C, grp, dt, n_i, wsum, reach, ncell)
+        done_k, done_s = [], []
+        for depth, level in enumerate(levels):
+            if len(key) == 0:
+                break
+            d = np.sqrt(_box_d2(cells, key % ncell, base[key // ncell] + level.centres[node]))
+            cand = d < reach + level.spread[node] + eps
+            key, node, d = key[cand], node[cand], d[cand]
+            # targets every sum below the node reaches: one of them is the witness (re-checked)
+            sure = d < reach - level.spread[node] - eps
+            k_sure, first = np.unique(key[sure], return_index=True)
+            s_sure = level.leaf[node[sure][first]]
+            ok = exact.reaches(k_sure, s_sure)
+            done_k.append(k_sure[ok])
+            done_s.append(s_sure[ok])
+            rest = ~np.isin(key, k_sure[ok])
+            key, node = key[rest], node[rest]
+            # the others: the node's children (the next level's bins, or the sums themselves)
+            sizes = level.starts[node + 1] - level.starts[node]
+            rep = np.repeat(np.arange(len(node)), sizes)
+            pos = np.arange(int(sizes.sum())) - np.repeat(np.cumsum(sizes) - sizes, sizes)
+            key, node = key[rep], level.order[level.starts[node][rep] + pos]
+        k_last, s_last = exact.first_reaching(key, node)      # candidate sums, tested one by one
+        found_keys += [k + g0 * ncell for k in (*done_k, k_last)]
+        found_sums += [*done_s, s_last]
+        ab._check_memory("abstraction: agents' moves")
+    keys = np.concatenate(found_keys)
+    sidx = np.concatenate(found_sums)
+    keys, first = np.unique(keys, return_index=True)
+    sidx = sidx[first]
+    out: dict[int, list[tuple[tuple[int, ...], int]]] = {}
+    for kk, conf in zip(keys.tolist(), wit[sidx].tolist()):
+        cell = int(own_arr[kk // ncell])
+        out.setdefault(cell, []).append(((cell, *conf), kk % ncell))
+    return out
+
+
+class _Exact:
+    """The exact test of one group of own cells: (own index · cells + target) keys with a sum index
+    reach the target when the ball of the sum's own configuration meets its interior (the
+    arithmetic of `geometric_successors`, the strict test of `meets_interior`)."""
+
+    def __init__(self, cells, C, grp, dt, n_i, wsum, reach, ncell):
+        self.cells, self.C, self.grp, self.dt, self.n_i = cells, C, grp, dt, n_i
+        self.wsum, self.reach, self.ncell = wsum, reach, ncell
+
+    def reaches(self, keys: np.ndarray, sidx: np.ndarray) -> np.ndarray:
+        if len(keys) == 0:
+            return np.zeros(0, dtype=bool)
+        own_c = self.C[self.grp[keys // self.ncell]]
+        p = own_c + self.dt * (self.wsum[sidx] - self.n_i * own_c)
+        return _box_d2(self.cells, keys % self.ncell, p) < self.reach * self.reach
+
+    def first_reaching(self, keys: np.ndarray, sidx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Per key the first of its (key, sum) candidates that reaches the target (in chunks)."""
+        hit_k, hit_s = [np.zeros(0, np.int64)], [np.zeros(0, np.int64)]
+        for c0 in range(0, len(keys), _CHUNK):
+            kk, ss = keys[c0:c0 + _CHUNK], sidx[c0:c0 + _CHUNK]
+            ok = self.reaches(kk, ss)
+            hit_k.append(kk[ok])
+            hit_s.append(ss[ok])
+        k_all, s_all = np.concatenate(hit_k), np.concatenate(hit_s)
+        uk, first = np.unique(k_all, return_index=True)
+        return uk, s_all[first]
