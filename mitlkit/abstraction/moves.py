@@ -25,15 +25,19 @@ from typing import TYPE_CHECKING, Sequence
 import numpy as np
 
 from .cells import TANGENT_MARGIN
+from .sumboxes import binned_sums, search
 
 if TYPE_CHECKING:  # pragma: no cover
     from .cover import SuccessorCover
 
-__all__ = ["neighbour_moves", "BIN_FRACTION"]
+__all__ = ["neighbour_moves", "BIN_FRACTION", "EXACT_PAIRS"]
 
 #: bins have a half-diagonal of about (ball radius) / BIN_FRACTION: the thinner the band of
 #: uncertain targets, the more bins
 BIN_FRACTION = 16
+#: the distinct exact sums are built while a factor adds at most this many (sum, cell) pairs;
+#: past it the sums are built as boxes (`sumboxes.py`)
+EXACT_PAIRS = 1 << 20
 #: entries of the (point, candidate cell) arrays handled at once
 _CHUNK = 1 << 21
 
@@ -110,7 +114,9 @@ def neighbour_moves(cover: "SuccessorCover", i: int, own: Sequence[int], sets: S
     C = cells.centres
     dt = cover.dt
     n_i = len(sets)
-    sums = cover.exact_sums(sets)
+    sums = cover.exact_sums(sets, limit=EXACT_PAIRS)
+    if sums is None:
+        return _boxed_moves(cover, own, sets)
     wit = sums.witnesses()                                   # (k, n_i) one configuration per sum
     wsum = C[wit].sum(axis=1)                                # each decomposition's own sum
     Q = dt * wsum
@@ -186,6 +192,14 @@ class _Exact:
         p = own_c + self.dt * (self.wsum[sidx] - self.n_i * own_c)
         return _box_d2(self.cells, keys % self.ncell, p) < self.reach * self.reach
 
+    def reaches_conf(self, keys: np.ndarray, conf: np.ndarray) -> np.ndarray:
+        """The exact test with the configurations `conf` ((·, N_i) cells) instead of sum indices."""
+        if len(keys) == 0:
+            return np.zeros(0, dtype=bool)
+        own_c = self.C[self.grp[keys // self.ncell]]
+        p = own_c + self.dt * (self.C[conf].sum(axis=1) - self.n_i * own_c)
+        return _box_d2(self.cells, keys % self.ncell, p) < self.reach * self.reach
+
     def first_reaching(self, keys: np.ndarray, sidx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Per key the first of its (key, sum) candidates that reaches the target (in chunks)."""
         hit_k, hit_s = [np.zeros(0, np.int64)], [np.zeros(0, np.int64)]
@@ -197,3 +211,74 @@ class _Exact:
         k_all, s_all = np.concatenate(hit_k), np.concatenate(hit_s)
         uk, first = np.unique(k_all, return_index=True)
         return uk, s_all[first]
+
+
+def _boxed_moves(cover: "SuccessorCover", own: Sequence[int], sets: Sequence[Sequence[int]]
+                 ) -> dict[int, list[tuple[tuple[int, ...], int]]]:
+    """`neighbour_moves` over the box levels of the sums (`sumboxes.binned_sums`): candidates from
+    each box's ball (sound), the box's witness tested exactly, the rest decided by `sumboxes.search`."""
+    ab = cover.ab
+    cells = ab.cells
+    C = cells.centres
+    dt = cover.dt
+    n_i = len(sets)
+    dim = C.shape[1]
+    r = ab.ball_radius
+    reach = r * (1 - TANGENT_MARGIN)
+    extent = float(np.max(cells.upper.max(axis=0) - cells.lower.min(axis=0))) or 1.0
+    eps = 1e-9 * max(extent, r)
+    side = 2 * r / BIN_FRACTION / np.sqrt(dim) / dt              # a top box's side (sum space) at most
+    factors = [np.unique(np.asarray(list(s), dtype=np.int64)) for s in sets]
+    levels = binned_sums(C, factors, [side / n_i] * n_i, cover._reserve)
+    top = levels[-1]
+    Z = (top.lo + top.hi) / 2
+    half = np.linalg.norm(top.hi - top.lo, axis=1) / 2
+    B = len(Z)
+    radius = (reach + dt * float(half.max()) + 2 * eps) / (1 - TANGENT_MARGIN)
+    ncell = len(cells)
+    own_arr = np.asarray(own, dtype=np.int64)
+    found_keys, found_conf = [], []
+    group = max(1, _CHUNK // max(B * 16, 1))
+    for g0 in range(0, len(own_arr), group):
+        grp = own_arr[g0:g0 + group]
+        base = C[grp] * (1 - dt * n_i)                        # ball centre = base + δt s
+        P = (base[:, None, :] + dt * Z[None]).reshape(-1, dim)
+        ids, counts = cells.cells_meeting_balls(P, radius)
+        rows = np.repeat(np.arange(len(P)), counts)
+        key, node = (rows // B) * ncell + ids, rows % B       # key = own index · cells + target
+        # sound filter: the box of ball centres base + δt box within reach of the target's box
+        o, t = key // ncell, key % ncell
+        plo, phi = base[o] + dt * top.lo[node], base[o] + dt * top.hi[node]
+        gap = np.maximum(np.maximum(cells.lower[t] - phi, plo - cells.upper[t]), 0.0)
+        cand = np.sum(gap * gap, axis=1) < (reach + eps) ** 2
+        key, node = key[cand], node[cand]
+        t = t[cand]
+        # targets every sum of a box reaches (its farthest ball centre within reach): its witness,
+        # one box per target, tested exactly
+        far = np.maximum(np.maximum(cells.lower[t] - plo[cand], phi[cand] - cells.upper[t]), 0.0)
+        sure = np.sum(far * far, axis=1) < (reach - eps) ** 2
+        exact = _Exact(cells, C, grp, dt, n_i, None, reach, ncell)
+        k_sure, first = np.unique(key[sure], return_index=True)
+        w_sure = top.witness[node[sure][first]]
+        ok = exact.reaches_conf(k_sure, w_sure)
+        found_keys.append(k_sure[ok] + g0 * ncell)
+        found_conf.append(w_sure[ok])
+        rest = ~np.isin(key, k_sure[ok])
+        key, node = key[rest], node[rest]
+        # the band: an exact branch-and-bound search down the boxes
+        uk, pair = np.unique(key, return_inverse=True)
+        a = base[uk // ncell]
+        tid = uk % ncell
+        hits, confs = search(levels, C, a, cells.lower[tid], cells.upper[tid], pair.reshape(-1), node, dt,
+                             reach, eps, lambda q, cf: exact.reaches_conf(uk[q], cf))
+        found_keys.append(uk[hits] + g0 * ncell)
+        found_conf.append(confs)
+        ab._check_memory("abstraction: agents' moves")
+    keys = np.concatenate(found_keys)
+    confs = np.concatenate(found_conf)
+    keys, first = np.unique(keys, return_index=True)
+    out: dict[int, list[tuple[tuple[int, ...], int]]] = {}
+    for kk, conf in zip(keys.tolist(), confs[first].tolist()):
+        cell = int(own_arr[kk // ncell])
+        out.setdefault(cell, []).append(((cell, *conf), kk % ncell))
+    return out

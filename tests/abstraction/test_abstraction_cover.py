@@ -262,3 +262,58 @@ def test_progress_helper(capsys):
         bar.update(3)
     err = capsys.readouterr().err
     assert "phase name" in err and "/3" in err and "step" in err  # name and counts
+
+
+REFINED_STAR = scenario([(0, k) for k in range(1, 6)], 6, v_max=4.0, lam=0.4, d_max=0.36,
+                        cuts=[((0.0, 0.35), (0.55, 0.85)), ((0.85, 0.05), (1.15, 0.4)), ((0.3, 0.62), (0.7, 1.1))])
+
+
+@pytest.mark.parametrize("fraction", [16, 0.5], ids=["thin-band", "coarse-boxes"])
+@pytest.mark.parametrize("sc, leaves, size", [(STAR, 4, 5), (REFINED_STAR, 5, 4), (UNEVEN, 2, 14)],
+                         ids=["star4", "refined-star5", "uneven"])
+def test_boxed_neighbour_moves_match_enumeration(sc, leaves, size, fraction, monkeypatch):
+    """The sums built as boxes (forced: no exact sums) with branch-and-bound for the band give
+    exactly the enumerated successors, each with a configuration from the sets producing it. With
+    coarse boxes (wider than the ball) most targets are decided by the search, not the witnesses."""
+    from mitlkit.abstraction import moves
+
+    monkeypatch.setattr(moves, "EXACT_PAIRS", 0)
+    monkeypatch.setattr(moves, "BIN_FRACTION", fraction)
+    ab = Abstraction(sc)
+    assert len(ab.neighbours(0 if leaves > 2 else 1)) == leaves
+    i = 0 if leaves > 2 else 1
+    assert ab.cover.exact_sums([[0]] * leaves, limit=moves.EXACT_PAIRS) is None  # the boxed path
+    rng = np.random.default_rng(11)
+    near = np.flatnonzero(np.linalg.norm(ab.cells.centres - ab.cells.centres[ab.initial_cell(i)], axis=1) < 0.6)
+    sets = [set(rng.choice(near, min(size, len(near)), replace=False).tolist()) for _ in range(leaves)]
+    own = set(rng.choice(near, 4, replace=False).tolist()) | {ab.initial_cell(i)}
+    got = ab.neighbour_moves(i, own, sets)
+    for cell in own:
+        assert [t for _, t in got.get(cell, [])] == sorted(enumerate_successors(ab, i, {cell}, sets))
+        for conf, t in got.get(cell, []):
+            assert conf[0] == cell and all(c in s for c, s in zip(conf[1:], sets))
+            assert t in ab.geometric_successors(cell, conf[1:])
+
+
+def test_box_search_proves_unreachable_and_finds_deep_witnesses():
+    """Two factors at x ∈ {0, 1}: the sums {0, 1, 2} fall in one box [0, 2] whose witness is 0+0.
+    A target around 1.5 (reach 0.3) meets the box but no sum: the search must prove it unreachable;
+    a target around 1 is reached only by 0+1 or 1+0, below the witness: the search must find it."""
+    from mitlkit.abstraction.sumboxes import binned_sums, search
+
+    C = np.array([[0.0, 0.0], [1.0, 0.0]])
+    levels = binned_sums(C, [np.array([0, 1]), np.array([0, 1])], [10.0, 10.0], lambda nbytes: None)
+    assert len(levels[-1].lo) == 1 and levels[-1].lo[0].tolist() == [0, 0] and levels[-1].hi[0].tolist() == [2, 0]
+    tlo = np.array([[1.45, -0.05], [0.95, -0.05], [2.25, -0.05]])
+    thi = np.array([[1.55, 0.05], [1.05, 0.05], [2.35, 0.05]])
+    a = np.zeros((3, 2))
+    reach = 0.3
+
+    def reaches(q, conf):
+        p = C[conf].sum(axis=1)
+        gap = np.maximum(np.maximum(tlo[q] - p, p - thi[q]), 0.0)
+        return np.sum(gap * gap, axis=1) < reach * reach
+
+    hits, confs = search(levels, C, a, tlo, thi, np.arange(3), np.zeros(3, dtype=np.int64), 1.0, reach, 1e-9, reaches)
+    assert hits.tolist() == [1, 2]
+    assert sorted(confs[0].tolist()) == [0, 1] and confs[1].tolist() == [1, 1]
