@@ -32,7 +32,9 @@ them, both sound (they never miss a successor of a configuration drawn from the 
 `neighbour_moves` (the planner's per-agent moves, one configuration per successor) needs witnesses
 and completeness, so it uses `exact_sums` instead: the distinct sums of the neighbours' actual
 centres, deduplicated after each factor (within 1e-9 of the workspace's extent), each with one
-decomposition; every listed move is re-checked with the exact ball test.
+decomposition, or, when those would be many, boxes of them with one witness each and an exact
+branch-and-bound search for the targets a box only partly reaches (`sumboxes.py`); every listed
+move is re-checked with the exact ball test.
 """
 from __future__ import annotations
 
@@ -351,7 +353,7 @@ class SuccessorCover:
 
         Returns {cell: [((cell, l_j1, …), target), …]} (targets increasing; cells without successors
         omitted). The ball centres are (1 − δt N_i) c + δt s over the distinct exact sums s
-        (`exact_sums`), binned and resolved exactly (`moves.py`), so every target some
+        (`exact_sums`, or boxes of them searched exactly when they are many: `moves.py`), so every target some
         configuration from the sets produces is listed, and each listed configuration (the sum's
         decomposition) has `target` among `ab.geometric_successors(cell, l_J)`, re-checked with
         the exact strict ball test.

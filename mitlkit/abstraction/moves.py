@@ -17,6 +17,15 @@ c' + z (c' = (1 − δt N_i) c) is reached by every member, and one member is ta
 the other candidates are resolved by testing the members of their bins one by one. Every
 listed move is then re-checked with the exact test. When binning would not reduce the points
 (few sums), each sum is its own bin (h = 0) and this is a plain ball query per sum.
+
+When the distinct sums would be many (a factor adds more than `EXACT_PAIRS` (sum, cell) pairs)
+they are not built: `sumboxes.binned_sums` gives boxes (bounding boxes of the exact sums in them,
+side ≤ 2r/BIN_FRACTION/√n/δt in sum space, each with one real decomposition as witness). Per own
+cell and box the candidates are the cells within r of c' + δt·box (**over-approximates**, soundly);
+a target the farthest point of that box reaches takes the box's witness; the others (a thin band)
+are decided **exactly** by `sumboxes.search`, a branch-and-bound descent that proves a target
+unreachable or returns a configuration. In both paths only the exact strict ball test accepts a
+configuration, so the result is the same set of (own cell, target) pairs.
 """
 from __future__ import annotations
 
