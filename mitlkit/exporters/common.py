@@ -15,6 +15,7 @@ from fractions import Fraction
 from typing import Iterable
 
 from mitlkit.errors import ArgumentError, InputError
+from mitlkit.logic.numbers import fraction_text as frac_text
 
 # UPPAAL (and C-like) keywords plus TChecker's reserved words: never used as generated names.
 RESERVED = frozenset(
@@ -28,6 +29,11 @@ RESERVED = frozenset(
 )
 
 
+#: the largest clock constant of TChecker's zones (a bound c is stored as 2c + 1 in 32 bits, 2^30 − 1 is
+#: taken by "infinity": measured with tck-liveness); UPPAAL's bounds are stored the same way
+CLOCK_CONSTANT_LIMIT = 2**30 - 2
+
+
 @dataclass(frozen=True)
 class Scale:
     """Multiply every rational constant by `factor` (the LCM of their denominators) to get integers."""
@@ -39,9 +45,20 @@ class Scale:
         return cls(math.lcm(1, *(Fraction(v).denominator for v in values)))
 
     def int(self, value: Fraction) -> int:
+        """`value` in tool time units.
+
+        Raises
+        ------
+        InputError
+            the scaled constant exceeds `CLOCK_CONSTANT_LIMIT` (the model checkers could not read it).
+        """
         scaled = Fraction(value) * self.factor
         if scaled.denominator != 1:  # cannot happen for values the scale was made of
             raise InputError("scale", f"constant {value} is not a multiple of 1/{self.factor}")
+        if abs(scaled.numerator) > CLOCK_CONSTANT_LIMIT:
+            times = f" times the time scale {self.factor} is {scaled.numerator}," if self.factor != 1 else " is"
+            raise InputError(f"constant {frac_text(Fraction(value))}", f"{frac_text(Fraction(value))}{times} beyond "
+                             f"{CLOCK_CONSTANT_LIMIT}, the largest clock constant TChecker and UPPAAL accept")
         return scaled.numerator
 
     def comment(self) -> str:

@@ -51,6 +51,7 @@ from mitlkit.logic.numbers import fraction_text as frac_text
 from . import dot as dotfmt
 from . import tchecker as _tchecker
 from . import uppaal as _uppaal
+from .common import CLOCK_CONSTANT_LIMIT
 from .json import dump_tba
 from .liveness import NONZENO, declare_empty_sets, mark_positions
 from .networks import NO_BUCHI, _Builder, _loc_query, acceptance_labels, add_edges
@@ -160,6 +161,8 @@ def build_components(net: Network, divergence: bool = True, name: str | None = N
     if divergence:  # the gadget, on the positions: `tick` once a period has passed since the last tick
         z = b.clock(env, "z")
         period = tick_period(net)
+        if period * b.scale.factor > CLOCK_CONSTANT_LIMIT:  # any positive period is exact: the tools' largest
+            period = Fraction(CLOCK_CONSTANT_LIMIT, b.scale.factor)
         unit = b.scale.int(period)
         tick = loc("tick")
         env.add(Location(tick, committed=True, labels=[NONZENO], grid=(1, len(turns) + 1),
