@@ -45,6 +45,7 @@ class _Prepared:
         self.top = tuple(int(caps[x] * scale) + 1 for x in self.clock_names)
         self.advance = _compile_advance(self.top)
         live = [live_clocks(c) for c in comps]
+        self.live_count = [{q: len(live[k].get(q, ())) for q in c.locations} for k, c in enumerate(comps)]
         ap = net.ap
         # per component, per location: (letter pos, letter neg, bits raised, bits not raised,
         # checks, clock indices zeroed, target)
@@ -77,7 +78,11 @@ class _Prepared:
                     if pos <= letter and not (neg & letter)] for k, q in enumerate(loc)]
         groups: dict[tuple, list] = {}
         n = len(self.clock_names)
-        for chosen in choices_in_order(options, self.own):
+        live = self.live_count
+        # fewest live clocks first: the search tries an obligation discharged now before waiting
+        # (else `F[0,10^6] p` with p at position 0 is searched through 10^6 positions first)
+        for chosen in sorted(choices_in_order(options, self.own),
+                             key=lambda ch: sum(live[k][o[2]] for k, o in enumerate(ch))):
             checks = tuple(c for o in chosen for c in o[0])
             zero = frozenset().union(*(o[1] for o in chosen))
             targets = tuple(o[2] for o in chosen)

@@ -154,7 +154,7 @@ def test_a_long_witness_is_built_checked_and_printed_whole(capsys, tmp_path):
     code, out, _ = run(capsys, "check", "--wts", chain, "--json", "F[2999,3000] goal")
     obj = json.loads(out)
     states = [p["state"] for p in obj["run"]["positions"]]
-    assert code == 0 and states[:n] == [f"s{i}" for i in range(n)] and set(states[n:]) == {f"s{n - 1}"}
+    assert code == 0 and states[:n] == [f"s{i}" for i in range(n)] and set(states[n:]) <= {f"s{n - 1}"}
     assert obj["run"]["loop_start"] >= n - 1 and obj["duration"] == len(states)
     word = LassoWord.from_json(obj["run"]["word"])
     goal_times = [word.time(j) for j in range(len(states)) if "goal" in word.letter(j)]

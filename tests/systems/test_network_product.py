@@ -27,6 +27,7 @@ from mitlkit.systems.product import BuchiWTS
 from mitlkit.systems.product.discrete_network import DiscreteNetwork
 from mitlkit.systems.wts import WTS, Transition
 from tests.support.generate import random_formula
+from tests.support.paths import WTS_EXAMPLE
 from tests.support.runs import is_run_of, random_wts
 
 
@@ -197,3 +198,16 @@ def test_check_cli_exports_the_network_product(capsys, tmp_path):
     assert obj["automata"] == ["N"] and len(obj["clocks"][0]) >= 1
     assert obj["acceptance"] and all(acc for acc in obj["acceptance"])
     assert all(";" in a["location"] for s in obj["states"] for a in s["automata"])
+
+
+def test_an_obligation_discharged_now_is_tried_before_waiting():
+    # the depth-first search tries the successor with the fewest live clocks first: with the
+    # waiting branch first it would walk 10^4 positions until the clock saturates
+    ts = WTS.load(WTS_EXAMPLE)
+    run = find_run(ts, "F[0,1000] green", network=True)
+    assert run is not None and len(run.states) <= 3 and evaluate(parse("F[0,1000] green"), run.word)
+    net = compile_network("F[0,10000] green")
+    word = LassoWord(((F(0), frozenset({"green"})),), ((F(1), frozenset()),), F(1))
+    assert net.accepts(word, max_configurations=50)  # the acceptance check explores in the same order
+    assert not net.accepts(LassoWord(((F(0), frozenset()),), ((F(1), frozenset()),), F(1)),
+                           max_configurations=50_000)

@@ -217,7 +217,7 @@ class BuchiWTS:
             options = [a.start(lid) for a, lid in zip(self.automata, self._lids[i])]
             for combo in _cartesian(options):
                 out.append(self._join(i, combo))
-        return sorted(set(out))
+        return list(dict.fromkeys(out))  # in the automata's order: the depth-first search tries them so
 
     def successor_codes(self, code: int) -> list[int]:
         """Codes of the product successors (duplicates possible when WTS transitions differ only in action)."""

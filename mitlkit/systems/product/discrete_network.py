@@ -76,9 +76,11 @@ class DiscreteNetwork(DiscreteAutomaton):
         index = [{q: i for i, q in enumerate(locs)} for locs in self.locs]
         # per component, per location index: (ap true, ap false, bits true, bits false, checks, resets, target, edge)
         self.out: list[list[list[tuple]]] = []
+        self.live: list[tuple[int, ...]] = []  # per component, per location index: its live clocks
         for k, c in enumerate(comps):
             rows: list[list[tuple]] = [[] for _ in c.locations]
             live = live_clocks(c)
+            self.live.append(tuple(len(live.get(q, ())) for q in c.locations))
             for e in c.edges:
                 checks = tuple((cidx[g.clock], INT_OPS[g.op], self._scaled(g.bound, f"network {net.name}: constant {g}"))
                                for g in e.constraints)
@@ -164,8 +166,21 @@ class DiscreteNetwork(DiscreteAutomaton):
         got = self.table.get(key)
         if got is None:
             locs, vals = self.configs[a]
-            got = self.table[key] = tuple(sorted({c for c, _ in self._targets(locs, self.advance(vals, w), lid)}))
+            got = self.table[key] = self._ordered({c for c, _ in self._targets(locs, self.advance(vals, w), lid)})
         return got
+
+    def _ordered(self, ids: set[int]) -> tuple[int, ...]:
+        """`ids` with the fewest live clocks first (then the smallest valuations, then by id), the
+        order the depth-first search tries them in: an obligation discharged now (its clocks dead)
+        comes before waiting for a later position, so `F[0,10^6] p` with p at position 0 is not
+        searched through 10^6 waiting steps before its short lasso."""
+        configs, live = self.configs, self.live
+
+        def key(c: int) -> tuple[int, int, int]:
+            locs, vals = configs[c]
+            return sum(live[k][q] for k, q in enumerate(locs)), sum(vals), c
+
+        return tuple(sorted(ids, key=key))
 
     def _initial(self) -> Iterable[tuple[int, ...]]:
         return itertools.product(*self.initial)
@@ -175,8 +190,8 @@ class DiscreteNetwork(DiscreteAutomaton):
         got = self.init_table.get(lid)
         if got is None:
             zero = (0,) * len(self.clocks)
-            got = self.init_table[lid] = tuple(sorted({c for locs in self._initial()
-                                                       for c, _ in self._targets(locs, zero, lid)}))
+            got = self.init_table[lid] = self._ordered({c for locs in self._initial()
+                                                        for c, _ in self._targets(locs, zero, lid)})
         return got
 
     def taken(self, before: int | None, lid: int, w: int | None, after: int) -> tuple[Edge, ...]:
