@@ -103,6 +103,19 @@ class MemoryBudget:
         """The budget in words, e.g. '12 GiB'."""
         return _text(self.limit)
 
+    def reserve(self, where: str, nbytes: int, stats: object = None,
+                hint: str = "raise it with --max-memory or bound the work") -> None:
+        """Refuse an allocation of `nbytes` that would take this process past the budget.
+
+        Raises:
+            MemoryBudgetExceeded: resident memory plus `nbytes` is above `limit` (with `stats`).
+        """
+        used = resident_bytes()
+        if used + nbytes > self.limit:
+            raise MemoryBudgetExceeded(
+                f"{where}: {_text(nbytes)} more on top of {_text(used)} resident would exceed the memory budget "
+                f"of {self.describe()}; {hint}", stats, limit=self.limit)
+
     def check(self, where: str, stats: object = None) -> None:
         """Raise `MemoryBudgetExceeded` (with `stats`) when this process uses more than the budget.
 

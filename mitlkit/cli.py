@@ -45,6 +45,8 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
 def _value(v: object) -> str:
     if isinstance(v, int) and not isinstance(v, bool) and abs(v) >= 10**12:
         return f"about 10^{len(str(abs(v))) - 1}"
+    if isinstance(v, float):
+        return f"{v:.4g}"
     return str(v)
 
 

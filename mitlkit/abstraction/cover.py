@@ -44,7 +44,6 @@ from typing import TYPE_CHECKING, Sequence
 import numpy as np
 from scipy import ndimage, signal
 
-from ..budget import resident_bytes
 from ..errors import ArgumentError, MemoryBudgetExceeded
 from .moves import neighbour_moves
 
@@ -342,10 +341,8 @@ class SuccessorCover:
         return ExactSums(values, tuple(back), tol * len(back))
 
     def _reserve(self, nbytes: int) -> None:
-        mem = self.ab.memory
-        if mem is not None and resident_bytes() + nbytes > mem.limit:
-            raise MemoryBudgetExceeded(f"successor cover: {nbytes / 2**20:.0f} MiB more would exceed the memory "
-                                       f"budget of {mem.describe()}", None, limit=mem.limit)
+        if self.ab.memory is not None:
+            self.ab.memory.reserve("successor cover", nbytes)
 
     def neighbour_moves(self, i: int, own_cells: Sequence[int], neighbour_cell_sets: Sequence[Sequence[int]]
                         ) -> dict[int, list[tuple[tuple[int, ...], int]]]:

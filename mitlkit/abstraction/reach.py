@@ -103,11 +103,9 @@ class _Layers:
 
     def reserve(self, nbytes: int, where: str) -> None:
         """Refuse an allocation of `nbytes` that would take the process past its memory budget."""
-        mem = self.ab.memory
-        if mem is not None and resident_bytes() + nbytes > mem.limit:
-            raise MemoryBudgetExceeded(
-                f"{where}: {nbytes / 2**20:.0f} MiB more would exceed the memory budget of {mem.describe()} "
-                f"({self.result().summary()}); raise --max-memory or lower --steps", self.result(), limit=mem.limit)
+        if self.ab.memory is not None:
+            self.ab.memory.reserve(f"{where} ({self.result().summary()})", nbytes, self.result(),
+                                   "raise --max-memory or lower --steps")
 
     def headroom(self) -> int:
         """Bytes this process may still take under its memory budget (unbounded without one: 2^62)."""

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..budget import MemoryBudget
-from ..errors import BudgetExceeded, InputError, MemoryBudgetExceeded, SizeBudgetExceeded
+from ..errors import BudgetExceeded, InputError, SizeBudgetExceeded
 from ..executor import AgentExecutor, make_executor, run_per_agent
 from ..outputs import check_output_dir, make_output_dir, write_atomic
 from ..progress import progress_bar
@@ -138,15 +138,10 @@ def _check_export_size(ab: "Abstraction", steps: int, memory: MemoryBudget) -> N
     Raises:
         MemoryBudgetExceeded: the agents' explicit WTSs would need more than the budget allows.
     """
-    from ..budget import resident_bytes
-
     counts = {a.name: ab.agent_wts_transitions(i, steps) for i, a in enumerate(ab.scenario.agents)}
-    need = EXPORT_BYTES_PER_TRANSITION * sum(counts.values())
-    if resident_bytes() + need > memory.limit:
-        raise MemoryBudgetExceeded(
-            f"--to: the agents' WTSs have {sum(counts.values())} transitions in all (about {need / 2**30:.1f} GiB "
-            f"as explicit WTSs and text), beyond the memory budget of {memory.describe()}; lower --steps or raise "
-            "--max-memory", counts, limit=memory.limit)
+    memory.reserve(f"--to: the agents' WTSs have {sum(counts.values())} transitions in all (as explicit WTSs and "
+                   "text)", EXPORT_BYTES_PER_TRANSITION * sum(counts.values()), counts,
+                   "lower --steps or raise --max-memory")
 
 
 def _file_name(name: str) -> str:
