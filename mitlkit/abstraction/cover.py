@@ -46,6 +46,7 @@ from scipy import ndimage, signal
 
 from ..errors import ArgumentError, MemoryBudgetExceeded
 from .moves import neighbour_moves
+from .sumboxes import unique_rows
 
 if TYPE_CHECKING:  # pragma: no cover
     from .abstraction import Abstraction
@@ -171,22 +172,6 @@ def minkowski(factors: Sequence[tuple[np.ndarray, np.ndarray]], n: int) -> Minko
             mask = signal.convolve(a, b, method=signal.choose_conv_method(a, b)) > 0.5
         off = off + lo
     return MinkowskiSum(off, mask)
-
-
-def _first_distinct(keys: np.ndarray) -> np.ndarray:
-    """Sorted indices of the first occurrence of each distinct row of the integer array `keys`
-    (as `np.unique(keys, axis=0, return_index=True)`), by one int64 key per row when the rows'
-    ranges allow (a 1-D sort, much faster than the row-wise one)."""
-    lo = keys.min(axis=0)
-    span = keys.max(axis=0) - lo + 1
-    if float(np.prod(span.astype(np.float64))) < 2.0 ** 62:
-        flat = np.zeros(len(keys), dtype=np.int64)
-        for ax in range(keys.shape[1]):
-            flat = flat * span[ax] + (keys[:, ax] - lo[ax])
-        _, first = np.unique(flat, return_index=True)
-    else:
-        _, first = np.unique(keys, axis=0, return_index=True)
-    return first
 
 
 class SuccessorCover:
@@ -335,7 +320,7 @@ class SuccessorCover:
                 return None
             self._reserve(len(values) * len(ids) * C.shape[1] * 24)
             pairs = (values[:, None, :] + C[ids][None, :, :]).reshape(-1, C.shape[1])
-            first = _first_distinct(np.rint(pairs / tol).astype(np.int64))
+            first = unique_rows(np.rint(pairs / tol).astype(np.int64))[0]
             values = pairs[first]
             back.append((first // len(ids), ids[first % len(ids)]))
         return ExactSums(values, tuple(back), tol * len(back))

@@ -48,18 +48,20 @@ class BoxLevel:
             raise ValueError("BoxLevel: inconsistent shapes")
 
 
-def _group(keys: np.ndarray) -> np.ndarray:
-    """Group index (0 … g − 1) of every row of the integer array `keys`."""
+def unique_rows(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """`np.unique(keys, axis=0, return_index=True, return_inverse=True)[1:]` for an integer array:
+    (first index of each distinct row, group of every row), by one int64 key per row when the
+    rows' ranges allow (a 1-D sort, much faster than the row-wise one)."""
     lo = keys.min(axis=0)
     span = keys.max(axis=0) - lo + 1
     if float(np.prod(span.astype(np.float64))) < 2.0 ** 62:
         flat = np.zeros(len(keys), dtype=np.int64)
         for ax in range(keys.shape[1]):
             flat = flat * span[ax] + (keys[:, ax] - lo[ax])
-        _, inverse = np.unique(flat, return_inverse=True)
+        _, first, inverse = np.unique(flat, return_index=True, return_inverse=True)
     else:
-        _, inverse = np.unique(keys, axis=0, return_inverse=True)
-    return inverse.reshape(-1)
+        _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    return first, inverse.reshape(-1)
 
 
 def binned_sums(C: np.ndarray, factors: Sequence[np.ndarray], widths: Sequence[float],
@@ -79,7 +81,7 @@ def binned_sums(C: np.ndarray, factors: Sequence[np.ndarray], widths: Sequence[f
         par = np.repeat(np.arange(k), m)
         cell = np.tile(ids, k)
         mid = (clo + chi) / 2
-        inverse = _group(np.floor((mid - mid.min(axis=0)) / w).astype(np.int64))
+        inverse = unique_rows(np.floor((mid - mid.min(axis=0)) / w).astype(np.int64))[1]
         order = np.argsort(inverse, kind="stable")
         starts = np.concatenate([[0], np.cumsum(np.bincount(inverse))])
         lo = np.minimum.reduceat(clo[order], starts[:-1], axis=0)
