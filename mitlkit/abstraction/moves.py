@@ -129,25 +129,14 @@ def neighbour_moves(cover: "SuccessorCover", i: int, own: Sequence[int], sets: S
     wit = sums.witnesses()                                   # (k, n_i) one configuration per sum
     wsum = C[wit].sum(axis=1)                                # each decomposition's own sum
     Q = dt * wsum
-    r = ab.ball_radius
-    reach = r * (1 - TANGENT_MARGIN)                          # `meets_interior`: d < reach
-    extent = float(np.max(cells.upper.max(axis=0) - cells.lower.min(axis=0))) or 1.0
-    eps = 1e-9 * max(extent, r)                               # rounding of the centres' arithmetic
+    r, reach, eps = _tolerances(ab)
     levels = _hierarchy(Q, r, C.shape[1])
     top = levels[0]
-    B = len(top.centres)
     radius = (reach + float(top.spread.max()) + 2 * eps) / (1 - TANGENT_MARGIN)
     ncell = len(cells)
     own_arr = np.asarray(own, dtype=np.int64)
     found_keys, found_sums = [], []
-    group = max(1, _CHUNK // max(B * 16, 1))
-    for g0 in range(0, len(own_arr), group):
-        grp = own_arr[g0:g0 + group]
-        base = C[grp] * (1 - dt * n_i)                        # (m, n): ball centre = base + q
-        P = (base[:, None, :] + top.centres[None]).reshape(-1, C.shape[1])
-        ids, counts = cells.cells_meeting_balls(P, radius)
-        rows = np.repeat(np.arange(len(P)), counts)
-        key, node = (rows // B) * ncell + ids, rows % B       # key = own index · cells + target
+    for g0, grp, base, key, node in _candidates(cells, own_arr, 1 - dt * n_i, top.centres, radius):
         exact = _Exact(cells, C, grp, dt, n_i, wsum, reach, ncell)
         done_k, done_s = [], []
         for depth, level in enumerate(levels):
@@ -177,10 +166,37 @@ def neighbour_moves(cover: "SuccessorCover", i: int, own: Sequence[int], sets: S
     keys = np.concatenate(found_keys)
     sidx = np.concatenate(found_sums)
     keys, first = np.unique(keys, return_index=True)
-    sidx = sidx[first]
+    return _moves(own_arr, ncell, keys, wit[sidx[first]])
+
+
+def _tolerances(ab) -> tuple[float, float, float]:
+    """(ball radius r, reach of `meets_interior`: d < reach, rounding of the centres' arithmetic)."""
+    cells, r = ab.cells, ab.ball_radius
+    extent = float(np.max(cells.upper.max(axis=0) - cells.lower.min(axis=0))) or 1.0
+    return r, r * (1 - TANGENT_MARGIN), 1e-9 * max(extent, r)
+
+
+def _candidates(cells, own: np.ndarray, shrink: float, offsets: np.ndarray, radius: float):
+    """Per group of own cells (chunked): (first index, cells, base = shrink · centres, key, node),
+    one (key = own index in the group · cells + target, node) pair per target cell that the ball of
+    `radius` around base + offsets[node] meets (`cells_meeting_balls`)."""
+    C, ncell, B = cells.centres, len(cells), len(offsets)
+    group = max(1, _CHUNK // max(B * 16, 1))
+    for g0 in range(0, len(own), group):
+        grp = own[g0:g0 + group]
+        base = C[grp] * shrink
+        P = (base[:, None, :] + offsets[None]).reshape(-1, C.shape[1])
+        ids, counts = cells.cells_meeting_balls(P, radius)
+        rows = np.repeat(np.arange(len(P)), counts)
+        yield g0, grp, base, (rows // B) * ncell + ids, rows % B
+
+
+def _moves(own: np.ndarray, ncell: int, keys: np.ndarray, confs: np.ndarray) -> dict[int, list]:
+    """{cell: [((cell, *configuration), target), …]} from sorted distinct keys (own index · cells +
+    target) and one neighbour configuration per key."""
     out: dict[int, list[tuple[tuple[int, ...], int]]] = {}
-    for kk, conf in zip(keys.tolist(), wit[sidx].tolist()):
-        cell = int(own_arr[kk // ncell])
+    for kk, conf in zip(keys.tolist(), confs.tolist()):
+        cell = int(own[kk // ncell])
         out.setdefault(cell, []).append(((cell, *conf), kk % ncell))
     return out
 
@@ -232,29 +248,18 @@ def _boxed_moves(cover: "SuccessorCover", own: Sequence[int], sets: Sequence[Seq
     dt = cover.dt
     n_i = len(sets)
     dim = C.shape[1]
-    r = ab.ball_radius
-    reach = r * (1 - TANGENT_MARGIN)
-    extent = float(np.max(cells.upper.max(axis=0) - cells.lower.min(axis=0))) or 1.0
-    eps = 1e-9 * max(extent, r)
+    r, reach, eps = _tolerances(ab)
     side = 2 * r / BIN_FRACTION / np.sqrt(dim) / dt              # a top box's side (sum space) at most
     factors = [np.unique(np.asarray(list(s), dtype=np.int64)) for s in sets]
     levels = binned_sums(C, factors, [side / n_i] * n_i, cover._reserve)
     top = levels[-1]
     Z = (top.lo + top.hi) / 2
     half = np.linalg.norm(top.hi - top.lo, axis=1) / 2
-    B = len(Z)
     radius = (reach + dt * float(half.max()) + 2 * eps) / (1 - TANGENT_MARGIN)
     ncell = len(cells)
     own_arr = np.asarray(own, dtype=np.int64)
     found_keys, found_conf = [], []
-    group = max(1, _CHUNK // max(B * 16, 1))
-    for g0 in range(0, len(own_arr), group):
-        grp = own_arr[g0:g0 + group]
-        base = C[grp] * (1 - dt * n_i)                        # ball centre = base + δt s
-        P = (base[:, None, :] + dt * Z[None]).reshape(-1, dim)
-        ids, counts = cells.cells_meeting_balls(P, radius)
-        rows = np.repeat(np.arange(len(P)), counts)
-        key, node = (rows // B) * ncell + ids, rows % B       # key = own index · cells + target
+    for g0, grp, base, key, node in _candidates(cells, own_arr, 1 - dt * n_i, dt * Z, radius):
         # sound filter: the box of ball centres base + δt box within reach of the target's box
         o, t = key // ncell, key % ncell
         plo, phi = base[o] + dt * top.lo[node], base[o] + dt * top.hi[node]
@@ -286,8 +291,4 @@ def _boxed_moves(cover: "SuccessorCover", own: Sequence[int], sets: Sequence[Seq
     keys = np.concatenate(found_keys)
     confs = np.concatenate(found_conf)
     keys, first = np.unique(keys, return_index=True)
-    out: dict[int, list[tuple[tuple[int, ...], int]]] = {}
-    for kk, conf in zip(keys.tolist(), confs[first].tolist()):
-        cell = int(own_arr[kk // ncell])
-        out.setdefault(cell, []).append(((cell, *conf), kk % ncell))
-    return out
+    return _moves(own_arr, ncell, keys, confs[first])
