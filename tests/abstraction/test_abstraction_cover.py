@@ -38,6 +38,17 @@ def enumerate_successors(ab, i, own, sets):
     return out
 
 
+def assert_moves_exact(ab, i, own, sets):
+    """`neighbour_moves` lists exactly the enumerated successors of every own cell, each with a
+    configuration from the sets that really produces it."""
+    moves = ab.neighbour_moves(i, own, sets)
+    for cell in own:
+        assert [t for _, t in moves.get(cell, [])] == sorted(enumerate_successors(ab, i, {cell}, sets))
+        for conf, t in moves.get(cell, []):
+            assert conf[0] == cell and all(c in s for c, s in zip(conf[1:], sets))
+            assert t in ab.geometric_successors(cell, conf[1:])
+
+
 def cell_sets(ab, k):
     return st.lists(st.sets(st.integers(0, len(ab.cells) - 1), min_size=1, max_size=6), min_size=k, max_size=k)
 
@@ -145,12 +156,7 @@ def test_binned_neighbour_moves_match_enumeration(sc, i, size, binned):
     Q = ab.cover.dt * ab.cells.centres[ab.cover.exact_sums(sets).witnesses()].sum(axis=1)
     width = 2 * ab.ball_radius / BIN_FRACTION / np.sqrt(2)
     assert (2 * len(_bins(Q, width)[2]) <= len(Q)) == binned          # which path is taken
-    moves = ab.neighbour_moves(i, own, sets)
-    for cell in own:
-        assert [t for _, t in moves.get(cell, [])] == sorted(enumerate_successors(ab, i, {cell}, sets))
-        for conf, t in moves.get(cell, []):
-            assert conf[0] == cell and all(c in s for c, s in zip(conf[1:], sets))
-            assert t in ab.geometric_successors(cell, conf[1:])
+    assert_moves_exact(ab, i, own, sets)
 
 
 def test_per_step_covers_contain_the_exact_reachable_layers():
@@ -287,12 +293,7 @@ def test_boxed_neighbour_moves_match_enumeration(sc, leaves, size, fraction, mon
     near = np.flatnonzero(np.linalg.norm(ab.cells.centres - ab.cells.centres[ab.initial_cell(i)], axis=1) < 0.6)
     sets = [set(rng.choice(near, min(size, len(near)), replace=False).tolist()) for _ in range(leaves)]
     own = set(rng.choice(near, 4, replace=False).tolist()) | {ab.initial_cell(i)}
-    got = ab.neighbour_moves(i, own, sets)
-    for cell in own:
-        assert [t for _, t in got.get(cell, [])] == sorted(enumerate_successors(ab, i, {cell}, sets))
-        for conf, t in got.get(cell, []):
-            assert conf[0] == cell and all(c in s for c, s in zip(conf[1:], sets))
-            assert t in ab.geometric_successors(cell, conf[1:])
+    assert_moves_exact(ab, i, own, sets)
 
 
 def test_box_search_proves_unreachable_and_finds_deep_witnesses():
