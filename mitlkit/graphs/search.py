@@ -16,8 +16,8 @@ class SCCSearch:
     accepting SCC, the root last) and `scc` (the states of that candidate SCC seen so far: all in
     one SCC that meets every acceptance set) or both None when there is none. Without: `accepting`
     maps every state of every accepting SCC to the SCC's number (1, 2, ...). `states` counts the
-    states stored, `transitions` the successors generated, `depth_counts[d]` the states first
-    reached at DFS depth d.
+    states stored, `transitions` the successors generated (drawn from the successor iterables,
+    which may be lazy), `depth_counts[d]` the states first reached at DFS depth d.
     """
 
     path: list | None = None
@@ -80,14 +80,13 @@ def couvreur_search(initial: Iterable[State], succ: Successors, mask_of: Callabl
         roots_m.append(mask_of(init))
         active.append(init)
         todo_c.append(init)
-        lst = succ(init)
-        trans += len(lst)
-        todo_i.append(iter(lst))
+        todo_i.append(iter(succ(init)))
         if not depths:
             depths.append(0)
         depths[0] += 1
         while todo_i:
-            for t in todo_i[-1]:  # resumes where this state's successor iterator stopped
+            for t in todo_i[-1]:  # resumes where this state's successor iterator stopped (lazily)
+                trans += 1
                 h = H.get(t)
                 if h is None:
                     count += 1
@@ -106,9 +105,7 @@ def couvreur_search(initial: Iterable[State], succ: Successors, mask_of: Callabl
                     else:
                         depths[d] += 1
                     todo_c.append(t)
-                    lst = succ(t)
-                    trans += len(lst)
-                    todo_i.append(iter(lst))
+                    todo_i.append(iter(succ(t)))
                     break
                 if h:
                     if h < roots_n[-1]:  # t's candidate SCC absorbs the ones above it

@@ -180,9 +180,11 @@ def step4(ctx: Planning, individual: Sequence[IndividualProduct], H: int, centra
         run = found.run
         nstates, ntrans = found.stats.states, found.stats.transitions
         runs = None if run is None else [(run, i) for i in range(ab.N)]
-    ctx.steps.append(StepReport("4", title, nstates, ntrans, time.perf_counter() - ts,
-                                "accepting run found" if runs else "no accepting run within the horizon",
-                                {"engine": centralized}))
+    seconds = time.perf_counter() - ts
+    rate = nstates / seconds if seconds > 0 else 0.0
+    ctx.steps.append(StepReport("4", title, nstates, ntrans, seconds,
+                                ("accepting run found" if runs else "no accepting run within the horizon")
+                                + f" ({rate:.0f} joint states/s)", {"engine": centralized, "states_per_second": round(rate, 1)}))
     if runs is None:
         return None
     joint = centralized == "product"

@@ -7,7 +7,9 @@ onto accepting runs of the individual products, and a product state is only wort
 agent's part is *good* there (can still reach acceptance). The search is therefore a depth-first
 search over tuples (c_1, …, c_N) of good individual states at a common step k, where a joint step
 chooses for every agent a good individual successor whose target cell is a real successor under
-its neighbours' cells at step k (Def. product_TS; and the joint check in "joint" mode).
+its neighbours' cells at step k (Def. product_TS; and the joint check in "joint" mode). Joint
+moves are generated lazily, agent by agent, dropping partial moves that already lead where some
+agent has no move left (`joint_moves`); the targets at step H end the search and are not pruned.
 
 At step H every agent's WTS state is fixed by the horizon closure and the automata move
 independently, so a joint lasso exists iff each agent's good state there leads to an accepting
@@ -17,24 +19,25 @@ it only skips states from which some agent's acceptance is impossible.
 """
 from __future__ import annotations
 
-import itertools
 import time
 from typing import Sequence
-
-import numpy as np
 
 from ..abstraction.abstraction import Abstraction
 from ..budget import MemoryBudget
 from ..errors import SearchBudgetExceeded
 from ..progress import progress_bar
 from .individual import IndividualProduct
+from .joint_moves import JointMoveGenerator, MoveConstraint
 
 
 def joint_search(ab: Abstraction, individual: Sequence[IndividualProduct], horizon: int, max_states: int | None = None,
-                 progress: bool = False) -> tuple[list[list[int]] | None, int, int, float]:
+                 progress: bool = False, constraints: Sequence[MoveConstraint] = ()
+                 ) -> tuple[list[list[int]] | None, int, int, float]:
     """A path of joint tuples from step 0 to step H, as one code path per agent, or None.
 
-    Returns (paths or None, states visited, transitions generated, seconds).
+    Joint moves come lazily from `JointMoveGenerator` (agent by agent, pruned by the constraints;
+    `constraints` adds further ones). Returns (paths or None, states visited, transitions
+    generated, seconds).
 
     Raises:
         SearchBudgetExceeded: more than `max_states` joint states.
@@ -42,37 +45,25 @@ def joint_search(ab: Abstraction, individual: Sequence[IndividualProduct], horiz
     """
     t0 = time.perf_counter()
     N = ab.N
-    wts_state = [ind.product.wts_state for ind in individual]
-    nbrs = [ab.neighbours(i) for i in range(N)]
-    joint_mode = ab.well_posedness == "joint"
+    step_of = individual[0].product.wts_state
+    gen = JointMoveGenerator(ab, individual, extra=constraints)
     bar = progress_bar("Step 4: joint search", unit="states") if progress else None
     memory = ab.memory or MemoryBudget.default()   # the user's --max-memory, carried by the abstraction
 
     def successors(js: tuple[int, ...]):
-        cells = [wts_state[i](c)[1] for i, c in enumerate(js)]
-        if joint_mode and np.any(ab.joint_input_bound_margins(cells) < 0):
-            return iter(())
-        options = []
-        for i, (ind, c) in enumerate(zip(individual, js)):
-            allowed = set(ab.successors_under(i, cells[i], [cells[j] for j in nbrs[i]]))
-            opts = [t for t in ind.succ[c] if t in ind.good and wts_state[i](t)[1] in allowed]
-            if not opts:
-                return iter(())
-            options.append(opts)
-        return itertools.product(*options)
+        return iter(gen.moves(js, final=step_of(js[0])[0] + 1 >= horizon))
 
-    starts = [sorted(c for c in ind.initial if c in ind.good) for ind in individual]
     visited: set[tuple[int, ...]] = set()
     transitions = 0
     try:
-        for js0 in itertools.product(*starts):
+        for js0 in gen.initial():
             if js0 in visited:
                 continue
             visited.add(js0)
             stack = [(js0, successors(js0))]
             while stack:
                 js, it = stack[-1]
-                if wts_state[0](js[0])[0] >= horizon:
+                if step_of(js[0])[0] >= horizon:
                     paths = [[s[i] for s, _ in stack] for i in range(N)]
                     return paths, len(visited), transitions, time.perf_counter() - t0
                 nxt = next(it, None)

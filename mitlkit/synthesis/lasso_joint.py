@@ -15,19 +15,17 @@ joint lasso is an accepting run of the cover product), so it is never entered: t
 complete for the accepting lassos of T_p ⊗ A_1 ⊗ … ⊗ A_N. It is Couvreur's on-the-fly SCC search
 (`mitlkit.graphs.couvreur_search`), stopping at the first accepting SCC; each agent's successors are
 tried nearest-to-acceptance first, staying in its cell first among equals (so that agents with
-nothing left to do hold still and cycles close early). With `depth = K` the search is restricted to joint states
+nothing left to do hold still and cycles close early). Joint moves come lazily, agent by agent,
+and a partial move is dropped as soon as it leads where some agent has no move left
+(`joint_moves.JointMoveGenerator`): such states lie on no lasso. With `depth = K` the search is restricted to joint states
 within K steps of the initial one (a bounded verdict).
 """
 from __future__ import annotations
 
-import itertools
-import math
 import time
 from collections import deque
 from dataclasses import dataclass
-from typing import Sequence
-
-import numpy as np
+from typing import Iterable, Sequence
 
 from ..abstraction.abstraction import Abstraction
 from ..budget import MemoryBudget
@@ -35,26 +33,8 @@ from ..errors import SearchBudgetExceeded
 from ..graphs import accepting_cycle, couvreur_search
 from ..progress import progress_bar
 from .individual import IndividualProduct
+from .joint_moves import Joint, JointMoveGenerator, JointMoves, MoveConstraint
 from .lasso import AgentLasso
-
-Joint = tuple  # one code per agent
-
-
-class _Choices:
-    """The joint successors as a lazy cartesian product (sized: the search counts transitions)."""
-
-    __slots__ = ("options", "n")
-
-    def __init__(self, options: Sequence[Sequence[int]]):
-        self.options = options
-        self.n = math.prod(len(o) for o in options)
-
-    def __len__(self) -> int:
-        return self.n
-
-    def __iter__(self):
-        return itertools.product(*self.options)
-
 
 @dataclass(frozen=True)
 class JointSearch:
@@ -65,53 +45,37 @@ class JointSearch:
     transitions: int
     seconds: float
 
+    @property
+    def rate(self) -> float:
+        """Joint states explored per second."""
+        return self.states / self.seconds if self.seconds > 0 else 0.0
+
 
 class JointProduct:
     """T_p ⊗ A_1 ⊗ … ⊗ A_N over tuples of good cover-product states (module docstring)."""
 
-    def __init__(self, ab: Abstraction, individual: Sequence[IndividualProduct]):
+    def __init__(self, ab: Abstraction, individual: Sequence[IndividualProduct],
+                 constraints: Sequence[MoveConstraint] = ()):
         self.ab = ab
         self.individual = list(individual)
-        self.nbrs = [ab.neighbours(i) for i in range(ab.N)]
-        self.joint_mode = ab.well_posedness == "joint"
+        self.moves = JointMoveGenerator(ab, individual, order=self._order, extra=constraints)
         self.offsets = []
         bit = 0
         for ind in self.individual:
             self.offsets.append(bit)
             bit += ind.product.full_mask.bit_length()
         self.full = (1 << bit) - 1
-        self._options: dict[Joint, list[list[int]] | None] = {}
 
-    def initial(self) -> list[Joint]:
-        starts = [sorted((c for c in ind.initial if c in ind.good), key=ind.distance) for ind in self.individual]
-        return list(itertools.product(*starts))
+    def _order(self, i: int, code: int, t: int) -> tuple:
+        """Nearest to acceptance first, staying in the cell first among equals."""
+        cell = self.moves.cell
+        return (self.individual[i].distance(t), cell(i, t) != cell(i, code))
 
-    def options(self, js: Joint) -> list[list[int]] | None:
-        """Per agent, its good successors that are T_p moves from `js` (None: no joint successor)."""
-        got = self._options.get(js, False)
-        if got is not False:
-            return got
-        inds = self.individual
-        cells = [ind.cell(c) for ind, c in zip(inds, js)]
-        out: list[list[int]] | None = []
-        if self.joint_mode and np.any(self.ab.joint_input_bound_margins(cells) < 0):
-            out = None
-        else:
-            for i, (ind, c) in enumerate(zip(inds, js)):
-                allowed = set(self.ab.successors_under(i, cells[i], [cells[j] for j in self.nbrs[i]]))
-                here = cells[i]
-                opts = sorted((t for t in ind.good_successors(c) if ind.cell(t) in allowed),
-                              key=lambda t, ind=ind, here=here: (ind.distance(t), ind.cell(t) != here))
-                if not opts:
-                    out = None
-                    break
-                out.append(opts)
-        self._options[js] = out
-        return out
+    def initial(self) -> JointMoves:
+        return self.moves.initial(key=lambda i, c: self.individual[i].distance(c))
 
-    def successors(self, js: Joint) -> _Choices | tuple:
-        opts = self.options(js)
-        return () if opts is None else _Choices(opts)
+    def successors(self, js: Joint) -> JointMoves | tuple:
+        return self.moves.moves(js)
 
     def mask(self, js: Joint) -> int:
         m = 0
@@ -121,27 +85,26 @@ class JointProduct:
 
     def successors_within(self, js: Joint, region: set) -> list[Joint]:
         """The successors of `js` that lie in `region` (per-agent filtering first)."""
-        opts = self.options(js)
-        if opts is None:
-            return []
         parts = [set(s[i] for s in region) for i in range(len(js))]
-        return [t for t in itertools.product(*([o for o in opt if o in parts[i]] for i, opt in enumerate(opts)))
-                if t in region]
+        return [t for t in self.moves.moves(js, within=parts) if t in region]
 
 
 def joint_search(ab: Abstraction, individual: Sequence[IndividualProduct], max_states: int | None = None,
-                 depth: int | None = None, progress: bool = False) -> JointSearch:
-    """An accepting lasso of the pruned joint product, or None (module docstring).
+                 depth: int | None = None, progress: bool = False,
+                 constraints: Sequence[MoveConstraint] = ()) -> JointSearch:
+    """An accepting lasso of the pruned joint product, or None (module docstring); `constraints`
+    are further predicates on partial joint moves (`joint_moves.MoveConstraint`).
 
     Raises:
         SearchBudgetExceeded: more than `max_states` joint states.
         MemoryBudgetExceeded: the process outgrew `ab.memory` (default: `MemoryBudget.default()`).
     """
     t0 = time.perf_counter()
-    jp = JointProduct(ab, individual)
-    initial = jp.initial()
+    jp = JointProduct(ab, individual, constraints)
+    initial: Iterable[Joint] = jp.initial()
     succ = jp.successors
     if depth is not None:
+        initial = list(initial)
         region = _within(jp, initial, depth, max_states)
         succ = lambda js: [t for t in jp.successors(js) if t in region]  # noqa: E731
     bar = progress_bar("Step 4: joint lasso search", unit="states") if progress else None

@@ -124,9 +124,10 @@ def step4(ctx: Planning, individual: Sequence[IndividualProduct], K: int | None)
     res = joint_search(ctx.ab, individual, ctx.max_states, None if K is None else K - 1, ctx.progress)
     ctx.steps.append(StepReport("4", "centralized product Büchi WTS T_p ⊗ A_1 ⊗ … ⊗ A_N, lasso search (pruned by Step 2)",
                                 res.states, res.transitions, time.perf_counter() - ts,
-                                "accepting lasso found" if res.lassos else
-                                "no accepting lasso" + ("" if K is None else f" within {K - 1} steps of the start"),
-                                {"engine": "pruned-lasso"}))
+                                ("accepting lasso found" if res.lassos else
+                                 "no accepting lasso" + ("" if K is None else f" within {K - 1} steps of the start"))
+                                + f" ({res.rate:.0f} joint states/s)",
+                                {"engine": "pruned-lasso", "states_per_second": round(res.rate, 1)}))
     return res.lassos
 
 
