@@ -152,9 +152,10 @@ class JointMoveGenerator:
         self._cells = [dict[int, int]() for _ in self.individual]
         live = [MoveConstraint(f"agent {i} keeps a move", frozenset({i, *self.nbrs[i]}), self._live(i))
                 for i in range(ab.N)]
+        self._joint_ok: dict[tuple[int, ...], bool] = {}
         if self.joint_mode:
             live.append(MoveConstraint("joint input-bound check at the target", frozenset(range(ab.N)),
-                                       lambda m: not np.any(ab.joint_input_bound_margins(m.target_cells) < 0)))
+                                       lambda m: self.joint_ok(m.target_cells)))  # type: ignore[arg-type]
         self.extra = list(extra)
         self._pruning = schedule(live + self.extra, ab.N)   # every constraint: moves to states that can go on
         self._moves_only = schedule(self.extra, ab.N)       # the extra ones: moves to a final state (horizon H)
@@ -163,10 +164,22 @@ class JointMoveGenerator:
     def _live(self, i: int) -> Callable[[PartialMove], bool]:
         """The `live` constraint of agent i: from its target it has an option under its neighbours' targets."""
         nbrs = self.nbrs[i]
+        memo = self._agent
+        options = self.agent_options
 
         def holds(m: PartialMove) -> bool:
-            return bool(self.agent_options(i, m.target[i], [m.target_cells[j] for j in nbrs]))  # type: ignore[arg-type,misc]
+            cells = m.target_cells
+            got = memo.get((i, m.target[i], *(cells[j] for j in nbrs)))
+            return bool(got if got is not None else options(i, m.target[i], [cells[j] for j in nbrs]))  # type: ignore[arg-type]
         return holds
+
+    def joint_ok(self, cells: Sequence[int]) -> bool:
+        """The joint input-bound check at a configuration (memoized)."""
+        key = tuple(cells)
+        got = self._joint_ok.get(key)
+        if got is None:
+            got = self._joint_ok[key] = not np.any(self.ab.joint_input_bound_margins(key) < 0)
+        return got
 
     def cell(self, i: int, code: int) -> int:
         """Agent i's cell at a code of its Step-2 product (memoized)."""
@@ -179,7 +192,7 @@ class JointMoveGenerator:
     def agent_options(self, i: int, code: int, neighbour_cells: Sequence[int]) -> tuple[int, ...]:
         """Agent i's options from `code` under its neighbours' cells: good successors whose cell is a
         successor under `successors_under` (memoized, ordered by `order`)."""
-        key = (i, code, tuple(neighbour_cells))
+        key = (i, code, *neighbour_cells)
         got = self._agent.get(key)
         if got is None:
             ind = self.individual[i]
@@ -193,7 +206,7 @@ class JointMoveGenerator:
     def options(self, js: Joint) -> list[Sequence[int]] | None:
         """Per agent its options from `js` (None when some agent has none or the joint check fails)."""
         cells = [self.cell(i, c) for i, c in enumerate(js)]
-        if self.joint_mode and np.any(self.ab.joint_input_bound_margins(cells) < 0):
+        if self.joint_mode and not self.joint_ok(cells):
             return None
         out: list[Sequence[int]] = []
         for i, c in enumerate(js):
