@@ -1,0 +1,200 @@
+"""Difference-bound matrices (DBMs): the zones of dense-time clock valuations, as numpy integer arrays.
+
+A DBM over clocks x_1..x_n is an (n+1)×(n+1) int64 array `D` with a reference clock x_0 = 0:
+`D[i, j]` bounds the difference x_i − x_j. A bound (c, ≺) is encoded as one integer, the
+standard encoding `2c + 1` for `≤ c` and `2c` for `< c`, so that a smaller code is a tighter
+bound and adding two bounds is `2(c + c') + (both non-strict)`; `INF` means "no bound". Constants
+are integers (callers scale rational constants by the LCM of their denominators).
+
+A DBM is *canonical* when every entry is the tightest bound implied by the others (all-pairs
+shortest paths, `canonical`: Floyd–Warshall); it is empty iff some diagonal entry is below
+`(0, ≤)`. The operations keep canonical DBMs canonical: `up` (let time pass), `reset` (x := 0),
+`constrain` (intersect with one guard x_i − x_j ≺ c, closing in O(n²)). `includes` decides
+inclusion of canonical DBMs entry-wise, and `extrapolate_lu` is the Extra⁺_LU abstraction of
+Behrmann, Bouyer, Larsen and Pelánek (2006) for lower and upper bound constants L and U per clock
+(`NO_BOUND` for a clock a location never compares; then only x ≥ 0 is kept). `contains` and
+`a_point` relate a DBM to concrete rational valuations (the tests' brute-force semantics, the
+witnesses' concrete delays).
+
+Examples:
+    >>> d = zero(1)
+    >>> up(d); constrain(d, 1, 0, bound(2, False))       # x <= 2 after letting time pass
+    True
+    >>> contains(d, [2]), contains(d, [5])
+    (True, False)
+    >>> constrain(d, 0, 1, bound(-3, True))             # and x > 3: empty
+    False
+"""
+from __future__ import annotations
+
+from fractions import Fraction
+from typing import Sequence
+
+import numpy as np
+
+__all__ = ["INF", "LE_ZERO", "NO_BOUND", "bound", "unpack", "zero", "universe", "canonical", "is_empty", "up",
+           "reset", "constrain", "includes", "extrapolate_lu", "contains", "a_point", "MAX_CONSTANT"]
+
+#: the code of "no bound" (x_i − x_j < ∞); every finite code is far below it
+INF = 1 << 62
+#: the code of (0, ≤)
+LE_ZERO = 1
+#: an L or U bound of a clock that is never compared (−∞)
+NO_BOUND = -(1 << 62)
+#: the largest constant a DBM may hold: sums of two bounds stay far from int64 overflow and from INF
+MAX_CONSTANT = 1 << 58
+
+
+def bound(c: int, strict: bool) -> int:
+    """The code of the bound (c, <) when `strict`, else (c, ≤)."""
+    return 2 * c + (0 if strict else 1)
+
+
+def unpack(b: int) -> tuple[int, bool] | None:
+    """(c, strict) of a code, or None for `INF`."""
+    if b >= INF:
+        return None
+    return b >> 1, not b & 1
+
+
+def _add(a, b):
+    """Code of the sum of two bounds (element-wise on arrays); INF absorbs."""
+    s = ((a >> 1) + (b >> 1)) * 2 + (a & b & 1)
+    return np.where((a >= INF) | (b >= INF), INF, s)
+
+
+def zero(n: int) -> np.ndarray:
+    """The zone where all n clocks are 0 (canonical)."""
+    return np.full((n + 1, n + 1), LE_ZERO, dtype=np.int64)
+
+
+def universe(n: int) -> np.ndarray:
+    """The zone of all valuations of n non-negative clocks (canonical)."""
+    d = np.full((n + 1, n + 1), INF, dtype=np.int64)
+    d[0, :] = LE_ZERO
+    np.fill_diagonal(d, LE_ZERO)
+    return d
+
+
+def canonical(d: np.ndarray) -> bool:
+    """Close `d` in place (Floyd–Warshall on the codes); False iff the zone is empty."""
+    for k in range(d.shape[0]):
+        np.minimum(d, _add(d[:, k, None], d[None, k, :]), out=d)
+        if d[k, k] < LE_ZERO:
+            return False
+    return not bool((np.diagonal(d) < LE_ZERO).any())
+
+
+def is_empty(d: np.ndarray) -> bool:
+    """Whether the canonical DBM `d` is empty."""
+    return bool((np.diagonal(d) < LE_ZERO).any())
+
+
+def up(d: np.ndarray) -> None:
+    """Let any amount of time pass (in place; keeps `d` canonical): drop the upper bounds x_i − 0."""
+    d[1:, 0] = INF
+
+
+def reset(d: np.ndarray, x: int) -> None:
+    """x := 0 (in place; keeps `d` canonical)."""
+    d[x, :] = d[0, :]
+    d[:, x] = d[:, 0]
+    d[x, x] = LE_ZERO
+
+
+def constrain(d: np.ndarray, i: int, j: int, b: int) -> bool:
+    """Intersect the canonical `d` with x_i − x_j ≺ c (code `b`) in place, keeping it canonical;
+    False iff the result is empty (then `d` is left unspecified)."""
+    if b >= d[i, j]:
+        return True
+    if _add(np.int64(b), d[j, i]) < LE_ZERO:
+        return False
+    d[i, j] = b
+    np.minimum(d, _add(_add(d[:, i, None], np.int64(b)), d[None, j, :]), out=d)
+    return True
+
+
+def includes(big: np.ndarray, small: np.ndarray) -> bool:
+    """Whether the zone `small` ⊆ the zone `big` (both canonical, `small` non-empty)."""
+    return bool((small <= big).all())
+
+
+def extrapolate_lu(d: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> bool:
+    """Extra⁺_LU (Behrmann et al. 2006) of the canonical `d` in place, then canonical again.
+
+    `lower[i]`, `upper[i]` are the largest constants clock i is compared with from below (x > c,
+    x ≥ c) and from above (x < c, x ≤ c) from here on (`NO_BOUND` if never; index 0, the reference clock, is taken as 0).
+    With c_ij the constant of d[i, j]: d[i, j] := ∞ if c_ij > L_i, or −c_0i > L_i, or
+    (i ≠ 0 and −c_0j > U_j); d[0, j] := (−U_j, <) if −c_0j > U_j. The abstraction is a union of
+    LU-simulation classes of the zone's valuations, which preserves reachability and Büchi
+    emptiness. Returns False iff empty (never for a non-empty `d`).
+    """
+    c = d >> 1
+    finite = d < INF
+    n = d.shape[0]
+    lower = np.asarray(lower, dtype=np.int64).copy()
+    upper = np.asarray(upper, dtype=np.int64).copy()
+    lower[0] = upper[0] = 0  # the reference clock is compared with 0
+    lo = lower.reshape(n, 1)
+    neg_c0 = -c[0, :]  # the lower bound of every clock
+    over_l = (c > lo) | (neg_c0.reshape(n, 1) > lo)
+    over_u = neg_c0.reshape(1, n) > upper.reshape(1, n)
+    drop = finite & (over_l | over_u)
+    drop[0, :] = False
+    drop[np.arange(n), np.arange(n)] = False
+    if not drop.any() and not (finite[0, 1:] & over_u[0, 1:]).any():
+        return True
+    out = np.where(drop, INF, d)
+    row0 = over_u[0, :] & finite[0, :]
+    row0[0] = False
+    u = upper
+    out[0, row0] = np.where(u[row0] <= NO_BOUND, LE_ZERO, np.minimum(2 * -np.maximum(u[row0], NO_BOUND // 4), LE_ZERO))
+    d[...] = out
+    return canonical(d)
+
+
+def contains(d: np.ndarray, v: Sequence) -> bool:
+    """Whether the valuation `v` (clocks 1..n, exact numbers) lies in the zone `d` (any DBM)."""
+    vals = [Fraction(0)] + [Fraction(x) for x in v]
+    n = len(vals)
+    for i in range(n):
+        for j in range(n):
+            b = unpack(int(d[i, j]))
+            if b is None:
+                continue
+            c, strict = b
+            diff = vals[i] - vals[j]
+            if diff > c or (strict and diff == c):
+                return False
+    return True
+
+
+def a_point(d: np.ndarray, prefer_integers: bool = True) -> list[Fraction] | None:
+    """A valuation of clocks 1..n inside the zone `d`, or None if it is empty.
+
+    A zone with integer constants holds a point whose coordinates are multiples of 1/(n+1) (it is
+    a union of regions, and each region has one), so the zone is scaled by n+1, strict bounds
+    become non-strict on the integers, and the coordinates are fixed one by one inside the
+    closure: at the midpoint of their range, or at the first whole time unit of an unbounded
+    range (`prefer_integers`), else at the range's lower end.
+    """
+    n = d.shape[0] - 1
+    s = n + 1
+    c = d >> 1
+    strict = (d & 1) == 0
+    ints = np.where(d >= INF, INF, np.where(strict, 2 * (c * s - 1) + 1, 2 * (c * s) + 1))
+    if not canonical(ints):
+        return None
+    for i in range(1, n + 1):
+        lo = -int(ints[0, i] >> 1)
+        hi = None if ints[i, 0] >= INF else int(ints[i, 0] >> 1)
+        if hi is not None:
+            v = (lo + hi) // 2
+        elif prefer_integers:
+            v = -(-lo // s) * s
+        else:
+            v = lo
+        ok = constrain(ints, i, 0, bound(v, False)) and constrain(ints, 0, i, bound(-v, False))
+        if not ok:  # pragma: no cover - the closure admits every value of the range
+            return None
+    return [Fraction(int(ints[i, 0] >> 1), s) for i in range(1, n + 1)]

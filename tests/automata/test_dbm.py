@@ -1,0 +1,179 @@
+"""DBMs against a brute-force point semantics: random small zones, every operation checked on grids.
+
+A zone with integer constants and n clocks is a union of regions, each holding a point whose
+coordinates are multiples of 1/(n+1); so a grid of that step decides emptiness and inclusion,
+and a twice finer grid of delays and reset values decides `up` and `reset` (the admissible delays
+form an interval between grid points, at least one grid step long when it is open).
+"""
+from __future__ import annotations
+
+import itertools
+from fractions import Fraction
+
+import numpy as np
+from hypothesis import given, settings, strategies as st
+
+from mitlkit.automata.zones import dbm
+
+MAXC = 3
+
+
+@st.composite
+def zones(draw, max_clocks: int = 2):
+    """(n, DBM from random guards, the guards) — the DBM canonical, possibly empty."""
+    n = draw(st.integers(1, max_clocks))
+    guards = draw(st.lists(st.tuples(st.integers(0, n), st.integers(0, n), st.integers(-MAXC, MAXC), st.booleans())
+                           .filter(lambda g: g[0] != g[1]), max_size=4))
+    d = dbm.universe(n)
+    if draw(st.booleans()):
+        d = dbm.zero(n)
+        dbm.up(d)
+    raw = d.copy()
+    for i, j, c, strict in guards:
+        raw[i, j] = min(raw[i, j], dbm.bound(c, strict))
+    return n, raw, guards
+
+
+def grid(n: int, step: Fraction, top: int = MAXC + 2):
+    axis = [k * step for k in range(int(top / step) + 1)]
+    return itertools.product(axis, repeat=n)
+
+
+def points(d, n):
+    """The grid points (step 1/(n+1)) of the zone `d`, checked in one vectorized pass."""
+    den = n + 1
+    pts = np.array(list(grid(n, Fraction(1, den))), dtype=object)
+    ints = np.array([[int(x * den) for x in v] for v in pts], dtype=np.int64).reshape(len(pts), n)
+    vals = np.concatenate([np.zeros((len(pts), 1), dtype=np.int64), ints], axis=1)
+    ok = np.ones(len(pts), dtype=bool)
+    for i in range(n + 1):
+        for j in range(n + 1):
+            b = dbm.unpack(int(d[i, j]))
+            if b is not None:
+                diff = vals[:, i] - vals[:, j]
+                ok &= diff < b[0] * den if b[1] else diff <= b[0] * den
+    return {tuple(Fraction(int(x), den) for x in row) for row in ints[ok]}
+
+
+@settings(max_examples=30, deadline=None)
+@given(zones(3))
+def test_canonical_keeps_the_points_and_decides_emptiness(z):
+    n, raw, _ = z
+    d = raw.copy()
+    nonempty = dbm.canonical(d)
+    before = points(raw, n)
+    assert nonempty == bool(before)
+    if nonempty:
+        assert points(d, n) == before
+        again = d.copy()
+        assert dbm.canonical(again) and (again == d).all()  # a fixpoint
+        p = dbm.a_point(d)
+        assert p is not None and dbm.contains(d, p) and dbm.contains(raw, p)
+    else:
+        assert dbm.a_point(raw) is None
+
+
+def canonical_of(z):
+    n, raw, _ = z
+    d = raw.copy()
+    return n, d if dbm.canonical(d) else None
+
+
+@settings(max_examples=30, deadline=None)
+@given(zones())
+def test_up_is_every_later_point(z):
+    n, d = canonical_of(z)
+    if d is None:
+        return
+    later = d.copy()
+    dbm.up(later)
+    fine = [Fraction(k, 2 * (n + 1)) for k in range(2 * (n + 1) * (MAXC + 2) + 1)]
+    for v in grid(n, Fraction(1, n + 1)):
+        expected = any(min(v) >= t and dbm.contains(d, [x - t for x in v]) for t in fine)
+        assert dbm.contains(later, v) == expected, (v, d)
+
+
+@settings(max_examples=30, deadline=None)
+@given(zones(), st.data())
+def test_reset_is_the_projection_at_zero(z, data):
+    n, d = canonical_of(z)
+    if d is None:
+        return
+    x = data.draw(st.integers(1, n))
+    r = d.copy()
+    dbm.reset(r, x)
+    wide = [Fraction(k, 2 * (n + 1)) for k in range(2 * (n + 1) * (3 * MAXC + 3) + 1)]
+    for v in grid(n, Fraction(1, n + 1)):
+        expected = v[x - 1] == 0 and any(dbm.contains(d, v[:x - 1] + (w,) + v[x:]) for w in wide)
+        assert dbm.contains(r, v) == expected, (v, x, d)
+
+
+@settings(max_examples=30, deadline=None)
+@given(zones(), st.integers(0, 2), st.integers(0, 2), st.integers(-MAXC, MAXC), st.booleans())
+def test_constrain_is_the_intersection(z, i, j, c, strict):
+    n, d = canonical_of(z)
+    if d is None or i > n or j > n or i == j:
+        return
+    cut = d.copy()
+    nonempty = dbm.constrain(cut, i, j, dbm.bound(c, strict))
+    guard = dbm.universe(n)
+    guard[i, j] = dbm.bound(c, strict)
+    expected = {v for v in points(d, n) if dbm.contains(guard, v)}
+    assert nonempty == bool(expected)
+    if nonempty:
+        assert points(cut, n) == expected
+        again = cut.copy()
+        assert dbm.canonical(again) and (again == cut).all()  # still canonical
+
+
+@settings(max_examples=30, deadline=None)
+@given(zones(), zones())
+def test_inclusion(z1, z2):
+    n1, a = canonical_of(z1)
+    n2, b = canonical_of(z2)
+    if a is None or b is None or n1 != n2:
+        return
+    assert dbm.includes(a, b) == (points(b, n1) <= points(a, n1))
+
+
+def simulated(v, w, lower, upper) -> bool:
+    """v ≼_LU w: w simulates v (Behrmann et al.: w_x < v_x only above L_x, w_x > v_x only when v_x > U_x)."""
+    lower, upper = [int(b) for b in lower], [int(b) for b in upper]
+    return all((w[k] >= v[k] or w[k] > lower[k + 1]) and (w[k] <= v[k] or v[k] > upper[k + 1]) for k in range(len(v)))
+
+
+@settings(max_examples=30, deadline=None)
+@given(zones(), st.data())
+def test_extrapolation_is_a_sound_abstraction(z, data):
+    n, d = canonical_of(z)
+    if d is None:
+        return
+    dbm.up(d)  # the zone graph abstracts time-elapsed zones
+    bounds = st.one_of(st.just(dbm.NO_BOUND), st.integers(0, MAXC))
+    lower = np.array([0] + [data.draw(bounds) for _ in range(n)], dtype=np.int64)
+    upper = np.array([0] + [data.draw(bounds) for _ in range(n)], dtype=np.int64)
+    e = d.copy()
+    assert dbm.extrapolate_lu(e, lower, upper)
+    inside = points(d, n)
+    assert inside <= points(e, n)  # it only grows
+    again = e.copy()
+    assert dbm.canonical(again) and (again == e).all()
+    fine = [v for v in grid(n, Fraction(1, 2 * (n + 1)), MAXC + 3) if dbm.contains(d, v)]
+    for v in points(e, n) - inside:  # what it adds is simulated by a point of the zone
+        assert any(simulated(v, w, lower, upper) for w in fine), (v, d, e, lower, upper)
+
+
+def test_hand_computed_extrapolation():
+    # x in [5,7], y = x + 1 with M = 2 for both: x > 2 and y > 2, nothing else
+    d = dbm.universe(2)
+    assert dbm.constrain(d, 0, 1, dbm.bound(-5, False)) and dbm.constrain(d, 1, 0, dbm.bound(7, False))
+    assert dbm.constrain(d, 2, 1, dbm.bound(1, False)) and dbm.constrain(d, 1, 2, dbm.bound(-1, False))
+    m = np.array([0, 2, 2])
+    assert dbm.extrapolate_lu(d, m, m)
+    assert dbm.unpack(int(d[0, 1])) == (-2, True) and dbm.unpack(int(d[0, 2])) == (-2, True)
+    assert dbm.unpack(int(d[1, 0])) is None and dbm.unpack(int(d[1, 2])) is None
+    assert dbm.contains(d, [100, 3]) and not dbm.contains(d, [2, 5])
+    # a clock never compared again is freed: only x >= 0 is kept
+    f = dbm.zero(1)
+    assert dbm.extrapolate_lu(f, np.array([0, dbm.NO_BOUND]), np.array([0, dbm.NO_BOUND]))
+    assert dbm.contains(f, [Fraction(7, 3)]) and (f == dbm.universe(1)).all()
