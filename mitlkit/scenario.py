@@ -40,6 +40,12 @@ constants are checked before any work: `horizon` <= `MAX_HORIZON` steps and at m
 `MAX_TIME_SCALE` clock ticks per time unit (the common denominator of dt and the formulas'
 interval ends), each a `SizeBudgetExceeded` naming its bound.
 
+Region membership has one definition, `in_region`: a point is in a service region iff it lies in the
+closed box [lower, upper] (faces and corners included). Cells, labels, the planner's initial cells,
+the simulator's sampled words and the plots all decide membership through it. A start position on a
+region's face is therefore inside that region; one on the common face of two of the agent's regions
+that touch without overlapping (no cell lies in both) is refused at load.
+
 Validation raises `InputError(where, message)` with `where` = "<file>: <key>", e.g.
 "example.toml: agents[2].position".
 """
@@ -49,7 +55,9 @@ import math
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Sequence
+
+import numpy as np
 
 from .datafiles import check_keys, read_data
 from .errors import InputError, MitlSyntaxError, SizeBudgetExceeded
@@ -74,6 +82,19 @@ _AGENT_KEYS = {"name", "position", "services", "formula"}
 _BOX_KEYS = {"lower", "upper"}
 
 
+def in_region(points, lower: Sequence[float], upper: Sequence[float]) -> np.ndarray:
+    """Region membership, the one definition: whether each point (last axis = coordinates) lies in
+    the closed box [lower, upper], faces and corners included.
+
+    >>> bool(in_region([2.0, 2.0], (1.0, 1.0), (2.0, 2.0)))
+    True
+    >>> in_region([[0.5, 1.5], [2.5, 1.0]], (1.0, 1.0), (2.0, 2.0)).tolist()
+    [False, False]
+    """
+    p = np.asarray(points, dtype=float)
+    return np.all((p >= np.asarray(lower, dtype=float)) & (p <= np.asarray(upper, dtype=float)), axis=-1)
+
+
 @dataclass(frozen=True)
 class Region:
     """A service region: the closed axis-aligned box [lower, upper] where service `name` is offered."""
@@ -83,8 +104,20 @@ class Region:
     upper: tuple[float, ...]
 
     def contains(self, point) -> bool:
-        """Whether `point` lies in the closed box."""
-        return all(lo <= x <= hi for x, lo, hi in zip(point, self.lower, self.upper))
+        """Whether `point` lies in the region (`in_region`: the closed box)."""
+        return bool(in_region(point, self.lower, self.upper))
+
+
+def start_box(position: Sequence[float], regions: Sequence[Region], lower: Sequence[float],
+              upper: Sequence[float]) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """The workspace box [lower, upper] intersected with every region of `regions` containing
+    `position`: the agent's initial cell is a cell of it, so its label is the start's membership."""
+    lo, hi = list(map(float, lower)), list(map(float, upper))
+    for r in regions:
+        if r.contains(position):
+            lo = [max(a, b) for a, b in zip(lo, r.lower)]
+            hi = [min(a, b) for a, b in zip(hi, r.upper)]
+    return tuple(lo), tuple(hi)
 
 
 @dataclass(frozen=True)
@@ -137,6 +170,11 @@ class Scenario:
             elif b == i:
                 out.add(a)
         return tuple(sorted(out))
+
+    def start_box(self, i: int) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """The box of cells agent i may start in: the workspace ∩ its regions containing its position."""
+        own = [self.region(s) for s in self.agents[i].services]
+        return start_box(self.agents[i].position, own, self.workspace_lower, self.workspace_upper)
 
     def region(self, name: str) -> Region:
         for r in self.regions:
@@ -312,6 +350,7 @@ def _build(obj: Any, source: str, default_name: str) -> Scenario:
         extra = sorted(formula.atoms() - set(svc))
         if extra:
             raise InputError(f"{where}.formula", f"proposition {extra[0]!r} is not a service of agent {aname!r}")
+        _check_start(pos, [r for r in regions if r.name in svc], ws_lo, ws_hi, f"{where}.position")
         agents.append(Agent(aname, pos, tuple(dict.fromkeys(svc)), text, formula))
 
     _check_time_scale(dt, agents)
@@ -348,6 +387,18 @@ def _build(obj: Any, source: str, default_name: str) -> Scenario:
                     agents=tuple(agents), regions=tuple(regions), edges=tuple(sorted(edges)), v_max=v_max,
                     lam=lam, d_max=d_max, dt=dt, horizon=horizon, R_selec=r_selec, R_bar=r_bar,
                     well_posedness=mode)
+
+
+def _check_start(pos: tuple[float, ...], regions: list[Region], ws_lo: tuple[float, ...],
+                 ws_hi: tuple[float, ...], where: str) -> None:
+    """Refuse a start on the common face of regions that touch without overlapping: no cell has its label."""
+    lo, hi = start_box(pos, regions, ws_lo, ws_hi)
+    if all(a < b for a, b in zip(lo, hi)):
+        return
+    inside = [r.name for r in regions if r.contains(pos)]
+    raise InputError(where, f"initial position {list(pos)} lies on the common boundary of regions "
+                     f"{', '.join(inside)}, which touch without overlapping there (regions are closed boxes, so "
+                     "it is in all of them, and no cell is); move it off the boundary")
 
 
 def _count(n: int) -> str:

@@ -96,8 +96,7 @@ class Abstraction:
             raise InputError(f"{scenario.source}: {e.where}", e.message) from None
         self._nbrs = tuple(scenario.neighbours(i) for i in range(self.N))
         self._services = tuple(a.services for a in scenario.agents)
-        init = self.cells.locate(x0)
-        self._init = tuple(int(c) for c in init)
+        self._init = tuple(self.cells.locate_in(x0[i], *scenario.start_box(i)) for i in range(self.N))
         self.v_max = scenario.v_max
         self.lam = scenario.lam
         self.ball_radius = scenario.lam * scenario.v_max * self._dt

@@ -7,7 +7,9 @@ lies either inside or outside (up to its boundary) of every region: one label se
 
 Cell ids are the row-major (C order) ravel of the per-axis interval indices. Cells are closed
 boxes; a point on a shared face is assigned to the cell above it (the last cell on the workspace's
-upper face), which is what `locate` returns.
+upper face), which is what `locate` returns; `locate_in` picks, among the cells containing a point,
+one inside a given box (the initial cells: inside every region that contains the start). A cell is
+labelled with the regions containing it, decided by `mitlkit.scenario.in_region` at its centre.
 """
 from __future__ import annotations
 
@@ -19,6 +21,7 @@ from typing import Sequence
 import numpy as np
 
 from ..errors import InputError
+from ..scenario import in_region
 
 
 #: a ball meets a cell's interior only if it reaches at least this fraction of its radius inside:
@@ -139,11 +142,7 @@ class GridDecomposition:
     # -- labels --------------------------------------------------------------------------------
     @cached_property
     def _label_masks(self) -> dict[str, np.ndarray]:
-        c = self.centres
-        out = {}
-        for name, (lo, hi) in zip(self.region_names, self.region_boxes):
-            out[name] = np.all((c >= np.asarray(lo)) & (c <= np.asarray(hi)), axis=1)
-        return out
+        return {name: in_region(self.centres, lo, hi) for name, (lo, hi) in zip(self.region_names, self.region_boxes)}
 
     def cells_of(self, region: str) -> np.ndarray:
         """Ids of the cells inside region `region`."""
@@ -166,6 +165,18 @@ class GridDecomposition:
             idx.append(np.clip(np.searchsorted(b, x, side="right") - 1, 0, len(b) - 2))
         ids = np.ravel_multi_index(tuple(idx), self.shape)
         return np.where(inside, ids, -1)
+
+    def locate_in(self, point, lower: Sequence[float], upper: Sequence[float]) -> int:
+        """The id of a cell containing `point` and lying inside the box [lower, upper] (which contains
+        the point, has a nonempty interior and whose faces inside the workspace are breakpoints)."""
+        p = np.asarray(point, dtype=float)
+        idx = []
+        for k, b in enumerate(self.breaks):
+            j = int(np.clip(np.searchsorted(b, p[k], side="right") - 1, 0, len(b) - 2))
+            if b[j + 1] > upper[k] and j > 0:    # p on the box's upper face: the cell below is inside
+                j -= 1
+            idx.append(j)
+        return int(np.ravel_multi_index(tuple(idx), self.shape))
 
     # -- ball queries --------------------------------------------------------------------------
     def cells_meeting_ball(self, centre, radius: float) -> np.ndarray:

@@ -71,7 +71,7 @@ class Trajectories:
 
 
 def services_at(scenario: Scenario, i: int, point) -> frozenset[str]:
-    """Λ_i(x): agent i's services whose (closed) region contains the point."""
+    """Λ_i(x): agent i's services whose region contains the point (`Region.contains`, closed boxes)."""
     return frozenset(s for s in scenario.agents[i].services if scenario.region(s).contains(point))
 
 
