@@ -109,12 +109,12 @@ def run(args: argparse.Namespace) -> int:
     formula = parse(args.formula)
     if args.to != "text" and not args.flat:
         from ..automata.network import compile_network
-        from ..exporters.components import export
+        from ..exporters import export_text
 
         t0 = time.perf_counter()
         net = compile_network(formula, max_seconds=args.max_seconds)
         elapsed = time.perf_counter() - t0
-        text = export(net, args.to)
+        text = export_text(net, args.to, **({"non_zeno": True} if args.non_zeno else {}))
         s = net.stats()
         stats = (f"components: {s['components']}\nlocations: {s['locations']} (sum over components)\n"
                  f"edges: {s['edges']}\nclocks: {s['clocks']}\nobligation bits: {s['bits']}\n"

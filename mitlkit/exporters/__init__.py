@@ -3,10 +3,14 @@
 `export_text(obj, fmt, **options)` writes any object mitlkit builds in one of `FORMATS`:
 
 - a `TimedBuchiAutomaton`,
+- a network of compiled components (`mitlkit.automata.network.Network`, from `compile_network`),
 - a `WTS` (or any `TransitionSystem`, explored to its reachable part),
 - an explicit Büchi WTS (the product's `explore()` result; see `mitlkit.exporters.model`),
-- a multi-agent network (`model.Network` or anything with `agents`), or a `(WTS, TBA)` pair, the
-  one-agent network whose semantics is the Büchi WTS `T ⊗ A`.
+- a multi-agent network (`model.AgentNetwork` or anything with `agents`), or a `(WTS, TBA)` pair,
+  the one-agent network whose semantics is the Büchi WTS `T ⊗ A`.
+
+`EXPORTERS` maps each (kind, format) of `KINDS` × `FORMATS` to its function: every kind exports
+to every format.
 
 `write(obj, fmt, path, **options)` writes the same text atomically: a failed export leaves no file.
 Options: `name=` (system name); `non_zeno=True` (TChecker only: add the time-divergence gadget also
@@ -24,47 +28,61 @@ from mitlkit.outputs import write_atomic
 
 FORMATS = ("json", "uppaal", "tchecker", "dot")
 EXTENSIONS = {"json": ".json", "uppaal": ".xml", "tchecker": ".tck", "dot": ".dot"}
+KINDS = ("tba", "components", "wts", "buchi", "agent_network")
+
+# The one entry: (kind, format) -> "module:function" of this package, imported on use (so that
+# `FORMATS` alone stays cheap to import). Every function takes the object and the options.
+EXPORTERS: dict[tuple[str, str], str] = {(kind, fmt): f"{fmt}:export_{kind}" for kind in KINDS for fmt in FORMATS}
 
 
 def kind_of(obj: Any) -> str:
-    """'tba', 'wts', 'buchi' or 'network': what an object is, by type or by duck typing."""
-    from mitlkit.automata.tba import TimedBuchiAutomaton  # here: `FORMATS` alone stays cheap to import
+    """One of `KINDS`: what an object is, by type or by duck typing.
+
+    Examples:
+        >>> from mitlkit.automata.network import compile_network
+        >>> kind_of(compile_network("F[2,5] green")), kind_of(compile_network("F[2,5] green").components[0])
+        ('components', 'tba')
+    """
+    from mitlkit.automata.network import Network  # here: `FORMATS` alone stays cheap to import
+    from mitlkit.automata.tba import TimedBuchiAutomaton
     from mitlkit.systems.wts import WTS
 
     if isinstance(obj, TimedBuchiAutomaton):
         return "tba"
+    if isinstance(obj, Network):
+        return "components"
     if isinstance(obj, WTS):
         return "wts"
     if isinstance(obj, tuple) and len(obj) == 2 and isinstance(obj[1], TimedBuchiAutomaton):
-        return "network"
+        return "agent_network"
     if hasattr(obj, "agents"):
-        return "network"
+        return "agent_network"
     if callable(getattr(obj, "explore", None)):
         return "buchi"  # an on-the-fly Büchi WTS: its explicit reachable part is exported
     if hasattr(obj, "states") and (hasattr(obj, "acceptance") or hasattr(obj, "accepting")):
         return "buchi"
     if all(callable(getattr(obj, m, None)) for m in ("initial_states", "label", "successors")):
         return "wts"
-    raise InputError("export", f"cannot export a {type(obj).__name__}: expected a TBA, WTS, Büchi WTS or network")
+    raise InputError("export", f"cannot export a {type(obj).__name__}: expected a TBA, network of components, WTS, "
+                               "Büchi WTS or agent network")
 
 
 def export_text(obj: Any, fmt: str, **options: Any) -> str:
-    """`obj` in format `fmt` (one of FORMATS) as text."""
+    """`obj` in format `fmt` (one of FORMATS) as text, by the `EXPORTERS` entry of its kind."""
     if fmt not in FORMATS:
         raise InputError("--to", f"unknown export format {fmt!r}; expected one of {', '.join(FORMATS)}")
     from importlib import import_module
 
     from mitlkit.systems.wts import WTS
 
-    module = import_module(f"mitlkit.exporters.{fmt}")
     kind = kind_of(obj)
     if kind == "wts" and not isinstance(obj, WTS):
         from .model import explicit_wts
 
         obj = explicit_wts(obj, str(getattr(obj, "name", "T")))
-    if fmt == "json":
-        return module.dumps(obj)
-    return getattr(module, f"export_{kind}")(obj, **options)
+    module, function = EXPORTERS[kind, fmt].split(":")
+    export = getattr(import_module(f"mitlkit.exporters.{module}"), function)
+    return str(export(obj, **options))
 
 
 def write(obj: Any, fmt: str, path: str | Path, **options: Any) -> Path:
@@ -72,4 +90,4 @@ def write(obj: Any, fmt: str, path: str | Path, **options: Any) -> Path:
     return write_atomic(path, export_text(obj, fmt, **options))
 
 
-__all__ = ["FORMATS", "EXTENSIONS", "export_text", "write", "kind_of"]
+__all__ = ["FORMATS", "EXTENSIONS", "KINDS", "EXPORTERS", "export_text", "write", "kind_of"]

@@ -87,7 +87,7 @@ def export_buchi(obj, **options) -> str:
     return _graph(g.name, body, f"Büchi WTS {g.name}: {len(g.states)} states, exported by mitlkit")
 
 
-def export_network(obj, **options) -> str:
+def export_agent_network(obj, **options) -> str:
     net = as_network(obj)
     body = []
     for i, a in enumerate(net.agents):
@@ -101,3 +101,10 @@ def export_network(obj, **options) -> str:
             body += ["  " + line for line in _tba_lines(a.tba, f"{a.name}/A/")]
             body.append("  }")
     return _graph(net.name, body, f"network {net.name}: {len(net.agents)} agents, exported by mitlkit")
+
+
+def export_components(net, **options) -> str:
+    """A network of compiled components: one cluster per component."""
+    from .components import export  # here: components.py builds on this module
+
+    return export(net, "dot", name=options.get("name"))

@@ -25,7 +25,7 @@ from mitlkit.errors import InputError
 from mitlkit.logic.words import fraction_to_json, to_fraction
 from mitlkit.systems.wts import WTS
 
-from .model import BuchiGraph, Network, as_buchi_graph, as_network
+from .model import AgentNetwork, BuchiGraph, as_buchi_graph, as_network
 
 
 def _constraint(c: ClockConstraint) -> dict:
@@ -70,7 +70,7 @@ def dump_buchi(g: BuchiGraph) -> dict:
     }
 
 
-def dump_network(n: Network) -> dict:
+def dump_network(n: AgentNetwork) -> dict:
     return {
         "kind": "network",
         "name": n.name,
@@ -80,7 +80,7 @@ def dump_network(n: Network) -> dict:
 
 
 def dump(x: Any) -> dict:
-    """A JSON-ready dict for a TBA, WTS, explicit Büchi WTS or network (see `mitlkit.exporters`)."""
+    """A JSON-ready dict for any exportable object (`mitlkit.exporters.KINDS`)."""
     if isinstance(x, TimedBuchiAutomaton):
         return dump_tba(x)
     if isinstance(x, WTS):
@@ -88,6 +88,10 @@ def dump(x: Any) -> dict:
     from . import kind_of  # the package's dispatcher decides what duck-typed objects are
 
     kind = kind_of(x)
+    if kind == "components":
+        from .components import dump as dump_components  # here: components.py builds on this module
+
+        return dump_components(x)
     if kind == "wts":
         from .model import explicit_wts
 
@@ -102,7 +106,31 @@ def dump(x: Any) -> dict:
 
 
 def dumps(x: Any) -> str:
+    """`dump(x)` as indented text."""
     return json.dumps(dump(x), indent=2, ensure_ascii=False) + "\n"
+
+
+def export_tba(a: TimedBuchiAutomaton, **options: Any) -> str:
+    return dumps(a)
+
+
+def export_wts(t: WTS, **options: Any) -> str:
+    return dumps(t)
+
+
+def export_buchi(obj: Any, **options: Any) -> str:
+    return dumps(obj)
+
+
+def export_agent_network(obj: Any, **options: Any) -> str:
+    return dumps(obj)
+
+
+def export_components(net: Any, **options: Any) -> str:
+    """The network of components' document (`components.dump`), as `mitlkit compile --to json` writes it."""
+    from .components import export  # here: components.py builds on this module
+
+    return export(net, "json")
 
 
 # -- loading ---------------------------------------------------------------------------------

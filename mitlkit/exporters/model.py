@@ -20,7 +20,7 @@ transition is allowed only when its action's neighbour configuration holds: the 
 sequence `(own state, state of neighbour 1, ...)` in the order of `neighbours` (the paper's
 `pr_i(l)`), a mapping {neighbour: state}, a JSON text of either (how WTS files store actions) or
 the abstraction's text "(c1,c4,c7)" (`AgentWTS.to_wts`);
-any other action (None, a plain name) does not constrain the neighbours. `Network`/`Agent` below
+any other action (None, a plain name) does not constrain the neighbours. `AgentNetwork`/`Agent` below
 are ready-made values of this interface; a `(WTS, TBA)` pair is the one-agent network `T ⊗ A`.
 """
 from __future__ import annotations
@@ -96,7 +96,7 @@ class Agent:
 
 
 @dataclass(frozen=True)
-class Network:
+class AgentNetwork:
     """Agents whose joint moves form the product WTS (paper Def. product_TS), each with its TBA."""
 
     agents: tuple[Agent, ...]
@@ -149,21 +149,21 @@ def _action_text(action: Any) -> str | None:
     return str(action)
 
 
-def as_network(obj: Any) -> Network:
+def as_network(obj: Any) -> AgentNetwork:
     """Read a network (or a `(WTS, TBA)` pair) through the interface in the module docstring."""
-    if isinstance(obj, Network):
+    if isinstance(obj, AgentNetwork):
         return obj
     if isinstance(obj, tuple) and len(obj) == 2:
         wts, tba = obj
-        return Network((Agent(getattr(wts, "name", "T"), explicit_wts(wts), tba, ()),), name=f"{getattr(wts, 'name', 'T')}_x_{tba.name}")
+        return AgentNetwork((Agent(getattr(wts, "name", "T"), explicit_wts(wts), tba, ()),), name=f"{getattr(wts, 'name', 'T')}_x_{tba.name}")
     agents = []
     for i, a in enumerate(obj.agents):
         name = str(a.name)
         agents.append(Agent(name, explicit_wts(a.wts, name), getattr(a, "tba", None), tuple(str(n) for n in getattr(a, "neighbours", ()))))
-    return Network(tuple(agents), str(getattr(obj, "name", "network")))
+    return AgentNetwork(tuple(agents), str(getattr(obj, "name", "network")))
 
 
-def coupling(network: Network, agent: Agent, k: int, t: Transition) -> dict[str, str]:
+def coupling(network: AgentNetwork, agent: Agent, k: int, t: Transition) -> dict[str, str]:
     """The neighbour states {neighbour: state} that transition `k` of `agent` requires."""
     where = f"{agent.name}.transitions[{k}].action"
     action: Any = t.action

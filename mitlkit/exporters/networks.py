@@ -46,7 +46,7 @@ from mitlkit.systems.wts import WTS
 from mitlkit.logic.numbers import fraction_text as frac_text
 from .common import Namer, Scale
 from .liveness import POSITION, add_divergence_gadget, declare_empty_sets, mark_positions
-from .model import BuchiGraph, Network, coupling
+from .model import AgentNetwork, BuchiGraph, coupling
 from .ta import (
     BoolAtom, BoolVar, ClockAtom, EdgeTA, Increment, IntAtom, IntVar, Location, Process, Query, Reset, SetBool,
     SetInt, Sync, TANetwork,
@@ -375,7 +375,7 @@ def build_buchi(g: BuchiGraph, divergence: bool = False, name: str | None = None
     return b.net
 
 
-def build_network(net: Network, divergence: bool = False, name: str | None = None) -> TANetwork:
+def build_network(net: AgentNetwork, divergence: bool = False, name: str | None = None) -> TANetwork:
     """The product WTS of the agents (or `T ⊗ A` for one agent), each agent's TBA reading its word."""
     if len(net.agents) == 1 and not net.agents[0].neighbours:
         return _build_single(net, divergence, name)
@@ -458,7 +458,7 @@ def build_network(net: Network, divergence: bool = False, name: str | None = Non
     return b.net
 
 
-def _build_single(net: Network, divergence: bool, name: str | None) -> TANetwork:
+def _build_single(net: AgentNetwork, divergence: bool, name: str | None) -> TANetwork:
     a = net.agents[0]
     consts = list(a.wts.weights()) + (list(a.tba.constants()) if a.tba else [])
     b = _Builder(name or net.name, consts)

@@ -116,5 +116,12 @@ def export_buchi(obj, non_zeno: bool = False, name: str | None = None) -> str:
     return render(build_buchi(as_buchi_graph(obj), divergence=non_zeno, name=name))
 
 
-def export_network(obj, non_zeno: bool = False, name: str | None = None) -> str:
+def export_agent_network(obj, non_zeno: bool = False, name: str | None = None) -> str:
     return render(build_network(as_network(obj), divergence=non_zeno, name=name))
+
+
+def export_components(net, non_zeno: bool = True, name: str | None = None) -> str:
+    """A network of compiled components; always with the time-divergence gadget, as a TBA's."""
+    from .components import export  # here: components.py builds on this module
+
+    return export(net, "tchecker", name=name)

@@ -163,9 +163,16 @@ def export_buchi(obj, non_zeno: bool = False, name: str | None = None) -> str:
     return render(build_buchi(as_buchi_graph(obj), name=name))
 
 
-def export_network(obj, non_zeno: bool = False, name: str | None = None) -> str:
+def export_agent_network(obj, non_zeno: bool = False, name: str | None = None) -> str:
     _no_gadget(non_zeno)
     return render(build_network(as_network(obj), name=name))
 
 
-__all__ = ["render", "export_tba", "export_wts", "export_buchi", "export_network"]
+
+def export_components(net, non_zeno: bool = False, name: str | None = None) -> str:
+    _no_gadget(non_zeno)
+    from .components import export  # here: components.py builds on this module
+
+    return export(net, "uppaal", name=name)
+
+__all__ = ["render", "export_tba", "export_wts", "export_buchi", "export_agent_network", "export_components"]

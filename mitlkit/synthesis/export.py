@@ -26,8 +26,8 @@ from .result import Plan
 
 
 def product_network(plan: Plan):
-    """The `mitlkit.exporters.model.Network` of the plan's agents (module docstring)."""
-    from ..exporters.model import Agent, Network
+    """The `mitlkit.exporters.model.AgentNetwork` of the plan's agents (module docstring)."""
+    from ..exporters.model import Agent, AgentNetwork
 
     if plan.source is None:
         raise InputError("plan", "this plan carries no abstraction to export (it was loaded, not computed)")
@@ -39,7 +39,7 @@ def product_network(plan: Plan):
         if isinstance(tba, AutomataNetwork):
             tba = flat_automaton(tba.formula, tba.name)
         agents.append(Agent(sc_agent.name, wts, tba, tuple(ab.scenario.agents[j].name for j in ab.neighbours(i))))
-    return Network(tuple(agents), name=f"{plan.scenario}_product")
+    return AgentNetwork(tuple(agents), name=f"{plan.scenario}_product")
 
 
 def export_product(plan: Plan, fmt: str, path: str | Path) -> Path:

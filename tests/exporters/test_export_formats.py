@@ -9,7 +9,7 @@ import pytest
 from mitlkit.automata.tba import ClockConstraint as C, Edge, TimedBuchiAutomaton
 from mitlkit.errors import InputError
 from mitlkit.exporters import FORMATS, export_text, write
-from mitlkit.exporters.model import Agent, Network
+from mitlkit.exporters.model import Agent, AgentNetwork
 from mitlkit.systems.wts import WTS, Transition
 from tests.support.paths import WTS_EXAMPLE
 
@@ -34,7 +34,7 @@ def safety_tba() -> TimedBuchiAutomaton:
                                 Edge("done", "done")), {"p"}, (), name="safe")
 
 
-def two_agents() -> Network:
+def two_agents() -> AgentNetwork:
     """Two coupled agents on a 2-cell line with δt = 1/2: r1 may enter b only while r2 is in a."""
     def wts(name: str) -> WTS:
         return WTS(("a", "b"), {"a"}, {f"{name}_at_b"}, (("b", {f"{name}_at_b"}),),
@@ -45,7 +45,7 @@ def two_agents() -> Network:
     reach = TimedBuchiAutomaton(("w", "ok"), {"w"}, ("c",),
                                 (Edge("w", "w", (), (), (C("c", "<=", 3),)), Edge("w", "ok", {"r1_at_b"}, (), (C("c", "<=", 3),)),
                                  Edge("ok", "ok")), {"r1_at_b"}, ({"ok"},), name="F_0_3_r1_at_b")
-    return Network((Agent("r1", wts("r1"), reach, ("r2",)), Agent("r2", wts("r2"), None, ("r1",))), name="line")
+    return AgentNetwork((Agent("r1", wts("r1"), reach, ("r2",)), Agent("r2", wts("r2"), None, ("r1",))), name="line")
 
 
 def buchi_graph():
@@ -206,7 +206,7 @@ def test_tchecker_network_synchronises_every_agent(checks):
 
 def test_network_needs_one_delta_t():
     net = two_agents()
-    bad = Network((net.agents[0], Agent("r2", WTS(("a", "b"), {"a"}, set(), (), (
+    bad = AgentNetwork((net.agents[0], Agent("r2", WTS(("a", "b"), {"a"}, set(), (), (
         Transition("a", "b", Fraction(1)), Transition("b", "a", Fraction(1)))), None, ("r1",))))
     with pytest.raises(InputError, match="same δt"):
         export_text(bad, "uppaal")

@@ -168,7 +168,7 @@ def test_every_position_is_strictly_later(fmt, paper, checks):
 
 def _coupled_agents():
     """Two agents on cells a, b with δt = 1/2; actions are (own cell, neighbour's cell)."""
-    from mitlkit.exporters.model import Agent, Network
+    from mitlkit.exporters.model import Agent, AgentNetwork
 
     def wts(name: str) -> WTS:
         return WTS(("a", "b"), {"a"}, {f"{name}_at_b"}, (("b", {f"{name}_at_b"}),),
@@ -182,7 +182,7 @@ def _coupled_agents():
     r1, r2 = wts("r1"), wts("r2")
     # r2 may only leave a while r1 is in b
     r2 = WTS(r2.states, r2.initial, r2.ap, r2.labels, tuple(t for t in r2.transitions if t.action != '["a", "a"]' or t.target == "a"), "r2")
-    return Network((Agent("r1", r1, reach, ("r2",)), Agent("r2", r2, None, ("r1",))), name="line")
+    return AgentNetwork((Agent("r1", r1, reach, ("r2",)), Agent("r2", r2, None, ("r1",))), name="line")
 
 
 def _product_wts_moves(net):
@@ -213,14 +213,14 @@ def _product_wts_moves(net):
 
 def _abstraction_style(net):
     """The same network with the abstraction's action text "(a,b)" instead of JSON lists."""
-    from mitlkit.exporters.model import Agent, Network
+    from mitlkit.exporters.model import Agent, AgentNetwork
 
     def restyle(w):
         return WTS(w.states, w.initial, w.ap, w.labels,
                    tuple(Transition(t.source, t.target, t.weight, "(" + ",".join(__import__("json").loads(t.action)) + ")")
                          for t in w.transitions), w.name)
 
-    return Network(tuple(Agent(a.name, restyle(a.wts), a.tba, a.neighbours) for a in net.agents), net.name)
+    return AgentNetwork(tuple(Agent(a.name, restyle(a.wts), a.tba, a.neighbours) for a in net.agents), net.name)
 
 
 @pytest.mark.parametrize("fmt", ["tchecker", "uppaal"])

@@ -35,14 +35,7 @@ from mitlkit.logic.parser import parse
 from mitlkit.logic.printer import to_text
 from mitlkit.logic.semantics import evaluate
 from mitlkit.systems.wts import WTS, Transition
-from tests.support.paths import ROOT
-
-
-def tchecker_bin() -> Path | None:
-    """The directory holding tck-syntax and tck-liveness, or None."""
-    env = os.environ.get("MITLKIT_TCHECKER_BIN")
-    candidates = [Path(env)] if env else [d / "shared" / "bin" for d in ROOT.parents]
-    return next((d for d in candidates if (d / "tck-liveness").is_file() and (d / "tck-syntax").is_file()), None)
+from tests.support.paths import ROOT, tchecker_bin
 
 
 BIN = tchecker_bin()
@@ -188,7 +181,7 @@ def test_every_trap_needs_its_mechanism(tck):
 # -- every export kind passes tck-syntax ---------------------------------------------------------
 def _two_agents():
     from mitlkit.automata.tba import Edge, TimedBuchiAutomaton
-    from mitlkit.exporters.model import Agent, Network
+    from mitlkit.exporters.model import Agent, AgentNetwork
 
     def wts(name):
         return WTS(("a", "b"), {"a"}, {f"{name}_at_b"}, (("b", {f"{name}_at_b"}),),
@@ -199,7 +192,7 @@ def _two_agents():
     seen = TimedBuchiAutomaton(("w", "ok"), {"w"}, (), (Edge("w", "w"), Edge("w", "ok", {"r1_at_b"}), Edge("ok", "ok")),
                                {"r1_at_b"}, ({"ok"},), name="F_r1_at_b")
     never = TimedBuchiAutomaton(("n",), {"n"}, (), (Edge("n", "n", (), {"r2_at_b"}),), {"r2_at_b"}, (), name="G_not_r2_at_b")
-    return Network((Agent("r1", wts("r1"), seen, ("r2",)), Agent("r2", wts("r2"), never, ("r1",))), name="two")
+    return AgentNetwork((Agent("r1", wts("r1"), seen, ("r2",)), Agent("r2", wts("r2"), never, ("r1",))), name="two")
 
 
 def export_kinds():
@@ -236,13 +229,13 @@ def test_small_networks_have_the_expected_verdicts(tck):
     """Hand-derived: in `_two_agents`, r1 can enter b only while r2 is in a, and r2 in a must follow
     r1 into b at the next step (its only move from a once r1 is in b). So "r1 reaches b and r2 never
     does" has no joint run, while "both reach b" and "r1 reaches b" (r2 unconstrained) have."""
-    from mitlkit.exporters.model import Agent, Network
+    from mitlkit.exporters.model import Agent, AgentNetwork
 
     net = _two_agents()
     assert not tck.cycle(export_text(net, "tchecker"))
 
     def with_r2(spec):
-        return Network(tuple(Agent(a.name, a.wts, a.tba if a.name == "r1" else spec, a.neighbours) for a in net.agents), "two")
+        return AgentNetwork(tuple(Agent(a.name, a.wts, a.tba if a.name == "r1" else spec, a.neighbours) for a in net.agents), "two")
 
     assert tck.cycle(export_text(with_r2(tba_of("F r2_at_b")), "tchecker"))
     assert tck.cycle(export_text(with_r2(None), "tchecker"))
