@@ -19,6 +19,15 @@ timed with that code, in the same run: columns "base s" and "base/after". Usage:
     python benchmarks/bench_scale.py --n 4 8 16 32 --steps 10 --plan
     python benchmarks/bench_scale.py --scenario benchmarks/scenarios/issue12_110cells.toml --plan
     python benchmarks/bench_scale.py --families path star --n 16 7 --plan --baseline /tmp/base
+    python benchmarks/bench_scale.py --feasible --n 8 16 32 64 --baseline /tmp/base   # the feasible families
+
+`--feasible`: families where every agent can meet its formula alone and together (services of
+half-width 0.35 around the starts; `F[0.2,1.2] s_i`, every fourth agent `G F[0,1.5] home_i` with
+`--recurrence`): cycle (a ring of radius 3), path (the same ring, one edge open), star (the hub at
+the centre, the leaves on a ring of radius 1) and grid (a lattice of spacing 1), at v_max = 6,
+λ = 0.26, d_max = 0.25, δt = 0.1, H = 12 ("paper"), or the high-freedom v_max = 8, λ = 0.5,
+d_max = 0.4 ("free", positions scaled by 1/3). Each case runs `mitlkit plan FILE --simulate` in a
+fresh process: seconds, peak RSS, the verdict (exit 0: a plan passing every simulation check).
 """
 from __future__ import annotations
 
@@ -79,6 +88,60 @@ def scenario_dict(family: str, n: int, params: str, horizon: int) -> dict:
             "graph": {"edges": [list(e) for e in edges(family, n)]}}
 
 
+FEASIBLE = {
+    "paper": dict(v_max=6.0, lam=0.26, d_max=0.25, scale=1.0),
+    "free": dict(v_max=8.0, lam=0.5, d_max=0.4, scale=1 / 3),
+}
+
+
+def feasible_positions(family: str, n: int, scale: float) -> list[tuple[float, float]]:
+    """Starts of the feasible families: a ring of radius 3 (cycle, path), a hub at the centre with its
+    leaves on a ring of radius 1 (star), a lattice of spacing 1 (grid); all times `scale`."""
+    if family == "grid":
+        w = math.ceil(math.sqrt(n))
+        return [(scale * ((k % w) - (w - 1) / 2), scale * ((k // w) - (w - 1) / 2)) for k in range(n)]
+    if family == "star":
+        return [(0.0, 0.0)] + [(scale * math.cos(2 * math.pi * k / (n - 1)), scale * math.sin(2 * math.pi * k / (n - 1)))
+                               for k in range(n - 1)]
+    return [(3 * scale * math.cos(2 * math.pi * k / n), 3 * scale * math.sin(2 * math.pi * k / n)) for k in range(n)]
+
+
+def feasible_dict(family: str, n: int, params: str, recurrence: bool) -> dict:
+    """A scenario where every agent can meet its formula (services around the starts)."""
+    p = FEASIBLE[params]
+    pos = feasible_positions(family, n, p["scale"])
+    half = 0.35 * p["scale"]
+    agents, services = [], {}
+    for k, (x, y) in enumerate(pos):
+        svc, f = (f"home{k}", f"G F[0,1.5] home{k}") if recurrence and k % 4 == 0 else (f"s{k}", f"F[0.2,1.2] s{k}")
+        agents.append({"name": f"a{k}", "position": [x, y], "services": [svc], "formula": f})
+        services[svc] = {"lower": [x - half, y - half], "upper": [x + half, y + half]}
+    s = max(max(abs(c) for xy in pos for c in xy) + 2 * p["scale"], 1.0)
+    fam = "ring" if family in ("cycle", "ring") else family
+    return {"name": f"{family}{n}_{params}", "dimension": 2, "v_max": p["v_max"], "lambda": p["lam"],
+            "d_max": p["d_max"], "dt": 0.1, "horizon": 12, "well_posedness": "report",
+            "workspace": {"lower": [-s, -s], "upper": [s, s]}, "agents": agents, "services": services,
+            "graph": {"edges": [[f"a{u}", f"a{v}"] for u, v in edges(fam, n)]}}
+
+
+def toml_text(d: dict) -> str:
+    """A scenario dict as TOML (the subset the scenarios use)."""
+    def v(x) -> str:
+        if isinstance(x, str):
+            return json.dumps(x)
+        if isinstance(x, (list, tuple)):
+            return "[" + ", ".join(v(y) for y in x) + "]"
+        return repr(x)
+    lines = [f"{k} = {v(x)}" for k, x in d.items() if not isinstance(x, dict) and k != "agents"]
+    lines += ["", "[workspace]"] + [f"{k} = {v(x)}" for k, x in d["workspace"].items()]
+    for a in d["agents"]:
+        lines += ["", "[[agents]]"] + [f"{k} = {v(x)}" for k, x in a.items()]
+    for name, box in d["services"].items():
+        lines += ["", f"[services.{name}]"] + [f"{k} = {v(x)}" for k, x in box.items()]
+    lines += ["", "[graph]", f"edges = {v(d['graph']['edges'])}"]
+    return "\n".join(lines) + "\n"
+
+
 def enumerate_moves(ab, horizon: int, limit: float):
     """The replaced method: per agent and step, every neighbour configuration from R_j(k), one ball each."""
     cells = [[{ab.initial_cell(i)} for i in range(ab.N)]]
@@ -109,7 +172,7 @@ def one_case(spec: dict) -> dict:
     from mitlkit.synthesis.horizon import neighbour_reachable_cells
 
     sc = load_scenario(spec["file"]) if spec.get("file") else scenario_from_dict(spec["scenario"])
-    H = spec["steps"]
+    H = spec.get("steps", sc.horizon)
     out: dict = {"cells": None}
     if spec["mode"] == "after":
         t0 = time.perf_counter()
@@ -124,6 +187,25 @@ def one_case(spec: dict) -> dict:
         ab = Abstraction(sc)
         cells = enumerate_moves(ab, H, spec["limit"])
         out["seconds"] = None if cells is None else time.perf_counter() - t0
+    elif spec["mode"] == "cli":  # `mitlkit plan FILE --simulate` in this process
+        import contextlib
+        import io
+        import tempfile
+
+        from mitlkit.cli import main as cli
+
+        with tempfile.TemporaryDirectory() as tmp:
+            path = os.path.join(tmp, "scenario.toml")
+            with open(path, "w") as f:
+                f.write(toml_text(spec["scenario"]))
+            t0 = time.perf_counter()
+            text = io.StringIO()
+            with contextlib.redirect_stdout(text), contextlib.redirect_stderr(io.StringIO()):
+                rc = cli(["plan", path, "--simulate", "-o", os.path.join(tmp, "out"), "--no-progress"])
+            out["seconds"] = time.perf_counter() - t0
+        out["rc"] = rc
+        out["by"] = next((ln.split(" by ")[1].split(":")[0] for ln in text.getvalue().splitlines()
+                          if ln.startswith("plan found by ")), "-")
     else:  # plan end to end
         from mitlkit.synthesis.planner import plan
 
@@ -157,11 +239,40 @@ def fmt(x, spec=".2f") -> str:
     return "-" if x is None else format(x, spec)
 
 
+VERDICT = {0: "plan, checks pass", 1: "no plan / check failed", 2: "no verdict (budget)"}
+
+
+def feasible_table(args) -> None:
+    """`mitlkit plan --simulate` on the feasible families, after (and with --baseline, before) in one run."""
+    fams = [f for f in args.families if f in ("cycle", "ring", "path", "star", "grid")] or ["cycle"]
+    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, load "
+          f"{os.getloadavg()[0]:.1f}, Python {platform.python_version()}; timeout {args.timeout:.0f} s per run")
+    print(f"{'case':<18} {'after s':>8} {'RSS MB':>7} {'verdict':<22} {'by':<10}"
+          + (f" {'before s':>9} {'RSS MB':>7} {'verdict':<22}" if args.baseline else ""))
+    for par in args.params:
+        for fam in fams:
+            for n in args.n:
+                d = feasible_dict(fam, n, par, args.recurrence)
+                name = f"{fam}{n}/{par}" + ("/rec" if args.recurrence else "")
+                runs = [run_child({"scenario": d, "mode": "cli"}, args.timeout)]
+                if args.baseline:
+                    runs.append(run_child({"scenario": d, "mode": "cli"}, args.timeout, args.baseline))
+                line = f"{name:<18}"
+                for k, r in enumerate(runs):
+                    secs = fmt(r.get("seconds")) if r.get("seconds") else ("> timeout" if r.get("timeout") else "error")
+                    verdict = VERDICT.get(r.get("rc"), r.get("error", "-")[:22]) if not r.get("timeout") else "-"
+                    line += f" {secs:>8} {fmt(r.get('rss', 0) / 2**20, '.0f') if r.get('seconds') else '-':>7} {verdict:<22}"
+                    if k == 0:
+                        line += f" {r.get('by', '-'):<10}"
+                print(line, flush=True)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--child", help=argparse.SUPPRESS)
     ap.add_argument("--n", type=int, nargs="+", default=[4, 8, 16])
-    ap.add_argument("--families", nargs="+", default=["path", "ring", "star", "grid"])
+    ap.add_argument("--families", nargs="+", default=["path", "ring", "star", "grid"],
+                    help="path ring star grid (with --feasible also cycle, the ring)")
     ap.add_argument("--params", nargs="+", default=["paper", "free"], choices=sorted(PARAMS))
     ap.add_argument("--steps", type=int, default=6, help="horizon H (steps)")
     ap.add_argument("--plan", action="store_true", help="also time `plan` end to end (the scenario's formulas)")
@@ -169,9 +280,14 @@ def main() -> None:
     ap.add_argument("--timeout", type=float, default=120.0, help="seconds per case and method")
     ap.add_argument("--scenario", action="append", help="a scenario file instead of the families (repeatable)")
     ap.add_argument("--baseline", metavar="DIR", help="also time the moves and plan with the mitlkit checkout in DIR")
+    ap.add_argument("--feasible", action="store_true", help="the feasible families, `mitlkit plan --simulate` per case")
+    ap.add_argument("--recurrence", action="store_true", help="with --feasible: every fourth agent G F[0,1.5] home_i")
     args = ap.parse_args()
     if args.child:
         print(json.dumps(one_case(json.loads(args.child))))
+        return
+    if args.feasible:
+        feasible_table(args)
         return
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, load "
           f"{os.getloadavg()[0]:.1f}, Python {platform.python_version()}; H = {args.steps}")

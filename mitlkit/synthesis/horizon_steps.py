@@ -15,7 +15,7 @@ import time
 from fractions import Fraction
 from typing import Sequence
 
-from ..errors import InternalCheckError
+from ..errors import InternalCheckError, SearchBudgetExceeded
 from ..logic.ast import Formula
 from ..logic.semantics import evaluate
 from ..logic.words import LassoWord
@@ -26,6 +26,7 @@ from .consistency import Violation, stays_put, violations
 from .horizon import FixedNeighboursTS, HorizonTS, LayeredAgentTS, neighbour_reachable_cells
 from .individual import IndividualProduct
 from .joint import joint_search
+from .lasso import REPLAN_STATES
 from .planner import Planning
 from .result import AgentPlan, Loop, Plan, Position, StepReport
 
@@ -34,6 +35,10 @@ Best = tuple[list[Violation], list[list[int]], list[list[int]]]  # (invalid move
 
 def plan_horizon(ctx: Planning, H: int, *, replan: bool, decentralized: bool, centralized: str) -> Plan:
     """Steps 2–4 within H steps; the first step that yields consistent runs makes the plan."""
+    if decentralized and replan:
+        early = step3b_in_turn(ctx, H)
+        if early is not None:
+            return assemble(ctx, H, "replanning", *early, False)
     individual, alone, reach_cells = step2(ctx, H)
     if alone:
         return _no_plan_alone(ctx, H, alone, reach_cells)
@@ -158,6 +163,46 @@ def step3b(ctx: Planning, individual: Sequence[IndividualProduct], best: Best, H
     done = [(run, 0) if run is not None else _complete(ind, path)
             for run, ind, path in zip(runs, individual, best[2])]
     return done, cells
+
+
+def step3b_in_turn(ctx: Planning, H: int) -> tuple[list[tuple[Run, int]], list[list[int]]] | None:
+    """Runs planned agent by agent against the runs of the agents planned before (the others holding
+    their initial cells); (runs, cells) when consistent, else None.
+
+    Needs no reachable cell sets, so it runs before Step 2. Invariant: each planned agent's moves
+    are valid under its neighbours' cells, because later agents are planned in `FixedNeighboursTS`
+    keeping the planned agents' moves valid; the last agent's planning also checks the joint input
+    bound at every step. A heuristic (per-agent budget `REPLAN_STATES`): Step 2 onwards stays complete.
+    """
+    ts = time.perf_counter()
+    ab = ctx.ab
+    budget = REPLAN_STATES if ctx.max_states is None else min(ctx.max_states, REPLAN_STATES)
+    cells = [[ab.initial_cell(i)] * (H + 1) for i in range(ab.N)]
+    runs: list[tuple[Run, int]] = []
+    nstates = ntrans = 0
+    outcome = "consistent (in turn)"
+    for i in range(ab.N):
+        product = BuchiWTS(FixedNeighboursTS(ab, i, cells, H, keep=frozenset(range(i))), ctx.automata[i])
+        try:
+            found = search(product, strategy="first", max_states=budget, formulas=[ctx.scenario.agents[i].formula])
+        except SearchBudgetExceeded as e:
+            nstates += getattr(e.stats, "states", 0)
+            outcome = f"agent {ctx.names[i]}: more than {budget} states against the others' runs"
+            break
+        nstates += found.stats.states
+        ntrans += found.stats.transitions
+        if found.run is None:
+            outcome = f"agent {ctx.names[i]} has no accepting run against the others' runs"
+            break
+        cells[i] = _cells_of(found.run, None, H)
+        runs.append((found.run, 0))
+    else:
+        bad = violations(ab, cells, H)
+        if bad:   # pragma: no cover - the invariant above makes every move valid
+            raise InternalCheckError(f"planner: planning in turn left {len(bad)} invalid moves")
+    ctx.steps.append(StepReport("3b", "planning in turn against neighbours' runs (needs no Step 2)", nstates, ntrans,
+                                time.perf_counter() - ts, outcome, {"replans": len(runs) + (len(runs) < ab.N)}))
+    return (runs, cells) if len(runs) == ab.N else None
 
 
 # -- Step 4 ---------------------------------------------------------------------------------------------

@@ -30,6 +30,10 @@ from .result import AgentPlan, Loop, Plan, Position, StepReport
 
 def plan_lasso(ctx: Planning, K: int | None, *, replan: bool, decentralized: bool) -> Plan:
     """Steps 2–4 of the lasso search; `K` bounds prefix + cycle (None: complete)."""
+    if decentralized and replan:
+        lassos = step3b_in_turn(ctx, K)
+        if lassos is not None:
+            return assemble(ctx, K, "replanning", lassos)
     cover, individual, alone = step2(ctx, K)
     if alone:
         return _no_plan_alone(ctx, K, cover, alone)
@@ -37,7 +41,7 @@ def plan_lasso(ctx: Planning, K: int | None, *, replan: bool, decentralized: boo
         best = step3(ctx, individual, K)
         if best is not None and not best[0]:
             return assemble(ctx, K, "selection", best[1])
-        if replan:
+        if replan and best is not None:
             lassos = step3b(ctx, best, K)
             if lassos is not None:
                 return assemble(ctx, K, "replanning", lassos)
@@ -95,26 +99,30 @@ def step3(ctx: Planning, individual: Sequence[IndividualProduct], K: int | None)
 
 
 # -- Step 3b --------------------------------------------------------------------------------------------
+def step3b_in_turn(ctx: Planning, K: int | None) -> list[AgentLasso] | None:
+    """Lassos planned agent by agent against the agents planned before (`lasso.replan_in_turn`);
+    needs no reachable cover, so it runs before Step 2. The consistent joint lasso or None."""
+    ts = time.perf_counter()
+    out = replan_in_turn(ctx.ab, ctx.automata, [a.formula for a in ctx.scenario.agents], ctx.max_states, K)
+    outcome = ("consistent (in turn)" if out.consistent else
+               f"{len(out.bad)} invalid moves remain" if out.lassos else "an agent has no accepting lasso against the others'")
+    ctx.steps.append(StepReport("3b", "planning in turn against neighbours' lassos (needs no Step 2)", out.states,
+                                out.transitions, time.perf_counter() - ts, outcome, {"replans": out.replans}))
+    return out.lassos if out.consistent else None
+
+
 def step3b(ctx: Planning, best, K: int | None) -> list[AgentLasso] | None:
-    """Replanning against the others' fixed lasso, in turn, then from Step 3's best joint lasso
-    (`best`, may be None); the consistent joint lasso or None."""
+    """Replanning against the others' fixed lasso from Step 3's best joint lasso; the consistent
+    joint lasso or None."""
     ts = time.perf_counter()
     formulas = [a.formula for a in ctx.scenario.agents]
-    tries = []
-    out = replan_in_turn(ctx.ab, ctx.automata, formulas, ctx.max_states, K)
-    tries.append(("in turn", out))
-    if not out.consistent and best is not None:
-        out = replan_lassos(ctx.ab, ctx.automata, formulas, best, ctx.max_states, K)
-        tries.append(("from Step 3", out))
-    if tries[-1][1].consistent:
-        outcome = f"consistent ({tries[-1][0]})"
-    else:
-        outcome = "; ".join(f"{name}: " + (f"{len(o.bad)} invalid moves remain" if o.lassos else "an agent has no "
-                                           "accepting lasso against the others'") for name, o in tries)
-    ctx.steps.append(StepReport("3b", "replanning against neighbours' lassos", sum(o.states for _, o in tries),
-                                sum(o.transitions for _, o in tries), time.perf_counter() - ts, outcome,
-                                {"replans": sum(o.replans for _, o in tries), "starts": [name for name, _ in tries]}))
-    return tries[-1][1].lassos if tries[-1][1].consistent else None
+    out = replan_lassos(ctx.ab, ctx.automata, formulas, best, ctx.max_states, K)
+    outcome = ("consistent (from Step 3)" if out.consistent else
+               f"from Step 3: {len(out.bad)} invalid moves remain" if out.lassos else
+               "from Step 3: an agent has no accepting lasso against the others'")
+    ctx.steps.append(StepReport("3b", "replanning against neighbours' lassos", out.states, out.transitions,
+                                time.perf_counter() - ts, outcome, {"replans": out.replans}))
+    return out.lassos if out.consistent else None
 
 
 # -- Step 4 ---------------------------------------------------------------------------------------------

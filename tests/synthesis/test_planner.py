@@ -92,7 +92,8 @@ def test_tiny_plan_is_consistent_and_satisfying(tiny):
     p = mitlkit.plan(tiny)
     check_plan(tiny, p)
     assert p.produced_by in ("selection", "replanning", "centralized")
-    assert [s.step for s in p.steps][:2] == ["1", "2"]
+    # planned in turn before Step 2 (it needs no reachable sets), or by Steps 2-4
+    assert [s.step for s in p.steps][:2] in (["1", "3b"], ["1", "2"])
     assert p.steps[1].states > 0
 
 
@@ -192,7 +193,7 @@ def test_formulas_met_alone_but_not_jointly():
     sc = scenario_from_dict(pull_scenario(([2.62, 5.0], [2.76, 5.14]), ([7.24, 5.0], [7.38, 5.14])), source="pull")
     p = plan(sc, mode="horizon")
     assert not p.found and p.unmet_alone == ()
-    assert [s.step for s in p.steps] == ["1", "2", "3", "3b", "4"]
+    assert [s.step for s in p.steps] == ["1", "3b", "2", "3", "3b", "4"]
     assert "not all together" in p.reason
     # the default mode then searches lasso plans of the product WTS: none either (both goals fall in
     # [0.25, 0.35], where the coupling forbids them together), and both verdicts are reported
@@ -273,7 +274,7 @@ def test_plan_json_layout(tiny):
         assert set(a) >= {"name", "formula", "cells", "times", "automaton_run", "word"}
         assert [Fraction(t) for t in a["times"]] == [k * tiny.dt for k in range(tiny.horizon + 1)]
         assert len(a["automaton_run"]["positions"]) >= tiny.horizon + 1
-    assert [s["step"] for s in obj["steps"]][:2] == ["1", "2"]
+    assert [s["step"] for s in obj["steps"]][:2] == ["1", "3b"]   # planned in turn, before Step 2
     assert obj["timings"]["total_seconds"] > 0
 
 
