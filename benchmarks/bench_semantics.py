@@ -5,7 +5,7 @@
 Part 1: `F goal` on a chain word of `--chain` positions (goal only at the last one, the loop). The
 scan from every position is quadratic, so "before" is timed on chains of 500-2,000 positions
 and extrapolated to `--chain` by its n² growth (printed as such); "after" is timed on the chain
-itself. Part 2: `--formulas` random formulas (tests/support/generate, depth 4) on random words
+itself. Part 2: `--formulas` random formulas (tests/support/generate.py, depth 4) on random words
 stretched to `--positions` positions, every truth vector computed both ways and compared.
 "Before" is the previous `_until` (copied below), run inside today's `truth_vector`, so the ratio
 is that of the two algorithms alone. Run it from the repository root (it adds the root to sys.path).

@@ -25,7 +25,7 @@ DELAY = 1.0
 
 
 class ProgressBar:
-    """The no-op bar: counts like tqdm (`n`, `update`, `set_postfix_str`, `close`) but draws nothing."""
+    """The no-op bar: counts like tqdm (`n`, `update`, `close`) but draws nothing."""
 
     def __init__(self, total: int | None = None):
         self.n = 0
@@ -33,9 +33,6 @@ class ProgressBar:
 
     def update(self, n: int = 1) -> None:
         self.n += n
-
-    def set_postfix_str(self, text: str) -> None:
-        """Ignored: nothing is drawn."""
 
     def close(self) -> None:
         """Nothing to release."""

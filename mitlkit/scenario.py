@@ -157,10 +157,6 @@ class Scenario:
         """Number of agents."""
         return len(self.agents)
 
-    @property
-    def dt_float(self) -> float:
-        return float(self.dt)
-
     def neighbours(self, i: int) -> tuple[int, ...]:
         """N(i), sorted by agent index (the order of `l_J` in a configuration)."""
         out = set()
@@ -180,12 +176,6 @@ class Scenario:
         for r in self.regions:
             if r.name == name:
                 return r
-        raise KeyError(name)
-
-    def agent_index(self, name: str) -> int:
-        for k, a in enumerate(self.agents):
-            if a.name == name:
-                return k
         raise KeyError(name)
 
 

@@ -430,9 +430,6 @@ class ProductWTS:
         ab = self.abstraction
         return frozenset().union(*(ab.label(i, c) for i, c in enumerate(state)))
 
-    def agent_label(self, state: Sequence[int], i: int) -> frozenset[str]:
-        return self.abstraction.label(i, state[i])
-
     def successors(self, state: Sequence[int]) -> Iterable[tuple[None, tuple[int, ...], Fraction]]:
         ab = self.abstraction
         if ab.well_posedness == "joint" and np.any(ab.joint_input_bound_margins(state) < 0):

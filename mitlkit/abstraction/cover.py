@@ -201,12 +201,6 @@ class SuccessorCover:
             found.append(np.unique(ids))
         return np.unique(np.concatenate(found))
 
-    def _centres(self, cell: int, n_i: int, total: MinkowskiSum, lat: CentreLattice | None = None) -> np.ndarray:
-        """Ball centres (1 − δt N_i) c + δt (N_i o + q·s) for one own cell and every lattice sum s."""
-        lat = lat or self.lattice
-        c = self.ab.cells.centres[int(cell)]
-        return (1 - self.dt * n_i) * c + self.dt * (n_i * lat.origin + lat.spacing * total.points)
-
     # -- covers ----------------------------------------------------------------------------------
     def successor_cover(self, i: int, own_cells: Sequence[int], neighbour_cell_sets: Sequence[Sequence[int]],
                         method: str = "exact") -> np.ndarray:

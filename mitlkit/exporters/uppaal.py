@@ -62,11 +62,12 @@ def _comment(text: str) -> str:
 def render(net: TANetwork) -> str:
     """The network as a UPPAAL XML document."""
     roles: dict[tuple[str, str], str] = {}
-    chans, broadcasts = [], []
+    chans: list[str] = []
+    broadcasts: list[str] = []
     for s in net.syncs:
         (broadcasts if s.all_of else chans).append(s.event)
-        for k, p in enumerate(s.processes):
-            roles[(p, s.event)] = "!" if k == 0 else "?"
+        for k, name in enumerate(s.processes):
+            roles[(name, s.event)] = "!" if k == 0 else "?"
     ids = iter(range(10 ** 9))
     out = [HEADER, "<nta>\n"]
     out.append(f"<!-- {_comment(net.name)} exported by mitlkit; {_comment(net.scale_comment)} -->\n")

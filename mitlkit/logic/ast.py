@@ -144,6 +144,13 @@ class Formula:
     #: whether the node carries an interval (the last constructor argument, default [0, inf))
     _timed: ClassVar[bool] = False
     _abstract: ClassVar[bool] = True
+    __match_args__: ClassVar[tuple[str, ...]]
+    # the slots, set once by `_intern`
+    _children: tuple[Formula, ...]
+    _data: Any
+    _hash: int
+    _size: int
+    _depth: int
 
     def __init_subclass__(cls, **kwargs) -> None:
         super().__init_subclass__(**kwargs)
@@ -383,6 +390,7 @@ class Atom(Formula):
 class Not(Formula):
     __slots__ = ()
     _fields = ("arg",)
+    arg: Formula  # the generated property's type
 
 
 class Binary(Formula):
@@ -390,6 +398,8 @@ class Binary(Formula):
 
     __slots__ = ()
     _fields = ("left", "right")
+    left: Formula  # the generated properties' types
+    right: Formula
     _abstract = True
 
 
@@ -428,26 +438,33 @@ class Temporal(Formula):
 class Next(Temporal):
     __slots__ = ()
     _fields = ("arg",)
+    arg: Formula  # the generated property's type
 
 
 class Eventually(Temporal):
     __slots__ = ()
     _fields = ("arg",)
+    arg: Formula  # the generated property's type
 
 
 class Always(Temporal):
     __slots__ = ()
     _fields = ("arg",)
+    arg: Formula  # the generated property's type
 
 
 class Until(Temporal):
     __slots__ = ()
     _fields = ("left", "right")
+    left: Formula  # the generated properties' types
+    right: Formula
 
 
 class Release(Temporal):
     __slots__ = ()
     _fields = ("left", "right")
+    left: Formula  # the generated properties' types
+    right: Formula
 
 
 TRUE = Const(True)

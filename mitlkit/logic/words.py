@@ -14,7 +14,6 @@ from ..datafiles import check_keys, read_data
 from ..errors import InputError
 from .numbers import fraction_to_json, rational_from_text
 
-Letter = frozenset  # a set of atomic propositions
 Entry = tuple[Fraction, frozenset]
 
 
@@ -126,10 +125,6 @@ class LassoWord:
             )
 
     # -- positions ---------------------------------------------------------------------------
-    @property
-    def period_start(self) -> int:
-        return len(self.prefix)
-
     def canonical(self, i: int) -> int:
         """The representative position in 0..len(prefix)+len(loop)-1 whose suffix equals i's (up to shift)."""
         m, k = len(self.prefix), len(self.loop)

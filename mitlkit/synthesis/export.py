@@ -15,7 +15,6 @@ horizon closure), so that every state has a successor.
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 from ..abstraction.abstraction import cell_name
 from ..automata.network import Network as AutomataNetwork
@@ -41,9 +40,3 @@ def product_network(plan: Plan):
         agents.append(Agent(sc_agent.name, wts, tba, tuple(ab.scenario.agents[j].name for j in ab.neighbours(i))))
     return AgentNetwork(tuple(agents), name=f"{plan.scenario}_product")
 
-
-def export_product(plan: Plan, fmt: str, path: str | Path) -> Path:
-    """Write the plan's product network in `fmt` ("uppaal", "tchecker", "dot", "json") atomically."""
-    from ..exporters import write
-
-    return write(product_network(plan), fmt, path)

@@ -35,7 +35,6 @@ class HorizonTS:
         self.horizon = horizon
         self.dt = Fraction(dt)
         self.name = name
-        self.expanded = 0
 
     def initial_states(self) -> tuple[tuple[int, Hashable], ...]:
         return tuple((0, s) for s in self.ts.initial_states())
@@ -47,7 +46,6 @@ class HorizonTS:
         k, s = state
         if k >= self.horizon:
             return ((CLOSURE, state, self.dt),)
-        self.expanded += 1
         return tuple((a, (k + 1, t), w) for a, t, w in self.ts.successors(s))
 
     def weights(self) -> tuple[Fraction, ...]:

@@ -27,10 +27,6 @@ class SearchStats:
     strategy: str = "first"
     complete: bool = False  # True when the whole (horizon-bounded) reachable product was explored
 
-    @property
-    def states_per_second(self) -> float:
-        return self.states / self.seconds if self.seconds > 0 else float("inf")
-
     def to_json(self) -> dict:
         return {"states": self.states, "transitions": self.transitions, "depth_counts": list(self.depth_counts),
                 "seconds": round(self.seconds, 6), "strategy": self.strategy, "complete": self.complete}

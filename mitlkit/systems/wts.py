@@ -155,17 +155,6 @@ class WTS:
     def weights(self) -> tuple[Fraction, ...]:
         return tuple(t.weight for t in self.transitions)
 
-    def to_networkx(self):
-        """A `networkx.MultiDiGraph` view: nodes carry `label`, edges `weight` and `action`."""
-        import networkx as nx
-
-        g = nx.MultiDiGraph(name=self.name)
-        for s, props in self.labels:
-            g.add_node(s, label=props, initial=s in self.initial)
-        for t in self.transitions:
-            g.add_edge(t.source, t.target, weight=t.weight, action=t.action)
-        return g
-
     # -- I/O -----------------------------------------------------------------------------------
     def to_json(self) -> dict:
         return {

@@ -197,7 +197,7 @@ def test_closed_loop_lands_in_target_cells_within_input_bound(ab):
 
 
 def test_agent_check_certifies_against_arbitrary_neighbour_inputs():
-    """Where the DESIGN §6 agent check holds, neighbours with any ||v_j|| ≤ v_max cannot break it."""
+    """Where the agent check (docs/abstraction.md, "When is ‖v_i‖ ≤ v_max? Two checks") holds, neighbours with any ||v_j|| ≤ v_max cannot break it."""
     d = {"dimension": 2, "v_max": 10.0, "lambda": 0.2, "d_max": 0.02, "dt": 0.05, "horizon": 2,
          "workspace": {"lower": [0, 0], "upper": [2, 2]},
          "agents": [{"name": "a", "position": [0.5, 0.5], "services": ["p"], "formula": "F p"},

@@ -61,6 +61,7 @@ CASES = [(CHECKS, "report"), (CHECKS, "agent"), (CHECKS, "joint"), (UNEVEN, "rep
          (STAR, "joint"), (RING, "report"), (PAIR, "report")]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sc,mode", CASES, ids=[f"{sc.N}agents-{len(sc.edges)}edges-{m}" for sc, m in CASES])
 def test_tables_give_the_enumerated_layers_statistics_and_configurations(sc, mode):
     ab, ref, ref_obs = _run(sc, mode, "enumerate")
@@ -108,6 +109,7 @@ def test_random_scenarios_dense_equals_enumeration(sc):
     assert _rows(Abstraction(sc).reachable_by_step(3, method="dense")) == _rows(ref)
 
 
+@pytest.mark.slow
 def test_the_einsum_union_gives_the_bitwise_union(monkeypatch):
     """The bit-row shortcut (a path's middle agent) and the general einsum contraction agree."""
     ref = _rows(_run(UNEVEN, "report", "dense")[1])

@@ -432,6 +432,7 @@ def shifted(w: LassoWord, by: Fr) -> LassoWord:
     return LassoWord(move(w.prefix), move(w.loop), w.shift)
 
 
+@pytest.mark.slow
 def test_random_automata_against_the_plain_implementation_and_metamorphic_relations():
     rng = random.Random(99)
     verdicts = []

@@ -1,4 +1,4 @@
-"""The MITL → TBA compiler (mitlkit/automata/compile.py, docs/compiler.md).
+"""The MITL → TBA compiler (mitlkit/automata/compile/, docs/compiler.md).
 
 * exact automata, computed by hand, for the small formulas the docs explain;
 * hand-written lasso words for the adversarial families (strict/non-strict ends, ends exactly on a

@@ -64,6 +64,7 @@ def test_the_time_budget_stops_a_long_compilation():
     assert "network" in str(e.value)
 
 
+@pytest.mark.slow
 def test_deep_and_long_formulas_stay_within_the_budgets():
     from mitlkit.automata.compile.skeletons import Skeletons
     from mitlkit.automata.network import compile_network

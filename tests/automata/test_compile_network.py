@@ -37,6 +37,7 @@ def test_response_conjunctions_grow_linearly(k):
         assert compile_tba(responses(k)).stats()["locations"] == 2 ** k
 
 
+@pytest.mark.slow
 def test_the_depth_four_formula_is_a_small_network():
     net = compile_network(DEPTH4)
     s = net.stats()
@@ -160,6 +161,7 @@ def test_generated_formulas_in_the_network_export(want_sat, tck):
         assert tck.cycle(export(compile_network(f), "tchecker")) == want_sat, str(f)
 
 
+@pytest.mark.slow
 def test_the_issue_formula_and_the_response_conjunction_in_tchecker(tck):
     """The two formulas of issue 16 whose TChecker checks took minutes (the letter process guessed
     every obligation bit): both satisfiable, as the lasso words below show."""
@@ -210,6 +212,7 @@ def test_step_clocks_and_inactive_clocks():
     assert dead and all(any(getattr(a, "clock", None) == c for a in e.updates) for e in u.edges if e.target in dead)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("text,expected", [("G (p -> X[1,2] q) && F[0,1] p", True), ("F[1,2] p && G[0,3] !p", False),
                                            ("G (p -> F[1,2] q) && p && G[0,3] !q", False), ("p U[1,2] q", True),
                                            ("X[0,1) q && G(0,1) !q", False), ("G F[0,1] p && G F[0,1] !p", True),

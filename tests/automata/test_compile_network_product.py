@@ -29,6 +29,7 @@ from tests.support.runs import is_run_of, random_wts
 EXAMPLE = str(Path(__file__).resolve().parents[2] / "examples" / "wts_example.json")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", range(8))
 def test_network_product_agrees_with_the_flat_product(seed):
     rng = random.Random(seed)

@@ -20,7 +20,7 @@ from mitlkit.logic.words import LassoWord
 
 W = LassoWord.periodic
 
-# The paper's WTS example (Fig. 1) runs, as in tests/test_semantics.py
+# The paper's WTS example (Fig. 1) runs, as in tests/logic/test_semantics.py
 R1 = W([], [(0, ["green"]), (1, [])], 3)
 R2 = W([], [(0, ["green"]), (1, []), ("5/2", []), (3, [])], 5)
 

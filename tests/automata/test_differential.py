@@ -96,6 +96,7 @@ def test_generated_words_hit_interval_ends_and_vary_density():
 
 # -- random pairs ----------------------------------------------------------------------------------
 
+@pytest.mark.slow
 @pytest.mark.parametrize("depth", sorted(CASES))
 def test_random_pairs(depth):
     n_formulas, n_words = CASES[depth]
@@ -115,6 +116,7 @@ def test_random_pairs(depth):
     assert min(outcomes.values()) > 0.1 * sum(outcomes.values())  # both verdicts are well represented
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("depth", [1, 2, 3])
 def test_network_and_flat_automaton_agree_on_random_words(depth):
     """Where the flat product has at most FLAT_LOCATIONS locations (most formulas: the count is

@@ -38,3 +38,58 @@ def test_block_extraction_finds_blocks_and_their_lines(tmp_path):
 def test_python_block_runs_from_the_repository_root(path, line, code, monkeypatch):
     monkeypatch.chdir(ROOT)
     exec(compile(code, f"{path.relative_to(ROOT)}:{line}", "exec"), {"__name__": "__docs__"})
+
+
+# -- every path the documentation names exists ----------------------------------------------------
+_PATH = re.compile(r"(?<![\w./-])((?:mitlkit|examples|tests|docs|benchmarks|grammars|exporters)/[\w./*-]*[\w*/])")
+_DOTTED = re.compile(r"`(mitlkit(?:\.\w+)+)")
+SOURCES = DOCS + sorted(p for d in ("mitlkit", "tests", "benchmarks") for p in (ROOT / d).rglob("*.py")
+                      if p != Path(__file__).resolve())  # this file names made-up paths
+
+
+def named_paths(text: str) -> list[str]:
+    """The repository paths a text names (`examples/tiny.toml`, `mitlkit/graphs/`, `examples/*.toml`)."""
+    return [m.group(1) for m in _PATH.finditer(text)]
+
+
+def test_path_extraction():
+    assert named_paths("see `examples/tiny.toml`, mitlkit/graphs/ and examples/*.toml (docs/x.md).") == [
+        "examples/tiny.toml", "mitlkit/graphs/", "examples/*.toml", "docs/x.md"]
+
+
+@pytest.mark.parametrize("path", SOURCES, ids=lambda p: str(p.relative_to(ROOT)))
+def test_every_named_path_exists(path):
+    """README.md, docs/ and the sources' docstrings name no moved or missing file."""
+    text = path.read_text(encoding="utf-8")
+    missing = [p for p in named_paths(text) if not (any(ROOT.glob(p)) if "*" in p else (ROOT / p).exists())]
+    assert not missing, f"{path.relative_to(ROOT)} names missing paths: {missing}"
+
+
+@pytest.mark.parametrize("path", DOCS, ids=lambda p: str(p.relative_to(ROOT)))
+def test_every_named_module_resolves(path):
+    """Every `mitlkit.a.b` the documentation names is a module or a name in one."""
+    import importlib
+
+    def resolves(name: str) -> bool:
+        parts = name.split(".")
+        for i in range(len(parts), 0, -1):
+            try:
+                obj = importlib.import_module(".".join(parts[:i]))
+            except ImportError:
+                continue
+            for attr in parts[i:]:
+                if not hasattr(obj, attr):
+                    return False
+                obj = getattr(obj, attr)
+            return True
+        return False
+
+    missing = [n for n in _DOTTED.findall(path.read_text(encoding="utf-8")) if not resolves(n)]
+    assert not missing, f"{path.relative_to(ROOT)} names missing modules: {missing}"
+
+
+def test_no_test_cites_the_team_notes():
+    """Tests and sources cite users' docs (README.md, docs/), never the team's design notes."""
+    citing = [str(p.relative_to(ROOT)) for p in SOURCES[len(DOCS):] if "DESIGN.md" in p.read_text(encoding="utf-8")
+              or re.search(r"\bDESIGN §", p.read_text(encoding="utf-8"))]
+    assert not citing, citing

@@ -1,6 +1,6 @@
 """Golden files: the paper's F[c1,c2] green TBA (c1=2, c2=5 and c1=3/2, c2=7/3) and the paper's Fig. 1
 WTS (examples/wts_example.json) in every format. Regenerate after an intended change with
-`MITLKIT_REGEN_GOLDEN=1 python3 -m pytest tests/test_export_golden.py` and review the diff.
+`MITLKIT_REGEN_GOLDEN=1 python3 -m pytest tests/exporters/test_export_golden.py` and review the diff.
 """
 from __future__ import annotations
 

@@ -2,7 +2,7 @@
 
 The oracle (`Oracle` below) is deliberately written unlike a "truth vector over canonical
 positions": it is a memoised *recursive* evaluator `sat(φ, j)` over an explicit finite unrolling of
-the lasso word, read straight from the definitions of DESIGN.md §3 (F, G and R are expanded into
+the lasso word, read straight from the definitions of docs/logic.md, "The reference semantics" (F, G and R are expanded into
 their defining U form, X reads the next gap). It never folds a position back onto the canonical
 loop; it only uses periodicity in the *argument* for why a finite scan is exact.
 

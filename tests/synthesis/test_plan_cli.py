@@ -60,7 +60,7 @@ def test_default_is_paper_example_1_into_mitlkit_out(tmp_path, monkeypatch, caps
         assert evaluate(parse(a["formula"]), LassoWord.from_json(a["word"]))
         word_file = tmp_path / f"{a['name']}.json"
         word_file.write_text(json.dumps(a["word"]))
-        assert main(["eval", a["formula"], "--word", str(word_file)]) == 0  # the word file is DESIGN §7 format
+        assert main(["eval", a["formula"], "--word", str(word_file)]) == 0  # the word file format of README.md, section Files
         assert main(["eval", f"!({a['formula']})", "--word", str(word_file)]) == 1
 
 

@@ -1,0 +1,41 @@
+# Names vulture reports as unused that are used: by Python, by lark, or by users (documented API).
+# `python -m vulture mitlkit .ci/vulture_whitelist.py --min-confidence 60` (in .ci/run) reads this file;
+# a new report fails CI: delete the dead code, or add the name here with the reason.
+# ruff: noqa
+_ = object()
+
+# Python calls these: module __getattr__/__dir__ (lazy top-level names), __exit__'s arguments
+__getattr__
+__dir__
+exc
+
+# lark's Transformer calls one method per grammar rule (mitlkit/logic/parser.py)
+_.atom
+_.true
+_.false
+_.not_
+_.and_
+_.or_
+_.implies
+_.iff
+_.next_
+_.eventually
+_.always
+_.release
+
+# documented API (docs/control.md, docs/compiler.md, docs/synthesis.md, README.md)
+_.velocity  # TransitionLaw.velocity, docs/control.md
+_.raise_on_failure  # SimulationReport, docs/control.md
+_.to_location_labelled  # TimedBuchiAutomaton, docs/compiler.md
+_.loop_kind  # Plan, docs/synthesis.md
+TimedWord  # mitlkit.TimedWord
+_.periodic  # LassoWord.periodic, docs/compiler.md
+_.origins  # TimedBuchiAutomaton field: which formula each location checks
+_.target_margin  # TransitionLaw field: how far inside its target cell a step lands
+
+# used only by the tests today: to be used by the runtime or removed (issue #24)
+_.cells_of  # GridDecomposition.cells_of
+_.accepting_run  # mitlkit.automata.acceptance.accepting_run
+_.degeneralize  # TimedBuchiAutomaton.degeneralize
+_.above  # Interval.above
+_.temporal_depth  # Formula.temporal_depth
