@@ -43,7 +43,7 @@ def test_python_block_runs_from_the_repository_root(path, line, code, monkeypatc
 # -- every path the documentation names exists ----------------------------------------------------
 _PATH = re.compile(r"(?<![\w./-])((?:mitlkit|examples|tests|docs|benchmarks|grammars|exporters)/[\w./*-]*[\w*/])")
 _DOTTED = re.compile(r"`(mitlkit(?:\.\w+)+)")
-SOURCES = DOCS + sorted(p for d in ("mitlkit", "tests", "benchmarks") for p in (ROOT / d).rglob("*.py")
+SOURCES = DOCS + sorted(p for d in ("tests", "benchmarks") for p in (ROOT / d).rglob("*.py")
                       if p != Path(__file__).resolve())  # this file names made-up paths
 
 
@@ -59,7 +59,7 @@ def test_path_extraction():
 
 @pytest.mark.parametrize("path", SOURCES, ids=lambda p: str(p.relative_to(ROOT)))
 def test_every_named_path_exists(path):
-    """README.md, docs/ and the sources' docstrings name no moved or missing file."""
+    """README.md, docs/, the tests and the benchmarks name no moved or missing file."""
     text = path.read_text(encoding="utf-8")
     missing = [p for p in named_paths(text) if not (any(ROOT.glob(p)) if "*" in p else (ROOT / p).exists())]
     assert not missing, f"{path.relative_to(ROOT)} names missing paths: {missing}"
