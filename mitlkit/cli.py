@@ -2,7 +2,8 @@
 
 Exit codes: 0 success, 1 a property fails / no plan exists, 2 bad input or an exhausted budget
 (one line on stderr naming the place, ending with the statistics of an exhausted budget;
-no traceback), 130 interrupted (Ctrl-C).
+no traceback), 3 `plan` found and wrote a plan but an export of it (`--to`) failed, 130
+interrupted (Ctrl-C).
 
 Building the parser imports only the command modules' argument definitions; each command imports
 what it needs (lark, the compiler, numpy, ...) when it runs, so `mitlkit parse` stays fast.
@@ -16,7 +17,7 @@ from importlib import import_module
 from typing import Any
 
 from . import __version__
-from .errors import BudgetExceeded, MitlkitError, MitlSyntaxError
+from .errors import BudgetExceeded, ExportFailed, MitlkitError, MitlSyntaxError
 
 # subcommand -> module in mitlkit.commands defining `add_parser(subparsers)` and `run(args) -> int`
 COMMANDS = ("parse", "eval", "check", "compile", "abstract", "plan", "simulate")
@@ -74,6 +75,10 @@ def main(argv: list[str] | None = None) -> int:
     except MitlSyntaxError as e:
         sys.stderr.write(f"mitlkit: error: {e.one_line()}\n  {e.source_line()}\n  {' ' * (e.column - 1)}^\n")
         return 2
+    except ExportFailed as e:
+        stats = _statistics(e.cause) if isinstance(e.cause, BudgetExceeded) else ""
+        sys.stderr.write(f"mitlkit: error: {e}" + (f"; {stats}\n" if stats else "\n"))
+        return 3
     except BudgetExceeded as e:
         stats = _statistics(e)
         sys.stderr.write(f"mitlkit: error: {e}" + (f"; {stats}\n" if stats else "\n"))

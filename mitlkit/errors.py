@@ -89,6 +89,12 @@ class SearchBudgetExceeded(BudgetExceeded):
     budget = "states"
 
 
+class RowBudgetExceeded(SearchBudgetExceeded):
+    """An exploration would write out more successor rows than its row limit (`--max-transitions`)."""
+
+    budget = "successor rows"
+
+
 class CompileBudgetExceeded(BudgetExceeded):
     """The automaton of a formula grew beyond the location budget."""
 
@@ -120,6 +126,21 @@ class SizeBudgetExceeded(BudgetExceeded):
         self.message = message
         self.budget = bound
         super().__init__(f"{where}: {message}", stats, limit=limit)
+
+
+class ExportFailed(MitlkitError):
+    """A found plan was written but an export of it failed (exit 3, not 2: the plan is not lost).
+
+    `exports` names the failed exports (e.g. "tchecker"), `written` the files written anyway and
+    `cause` the error that stopped the export (often a budget, whose statistics the CLI prints).
+    """
+
+    def __init__(self, exports: tuple[str, ...], written: tuple[str, ...], cause: MitlkitError):
+        self.exports = exports
+        self.written = written
+        self.cause = cause
+        super().__init__(f"the plan was written ({', '.join(written)}), but the export to {', '.join(exports)} "
+                         f"failed: {cause}")
 
 
 class SimulationCheckFailed(Exception):

@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING, Callable
 import numpy as np
 
 from ..budget import resident_bytes
-from ..errors import ArgumentError, MemoryBudgetExceeded, SearchBudgetExceeded
+from ..errors import ArgumentError, MemoryBudgetExceeded, RowBudgetExceeded, SearchBudgetExceeded
 
 if TYPE_CHECKING:  # pragma: no cover
     from collections.abc import Mapping
@@ -218,7 +218,7 @@ class _Collector:
         """Account for `rows` successor rows about to be written (the --max-transitions budget)."""
         st = self.st
         if st.transitions + rows > st.max_transitions:
-            raise SearchBudgetExceeded(
+            raise RowBudgetExceeded(
                 f"abstraction: step {self.k} needs more than {st.max_transitions} joint successor rows in all "
                 f"(the product WTS branches too much to count its states exactly; {st.result().summary()})",
                 st.result(), limit=st.max_transitions)
@@ -255,8 +255,9 @@ def reachable_layers(ab: "Abstraction", horizon: int, progress: Callable[[int], 
 
     Raises:
         ArgumentError: an unknown method.
-        SearchBudgetExceeded: a layer, or all layers together, exceed `max_states`; or the successor
-            rows to write out would exceed `max_transitions` (known before expanding them).
+        SearchBudgetExceeded: a layer, or all layers together, exceed `max_states`.
+        RowBudgetExceeded: the successor rows to write out would exceed `max_transitions` (known
+            before expanding them; a `SearchBudgetExceeded` whose budget is called "successor rows").
         MemoryBudgetExceeded: the abstraction's memory budget would be exceeded.
     """
     from .reach_tables import TableEngine  # it builds on this module's helpers

@@ -9,7 +9,9 @@ producing step and per-step statistics), summary.txt (also printed), product.xml
 --simulate simulation.json (closed-loop checks of the lifted plan; --plot FILE draws it).
 Exit 0: a plan exists (and, with --simulate, every check passed); 1: no plan (the summary names the
 agent whose formula cannot be met alone, or says it fails only jointly) or a simulation check
-failed; 2: bad input or an exhausted --max-states budget.
+failed; 2: bad input or an exhausted --max-states budget; 3: the plan was found and written
+(plan.json, summary.txt, simulation.json) but an export (--to) failed, e.g. past its budget — the
+message names the export and why.
 """
 from __future__ import annotations
 
@@ -18,7 +20,7 @@ import sys
 from pathlib import Path
 
 from ..budget import MemoryBudget
-from ..errors import InputError, SizeBudgetExceeded
+from ..errors import ExportFailed, InputError, MitlkitError, SizeBudgetExceeded
 from ..executor import make_executor
 from ..outputs import check_output_dir, check_output_file, make_output_dir, write_atomic
 from .options import EXTENSIONS, FORMATS, add_executor_options, input_file
@@ -119,16 +121,11 @@ def run(args: argparse.Namespace) -> int:
         summary += "simulation:\n" + sim_report.summary().rstrip("\n") + "\n"
         if not sim_report.ok:
             code = 1
-    exports = {}
-    if result.found and args.to:
-        from ..exporters import export_text
-        from ..synthesis.export import product_network
-
-        network = product_network(result)
-        for fmt in dict.fromkeys(args.to):
-            exports[f"product{EXTENSIONS[fmt]}"] = export_text(network, fmt)
     texts["summary.txt"] = summary
-    texts.update(exports)
+    failed: tuple[str, ...] = ()
+    cause: MitlkitError | None = None
+    if result.found and args.to:
+        failed, cause = _exports(result, tuple(dict.fromkeys(args.to)), texts)
     make_output_dir(out, "-o")
     if sim_report is not None and args.plot:  # the slow rendering first, so an interrupt leaves no partial set
         from ..control.plot import plot_simulation
@@ -137,6 +134,28 @@ def run(args: argparse.Namespace) -> int:
     for name, text in texts.items():
         write_atomic(out / name, text)
     sys.stdout.write(summary)
-    sys.stdout.write(f"wrote {', '.join(str(out / n) for n in texts)}" + (f", {args.plot}" if args.plot and sim_report else "")
-                     + "\n")
+    written = tuple(str(out / n) for n in texts) + ((args.plot,) if args.plot and sim_report else ())
+    sys.stdout.write(f"wrote {', '.join(written)}\n")
+    if cause is not None:
+        raise ExportFailed(failed, written, cause)
     return code
+
+
+def _exports(result, formats: tuple[str, ...], texts: dict[str, str]) -> tuple[tuple[str, ...], MitlkitError | None]:
+    """Add the product network's exports to `texts`; the formats that failed and why (the plan is kept)."""
+    from ..exporters import export_text
+    from ..synthesis.export import product_network
+
+    try:
+        network = product_network(result)
+    except MitlkitError as e:
+        return formats, e
+    failed: list[str] = []
+    cause: MitlkitError | None = None
+    for fmt in formats:
+        try:
+            texts[f"product{EXTENSIONS[fmt]}"] = export_text(network, fmt)
+        except MitlkitError as e:
+            failed.append(fmt)
+            cause = cause or e
+    return tuple(failed), cause

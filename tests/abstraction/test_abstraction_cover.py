@@ -252,6 +252,7 @@ def test_cli_abstract_budgets_exit_2_with_statistics(capsys):
         assert main(["abstract", str(p), "--max-transitions", "2000"]) == 2
         out, err = capsys.readouterr()
         assert "step(s) completed" in err and "Traceback" not in err
+        assert "successor rows budget 2000" in err and "states budget" not in err   # a row limit is named so
         assert main(["abstract", str(p), "--steps", "2", "--max-memory", "1M"]) == 2
         assert "memory budget" in capsys.readouterr().err
         assert main(["abstract", str(p), "--max-memory", "lots"]) == 2

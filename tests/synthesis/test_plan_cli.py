@@ -135,3 +135,20 @@ def test_patrol_plans_simulates_and_plots(tmp_path, capsys):
     assert "wts-cycle" in out and "all checks passed" in out
     assert png.stat().st_size > 10_000
     assert json.loads((tmp_path / "plan.json").read_text())["loop"]["kind"] == "wts-cycle"
+
+
+def test_an_export_that_does_not_fit_keeps_the_plan_and_exits_3(tmp_path, capsys):
+    """The plan is written first; the failed export is named in one line with exit 3 (not 2)."""
+    text = (EXAMPLES / "tiny.toml").read_text().replace('"F[0.1,0.4] p"', '"F[0.1,0.4] p || G[0,200000000] p"')
+    sc = tmp_path / "big_constant.toml"
+    sc.write_text(text)
+    out = tmp_path / "out"
+    code = main(["plan", str(sc), "-o", str(out), "--to", "dot", "--to", "tchecker", "--no-progress"])
+    captured = capsys.readouterr()
+    assert code == 3
+    plan = json.loads((out / "plan.json").read_text())
+    assert plan["found"] is True and (out / "summary.txt").is_file() and (out / "product.dot").is_file()
+    assert not (out / "product.tck").exists()
+    err = captured.err.strip()
+    assert "\n" not in err and "the plan was written" in err and str(out / "plan.json") in err
+    assert "export to tchecker failed" in err and "200000000" in err
