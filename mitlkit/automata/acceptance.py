@@ -54,7 +54,7 @@ from fractions import Fraction
 from typing import Callable
 
 from ..errors import SearchBudgetExceeded
-from ..graphs import accepting_components, accepting_cycle, couvreur_search, shortest_path
+from ..graphs import BreadthFirst, accepting_components, accepting_cycle, couvreur_search, shortest_path
 from ..logic.words import LassoWord
 from .tba import Edge, TimedBuchiAutomaton
 
@@ -290,25 +290,11 @@ class _Graph:
 
     def explore(self) -> tuple[list[Node], list[list[int]], list[int]]:
         """All reachable nodes (BFS), their successor lists, and the ids of the initial nodes."""
-        ids: dict[Node, int] = {}
-        nodes: list[Node] = []
-        adj: list[list[int]] = []
-        queue: deque[int] = deque()
-
-        def intern(n: Node) -> int:
-            i = ids.get(n)
-            if i is None:
-                i = ids[n] = len(nodes)
-                nodes.append(n)
-                adj.append([])
-                queue.append(i)
-            return i
-
-        init = sorted({intern(n) for n in self.initial()})
-        while queue:
-            i = queue.popleft()
-            adj[i] = sorted({intern(n) for n in self.successors(nodes[i])})
-        return nodes, adj, init
+        initial = self.initial()
+        bfs: BreadthFirst[Node] = BreadthFirst(initial)
+        init = sorted({bfs.ids[n] for n in initial})
+        adj = [sorted({bfs.id(t) for t in self.successors(n)}) for _, n in bfs]
+        return bfs.states, adj, init
 
     def marks(self, node: Node) -> int:
         """Bit set of the acceptance sets containing the node's location."""

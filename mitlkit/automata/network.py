@@ -26,12 +26,12 @@ combinations of component locations reachable on that word (`mitlkit.automata.ne
 """
 from __future__ import annotations
 
-from collections import deque
 from dataclasses import dataclass, field
 from typing import Callable, Hashable, Sequence, TypeVar
 
 from ..budget import MemoryBudget
 from ..errors import CompileBudgetExceeded, MitlkitError
+from ..graphs.explore import BreadthFirst
 from ..logic.ast import FALSE, TRUE, Formula, Next, Temporal, Until
 from .compile.bounds import merge
 from .compile.build import build
@@ -310,29 +310,21 @@ def _explore_component(comp: Component, pre: bool, bits: dict[Formula, str], sk:
     and reduced."""
     own = bits.get(comp.node)
     start = comp.pre_raised() if pre else comp.initial()
-    ids = {start: 0}
-    states = [start]
     edges: list[Raw] = []
-    queue = deque([0])
+    bfs = BreadthFirst([start], max_states=effort.max_locations, exceeded=lambda n: CompileBudgetExceeded(
+        f"component {comp.name} ({text}) exceeds the budget of {effort.max_locations} locations",
+        {"locations": n}, limit=effort.max_locations))
+    states = bfs.states
     choices = (False, True) if own is not None else (False,)
-    while queue:
-        i = queue.popleft()
+    for i, state in bfs:
         effort.tick({"locations": len(states), "edges": len(edges)})
         by_key: dict[tuple, set[bool]] = {}
         for raised in choices:
-            for opt in comp.options(states[i], raised):
+            for opt in comp.options(state, raised):
                 bounds = merge((), opt.constraints)
                 if bounds is None:
                     continue
-                j = ids.get(opt.target)
-                if j is None:
-                    if len(states) >= effort.max_locations:
-                        raise CompileBudgetExceeded(
-                            f"component {comp.name} ({text}) exceeds the budget of {effort.max_locations} locations",
-                            {"locations": len(states)}, limit=effort.max_locations)
-                    j = ids[opt.target] = len(states)
-                    states.append(opt.target)
-                    queue.append(j)
+                j = bfs.id(opt.target)
                 for term in sk.all(opt.demands):
                     p, n = _guard(term, bits)
                     by_key.setdefault((j, p, n, bounds, opt.resets), set()).add(raised)

@@ -5,6 +5,9 @@ product (`mitlkit.systems.emptiness`), of one automaton on one word (`mitlkit.au
 of the compiler's pruning and of the planner share one implementation each:
 
 - on the fly (the graph is generated while it is searched, states are any hashable values):
+  `BreadthFirst` (states numbered in breadth-first order under a state budget: the one
+  exploration loop of the compiler, the acceptance check, the product's explicit graph and the
+  reachable-state count),
   `couvreur_search` (Couvreur's iterative generalized-Büchi SCC search, stopping at the first
   accepting SCC or listing all of them), `shortest_path` (breadth-first or Dijkstra inside a
   predicate), `accepting_cycle` (legs through every acceptance set and back), `closure`
@@ -16,7 +19,7 @@ of the compiler's pruning and of the planner share one implementation each:
 - sparse matrices (the batch engine's numpy graphs): `csr_accepting_sccs` (scipy's SCCs),
   `csr_bfs_path`, `csr_accepting_cycle`, `unwind_predecessors`.
 
-Modules: `search` (Couvreur), `paths` (paths, cycles, closures, live states), `components`
+Modules: `explore` (breadth-first numbering with a budget), `search` (Couvreur), `paths` (paths, cycles, closures, live states), `components`
 (explicit SCCs), `sparse` (scipy matrices), `types` (the successor-function shapes).
 
 Why not networkx/scipy everywhere: `benchmarks/bench_emptiness.py --graphs` measures them on
@@ -46,10 +49,11 @@ Examples:
 """
 from .components import (SCIPY_FROM, accepting_components, scipy_components, strongly_connected_components,
                          tarjan_components)
+from .explore import BreadthFirst
 from .paths import accepting_cycle, closure, live_states, shortest_path
 from .search import SCCSearch, couvreur_search
 from .sparse import csr_accepting_cycle, csr_accepting_sccs, csr_bfs_path, unwind_predecessors
 
-__all__ = ["SCCSearch", "couvreur_search", "shortest_path", "accepting_cycle", "closure", "live_states",
+__all__ = ["BreadthFirst", "SCCSearch", "couvreur_search", "shortest_path", "accepting_cycle", "closure", "live_states",
            "strongly_connected_components", "tarjan_components", "scipy_components", "accepting_components",
            "SCIPY_FROM", "csr_accepting_sccs", "csr_bfs_path", "csr_accepting_cycle", "unwind_predecessors"]

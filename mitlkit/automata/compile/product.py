@@ -8,10 +8,10 @@ edges, each cluster's computed once per cluster state (memoized).
 """
 from __future__ import annotations
 
-from collections import deque
 from typing import Callable, Hashable, Iterable, NamedTuple
 
 from ...errors import CompileBudgetExceeded
+from ...graphs.explore import BreadthFirst
 from ...logic.ast import FALSE, TRUE, Formula, Next, Temporal, Until
 from ..components import Component, NextComponent, ReleaseComponent, UntilComponent
 from .bounds import Bounds, merge, merge_bounds, weaker
@@ -80,25 +80,15 @@ def explore(start: Hashable, successors: Callable[[Hashable], Iterable[LocalEdge
     Raises `CompileBudgetExceeded` when more than `effort.max_locations` states are reached (and
     `effort`'s time or memory errors when those budgets are spent)."""
     budget = effort.max_locations
-    ids: dict = {start: 0}
-    states = [start]
     edges: list[Raw] = []
-    queue = deque([0])
-    while queue:
-        i = queue.popleft()
-        effort.tick({"locations": len(states), "edges": len(edges)})
-        for p, n, b, r, t in successors(states[i]):
-            j = ids.get(t)
-            if j is None:
-                if len(states) >= budget:
-                    raise CompileBudgetExceeded(
-                        f"the automaton for {effort.what} exceeds the budget of {budget} locations{effort.hint}",
-                        {"locations": len(states), "edges": len(edges)}, limit=budget)
-                j = ids[t] = len(states)
-                states.append(t)
-                queue.append(j)
-            edges.append(Raw(i, j, p, n, b, r))
-    return states, edges
+    bfs = BreadthFirst([start], max_states=budget, exceeded=lambda n: CompileBudgetExceeded(
+        f"the automaton for {effort.what} exceeds the budget of {budget} locations{effort.hint}",
+        {"locations": n, "edges": len(edges)}, limit=budget))
+    for i, s in bfs:
+        effort.tick({"locations": len(bfs), "edges": len(edges)})
+        for p, n, b, r, t in successors(s):
+            edges.append(Raw(i, bfs.id(t), p, n, b, r))
+    return bfs.states, edges
 
 
 class Product:

@@ -7,6 +7,7 @@ from ...automata.network import Network
 from ...automata.tba import TimedBuchiAutomaton
 from ...budget import MemoryBudget
 from ...errors import InputError, SearchBudgetExceeded
+from ...graphs.explore import BreadthFirst
 from ...logic.ast import Formula
 from ..product import BuchiWTS, Projection
 from ..run import Run, SearchResult
@@ -90,20 +91,13 @@ def reachable_states(product: BuchiWTS, max_states: int | None = None, memory: M
         SearchBudgetExceeded: more than `max_states` states (stats: {"states"}).
         MemoryBudgetExceeded: the process grew past `memory` (checked every 4,096 states).
     """
-    seen = set(product.initial_codes())
-    frontier = list(seen)
+    bfs = BreadthFirst(product.initial_codes(), max_states=max_states, exceeded=lambda n: SearchBudgetExceeded(
+        f"more than {max_states} reachable product states", {"states": n}, limit=max_states))
     succ = product.successor_function()
-    while frontier:
-        nxt = []
-        for c in frontier:
-            for t in succ(c):
-                if t not in seen:
-                    seen.add(t)
-                    nxt.append(t)
-                    if max_states is not None and len(seen) > max_states:
-                        raise SearchBudgetExceeded(f"more than {max_states} reachable product states",
-                                                   {"states": len(seen) - 1}, limit=max_states)
-                    if memory is not None and not len(seen) & 4095:
-                        memory.check(f"exploring {product.name}", {"states": len(seen)})
-        frontier = nxt
-    return len(seen)
+    for _, c in bfs:
+        for t in succ(c):
+            known = len(bfs)
+            bfs.id(t)
+            if memory is not None and len(bfs) > known and not len(bfs) & 4095:
+                memory.check(f"exploring {product.name}", {"states": len(bfs)})
+    return len(bfs)

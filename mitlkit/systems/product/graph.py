@@ -8,7 +8,7 @@ from fractions import Fraction
 from typing import TYPE_CHECKING, Hashable, NamedTuple
 
 from ...errors import InputError, SearchBudgetExceeded
-from ...graphs import live_states
+from ...graphs import BreadthFirst, live_states
 from ...logic.words import fraction_to_json
 from ..wts import WTS, Transition
 from .discrete import INF, ProductState
@@ -164,29 +164,18 @@ def explore_graph(product: BuchiWTS, max_states: int | None = None,
         MemoryBudgetExceeded: the process grew past `memory` (checked every 4,096 states).
         InputError: two WTS states print the same (the graph names states by `str`).
     """
-    ids: dict[int, int] = {}
-    order: list[int] = []
-    for c in product.initial_codes():
-        if c not in ids:
-            ids[c] = len(order)
-            order.append(c)
-    edges = []
-    k = 0
-    while k < len(order):
-        c = order[k]
-        k += 1
-        if memory is not None and not k & 4095:
+    edges: list[tuple[int, int, Fraction, object]] = []
+    bfs = BreadthFirst(product.initial_codes(), max_states=max_states, exceeded=lambda n: SearchBudgetExceeded(
+        f"exploring {product.name}: more than {max_states} reachable product states (raise --max-states)",
+        {"states": n, "transitions": len(edges)}, limit=max_states))
+    ids, order = bfs.ids, bfs.states
+    for i, c in bfs:
+        if memory is not None and not (i + 1) & 4095:
             memory.check(f"exploring {product.name}", {"states": len(order), "transitions": len(edges)})
         for c2 in dict.fromkeys(product.successor_codes(c)):
-            if c2 not in ids:
-                if max_states is not None and len(order) >= max_states:
-                    raise SearchBudgetExceeded(
-                        f"exploring {product.name}: more than {max_states} reachable product states "
-                        f"(raise --max-states)", {"states": len(order), "transitions": len(edges)}, limit=max_states)
-                ids[c2] = len(order)
-                order.append(c2)
+            j = bfs.id(c2)
             for action, w in product.steps(c, c2):
-                edges.append((ids[c], ids[c2], Fraction(w, product.scale), action))
+                edges.append((i, j, Fraction(w, product.scale), action))
     names = [product.state_name(c) for c in order]
     if len(set(names)) != len(names):
         raise InputError("wts", "two WTS states print the same; explicit export needs distinct str(state)")
