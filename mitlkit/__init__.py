@@ -1,6 +1,12 @@
 """mitlkit: timed temporal logic (MITL) planning for coupled multi-agent systems.
 
 The public API is imported lazily so that `import mitlkit` stays fast.
+
+The pipeline's packages, each importing only those before it (docs/architecture.md): `logic`,
+`automata`, `systems`, `abstraction` (with `scenario`), `synthesis`, `control`. Beside them:
+`graphs` (the graph algorithms every search shares), `exporters`, the command line (`cli` and
+`commands`), the data (`grammars`, `examples`) and the cross-cutting modules `errors`, `budget`,
+`datafiles`, `outputs`, `progress` and `executor`.
 """
 from __future__ import annotations
 

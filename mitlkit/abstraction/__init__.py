@@ -1,7 +1,11 @@
 """Decentralized abstraction of coupled multi-agent dynamics into per-agent WTSs (paper Sec. 4.1-4.2).
 
-dynamics.py: graph constants and the paper's bounds; cells.py: cell decompositions;
-abstraction.py: `Abstraction` (per-agent WTSs, product WTS, reachability); report.py: reports.
+Modules: `dynamics` (graph constants and the paper's bounds), `cells` (cell decompositions),
+`abstraction` (`Abstraction`: per-agent WTSs, product WTS, reachability), `law` (the feedback law
+of one transition), `cover` (successor covers over sets of neighbour cells), `sumboxes` (binned
+Minkowski sums with witnesses), `moves` (the planner's per-agent moves), `reach` (exact reachable
+layers in bounded memory), `dense` and `reach_tables` (successor tables and dense-array layers),
+`report` (constants, conditions and per-step reachability).
 """
 from .abstraction import Abstraction, AgentWTS, ProductWTS, cell_name
 

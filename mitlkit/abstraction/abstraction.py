@@ -84,10 +84,10 @@ class Abstraction:
             raise InputError("well_posedness", f"unknown mode {self.well_posedness!r}")
         self.N = scenario.N
         self.dt: Fraction = scenario.dt
-        self._dt = float(scenario.dt)
+        self.dt_float = float(scenario.dt)
         self.graph = GraphConstants(self.N, scenario.edges)
         x0 = np.array([a.position for a in scenario.agents], dtype=float)
-        self.conditions = conditions(self.graph, scenario.v_max, scenario.lam, scenario.d_max, self._dt,
+        self.conditions = conditions(self.graph, scenario.v_max, scenario.lam, scenario.d_max, self.dt_float,
                                      x0, scenario.R_bar)
         try:
             self.cells = GridDecomposition.build(scenario.workspace_lower, scenario.workspace_upper, scenario.d_max,
@@ -99,7 +99,7 @@ class Abstraction:
         self._init = tuple(self.cells.locate_in(x0[i], *scenario.start_box(i)) for i in range(self.N))
         self.v_max = scenario.v_max
         self.lam = scenario.lam
-        self.ball_radius = scenario.lam * scenario.v_max * self._dt
+        self.ball_radius = scenario.lam * scenario.v_max * self.dt_float
         self._succ: dict[tuple, tuple[int, ...]] = {}
         self._adjacency = -self.graph.laplacian.copy()
         np.fill_diagonal(self._adjacency, 0.0)
@@ -136,7 +136,7 @@ class Abstraction:
 
     def ball(self, cell: int, neighbour_cells: Sequence[int]) -> tuple[np.ndarray, float]:
         """B(c_i + δt f_i(c_i, c_J), λ v_max δt): the points agent i can be steered to at δt."""
-        return self.cells.centres[cell] + self._dt * self.drift(cell, neighbour_cells), self.ball_radius
+        return self.cells.centres[cell] + self.dt_float * self.drift(cell, neighbour_cells), self.ball_radius
 
     def geometric_successors(self, cell: int, neighbour_cells: Sequence[int]) -> tuple[int, ...]:
         """Cells whose interior meets the ball (no input-bound check)."""
@@ -160,7 +160,7 @@ class Abstraction:
     def input_bound_margin(self, i: int, cell: int, neighbour_cells: Sequence[int]) -> float:
         """v − lhs of the agent check (docs/abstraction.md); ≥ 0 means ||v_i|| ≤ v_max is guaranteed."""
         rho = self.cells.radii
-        v, lv, dt = self.v_max, self.lam * self.v_max, self._dt
+        v, lv, dt = self.v_max, self.lam * self.v_max, self.dt_float
         f = self.drift(cell, neighbour_cells)
         n_i = len(neighbour_cells)
         lhs = (n_i * max(rho[cell], dt * (float(np.linalg.norm(f)) + lv))
@@ -172,7 +172,7 @@ class Abstraction:
         """`input_bound_margin` for an array of configurations (u, 1 + N_i) at once."""
         confs = np.asarray(confs, dtype=np.int64)
         c, rho = self.cells.centres, self.cells.radii
-        v, lv, dt = self.v_max, self.lam * self.v_max, self._dt
+        v, lv, dt = self.v_max, self.lam * self.v_max, self.dt_float
         n_i = confs.shape[1] - 1
         f = np.sum(c[confs[:, 1:]], axis=1) - n_i * c[confs[:, 0]]
         lhs = (n_i * np.maximum(rho[confs[:, 0]], dt * (np.linalg.norm(f, axis=1) + lv))
@@ -191,7 +191,7 @@ class Abstraction:
             sub = confs[missing]
             c = self.cells.centres
             n_i = sub.shape[1] - 1
-            p = c[sub[:, 0]] + self._dt * (np.sum(c[np.sort(sub[:, 1:], axis=1)], axis=1) - n_i * c[sub[:, 0]])
+            p = c[sub[:, 0]] + self.dt_float * (np.sum(c[np.sort(sub[:, 1:], axis=1)], axis=1) - n_i * c[sub[:, 0]])
             flat, counts = self.cells.cells_meeting_balls(p, self.ball_radius)
             if self.well_posedness == "agent":
                 counts = counts.copy()
@@ -219,7 +219,7 @@ class Abstraction:
         F = coupling(lap, C)                            # f_k(c) for every agent
         G = lap @ F                                     # N_i F_i − Σ_j F_j
         deg = np.asarray(self.graph.degrees, dtype=float)
-        dt, lv = self._dt, self.lam * self.v_max
+        dt, lv = self.dt_float, self.lam * self.v_max
         # einsum, not `@`: a matmul with a tiny inner dimension is ten times slower here
         b0 = rho * abs(1 / dt - deg) + np.einsum("mj,ij->mi", rho, self._adjacency)
         b1 = rho / dt + dt * np.sqrt(np.einsum("mik,mik->mi", G, G)) + 2 * dt * deg * lv
@@ -238,7 +238,7 @@ class Abstraction:
         lap = self.graph.laplacian
         G = (lap @ coupling(lap, C))[0]
         deg = np.asarray(self.graph.degrees, dtype=float)
-        dt, lam = self._dt, self.lam
+        dt, lam = self.dt_float, self.lam
         a0 = rho * abs(1 / dt - deg) + self._adjacency @ rho
         a1 = rho / dt + dt * np.linalg.norm(G, axis=1)
         s0, s1 = lam, lam * (1 + 2 * dt * deg)
@@ -302,7 +302,7 @@ class Abstraction:
             cur = layers[-1]
             tasks = [(i, cur[i], [cur[j] for j in self._nbrs[i]], method) for i in range(self.N)]
             layers.append(tuple(frozenset(c) for c in run_per_agent(executor, cover_task, self, tasks)))
-            self._check_memory(f"abstraction: reachable cells, step {k + 1}")
+            self.check_memory(f"abstraction: reachable cells, step {k + 1}")
             if progress is not None:
                 progress(k + 1)
         return tuple(layers)
@@ -334,7 +334,7 @@ class Abstraction:
                     changed.add(i)
             X = new
             rounds += 1
-            self._check_memory(f"abstraction: reachable cover, round {rounds}")
+            self.check_memory(f"abstraction: reachable cover, round {rounds}")
             if progress is not None:
                 progress(rounds)
         out = tuple(X)
@@ -342,7 +342,8 @@ class Abstraction:
             self._fixpoint = out
         return out
 
-    def _check_memory(self, where: str) -> None:
+    def check_memory(self, where: str) -> None:
+        """Stop (`MemoryBudgetExceeded`) when the process is past the memory budget."""
         if self.memory is not None:
             self.memory.check(where)
 

@@ -312,14 +312,15 @@ class SuccessorCover:
         for ids, _ in self._factors(sets):
             if len(values) * len(ids) > limit:
                 return None
-            self._reserve(len(values) * len(ids) * C.shape[1] * 24)
+            self.reserve(len(values) * len(ids) * C.shape[1] * 24)
             pairs = (values[:, None, :] + C[ids][None, :, :]).reshape(-1, C.shape[1])
             first = unique_rows(np.rint(pairs / tol).astype(np.int64))[0]
             values = pairs[first]
             back.append((first // len(ids), ids[first % len(ids)]))
         return ExactSums(values, tuple(back), tol * len(back))
 
-    def _reserve(self, nbytes: int) -> None:
+    def reserve(self, nbytes: int) -> None:
+        """Refuse an allocation of `nbytes` that would take the process past the memory budget."""
         if self.ab.memory is not None:
             self.ab.memory.reserve("successor cover", nbytes)
 

@@ -118,7 +118,7 @@ def build_table(ab: "Abstraction", i: int) -> AgentTable:
     confs = ((canon[:, None] // n ** np.arange(len(scope), dtype=np.int64)) % n)
     c = ab.cells.centres
     own, others = confs[:, 0], confs[:, 1:]
-    P = c[own] + ab._dt * (np.sum(c[others], axis=1) - len(nbrs) * c[own])
+    P = c[own] + ab.dt_float * (np.sum(c[others], axis=1) - len(nbrs) * c[own])
     sets, set_of_conf = _ball_sets(ab.cells, P, ab.ball_radius)
     sigma = set_of_conf[conf_of.reshape(-1)].astype(np.int32)
     if ab.well_posedness == "agent" and bad.any():

@@ -162,7 +162,7 @@ def neighbour_moves(cover: "SuccessorCover", i: int, own: Sequence[int], sets: S
         k_last, s_last = exact.first_reaching(key, node)      # candidate sums, tested one by one
         found_keys += [k + g0 * ncell for k in (*done_k, k_last)]
         found_sums += [*done_s, s_last]
-        ab._check_memory("abstraction: agents' moves")
+        ab.check_memory("abstraction: agents' moves")
     keys = np.concatenate(found_keys)
     sidx = np.concatenate(found_sums)
     keys, first = np.unique(keys, return_index=True)
@@ -251,7 +251,7 @@ def _boxed_moves(cover: "SuccessorCover", own: Sequence[int], sets: Sequence[Seq
     r, reach, eps = _tolerances(ab)
     side = 2 * r / BIN_FRACTION / np.sqrt(dim) / dt              # a top box's side (sum space) at most
     factors = [np.unique(np.asarray(list(s), dtype=np.int64)) for s in sets]
-    levels = binned_sums(C, factors, [side / n_i] * n_i, cover._reserve)
+    levels = binned_sums(C, factors, [side / n_i] * n_i, cover.reserve)
     top = levels[-1]
     Z = (top.lo + top.hi) / 2
     half = np.linalg.norm(top.hi - top.lo, axis=1) / 2
@@ -287,7 +287,7 @@ def _boxed_moves(cover: "SuccessorCover", own: Sequence[int], sets: Sequence[Seq
                              reach, eps, lambda q, cf: exact.reaches_conf(uk[q], cf))
         found_keys.append(uk[hits] + g0 * ncell)
         found_conf.append(confs)
-        ab._check_memory("abstraction: agents' moves")
+        ab.check_memory("abstraction: agents' moves")
     keys = np.concatenate(found_keys)
     confs = np.concatenate(found_conf)
     keys, first = np.unique(keys, return_index=True)

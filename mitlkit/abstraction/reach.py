@@ -84,7 +84,7 @@ class Reachability:
         return f"{len(self.steps)} step(s) completed: states per step {per}; {self.steps[-1].cumulative} distinct in total"
 
 
-class _Layers:
+class Layers:
     """The state of one `reachable_layers` computation (kept together for the budget errors)."""
 
     def __init__(self, ab: "Abstraction", max_states: int | None, max_transitions: int | None):
@@ -135,7 +135,7 @@ class _Layers:
             cols = [i, *ab.neighbours(i)]
             confs = block[:, cols]
             if ncell ** len(cols) < 2 ** 62:
-                _, first, inv = np.unique(_encode(confs, ncell), return_index=True, return_inverse=True)
+                _, first, inv = np.unique(encode(confs, ncell), return_index=True, return_inverse=True)
                 uniq = confs[first]
             else:
                 uniq, inv = np.unique(confs, axis=0, return_inverse=True)
@@ -182,10 +182,10 @@ class _Layers:
         self.expand(per_agent, np.repeat(rows, cnt), [np.repeat(c, cnt) for c in chosen] + [col], i + 1, emit)
 
 
-class _Collector:
+class Collector:
     """Distinct joint states emitted piece by piece (sorted codes, or rows without codes), merged as they grow."""
 
-    def __init__(self, st: _Layers, k: int):
+    def __init__(self, st: Layers, k: int):
         self.st, self.k = st, k
         self.parts: list[np.ndarray] = []
         self.held = 0
@@ -225,9 +225,9 @@ class _Collector:
         st.transitions += int(rows)
 
 
-def _enumerated_step(st: _Layers, src: np.ndarray, k: int, chunk: int) -> tuple[np.ndarray, int, int, int]:
+def _enumerated_step(st: Layers, src: np.ndarray, k: int, chunk: int) -> tuple[np.ndarray, int, int, int]:
     """Layer k from the source rows by writing out every joint successor: (codes or rows, nconf, nbad, transitions)."""
-    out = _Collector(st, k)
+    out = Collector(st, k)
     nconf = nbad = ntrans = 0
     for start in range(0, len(src), chunk):
         block = src[start:start + chunk]
@@ -264,13 +264,13 @@ def reachable_layers(ab: "Abstraction", horizon: int, progress: Callable[[int], 
 
     if method not in METHODS:
         raise ArgumentError("method", f"unknown reachability method {method!r} ({', '.join(METHODS)})")
-    st = _Layers(ab, max_states, max_transitions)
+    st = Layers(ab, max_states, max_transitions)
     ncell, N = st.ncell, ab.N
     layer = np.array([ab.initial_configuration()], dtype=np.int64)   # rows (decoded only when enumerating)
-    codes = _encode(layer, ncell) if st.use_code else None           # the layer as sorted codes
+    codes = encode(layer, ncell) if st.use_code else None           # the layer as sorted codes
     seen = codes
     seen_rows = None if st.use_code else {tuple(r) for r in layer.tolist()}
-    bad_rows = _joint_bad(ab, layer, 0, st.examples)
+    bad_rows = joint_bad(ab, layer, 0, st.examples)
     engine: "TableEngine | None" = None
     tables_tried = method == "enumerate" or not st.use_code
     prev_src = None
@@ -287,22 +287,22 @@ def reachable_layers(ab: "Abstraction", horizon: int, progress: Callable[[int], 
                                                    st.steps[-1].transitions if st.steps else 0)
         else:
             if layer is None:
-                layer = _decode(codes, ncell, N)
+                layer = decode(codes, ncell, N)
             new, nconf, nbad, ntrans = _enumerated_step(st, layer if keep is None else layer[keep], k, chunk)
         prev_src = src_codes
         if st.max_states is not None and len(new) > st.max_states:
             raise st.too_many(len(new), f"step {k} has")
         st.reserve(len(new) * 8 * (N + 2), f"abstraction: reachable T_p, step {k}")
         if st.use_code:
-            seen = _union_sorted(seen, new)
+            seen = union_sorted(seen, new)
             cumulative = len(seen)
-            layer = None if engine is not None else _decode(new, ncell, N)
+            layer = None if engine is not None else decode(new, ncell, N)
         else:
             layer = new
             seen_rows.update(tuple(r) for r in layer.tolist())
             cumulative = len(seen_rows)
         bad_rows = engine.joint_bad(new, codes, bad_rows, k) if engine is not None else \
-            _joint_bad(ab, layer, k, st.examples)
+            joint_bad(ab, layer, k, st.examples)
         st.steps.append(StepStats(k, len(new), cumulative, time.perf_counter() - t0, int(bad_rows.sum()),
                                   nbad, nconf, ntrans))
         if st.max_states is not None and cumulative > st.max_states:
@@ -322,7 +322,7 @@ def reachable_layers(ab: "Abstraction", horizon: int, progress: Callable[[int], 
     return st.result(), (engine.observed() if engine is not None else st.observed)
 
 
-def _tables_pay(st: _Layers, sources: int) -> bool:
+def _tables_pay(st: Layers, sources: int) -> bool:
     """Whether writing out the next layer's rows (estimated from the last step's branching) would cost
     more than building the successor tables: at least `SWITCH_ROWS` rows and `TABLE_ROWS` rows per
     table entry (a row costs tens of nanoseconds, a table entry about a microsecond)."""
@@ -334,7 +334,7 @@ def _tables_pay(st: _Layers, sources: int) -> bool:
     return rows >= max(SWITCH_ROWS, TABLE_ROWS * entries)
 
 
-def _union_sorted(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+def union_sorted(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """The sorted distinct values of two sorted int64 arrays (a stable sort merges the two runs in linear time)."""
     s = np.sort(np.concatenate([a, b]), kind="stable")
     if len(s) == 0:
@@ -345,7 +345,7 @@ def _union_sorted(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return s[keep]
 
 
-def _joint_bad(ab: "Abstraction", layer: np.ndarray, step: int, examples: list[dict],
+def joint_bad(ab: "Abstraction", layer: np.ndarray, step: int, examples: list[dict],
                chunk: int = 200_000) -> np.ndarray:
     """Which joint states of a layer fail the joint input-bound check (records up to 5 examples)."""
     bad = np.zeros(len(layer), dtype=bool)
@@ -364,14 +364,14 @@ def _merge(parts: list[np.ndarray], use_code: bool) -> np.ndarray:
     return _unique_ints(np.concatenate(parts)) if use_code else np.unique(np.concatenate(parts), axis=0)
 
 
-def _encode(rows: np.ndarray, base: int) -> np.ndarray:
+def encode(rows: np.ndarray, base: int) -> np.ndarray:
     code = np.zeros(len(rows), dtype=np.int64)
     for j in range(rows.shape[1] - 1, -1, -1):
         code = code * base + rows[:, j]
     return code
 
 
-def _decode(codes: np.ndarray, base: int, n: int) -> np.ndarray:
+def decode(codes: np.ndarray, base: int, n: int) -> np.ndarray:
     out = np.empty((len(codes), n), dtype=np.int64)
     rest = codes.copy()
     for j in range(n):

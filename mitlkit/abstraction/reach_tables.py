@@ -3,7 +3,7 @@
 Once the tables are built, every statistic of a step is computed from the source states' table
 indices (no successor list is materialized): the configurations first met and those failing the
 agent check, and the transitions Σ_l Π_i |S_i(l)|. The next layer is the union of the product sets,
-written out row by row (`_Layers.expand`, when that is cheap) or on a dense array (`dense.next_layer`).
+written out row by row (`Layers.expand`, when that is cheap) or on a dense array (`dense.next_layer`).
 
 Layers that grow are expanded incrementally: successors distribute over unions, so when the
 source states of step k contain those of step k − 1, layer k + 1 = layer k ∪ Post(new sources),
@@ -19,7 +19,7 @@ import numpy as np
 from ..executor import run_per_agent
 from .dense import (DENSE_MAX_STATES, TABLE_MAX_CONFIGURATIONS, AgentTable, bitwise_shape, next_layer,
                     slicing, table_task)
-from .reach import ROW_LIMIT, _Collector, _decode, _encode, _joint_bad, _Layers, _union_sorted
+from .reach import ROW_LIMIT, Collector, decode, encode, joint_bad, Layers, union_sorted
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..executor import AgentExecutor
@@ -39,7 +39,7 @@ _CHUNK = 1 << 20
 class TableEngine:
     """The per-step work of `reachable_layers` once successor tables exist (`build`)."""
 
-    def __init__(self, st: _Layers, method: str, tables: list[AgentTable], slice_agents: tuple[int, ...],
+    def __init__(self, st: Layers, method: str, tables: list[AgentTable], slice_agents: tuple[int, ...],
                  dense_work: int):
         self.st, self.method, self.tables, self.slice_agents = st, method, tables, slice_agents
         self.dense_work = dense_work          # array entries one dense step touches (`dense.slicing`)
@@ -55,7 +55,7 @@ class TableEngine:
                 self.obs[i][t.index(digits)] = True
 
     @classmethod
-    def build(cls, st: _Layers, method: str, executor: "AgentExecutor | None") -> "TableEngine | None":
+    def build(cls, st: Layers, method: str, executor: "AgentExecutor | None") -> "TableEngine | None":
         """The engine, or None when the tables or the dense array would not fit (the caller enumerates)."""
         ab, n, N = st.ab, st.ncell, st.ab.N
         sizes = [n ** (1 + len(ab.neighbours(i))) for i in range(N)]
@@ -93,7 +93,7 @@ class TableEngine:
         rows = 0
         sigs = []
         for lo in range(0, len(todo), _CHUNK):
-            digits = _decode(todo[lo:lo + _CHUNK], st.ncell, st.ab.N)
+            digits = decode(todo[lo:lo + _CHUNK], st.ncell, st.ab.N)
             sig, c, b = self._statistics(digits, k)
             nconf, nbad = nconf + c, nbad + b
             prod = np.ones(len(digits), dtype=np.int64)
@@ -106,7 +106,7 @@ class TableEngine:
             self.method != "dense" and st.transitions + rows <= st.max_transitions
             and (rows <= PRODUCT_ROWS or self.row_work * rows < self.dense_work))
         if products:
-            out = _Collector(st, k)
+            out = Collector(st, k)
             out.count_rows(rows)
             for sig in sigs:
                 per_agent = []
@@ -122,7 +122,7 @@ class TableEngine:
             st.reserve(self._dense_bytes(), f"abstraction: reachable T_p, step {k} (dense)")
             image = next_layer(todo, self.tables, self.slice_agents)
             st.check_memory(f"abstraction: reachable T_p, step {k}")
-        return (_union_sorted(layer, image) if grow else image), nconf, nbad, ntrans
+        return (union_sorted(layer, image) if grow else image), nconf, nbad, ntrans
 
     def _statistics(self, digits: np.ndarray, k: int) -> tuple[list[np.ndarray], int, int]:
         """Per agent the set ids of these source states; the configurations first met, and how many fail the agent check."""
@@ -141,7 +141,7 @@ class TableEngine:
             room = 5 - sum(e["check"] == "agent" for e in st.examples)
             if room > 0 and len(bad):
                 confs = t.configurations(bad)
-                confs = confs[np.argsort(_encode(confs, st.ncell), kind="stable")[:room]]
+                confs = confs[np.argsort(encode(confs, st.ncell), kind="stable")[:room]]
                 for conf, m in zip(confs.tolist(), ab.input_bound_margins(confs).tolist()):
                     st.examples.append({"check": "agent", "step": k - 1, "agent": ab.scenario.agents[i].name,
                                         "configuration": conf, "margin": float(m)})
@@ -158,7 +158,7 @@ class TableEngine:
         """Which states of layer `new` fail the joint check, evaluating only those not in layer `old`."""
         ab = self.st.ab
         if old is None or len(old) == 0:
-            return _joint_bad(ab, _decode(new, self.st.ncell, ab.N), k, self.st.examples)
+            return joint_bad(ab, decode(new, self.st.ncell, ab.N), k, self.st.examples)
         known = np.searchsorted(old, new)
         known = np.minimum(known, len(old) - 1)
         was = old[known] == new
@@ -167,7 +167,7 @@ class TableEngine:
         fresh = np.flatnonzero(~was)
         for lo in range(0, len(fresh), _CHUNK):
             part = fresh[lo:lo + _CHUNK]
-            bad[part] = _joint_bad(ab, _decode(new[part], self.st.ncell, ab.N), k, self.st.examples)
+            bad[part] = joint_bad(ab, decode(new[part], self.st.ncell, ab.N), k, self.st.examples)
         return bad
 
     def observed(self) -> "ObservedFromTables":

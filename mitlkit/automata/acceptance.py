@@ -108,7 +108,7 @@ class _Prepared:
         self.inv_checks: dict[str, Check] = {q: self.checks(cs) for q, cs in tba.invariants}
         self.inv: dict[str, Callable[[tuple[int, ...]], bool]] = {
             q: _compile_test(cs) for q, cs in self.inv_checks.items() if cs}
-        self.advance = _compile_advance(self.top)
+        self.advance = compile_advance(self.top)
         self._take = TakeFunctions()
         self._reading: dict[tuple[str, frozenset], Callable[[tuple[int, ...], int], list[Node]]] = {}
 
@@ -194,7 +194,7 @@ def _compile_test(checks: Check) -> Callable[[tuple[int, ...]], bool]:
     return _compile(f"def test(v):\n    return {_test_source(checks, 'v')}\n", "test")
 
 
-def _compile_advance(top: tuple[int, ...]) -> Callable[[tuple[int, ...], int], tuple[int, ...]]:
+def compile_advance(top: tuple[int, ...]) -> Callable[[tuple[int, ...], int], tuple[int, ...]]:
     """`(v, d) -> v + d` with every clock capped at its `top` (its largest constant + 1)."""
     parts = [f"(a if (a := v[{i}] + d) < {t} else {t})" for i, t in enumerate(top)]
     body = "(" + ", ".join(parts) + ("," if len(parts) == 1 else "") + ")"

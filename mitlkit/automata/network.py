@@ -67,7 +67,7 @@ class Network:
     owner: tuple[tuple[str, str], ...]
     ap: frozenset[str]
     name: str = "N"
-    _cache: dict = field(default_factory=dict, compare=False, repr=False, hash=False)
+    memo: dict = field(default_factory=dict, compare=False, repr=False, hash=False)  # the acceptance check's
 
     def __post_init__(self) -> None:
         names = [c.name for c in self.components]

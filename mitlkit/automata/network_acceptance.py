@@ -18,7 +18,7 @@ import math
 from typing import Callable
 
 from ..logic.words import LassoWord
-from .acceptance import TakeFunctions, _compile_advance, live_clocks, search
+from .acceptance import TakeFunctions, compile_advance, live_clocks, search
 from .network import Network, choices_in_order
 
 __all__ = ["accepts"]
@@ -43,7 +43,7 @@ class _Prepared:
         self.clock_names = tuple(x for c in comps for x in c.clocks if x in caps)
         self.index = {x: i for i, x in enumerate(self.clock_names)}
         self.top = tuple(int(caps[x] * scale) + 1 for x in self.clock_names)
-        self.advance = _compile_advance(self.top)
+        self.advance = compile_advance(self.top)
         live = [live_clocks(c) for c in comps]
         self.live_count = [{q: len(live[k].get(q, ())) for q in c.locations} for k, c in enumerate(comps)]
         ap = net.ap
@@ -101,13 +101,13 @@ class _Graph:
     def __init__(self, net: Network, word: LassoWord):
         n_pos = len(word.prefix) + len(word.loop)
         times = [word.time(i) for i in range(n_pos + 1)]
-        base = net._cache.get("lcm")
+        base = net.memo.get("lcm")
         if base is None:
-            base = net._cache["lcm"] = math.lcm(1, *(c.denominator_lcm() for c in net.components))
+            base = net.memo["lcm"] = math.lcm(1, *(c.denominator_lcm() for c in net.components))
         scale = math.lcm(base, *(t.denominator for t in times), word.shift.denominator)
-        prep = net._cache.get(("prepared", scale))
+        prep = net.memo.get(("prepared", scale))
         if prep is None:
-            prep = net._cache[("prepared", scale)] = _Prepared(net, scale)
+            prep = net.memo[("prepared", scale)] = _Prepared(net, scale)
         self.prep = prep
         self.advance = prep.advance
         self.delay = [int((times[i + 1] - times[i]) * scale) for i in range(n_pos)]
@@ -138,7 +138,7 @@ def independent_parts(net: Network) -> list[Network]:
 
     On a fixed word, components that share no bit interact through nothing but the letter, so
     the network accepts the word iff every part does (zip the parts' accepting runs)."""
-    got = net._cache.get("parts")
+    got = net.memo.get("parts")
     if got is not None:
         return got
     comps = net.components
@@ -173,7 +173,7 @@ def independent_parts(net: Network) -> list[Network]:
             got.append(Network(net.formula, net.nnf, tuple(comps[k] for k in members),
                                tuple((b, t) for b, t in net.bits if b in own_bits), owner, net.ap,
                                f"{net.name}.{n}"))
-    net._cache["parts"] = got
+    net.memo["parts"] = got
     return got
 
 

@@ -1,1 +1,5 @@
-"""Feedback controllers from plans, closed-loop simulation, checks and plots."""
+"""Feedback controllers from plans, closed-loop simulation, checks and plots.
+
+Modules: `runs` (the discrete plan being lifted), `feedback` (the paper's feedback laws),
+`simulate` (closed-loop simulation and its checks), `report` (what a simulation found), `plot`
+(figures, headless)."""

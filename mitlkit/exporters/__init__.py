@@ -17,6 +17,11 @@ Options: `name=` (system name); `non_zeno=True` (TChecker only: add the time-div
 where time diverges by construction; a TBA's TChecker export always has it). Every TChecker
 export's header gives the `tck-liveness` call that answers exactly "is some infinite,
 time-divergent run with infinitely many positions accepted?" (`mitlkit.exporters.liveness`).
+
+Modules: `model` (the duck-typed values accepted, `AgentNetwork`), `networks` and `components`
+(encodings as tool-neutral timed-automata networks of `ta`), `liveness` (the Büchi conditions of
+the checks), `common` (scaling and identifiers), and one writer per format: `uppaal`, `tchecker`,
+`dot`, `json`.
 """
 from __future__ import annotations
 

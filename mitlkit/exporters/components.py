@@ -54,7 +54,7 @@ from . import uppaal as _uppaal
 from .common import CLOCK_CONSTANT_LIMIT
 from .json import dump_tba
 from .liveness import NONZENO, declare_empty_sets, mark_positions
-from .networks import NO_BUCHI, _Builder, _loc_query, acceptance_labels, add_edges
+from .networks import NO_BUCHI, Builder, loc_query, acceptance_labels, add_edges
 from .ta import ClockAtom, EdgeTA, IntAtom, IntVar, Location, Process, Query, Reset, SetInt, Sync, TANetwork
 
 __all__ = ["FORMATS", "build_components", "dump", "export", "step_clocks", "tick_period"]
@@ -125,7 +125,7 @@ def build_components(net: Network, divergence: bool = True, name: str | None = N
     (`step_clocks`; TChecker, where clocks are global; UPPAAL clocks are template-local).
     """
     constants = [c.bound for comp in net.components for e in comp.edges for c in e.constraints]
-    b = _Builder(name or net.name, constants)
+    b = Builder(name or net.name, constants)
     props = {}
     for p in sorted(net.ap):
         props[p] = b.names(p, "prop")
@@ -197,7 +197,7 @@ def build_components(net: Network, divergence: bool = True, name: str | None = N
     return b.net
 
 
-def _component(b: _Builder, comp: TimedBuchiAutomaton, event: str, shared: _Shared,
+def _component(b: Builder, comp: TimedBuchiAutomaton, event: str, shared: _Shared,
                step: str | None) -> tuple[Process, dict[str, str]]:
     """One component as a process reading on `event`, with on-demand bits and propositions."""
     proc, loc = b.process(comp.name)
@@ -250,7 +250,7 @@ def _component(b: _Builder, comp: TimedBuchiAutomaton, event: str, shared: _Shar
     return proc, locs
 
 
-def _own_clock(b: _Builder, proc: Process, x: str) -> str:
+def _own_clock(b: Builder, proc: Process, x: str) -> str:
     ident = b.names(x, "clock")
     proc.clocks.append(ident)
     return ident
@@ -265,7 +265,7 @@ def _queries(buchi, env: str, wait: str) -> list[Query]:
     out = []
     for proc, comp, locs in buchi:
         for i, acc in enumerate(comp.acceptance):
-            out.append(Query(f"E<> ({_loc_query(proc.name, [locs[q] for q in acc])}) && {env}.{wait}",
+            out.append(Query(f"E<> ({loc_query(proc.name, [locs[q] for q in acc])}) && {env}.{wait}",
                              f"Necessary condition only, for acceptance set {i} of component {comp.name}. No: no run "
                              "reaches the set, so no timed word is accepted. Yes: proves nothing more. " + NO_BUCHI))
     return out
@@ -276,12 +276,12 @@ def _dot_text(net: Network) -> str:
     for comp in net.components:
         body.append(f"  subgraph {dotfmt.q('cluster_' + comp.name)} {{")
         body.append(f"  label={dotfmt.q(comp.name + ': ' + dict(comp.meta).get('component', _owned(net, comp.name)))};")
-        body += ["  " + line for line in dotfmt._tba_lines(comp, f"{comp.name}/")]
+        body += ["  " + line for line in dotfmt.tba_lines(comp, f"{comp.name}/")]
         body.append("  }")
     header = (f"network of {len(net.components)} components for {net.formula}, exported by mitlkit; every component "
               "takes one edge per position, reading the same letter and obligation bits ("
               + ", ".join(f"{b}: {t}" for b, t in net.bits) + ")")
-    return dotfmt._graph(net.name, body, header)
+    return dotfmt.digraph(net.name, body, header)
 
 
 def _owned(net: Network, name: str) -> str:

@@ -18,7 +18,8 @@ def q(text: object) -> str:
     return '"' + str(text).replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
 
 
-def _tba_lines(a: TimedBuchiAutomaton, prefix: str = "") -> list[str]:
+def tba_lines(a: TimedBuchiAutomaton, prefix: str = "") -> list[str]:
+    """The node and edge lines of a TBA (names prefixed by `prefix`: several graphs in one file)."""
     lines = []
     for k, loc in enumerate(sorted(a.initial)):
         lines.append(f"  {q(prefix + '__init' + str(k))} [shape=point, label=\"\"];")
@@ -68,23 +69,24 @@ def _wts_lines(t: WTS, prefix: str = "") -> list[str]:
     return _states_lines(t.states, t.initial, t.label, [(x.source, x.target, x.weight, x.action) for x in t.transitions], (), prefix)
 
 
-def _graph(name: str, body: list[str], comment: str) -> str:
+def digraph(name: str, body: list[str], comment: str) -> str:
+    """A whole DOT document: the comment line, then the digraph of the body lines."""
     return "\n".join([f"// {comment}", f"digraph {q(name)} {{", "  rankdir=LR;", *body, "}"]) + "\n"
 
 
 def export_tba(a: TimedBuchiAutomaton, **options) -> str:
-    return _graph(a.name, _tba_lines(a), f"TBA {a.name}: {len(a.locations)} locations, {len(a.clocks)} clock(s), exported by mitlkit")
+    return digraph(a.name, tba_lines(a), f"TBA {a.name}: {len(a.locations)} locations, {len(a.clocks)} clock(s), exported by mitlkit")
 
 
 def export_wts(t: WTS, **options) -> str:
-    return _graph(t.name, _wts_lines(t), f"WTS {t.name}: {len(t.states)} states, exported by mitlkit")
+    return digraph(t.name, _wts_lines(t), f"WTS {t.name}: {len(t.states)} states, exported by mitlkit")
 
 
 def export_buchi(obj, **options) -> str:
     g = as_buchi_graph(obj)
     acc = g.acceptance if g.acceptance else (frozenset(g.states),)
     body = _states_lines(g.states, g.initial, g.label, g.edges, acc)
-    return _graph(g.name, body, f"Büchi WTS {g.name}: {len(g.states)} states, exported by mitlkit")
+    return digraph(g.name, body, f"Büchi WTS {g.name}: {len(g.states)} states, exported by mitlkit")
 
 
 def export_agent_network(obj, **options) -> str:
@@ -98,9 +100,9 @@ def export_agent_network(obj, **options) -> str:
         if a.tba is not None:
             body.append(f"  subgraph {q('cluster_' + a.name + '_tba')} {{")
             body.append(f"  label={q('TBA of ' + a.name)};")
-            body += ["  " + line for line in _tba_lines(a.tba, f"{a.name}/A/")]
+            body += ["  " + line for line in tba_lines(a.tba, f"{a.name}/A/")]
             body.append("  }")
-    return _graph(net.name, body, f"network {net.name}: {len(net.agents)} agents, exported by mitlkit")
+    return digraph(net.name, body, f"network {net.name}: {len(net.agents)} agents, exported by mitlkit")
 
 
 def export_components(net, **options) -> str:

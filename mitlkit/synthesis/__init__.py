@@ -1,5 +1,8 @@
 """The five-step multi-agent synthesis procedure (docs/synthesis.md): `planner.plan(scenario) -> Plan`.
 
-Modules: automata (Step 1), horizon (horizon-indexed WTSs), consistency (Def. consistent_runs),
-planner (Steps 2-4), joint (Step 4's pruned search), result (Plan, JSON, summary), export (--to).
+Modules: planner (the five steps, `plan`), automata (Step 1), individual (Step 2's explored
+T_i ⊗ A_i), horizon (horizon-indexed WTSs) and horizon_steps (the horizon procedure, Steps 2-4),
+cover, lasso and lasso_steps (lasso plans over the time-invariant T_p), consistency (Def.
+consistent_runs), joint_moves, joint and lasso_joint (Step 4's pruned searches), result (Plan,
+JSON, summary), export (--to).
 """

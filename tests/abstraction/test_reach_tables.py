@@ -194,13 +194,13 @@ def test_without_room_for_the_tables_the_layers_are_enumerated(monkeypatch):
 
     monkeypatch.setattr(reach_tables.TableEngine, "build", classmethod(spy))
     with monkeypatch.context() as m:
-        m.setattr(reach._Layers, "headroom", lambda self: 1 << 10)       # 1 KiB left under the budget
+        m.setattr(reach.Layers, "headroom", lambda self: 1 << 10)       # 1 KiB left under the budget
         assert _rows(Abstraction(UNEVEN, memory=MemoryBudget(1 << 40)).reachable_by_step(3, method="dense")) == ref
     with monkeypatch.context() as m:
         m.setattr(reach_tables, "DENSE_MAX_STATES", 10)
         assert _rows(Abstraction(UNEVEN).reachable_by_step(3, method="dense")) == ref
     assert built == [None, None]
-    assert isinstance(real(reach_tables.TableEngine, reach._Layers(Abstraction(UNEVEN), None, None), "dense", None),
+    assert isinstance(real(reach_tables.TableEngine, reach.Layers(Abstraction(UNEVEN), None, None), "dense", None),
                       reach_tables.TableEngine)
 
 

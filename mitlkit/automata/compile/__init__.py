@@ -15,6 +15,9 @@ position 0, for every future MITL formula of the grammar. One module per step:
 4. `reduce`: language-preserving reductions; a conjunction of temporal formulas over disjoint
    propositions is compiled cluster by cluster, each reduced, and the factors composed.
 5. `build`: the `TimedBuchiAutomaton`, with names, a deterministic order and `meta`.
+
+`effort` is the work budget of one compilation (locations, seconds, memory); `sizes` the sizes
+known from a formula's constants before any exploration.
 """
 from __future__ import annotations
 

@@ -41,10 +41,10 @@ def explore_arrays(product: BuchiWTS, max_states: int | None = None, max_depth: 
     done = _Grow(np.bool_)
 
     def sync_states() -> None:
-        n = len(product._states)
+        n = len(product.wts_states)
         m = len(done)
         if m < n:
-            new = product._lids[m:n]
+            new = product.letter_ids[m:n]
             for i, a in enumerate(lid_arr):
                 a.extend([lids[i] for lids in new])
             done.extend([False] * (n - m))
@@ -53,12 +53,12 @@ def explore_arrays(product: BuchiWTS, max_states: int | None = None, max_depth: 
 
     def expand(ids) -> None:
         idl = ids.tolist()
-        rows = product._rows
+        rows = product.rows
         flat, lens = [], []
         for i in idl:
             row = rows[i]
             if row is None:
-                row = product._expand(i)
+                row = product.expand_row(i)
             lens.append(len(row))
             flat.extend(row)
         sync_states()
@@ -90,7 +90,7 @@ def explore_arrays(product: BuchiWTS, max_states: int | None = None, max_depth: 
     if not product.batch_ok():
         raise InputError("engine", f"{product.name}: product codes do not fit 64 bits for the batch engine; use engine='dfs'")
     while len(frontier):
-        if len(product._states) * na >= 1 << 62:
+        if len(product.wts_states) * na >= 1 << 62:
             raise InputError("engine", f"{product.name}: more WTS states than the batch engine's 64-bit codes allow; "
                              "use engine='dfs'")
         last = max_depth is not None and depth >= max_depth  # only edges among known states

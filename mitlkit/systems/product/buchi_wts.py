@@ -115,9 +115,9 @@ class BuchiWTS:
         self.na = math.prod(a.na for a in comp)
         # WTS states are interned to dense indices; rows are filled on first expansion
         self._sid: dict[Hashable, int] = {}
-        self._states: list[Hashable] = []
-        self._lids: list[tuple[int, ...]] = []
-        self._rows: list[tuple | None] = []  # fast rows: (s2, lw-keys...) per successor
+        self.wts_states: list[Hashable] = []
+        self.letter_ids: list[tuple[int, ...]] = []
+        self.rows: list[tuple | None] = []  # fast rows: (s2, lw-keys...) per successor
         self._full: list[tuple | None] = []  # (s2, scaled weight, action) per WTS transition
         self._wcache: dict[int, tuple[object, int]] = {}
         self.parallel_weights = False
@@ -129,14 +129,14 @@ class BuchiWTS:
     def _intern(self, s: Hashable) -> int:
         i = self._sid.get(s)
         if i is None:
-            i = len(self._states)
+            i = len(self.wts_states)
             self._sid[s] = i
-            self._states.append(s)
+            self.wts_states.append(s)
             if self._single:
-                self._lids.append((self.automata[0].letter_id(self.projections[0](s)),))
+                self.letter_ids.append((self.automata[0].letter_id(self.projections[0](s)),))
             else:
-                self._lids.append(tuple([a.letter_id(p(s)) for a, p in zip(self.automata, self.projections)]))
-            self._rows.append(None)
+                self.letter_ids.append(tuple([a.letter_id(p(s)) for a, p in zip(self.automata, self.projections)]))
+            self.rows.append(None)
             self._full.append(None)
             self._fast.append(None)
         return i
@@ -158,8 +158,9 @@ class BuchiWTS:
             raise InputError(f"transition from {s!r}", f"weights must be positive, got {w}")
         return v
 
-    def _expand(self, i: int) -> tuple:
-        s = self._states[i]
+    def expand_row(self, i: int) -> tuple:
+        """The successor row of WTS state id `i`: distinct (target id, scaled weight) pairs, stored in the row caches."""
+        s = self.wts_states[i]
         sid, wc = self._sid, self._wcache
         if len(wc) > 4096:  # weights are usually a few shared objects; do not grow without bound
             wc.clear()
@@ -181,17 +182,17 @@ class BuchiWTS:
             full.append((j, last_v, action))
             row[(j, last_v)] = None
         self._full[i] = tuple(full)
-        row = self._rows[i] = tuple(row)
+        row = self.rows[i] = tuple(row)
         if len(row) > 1 and not self.parallel_weights and len({j for j, _ in row}) < len(row):
             self.parallel_weights = True  # one target with two different weights: edges may repeat
         return row
 
     def _fast_row(self, i: int) -> tuple:
-        row = self._rows[i]
+        row = self.rows[i]
         if row is None:
-            row = self._expand(i)
+            row = self.expand_row(i)
         aut = self.automata[0]
-        na, wb, wcap, lids = self.na, aut.wbits, aut.wcap, self._lids
+        na, wb, wcap, lids = self.na, aut.wbits, aut.wcap, self.letter_ids
         fast = tuple((j * na, (lids[j][0] << wb) | min(w, wcap), lids[j][0], w) for j, w in row)
         self._fast[i] = fast
         return fast
@@ -214,7 +215,7 @@ class BuchiWTS:
         out = []
         for s in self.ts.initial_states():
             i = self._intern(s)
-            options = [a.start(lid) for a, lid in zip(self.automata, self._lids[i])]
+            options = [a.start(lid) for a, lid in zip(self.automata, self.letter_ids[i])]
             for combo in _cartesian(options):
                 out.append(self._join(i, combo))
         return list(dict.fromkeys(out))  # in the automata's order: the depth-first search tries them so
@@ -275,7 +276,7 @@ class BuchiWTS:
         rad = [a.na for a in auts]
         rev = list(range(k - 1, -1, -1))
         keyinfo = [(a.table, a.step, a.lbits + a.wbits, a.wbits, a.wcap) for a in auts]
-        rows, expand, lids_of = self._rows, self._expand, self._lids
+        rows, expand, lids_of = self.rows, self.expand_row, self.letter_ids
 
         def succ(code: int) -> list[int]:
             s, rest = divmod(code, na)
@@ -308,12 +309,12 @@ class BuchiWTS:
     def weighted_successors(self, code: int) -> list[tuple[int, int]]:
         """(code, scaled weight) of each product successor."""
         s, parts = self._split(code)
-        row = self._rows[s]
+        row = self.rows[s]
         if row is None:
-            row = self._expand(s)
+            row = self.expand_row(s)
         out = []
         for s2, w in row:
-            lids = self._lids[s2]
+            lids = self.letter_ids[s2]
             options = [aut.step(p, lid, w) for aut, p, lid in zip(self.automata, parts, lids)]
             for combo in _cartesian(options):
                 out.append((self._join(s2, combo), w))
@@ -350,11 +351,11 @@ class BuchiWTS:
 
     # -- decoding ---------------------------------------------------------------------------------
     def wts_state(self, code: int) -> Hashable:
-        return self._states[code // self.na]
+        return self.wts_states[code // self.na]
 
     def decode(self, code: int) -> ProductState:
         s, parts = self._split(code)
-        return (self._states[s], tuple(aut.decode(p) for aut, p in zip(self.automata, parts)))
+        return (self.wts_states[s], tuple(aut.decode(p) for aut, p in zip(self.automata, parts)))
 
     def state_name(self, code: int) -> str:
         s, auts = self.decode(code)
@@ -368,7 +369,7 @@ class BuchiWTS:
 
     def letters(self, code: int) -> tuple[frozenset, ...]:
         """The letter (projection) each automaton reads at the product state's position."""
-        s = self._states[code // self.na]
+        s = self.wts_states[code // self.na]
         return tuple(frozenset(p(s)) for p in self.projections)
 
     def steps(self, code: int, code2: int) -> list[tuple[object, int]]:
@@ -376,12 +377,12 @@ class BuchiWTS:
         s, parts = self._split(code)
         s2, parts2 = self._split(code2)
         if self._full[s] is None:
-            self._expand(s)
+            self.expand_row(s)
         out = []
         for t, w, action in self._full[s]:
             if t != s2:
                 continue
-            if all(p2 in aut.step(p, lid, w) for aut, p, p2, lid in zip(self.automata, parts, parts2, self._lids[s2])):
+            if all(p2 in aut.step(p, lid, w) for aut, p, p2, lid in zip(self.automata, parts, parts2, self.letter_ids[s2])):
                 out.append((action, w))
         return out
 
@@ -390,7 +391,7 @@ class BuchiWTS:
         `code_before` is None): one edge for a TBA, one per component for a network."""
         s2, parts2 = self._split(code)
         before = None if code_before is None else self._split(code_before)[1][index]
-        return self.automata[index].taken(before, self._lids[s2][index], weight, parts2[index])
+        return self.automata[index].taken(before, self.letter_ids[s2][index], weight, parts2[index])
 
     def services(self, index: int, code_before: int | None, code: int, weight: int | None) -> frozenset[str]:
         """The letter automaton `index` reads at `code` with `subset_letters`: the propositions its
@@ -409,7 +410,7 @@ class BuchiWTS:
         out = []
         s = code // self.na
         if self._full[s] is None:
-            self._expand(s)
+            self.expand_row(s)
         for c, w in dict.fromkeys(self.weighted_successors(code)):
             for action, w2 in self.steps(code, c):
                 out.append((action, c, Fraction(w2, self.scale)))
