@@ -5,6 +5,8 @@ escaping is a bug in mitlkit.
 """
 from __future__ import annotations
 
+import copy
+
 
 class MitlkitError(Exception):
     """Base of all errors caused by bad input (formula, file, parameter)."""
@@ -81,6 +83,12 @@ class BudgetExceeded(MitlkitError):
         self.stats = stats
         self.limit = limit
         super().__init__(message)
+
+    def explained(self, context: str) -> "BudgetExceeded":
+        """The same stop (class, budget, statistics) with `context` appended to its message."""
+        new = copy.copy(self)
+        new.args = (f"{self}; {context}",)
+        return new
 
 
 class SearchBudgetExceeded(BudgetExceeded):

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 from pathlib import Path
 
 from ..budget import MemoryBudget
@@ -25,6 +26,10 @@ from ..executor import make_executor
 from ..outputs import check_output_dir, check_output_file, make_output_dir, write_atomic
 from .options import EXTENSIONS, FORMATS, add_executor_options, input_file
 from .simulate import MAX_PERIODS
+
+#: the steps `--stop-after` accepts (mitlkit.synthesis.planner.STOP_AFTER, kept here so that building
+#: the parser imports no numpy)
+STOP_AFTER = ("2", "3", "3b")
 
 DEFAULT_EXAMPLE = "example1.toml"
 
@@ -55,7 +60,13 @@ def add_parser(sub) -> None:
     p.add_argument("--periods", type=int, default=3, metavar="K",
                    help="with --simulate: periods of a cycle plan's cycle simulated after its prefix (default 3)")
     p.add_argument("--plot", metavar="FILE", help="with --simulate: draw the simulation (.png or .svg)")
-    p.add_argument("--no-progress", action="store_true", help="no progress bars on stderr")
+    p.add_argument("--stop-after", choices=STOP_AFTER, default=None, metavar="STEP",
+                   help="stop after Step 2, 3 or 3b instead of running the centralized Step 4 (which can be "
+                        "long): a plan found by then is kept, otherwise the summary says what the steps found "
+                        "(which agents' moves conflict) and that there is no verdict")
+    p.add_argument("--no-progress", action="store_true",
+                   help="no progress bars and no step lines on stderr (by default each step's outcome is "
+                        "printed on stderr as it ends, also when stderr is not a terminal)")
     p.add_argument("--max-memory", metavar="SIZE", default=None,
                    help="memory budget of the abstraction, e.g. 2G (default: half the machine's RAM)")
     add_executor_options(p)
@@ -104,10 +115,17 @@ def run(args: argparse.Namespace) -> int:
     from ..synthesis.planner import plan as make_plan
 
     progress = not args.no_progress and sys.stderr.isatty()
+
+    def note(text: str) -> None:
+        if not args.no_progress:
+            sys.stderr.write(f"mitlkit: {text}\n")
+            sys.stderr.flush()
+
     with make_executor(args.executor, args.jobs) as executor:
         result = make_plan(scenario, mode=args.mode, horizon=args.horizon, abstraction=Abstraction(scenario, memory=memory),
                            max_states=args.max_states, progress=progress, seed=args.seed, executor=executor,
-                           flat=args.flat)
+                           flat=args.flat, on_step=lambda step: note(f"step {step.line()}"),
+                           stop_after=args.stop_after)
     texts = {"plan.json": json.dumps(result.to_json(), indent=2, ensure_ascii=False) + "\n"}
     summary = result.summary()
     code = 0 if result.found else 1
@@ -117,6 +135,8 @@ def run(args: argparse.Namespace) -> int:
 
         ab = result.source[0] if result.source else None
         sim_report = simulate_plan(scenario, result, periods=args.periods, abstraction=ab)
+        note(f"simulation: {len(sim_report.checks)} checks, {len(sim_report.failures)} failed, "
+             f"{sim_report.seconds:.3f} s")
         texts["simulation.json"] = json.dumps(sim_report.to_json(), indent=2, ensure_ascii=False, default=str) + "\n"
         summary += "simulation:\n" + sim_report.summary().rstrip("\n") + "\n"
         if not sim_report.ok:
@@ -125,7 +145,10 @@ def run(args: argparse.Namespace) -> int:
     failed: tuple[str, ...] = ()
     cause: MitlkitError | None = None
     if result.found and args.to:
+        t_export = time.perf_counter()
         failed, cause = _exports(result, tuple(dict.fromkeys(args.to)), texts)
+        note(f"exports: {', '.join(f for f in dict.fromkeys(args.to) if f not in failed) or 'none'} written"
+             + (f", {', '.join(failed)} failed" if failed else "") + f", {time.perf_counter() - t_export:.3f} s")
     make_output_dir(out, "-o")
     if sim_report is not None and args.plot:  # the slow rendering first, so an interrupt leaves no partial set
         from ..control.plot import plot_simulation

@@ -34,6 +34,14 @@ class Violation:
                 f"neighbours at {', '.join(f'c{c}' for c in self.neighbour_cells) or '(none)'}")
 
 
+def describe_conflicts(ab: Abstraction, bad: Sequence[Violation], shown: int = 3) -> str:
+    """Which agents and which moves conflict, in one line: the count, the agents, the first `shown` moves."""
+    names = sorted({ab.scenario.agents[v.agent].name for v in bad})
+    first = "; ".join(v.describe(ab) for v in bad[:shown])
+    more = f"; and {len(bad) - shown} more" if len(bad) > shown else ""
+    return f"{len(bad)} invalid move(s) of agent(s) {', '.join(names)}: {first}{more}"
+
+
 def violations(ab: Abstraction, cells: Sequence[Sequence[int]], horizon: int) -> list[Violation]:
     """Every invalid move of the agents' cell sequences `cells[i][0..horizon]` (empty: consistent)."""
     return _invalid_moves(ab, cells, [(k, k + 1) for k in range(horizon)])

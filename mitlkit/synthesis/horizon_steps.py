@@ -15,14 +15,14 @@ import time
 from fractions import Fraction
 from typing import Sequence
 
-from ..errors import InternalCheckError
+from ..errors import BudgetExceeded, InternalCheckError
 from ..logic.ast import Formula
 from ..logic.semantics import evaluate
 from ..logic.words import LassoWord
 from ..systems.emptiness import search
 from ..systems.product import BuchiWTS
 from ..systems.run import Run
-from .consistency import Violation, stays_put, violations
+from .consistency import Violation, describe_conflicts, stays_put, violations
 from .horizon import FixedNeighboursTS, HorizonTS, LayeredAgentTS, neighbour_reachable_cells
 from .individual import IndividualProduct
 from .joint import joint_search
@@ -37,17 +37,26 @@ def plan_horizon(ctx: Planning, H: int, *, replan: bool, decentralized: bool, ce
     individual, alone, reach_cells = step2(ctx, H)
     if alone:
         return _no_plan_alone(ctx, H, alone, reach_cells)
+    if ctx.stops_after("2"):
+        return ctx.stopped("2", "horizon", H)
     best = None
     if decentralized:
         best = step3(ctx, individual, H)
         if best is not None and not best[0]:
             runs = [_complete(ind, path) for ind, path in zip(individual, best[2])]
             return assemble(ctx, H, "selection", runs, best[1], False)
+        if ctx.stops_after("3"):
+            return ctx.stopped("3", "horizon", H)
         if replan and best is not None:
             done = step3b(ctx, individual, best, H)
             if done is not None:
                 return assemble(ctx, H, "replanning", *done, False)
-    found = step4(ctx, individual, H, centralized)
+        if ctx.stops_after("3b"):
+            return ctx.stopped("3b", "horizon", H)
+    try:
+        found = step4(ctx, individual, H, centralized)
+    except BudgetExceeded as e:
+        raise ctx.centralized_budget(e) from None
     if found is None:
         return ctx.finish(False, "horizon", H, reason=(
             "every agent's formula can be met alone, but not all together: the product WTS has no run meeting "
@@ -67,10 +76,10 @@ def step2(ctx: Planning, H: int) -> tuple[list[IndividualProduct], list[str], li
                                     cell_of=_second, max_states=ctx.max_states)
                   for i, a in enumerate(ctx.scenario.agents)]
     alone = [n for n, ind in zip(ctx.names, individual) if not ind.has_run]
-    ctx.steps.append(StepReport("2", "Büchi WTS T_i ⊗ A_i per agent", sum(x.states for x in individual),
-                                sum(x.transitions for x in individual), time.perf_counter() - ts,
-                                "accepting runs for every agent" if not alone else f"no accepting run for {', '.join(alone)}",
-                                {"states_per_agent": {n: x.states for n, x in zip(ctx.names, individual)}}))
+    ctx.report(StepReport("2", "Büchi WTS T_i ⊗ A_i per agent", sum(x.states for x in individual),
+                          sum(x.transitions for x in individual), time.perf_counter() - ts,
+                          "accepting runs for every agent" if not alone else f"no accepting run for {', '.join(alone)}",
+                          {"states_per_agent": {n: x.states for n, x in zip(ctx.names, individual)}}))
     return individual, alone, reach_cells
 
 
@@ -113,11 +122,13 @@ def step3(ctx: Planning, individual: Sequence[IndividualProduct], H: int) -> Bes
         if not bad:
             break
     found = best is not None and not best[0]
-    ctx.steps.append(StepReport("3", "selection of individual accepting runs", seconds=time.perf_counter() - ts,
-                                outcome=(f"consistent selection at attempt {attempts}" if found else
-                                         f"{attempts} selections (R_selec = {R}), none consistent; best has "
-                                         f"{len(best[0]) if best else 0} invalid moves"),
-                                detail={"attempts": attempts, "R_selec": R}))
+    conflicts = describe_conflicts(ctx.ab, best[0]) if best is not None and best[0] else None
+    ctx.report(StepReport("3", "selection of individual accepting runs", seconds=time.perf_counter() - ts,
+                          outcome=(f"consistent selection at attempt {attempts}" if found else
+                                   f"{attempts} selections (R_selec = {R}), none consistent; best has "
+                                   f"{conflicts or '0 invalid moves'}"),
+                          detail={"attempts": attempts, "R_selec": R}),
+               None if found else f"best of {attempts} selections has {conflicts or 'no runs'}")
     return best
 
 
@@ -151,8 +162,10 @@ def step3b(ctx: Planning, individual: Sequence[IndividualProduct], best: Best, H
             bad = new_bad
             break
         bad = new_bad
-    ctx.steps.append(StepReport("3b", "replanning against neighbours' runs", nstates, ntrans, time.perf_counter() - ts,
-                                "consistent" if not bad else f"{len(bad)} invalid moves remain", {"replans": replans}))
+    left = describe_conflicts(ab, bad) if bad else None
+    ctx.report(StepReport("3b", "replanning against neighbours' runs", nstates, ntrans, time.perf_counter() - ts,
+                          "consistent" if not bad else f"still {left}", {"replans": replans}),
+               None if not bad else f"after {replans} replanning(s), still {left}")
     if bad:
         return None
     done = [(run, 0) if run is not None else _complete(ind, path)
@@ -182,9 +195,9 @@ def step4(ctx: Planning, individual: Sequence[IndividualProduct], H: int, centra
         runs = None if run is None else [(run, i) for i in range(ab.N)]
     seconds = time.perf_counter() - ts
     rate = nstates / seconds if seconds > 0 else 0.0
-    ctx.steps.append(StepReport("4", title, nstates, ntrans, seconds,
-                                ("accepting run found" if runs else "no accepting run within the horizon")
-                                + f" ({rate:.0f} joint states/s)", {"engine": centralized, "states_per_second": round(rate, 1)}))
+    ctx.report(StepReport("4", title, nstates, ntrans, seconds,
+                          ("accepting run found" if runs else "no accepting run within the horizon")
+                          + f" ({rate:.0f} joint states/s)", {"engine": centralized, "states_per_second": round(rate, 1)}))
     if runs is None:
         return None
     joint = centralized == "product"

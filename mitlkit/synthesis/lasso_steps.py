@@ -17,9 +17,9 @@ from __future__ import annotations
 import time
 from typing import Sequence
 
-from ..errors import InternalCheckError
+from ..errors import BudgetExceeded, InternalCheckError
 from ..logic.semantics import evaluate
-from .consistency import lasso_violations
+from .consistency import describe_conflicts, lasso_violations
 from .cover import CoverAgentTS, ReachableCover, reachable_cover
 from .individual import IndividualProduct
 from .lasso import AgentLasso, joint_cells, replan as replan_lassos, replan_in_turn, select
@@ -33,15 +33,24 @@ def plan_lasso(ctx: Planning, K: int | None, *, replan: bool, decentralized: boo
     cover, individual, alone = step2(ctx, K)
     if alone:
         return _no_plan_alone(ctx, K, cover, alone)
+    if ctx.stops_after("2"):
+        return ctx.stopped("2", "lasso", K)
     if decentralized:
         best = step3(ctx, individual, K)
         if best is not None and not best[0]:
             return assemble(ctx, K, "selection", best[1])
+        if ctx.stops_after("3"):
+            return ctx.stopped("3", "lasso", K)
         if replan:
             lassos = step3b(ctx, best, K)
             if lassos is not None:
                 return assemble(ctx, K, "replanning", lassos)
-    lassos = step4(ctx, individual, K)
+        if ctx.stops_after("3b"):
+            return ctx.stopped("3b", "lasso", K)
+    try:
+        lassos = step4(ctx, individual, K)
+    except BudgetExceeded as e:
+        raise ctx.centralized_budget(e) from None
     if lassos is None:
         within = "" if K is None else f" with prefix + cycle ≤ {K} steps (bounded by --horizon; raise it or drop it)"
         return ctx.finish(False, "lasso", K, reason=(
@@ -60,7 +69,7 @@ def step2(ctx: Planning, K: int | None) -> tuple[ReachableCover, list[Individual
     individual = [IndividualProduct(CoverAgentTS(ab, i, cover), ctx.automata[i], a.formula, max_states=ctx.max_states)
                   for i, a in enumerate(ctx.scenario.agents)]
     alone = [n for n, ind in zip(ctx.names, individual) if not ind.has_run]
-    ctx.steps.append(StepReport(
+    ctx.report(StepReport(
         "2", "Büchi WTS T_i ⊗ A_i per agent over its reachable cells", sum(x.states for x in individual),
         sum(x.transitions for x in individual), time.perf_counter() - ts,
         "accepting lassos for every agent" if not alone else f"no accepting lasso for {', '.join(alone)}",
@@ -86,11 +95,13 @@ def step3(ctx: Planning, individual: Sequence[IndividualProduct], K: int | None)
     ts = time.perf_counter()
     sel = select(ctx.ab, individual, ctx.R_selec, ctx.seed, K)
     best = sel.best
-    ctx.steps.append(StepReport("3", "selection of individual accepting lassos", seconds=time.perf_counter() - ts,
-                                outcome=(f"consistent joint lasso at attempt {sel.attempts}" if sel.consistent else
-                                         f"{sel.attempts} joint lassos (R_selec = {ctx.R_selec}), none consistent"
-                                         + (f"; best has {len(best[0])} invalid moves" if best else "")),
-                                detail={"attempts": sel.attempts, "R_selec": ctx.R_selec}))
+    conflicts = describe_conflicts(ctx.ab, best[0]) if best is not None and best[0] else None
+    ctx.report(StepReport("3", "selection of individual accepting lassos", seconds=time.perf_counter() - ts,
+                          outcome=(f"consistent joint lasso at attempt {sel.attempts}" if sel.consistent else
+                                   f"{sel.attempts} joint lassos (R_selec = {ctx.R_selec}), none consistent"
+                                   + (f"; best has {conflicts}" if conflicts else "")),
+                          detail={"attempts": sel.attempts, "R_selec": ctx.R_selec}),
+               None if sel.consistent else f"best of {sel.attempts} joint lassos has {conflicts or 'no lassos'}")
     return best
 
 
@@ -109,11 +120,12 @@ def step3b(ctx: Planning, best, K: int | None) -> list[AgentLasso] | None:
     if tries[-1][1].consistent:
         outcome = f"consistent ({tries[-1][0]})"
     else:
-        outcome = "; ".join(f"{name}: " + (f"{len(o.bad)} invalid moves remain" if o.lassos else "an agent has no "
-                                           "accepting lasso against the others'") for name, o in tries)
-    ctx.steps.append(StepReport("3b", "replanning against neighbours' lassos", sum(o.states for _, o in tries),
-                                sum(o.transitions for _, o in tries), time.perf_counter() - ts, outcome,
-                                {"replans": sum(o.replans for _, o in tries), "starts": [name for name, _ in tries]}))
+        outcome = "; ".join(f"{name}: " + (f"still {describe_conflicts(ctx.ab, o.bad)}" if o.lassos else "an agent "
+                                           "has no accepting lasso against the others'") for name, o in tries)
+    ctx.report(StepReport("3b", "replanning against neighbours' lassos", sum(o.states for _, o in tries),
+                          sum(o.transitions for _, o in tries), time.perf_counter() - ts, outcome,
+                          {"replans": sum(o.replans for _, o in tries), "starts": [name for name, _ in tries]}),
+               None if tries[-1][1].consistent else f"replanning {outcome}")
     return tries[-1][1].lassos if tries[-1][1].consistent else None
 
 
@@ -122,7 +134,7 @@ def step4(ctx: Planning, individual: Sequence[IndividualProduct], K: int | None)
     """The pruned on-the-fly lasso search of T_p ⊗ A_1 ⊗ … ⊗ A_N (complete within the bound)."""
     ts = time.perf_counter()
     res = joint_search(ctx.ab, individual, ctx.max_states, None if K is None else K - 1, ctx.progress)
-    ctx.steps.append(StepReport("4", "centralized product Büchi WTS T_p ⊗ A_1 ⊗ … ⊗ A_N, lasso search (pruned by Step 2)",
+    ctx.report(StepReport("4", "centralized product Büchi WTS T_p ⊗ A_1 ⊗ … ⊗ A_N, lasso search (pruned by Step 2)",
                                 res.states, res.transitions, time.perf_counter() - ts,
                                 ("accepting lasso found" if res.lassos else
                                  "no accepting lasso" + ("" if K is None else f" within {K - 1} steps of the start"))

@@ -26,11 +26,12 @@ from __future__ import annotations
 import time
 from fractions import Fraction
 from dataclasses import dataclass, field, replace
+from typing import Callable
 
 from ..abstraction.abstraction import Abstraction
 from ..automata.network import Network
 from ..automata.tba import TimedBuchiAutomaton
-from ..errors import ArgumentError, SearchBudgetExceeded
+from ..errors import ArgumentError, BudgetExceeded, SearchBudgetExceeded
 from ..executor import AgentExecutor
 from ..logic.ast import Formula, Temporal
 from ..progress import progress_bar
@@ -40,6 +41,8 @@ from .result import Loop, Plan, StepReport
 
 DEFAULT_R_SELEC = 10
 MODES = ("auto", "lasso", "horizon")
+#: the steps after which `plan(stop_after=...)` (CLI `--stop-after`) may stop before the centralized Step 4
+STOP_AFTER = ("2", "3", "3b")
 
 
 @dataclass
@@ -58,6 +61,34 @@ class Planning:
     t0: float = field(default_factory=time.perf_counter)
     executor: AgentExecutor | None = None   # runs the abstraction's per-agent tasks (mitlkit.executor)
     flat: bool = False   # Step 1 compiles monolithic TBAs instead of networks
+    on_step: Callable[[StepReport], None] | None = None   # told of each step as it ends
+    stop_after: str | None = None   # a step of STOP_AFTER: no later step runs
+    findings: list[str] = field(default_factory=list)   # what Steps 3/3b found (conflicting moves)
+
+    def report(self, step: StepReport, finding: str | None = None) -> None:
+        """Record a step as it ends (and tell `on_step`); `finding`: what it found, for later messages."""
+        self.steps.append(step)
+        if finding:
+            self.findings.append(f"Step {step.step}: {finding}")
+        if self.on_step is not None:
+            self.on_step(step)
+
+    def stops_after(self, step: str) -> bool:
+        """Whether `stop_after` ends the procedure after `step`."""
+        return self.stop_after == step or (self.stop_after == "3" and step == "3b")
+
+    def stopped(self, step: str, mode: str, horizon: int | None) -> Plan:
+        """The no-verdict result of stopping after `step` (`stop_after`)."""
+        found = "; ".join(self.findings) or "every agent's formula can be met alone"
+        return self.finish(False, mode, horizon, reason=(
+            f"stopped after Step {step} as asked (stop_after = {self.stop_after!r}): {found}; the centralized "
+            "Step 4 was not run, so this is no verdict on whether a plan exists"))
+
+    def centralized_budget(self, e: BudgetExceeded) -> BudgetExceeded:
+        """A Step-4 budget stop, saying what the decentralized Steps 3/3b found before it."""
+        if self.findings:
+            return e.explained("before it, " + "; ".join(self.findings))
+        return e.explained("the decentralized Steps 3/3b were not run")
 
     @property
     def names(self) -> list[str]:
@@ -76,7 +107,8 @@ class Planning:
 def plan(scenario: Scenario, *, mode: str = "auto", horizon: int | None = None, abstraction: Abstraction | None = None,
          max_states: int | None = None, progress: bool = False, seed: int = 0, replan: bool = True,
          decentralized: bool = True, reachability: bool = False, centralized: str = "pruned",
-         executor: AgentExecutor | None = None, flat: bool = False) -> Plan:
+         executor: AgentExecutor | None = None, flat: bool = False,
+         on_step: Callable[[StepReport], None] | None = None, stop_after: str | None = None) -> Plan:
     """Steps 1-4 for `scenario`: a `Plan` (found or not, and why); see the module docstring.
 
     `mode`: "lasso", "horizon" or "auto". `horizon`: in "lasso" mode an optional bound K (the
@@ -90,6 +122,10 @@ def plan(scenario: Scenario, *, mode: str = "auto", horizon: int | None = None, 
     (`mitlkit.executor`) runs the abstraction's per-agent tasks (default: in this process).
     `flat=True` makes each A_i the monolithic TBA of φ_i instead of its network of components
     (within the compile budget; the plans found are the same runs' plans, re-checked alike).
+    `on_step` is called with each step's `StepReport` as the step ends (the CLI prints it on
+    stderr). `stop_after` ("2", "3" or "3b"): stop after that step instead of running the
+    centralized Step 4 (a found plan is returned; otherwise a not-found plan whose reason says what
+    Steps 2-3b found, no verdict).
 
     Raises:
         ArgumentError: an unknown mode or engine, a horizon or budget below 1.
@@ -111,13 +147,15 @@ def plan(scenario: Scenario, *, mode: str = "auto", horizon: int | None = None, 
         raise ArgumentError("horizon", f"expected a positive number of steps, got {horizon!r}")
     if max_states is not None and max_states < 1:
         raise ArgumentError("max_states", f"must be a positive integer, got {max_states}")
+    if stop_after is not None and stop_after not in STOP_AFTER:
+        raise ArgumentError("stop_after", f"expected one of {', '.join(STOP_AFTER)}, got {stop_after!r}")
     t0 = time.perf_counter()
     ab = abstraction if abstraction is not None else Abstraction(scenario)
     H = horizon if horizon is not None and mode == "horizon" else scenario.horizon
     reachable = _reachable_layers(ab, H, max_states, progress) if reachability else ()
     ctx = Planning(scenario, ab, (), max_states, seed, progress,
                    time.perf_counter() - t0 + (ab.build_seconds if abstraction is None else 0.0), reachable,
-                   executor=executor, flat=flat)
+                   executor=executor, flat=flat, on_step=on_step, stop_after=stop_after)
     ctx.automata = step1_automata(ctx)
     options = dict(replan=replan, decentralized=decentralized)
     if mode == "lasso" or (mode == "auto" and not all(bounded(a.formula) for a in scenario.agents)):
@@ -128,7 +166,7 @@ def plan(scenario: Scenario, *, mode: str = "auto", horizon: int | None = None, 
     if all((d := decided_by(a.formula)) is not None and d <= H * scenario.dt for a in scenario.agents):
         return replace(result, reason=f"{result.reason}; every formula is decided by the first {H} steps (its "
                        "nested time bounds add up to at most the horizon), so no lasso plan exists either")
-    ctx.steps.append(StepReport("-", "horizon mode", outcome=f"no plan within the horizon ({result.reason}); "
+    ctx.report(StepReport("-", "horizon mode", outcome=f"no plan within the horizon ({result.reason}); "
                                 "searching lasso plans over the product WTS"))
     try:
         lasso = lasso_steps.plan_lasso(ctx, horizon, **options)
@@ -172,12 +210,12 @@ def decided_by(formula: Formula) -> Fraction | None:
 
 def step1_automata(ctx: Planning) -> tuple[Network | TimedBuchiAutomaton, ...]:
     """Step 1: A_i per agent, named A_<agent> (a network, or a TBA with `ctx.flat`); its
-    StepReport is appended to `ctx.steps`."""
+    StepReport is reported to `ctx`."""
     ts = time.perf_counter()
     automata = tuple(agent_automaton(a.formula, f"A_{a.name}", flat=ctx.flat) for a in ctx.scenario.agents)
     outcome = ", ".join(f"{n}: {_size(t)}" for n, t in zip(ctx.names, automata))
     what = "TBA per agent" if ctx.flat else "network of components per agent"
-    ctx.steps.append(StepReport("1", what, seconds=time.perf_counter() - ts, outcome=outcome))
+    ctx.report(StepReport("1", what, seconds=time.perf_counter() - ts, outcome=outcome))
     return automata
 
 

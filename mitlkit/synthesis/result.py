@@ -146,6 +146,11 @@ class StepReport:
     outcome: str = ""
     detail: dict = field(default_factory=dict, compare=False)
 
+    def line(self) -> str:
+        """One line: '<step> <title>: <states> states, <transitions> transitions, <seconds> s — <outcome>'."""
+        stats = f"{self.states} states, {self.transitions} transitions, " if self.states or self.transitions else ""
+        return f"{self.step} {self.title}: {stats}{self.seconds:.3f} s — {self.outcome}"
+
     def to_json(self) -> dict:
         return {"step": self.step, "title": self.title, "states": self.states, "transitions": self.transitions,
                 "seconds": round(self.seconds, 6), "outcome": self.outcome, **self.detail}
@@ -325,9 +330,7 @@ class Plan:
         else:
             lines.append(f"NO PLAN: {self.reason}")
         lines.append("steps:")
-        for s in self.steps:
-            stats = f"{s.states} states, {s.transitions} transitions, " if s.states or s.transitions else ""
-            lines.append(f"  {s.step:>2} {s.title}: {stats}{s.seconds:.3f} s — {s.outcome}")
+        lines += [f"  {s.step:>2}{s.line()[len(s.step):]}" for s in self.steps]
         lines.append(f"time: abstraction {self.abstraction_seconds:.2f} s, search {self.search_seconds:.2f} s, "
                      f"total {self.total_seconds:.2f} s")
         return "\n".join(lines) + "\n"
