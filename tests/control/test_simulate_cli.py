@@ -156,6 +156,7 @@ def test_a_cycle_whose_wrap_around_is_no_move_exits_2(tmp_path, plan_file, capsy
     assert f"step {H + 1}, cell check failed" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_installed_entry_point_exit_code(tmp_path, plan_file):
     svg = tmp_path / "sim.svg"
     # run outside the checkout, so that the installed package (not the source tree) is imported

@@ -55,6 +55,7 @@ def wtss(draw) -> WTS:
                draw(st.sampled_from(["T", "paper fig 1"])))
 
 
+@pytest.mark.slow
 @settings(max_examples=150, deadline=None)
 @given(tbas())
 def test_tba_round_trip(a):
@@ -64,6 +65,7 @@ def test_tba_round_trip(a):
     assert load(dump(a)) == a
 
 
+@pytest.mark.slow
 @settings(max_examples=150, deadline=None)
 @given(wtss())
 def test_wts_round_trip(t):

@@ -336,6 +336,7 @@ def _letter_cases(paper):
         {"p", "q"}, ({"a"}, {"c"}), {"b": (C("y", "<=", Fraction(5, 2)),), "c": (C("x", "<", 3),)}, name="gen")]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", [0, 1, 2])
 @pytest.mark.parametrize("fmt", ["tchecker", "uppaal"])
 def test_letter_process_networks_read_every_word(case, fmt, paper, checks):

@@ -217,6 +217,7 @@ def export_kinds():
     }
 
 
+@pytest.mark.slow
 def test_every_export_kind_passes_tck_syntax(tck):
     for kind, obj in export_kinds().items():
         for non_zeno in (False, True):
@@ -325,6 +326,7 @@ def _compile_small(f: A.Formula, limit: int = 400):
         return None
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("want_sat", [False, True], ids=["unsat_phi_and_not_rewrite", "sat_with_lasso_word"])
 def test_generated_formulas(want_sat, tck):
     checked = 0

@@ -131,6 +131,7 @@ def test_600_nested_parentheses():
     assert parse("(" * 600 + "p && q" + ")" * 600) is And(p, q)
 
 
+@pytest.mark.slow
 def test_chain_of_10000_and_parses_prints_normalizes_and_evaluates():
     f = parse(" && ".join(["p"] * 10_001))
     assert (f.size, f.depth) == (20_001, 10_000)
@@ -146,6 +147,7 @@ def test_chain_of_10000_and_parses_prints_normalizes_and_evaluates():
     assert pickle.loads(pickle.dumps(f)) is f and repr(f).count("And(") == 10_000
 
 
+@pytest.mark.slow
 def test_until_chain_and_nested_next():
     u = parse(" U ".join(["p"] * 5_000))
     assert u.depth == 4_999 and parse(str(u)) is u
@@ -214,6 +216,7 @@ def test_nnf_of_nested_iff_shares_subformulas_and_its_tree_is_past_the_limit():
         check_limits(nnf, "negation normal form")
 
 
+@pytest.mark.slow
 def test_dropping_a_very_deep_formula_is_safe():
     f = _not_chain(50_000, Atom("drop_me"))
     assert f.depth == 50_000 and pickle.loads(pickle.dumps(f)) is f

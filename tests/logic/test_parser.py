@@ -154,6 +154,7 @@ def test_random_unicode_raises_only_syntax_errors(text):
         pass
 
 
+@pytest.mark.slow
 @settings(max_examples=500, deadline=None)
 @given(formulas())
 def test_print_parse_round_trip(f):
@@ -218,6 +219,7 @@ def test_fuzz_any_unicode(text):
     _parses_or_refuses(text)
 
 
+@pytest.mark.slow
 @settings(max_examples=15, deadline=None)
 @given(st.sampled_from(["(", "!", "F ", "G[1,2) ", "X[0,1] ", "p U ", "p && ", "q <-> ", "p -> "]),
        st.integers(0, 1_000) | st.sampled_from([MAX_FORMULA_DEPTH - 1, MAX_FORMULA_DEPTH, MAX_FORMULA_DEPTH + 1]),

@@ -87,6 +87,7 @@ def test_shift_invariance_of_canonical_positions():
         assert evaluate(f, w, i) == vec[w.canonical(i)]
 
 
+@pytest.mark.slow
 @settings(max_examples=150, deadline=None)
 @given(formulas(max_leaves=5), lasso_words())
 def test_nnf_and_simplify_preserve_truth(f, w):
@@ -96,6 +97,7 @@ def test_nnf_and_simplify_preserve_truth(f, w):
     assert truth_vector(to_nnf(f, negate=True), w) == tuple(not x for x in expected)
 
 
+@pytest.mark.slow
 @settings(max_examples=150, deadline=None)
 @given(formulas(max_leaves=3), formulas(max_leaves=3), intervals(), lasso_words())
 def test_identities(a, b, i, w):

@@ -354,12 +354,14 @@ def test_hand_cases_all_positions(f, w, i, expected):
 # ---------------------------------------------------------------------------------------------
 # Generated cases
 # ---------------------------------------------------------------------------------------------
+@pytest.mark.slow
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(formulas(), lasso_words())
 def test_oracle_agrees_with_evaluate_hypothesis(f, w):
     _compare(f, w, bucket="hypothesis")
 
 
+@pytest.mark.slow
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(formulas(max_leaves=14), lasso_words(max_prefix=2, max_loop=3), st.integers(0, 12))
 def test_oracle_agrees_with_evaluate_hypothesis_larger(f, w, i):

@@ -48,6 +48,7 @@ def _toml(d: dict) -> str:
     return "\n".join(out) + "\n"
 
 
+@pytest.mark.slow
 def test_default_is_paper_example_1_into_mitlkit_out(tmp_path, monkeypatch, capsys):
     """The README's main job: the bundled Example 1 plans, and its simulation passes every check."""
     monkeypatch.chdir(tmp_path)
@@ -64,6 +65,7 @@ def test_default_is_paper_example_1_into_mitlkit_out(tmp_path, monkeypatch, caps
         assert main(["eval", f"!({a['formula']})", "--word", str(word_file)]) == 1
 
 
+@pytest.mark.slow
 def test_output_dir_and_product_export(tmp_path):
     out = tmp_path / "deep" / "out"
     assert main(["plan", str(EXAMPLES / "example1_lambda014.toml"), "-o", str(out), "--to", "tchecker",
@@ -76,6 +78,7 @@ def test_output_dir_and_product_export(tmp_path):
     assert not list(out.glob(".*.tmp"))
 
 
+@pytest.mark.slow
 def test_simulate_and_plot(tmp_path):
     out = tmp_path / "o"
     assert main(["plan", str(EXAMPLES / "tiny.toml"), "-o", str(out), "--simulate", "--plot", str(out / "p.png"),
@@ -125,6 +128,7 @@ def test_bad_input_exits_2_without_outputs(tmp_path, monkeypatch, capsys, args, 
     assert not (tmp_path / "mitlkit-out").exists()
 
 
+@pytest.mark.slow
 def test_patrol_plans_simulates_and_plots(tmp_path, capsys):
     """The README's patrol command: a lasso plan, K = 3 periods simulated and checked, and a picture
     (its reachable cells are the time-invariant cover: the exact layers of a 40-step run are

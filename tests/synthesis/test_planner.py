@@ -365,6 +365,7 @@ def recurrence_dict() -> dict:
     return d
 
 
+@pytest.mark.slow
 def test_recurrence_spec_plans_as_a_lasso():
     sc = scenario_from_dict(recurrence_dict(), source="tiny-recurrence.toml")
     assert not plan(sc, mode="horizon", horizon=6).found  # the horizon closure can never alternate
@@ -375,6 +376,7 @@ def test_recurrence_spec_plans_as_a_lasso():
     check_lasso_plan(sc, plan(sc, mode="lasso", decentralized=False))
 
 
+@pytest.mark.slow
 def test_patrol_example_plans_a_lasso():
     sc = load_scenario(EXAMPLES / "patrol.toml")
     p = plan(sc)
@@ -533,6 +535,7 @@ def patrol_row_dict(n: int) -> dict:
             "graph": {"edges": [[f"r{k}", f"r{k + 1}"] for k in range(n - 1)]}}
 
 
+@pytest.mark.slow
 def test_patrol_row_is_planned_in_turn():
     """Coupled patrollers in a row: Step 3 finds no consistent joint lasso, planning in turn does
     (no Step 4), and the plan passes the independent re-checks."""

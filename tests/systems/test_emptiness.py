@@ -444,6 +444,7 @@ def test_hybrid_engine_switches_to_batch(fig1, monkeypatch):
     assert run is not None and not run.stats.complete  # found on the fly
 
 
+@pytest.mark.slow
 def test_auto_engine_avoids_batch_when_codes_would_overflow(fig1):
     """Many automata: product codes beyond 64 bits; auto falls back to the dfs engine (Python ints)."""
     automata = [tba_eventually(Interval(2, 5 + k, True, True), "green") for k in range(12)]
