@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import re
+import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -42,6 +43,10 @@ def add_parser(sub) -> None:
     p.add_argument("--to", choices=FORMATS, default=None, help="export each agent's reachable WTS")
     p.add_argument("-o", "--output", default=None, metavar="DIR",
                    help="directory for --to (created with its missing parents)")
+    p.add_argument("--suggest", action="store_true",
+                   help="search for v_max, lambda, d_max, dt (and the horizon of the same duration) that satisfy "
+                        "the paper's conditions and keep transitions, verify them by rebuilding the abstraction, "
+                        "and print them (docs/abstraction.md, 'Choosing parameters')")
     p.add_argument("--progress", action="store_true", help="show a progress bar even if stderr is not a TTY")
     p.add_argument("--max-states", type=int, default=None, metavar="N",
                    help="stop (exit 2, with the steps completed) past N reachable product-WTS states")
@@ -86,6 +91,8 @@ def _abstract(args: argparse.Namespace, memory: MemoryBudget, executor: AgentExe
 
     scenario = load_scenario(args.scenario)
     ab = Abstraction(scenario, well_posedness=args.well_posedness, memory=memory)
+    if args.suggest:
+        return _suggest(scenario, args.json)
     steps = scenario.horizon if args.steps is None else args.steps
     out: dict = {}
     if args.report:
@@ -104,6 +111,8 @@ def _abstract(args: argparse.Namespace, memory: MemoryBudget, executor: AgentExe
                 raise
         key = paper_key(ab)
         out["reachability"] = reachability_report(reach, PAPER_TABLES.get(key) if key else None)
+        if reach.steps and reach.steps[0].states == 0:
+            sys.stderr.write(_no_transition_warning(ab))
     written = []
     if args.to:
         _check_export_size(ab, steps, memory)
@@ -130,6 +139,33 @@ def _abstract(args: argparse.Namespace, memory: MemoryBudget, executor: AgentExe
         for path in written:
             print(f"wrote {path}")
     return 0
+
+
+def _no_transition_warning(ab: "Abstraction") -> str:
+    """The one-line warning for an abstraction where no transition survives (every layer empty)."""
+    need = ab.joint_vmax_needed(ab.initial_configuration())
+    why = (f"well_posedness = {ab.well_posedness!r} drops the start, whose joint input-bound check needs "
+           f"v_max >= {need:.4g} (v_max = {ab.v_max:g})" if ab.well_posedness != "report" and need > ab.v_max
+           else f"the {ab.well_posedness!r} well-posedness check removes every successor of the start")
+    return (f"mitlkit: warning: no transition survives: every reachable layer after step 0 has 0 states ({why}); "
+            "`mitlkit abstract SCENARIO --suggest` proposes parameters that keep transitions\n")
+
+
+def _suggest(scenario, as_json: bool) -> int:
+    """`--suggest`: print verified parameters (exit 0) or say that none fits (exit 1)."""
+    import json
+
+    from ..abstraction.suggest import SUGGEST_MAX_CELLS, suggest
+
+    found = suggest(scenario)
+    if as_json:
+        print(json.dumps({"scenario": scenario.name, "suggestion": found.to_json() if found else None}, indent=2))
+    elif found is None:
+        print(f"no parameters found: with lambda = {scenario.lam:g} every candidate that satisfies the paper's "
+              f"conditions needs more than {SUGGEST_MAX_CELLS} cells or fails a check (docs/abstraction.md)")
+    else:
+        print(found.text())
+    return 0 if found else 1
 
 
 def _check_export_size(ab: "Abstraction", steps: int, memory: MemoryBudget) -> None:
