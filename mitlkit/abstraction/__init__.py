@@ -5,7 +5,8 @@ Modules: `dynamics` (graph constants and the paper's bounds), `cells` (cell deco
 of one transition), `cover` (successor covers over sets of neighbour cells), `sumboxes` (binned
 Minkowski sums with witnesses), `moves` (the planner's per-agent moves), `reach` (exact reachable
 layers in bounded memory), `dense` and `reach_tables` (successor tables and dense-array layers),
-`report` (constants, conditions and per-step reachability).
+`report` (constants, conditions and per-step reachability), `suggest` (parameters that satisfy
+the conditions, `abstract --suggest`).
 """
 from .abstraction import Abstraction, AgentWTS, ProductWTS, cell_name
 
