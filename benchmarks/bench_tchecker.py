@@ -1,23 +1,23 @@
-"""TChecker on the network exports of `mitlkit compile φ --to tchecker`: before and after on-demand bits.
+"""TChecker on the network exports of `mitlkit compile φ --to tchecker`: before and after dominance.
 
     python3 benchmarks/bench_tchecker.py [--random N] [--timeout S] [--memory GB] [--before COMMIT]
 
 For each formula: the network's components and clocks, and the CPU seconds of the Büchi check
 that the export's header names (`tck-liveness ...`), run on two exports of the same network:
 
-- *before*: the encoding of `mitlkit/exporters/components.py` at `--before` (default 926a0b7, the
-  last commit with the letter process guessing every proposition and obligation bit at every
-  position, one clock per component clock, all components synchronised on one `read`), loaded from
-  the git history of this checkout;
+- *before*: the encoding of `mitlkit/exporters/components.py` at `--before` (default fdadf64, the
+  last commit without dominance: every edge of every component exported), loaded from the git
+  history of this checkout (926a0b7 is the one before on-demand bits and the positions' tick);
 - *after*: today's encoding (`mitlkit.exporters.components`: components move one at a time in
   the network's order, bits raised on demand, propositions fixed on demand, the X components'
   clocks replaced by the step clock, inactive clocks reset, the divergence tick on the positions
-  with a period of twice the largest constant).
+  with a period of twice the largest constant, and the edges the network's dominance rule never
+  takes left out: `without_dominated`).
 
 Formulas: the depth-4 formula of issue 16 (MightyPPL's compositional output: 7.85 s on this
 machine) alone and with `&& G !q` (satisfiable: p at every position, q never, but the search
 meets many runs raising obligations on q first), the 6-conjunct response `G (p_i -> F[0,2] q_i)` (MightyPPL's network: 4.14 s), the
-unsatisfiable `G (p_i -> F[0,2] q_i)` (k = 2, 3) `&& F (p1 && G[0,3] !q1)` (the whole zone graph
+unsatisfiable `G (p_i -> F[0,2] q_i)` (k = 2 to 6) `&& F (p1 && G[0,3] !q1)` (the whole zone graph
 is explored) and
 `--random` seeded random depth-3 formulas with at least 3 components
 (`tests.support.generate.random_formula` over p, q, r, fractional bounds). Each check runs under a CPU limit (`--timeout`, a check past
@@ -65,6 +65,7 @@ def load_before(commit: str) -> types.ModuleType | None:
         return None
     mod = types.ModuleType("mitlkit.exporters._components_before")
     mod.__package__ = "mitlkit.exporters"
+    sys.modules[mod.__name__] = mod  # its dataclasses look their module up
     exec(compile(src, f"{commit}:components.py", "exec"), mod.__dict__)  # noqa: S102 - our own history
     return mod
 
@@ -103,7 +104,7 @@ def formulas(n_random: int) -> list[tuple[str, str]]:
 
     rng = random.Random(20261216)
     rows = [("issue 16 depth 4", DEPTH4), ("issue 16 && G !q", f"({DEPTH4}) && G !q"), ("response k=6", RESPONSE6)]
-    for k in (2, 3):  # unsatisfiable: the whole zone graph is explored
+    for k in (2, 3, 4, 5, 6):  # unsatisfiable: the whole zone graph is explored
         rows.append((f"resp k={k} violated", " && ".join(f"G (p{i} -> F[0,2] q{i})" for i in range(1, k + 1))
                      + " && F (p1 && G[0,3] !q1)"))
     fixed = len(rows)
@@ -119,7 +120,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--random", type=int, default=8, help="random depth-3 formulas")
     ap.add_argument("--timeout", type=float, default=60.0, help="CPU seconds per TChecker check")
     ap.add_argument("--memory", type=float, default=4.0, help="address-space limit of TChecker, GB")
-    ap.add_argument("--before", default="926a0b7", help="commit of the 'before' exporter")
+    ap.add_argument("--before", default="fdadf64", help="commit of the 'before' exporter")
     args = ap.parse_args(argv)
     binary = tchecker_bin()
     old = load_before(args.before)

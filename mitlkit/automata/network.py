@@ -44,7 +44,7 @@ from .compile.skeletons import EMPTY, Skeletons, Term
 from .components import Component, NextComponent, ReleaseComponent, UntilComponent
 from .tba import TimedBuchiAutomaton
 
-__all__ = ["Network", "compile_network", "choices_in_order", "MAX_COMPONENT_LOCATIONS"]
+__all__ = ["Network", "compile_network", "choices_in_order", "undominated", "MAX_COMPONENT_LOCATIONS"]
 
 #: default bound on the locations of one component before `CompileBudgetExceeded`
 MAX_COMPONENT_LOCATIONS = 200_000
@@ -156,7 +156,7 @@ def choices_in_order(options: Sequence[Sequence[tuple[frozenset, frozenset, T]]]
     """
     partial: list[tuple[dict, tuple]] = [({}, ())]
     for k, opts in enumerate(options):
-        opts = _undominated(opts, effect)
+        opts = undominated(opts, effect)
         bit = own[k]
         nxt = []
         for fixed, chosen in partial:
@@ -179,10 +179,15 @@ def choices_in_order(options: Sequence[Sequence[tuple[frozenset, frozenset, T]]]
     return [chosen for _, chosen in partial]
 
 
-def _undominated(opts: Sequence[tuple[frozenset, frozenset, T]],
-                 effect: Callable[[T], Hashable] | None) -> Sequence[tuple[frozenset, frozenset, T]]:
+def undominated(opts: Sequence[tuple[frozenset, frozenset, T]],
+                effect: Callable[[T], Hashable] | None = None) -> Sequence[tuple[frozenset, frozenset, T]]:
     """`opts` without the candidates that another one with the same effect and strictly fewer
-    literals dominates (`choices_in_order`)."""
+    literals dominates: the dominance rule of `choices_in_order` (also applied by the network
+    exports, `mitlkit.exporters.components`).
+
+    >>> undominated([({"o"}, set(), "stay"), (set(), set(), "stay"), ({"o"}, set(), "go")])
+    [(set(), set(), 'stay'), ({'o'}, set(), 'go')]
+    """
     if len(opts) < 2:
         return opts
     keys = [payload if effect is None else effect(payload) for _, _, payload in opts]

@@ -44,7 +44,14 @@ from dataclasses import dataclass
 from fractions import Fraction
 
 from mitlkit.automata.acceptance import live_clocks
-from mitlkit.automata.network import Network
+import dataclasses
+import itertools
+
+from sympy import symbols
+from sympy.logic import SOPform
+from sympy.logic.boolalg import And, Not, Or
+
+from mitlkit.automata.network import Network, undominated
 from mitlkit.automata.tba import TimedBuchiAutomaton
 from mitlkit.logic.numbers import fraction_text as frac_text
 
@@ -54,14 +61,15 @@ from . import uppaal as _uppaal
 from .common import CLOCK_CONSTANT_LIMIT
 from .json import dump_tba
 from .liveness import NONZENO, declare_empty_sets, mark_positions
-from .networks import NO_BUCHI, _Builder, _loc_query, acceptance_labels, add_edges
+from .networks import NO_BUCHI, Builder, loc_query, acceptance_labels, add_edges
 from .ta import ClockAtom, EdgeTA, IntAtom, IntVar, Location, Process, Query, Reset, SetInt, Sync, TANetwork
 
-__all__ = ["FORMATS", "build_components", "dump", "export", "step_clocks", "tick_period"]
+__all__ = ["FORMATS", "Shared", "add_processes", "add_variables", "build_components", "constants", "dump", "export", "step_clocks", "tick_period", "without_dominated"]
 
 FORMATS = ("tchecker", "uppaal", "dot", "json")
 
 UNREAD = 2  # a proposition's value before an edge of this position reads it
+DOMINANCE_PROPS = 10  # locations whose edges read more propositions keep all their edges (2^n letters)
 FORBIDDEN = 2  # a bit some earlier edge demanded to be not raised
 
 
@@ -107,14 +115,72 @@ def tick_period(net: Network) -> Fraction:
     return 2 * top if top > 0 else Fraction(1)
 
 
+def without_dominated(comp: TimedBuchiAutomaton, ap: frozenset[str]) -> TimedBuchiAutomaton:
+    """`comp` with the network's dominance rule (`mitlkit.automata.network.undominated`) applied
+    per letter: at each valuation of the propositions its edges from a location read, an edge is
+    not taken when another one enabled there, with the same target, resets and clock constraints,
+    sets a strict subset of its obligation bits. The edge keeps the letters where it is not
+    dominated, as a minimal cover of cubes (one edge per cube).
+
+    Exact, as in the built-in product: at each letter the candidates left are a superset of those
+    the product's rule leaves (which compares enabled edges with any constraints), and a
+    component accepts whenever the obligations raised for it hold, so fewer never lose a run.
+    Propositions stay on demand (an edge still fixes only what it reads).
+
+    Examples:
+        >>> from mitlkit.automata.network import compile_network
+        >>> r1 = compile_network("G (p -> F[0,2] q)").components[0]
+        >>> sorted((sorted(e.positive), sorted(e.negative)) for e in without_dominated(r1, frozenset("pq")).edges)
+        [([], ['p']), (['o_U1', 'p'], [])]
+    """
+    edges: list = []
+    for q in comp.locations:
+        out = comp.out_edges(q)
+        props = sorted({x for e in out for x in (e.positive | e.negative) & ap})
+        if len(out) < 2 or not props or len(props) > DOMINANCE_PROPS:
+            edges.extend(out)
+            continue
+        kept: dict[int, list[int]] = {}
+        for bits in itertools.product((False, True), repeat=len(props)):
+            true = {p for p, v in zip(props, bits) if v}
+            cands = [(e.positive - ap, e.negative - ap, i) for i, e in enumerate(out)
+                     if e.positive & ap <= true and not e.negative & true]
+            index = sum(1 << k for k, v in enumerate(reversed(bits)) if v)
+            for _, _, i in undominated(cands, lambda i: (out[i].target, out[i].resets, out[i].constraints)):
+                kept.setdefault(i, []).append(index)
+        syms = symbols(props)
+        for i, e in enumerate(out):
+            letters = kept.get(i, [])
+            cube = 1 << (len(props) - len((e.positive | e.negative) & ap))
+            if len(letters) == cube:
+                edges.append(e)
+            elif letters:  # letters outside the edge's guard are don't-cares: the guard still holds
+                cover = SOPform(syms, letters, [n for n in range(1 << len(props)) if not _in_cube(n, props, e, ap)])
+                for term in (cover.args if isinstance(cover, Or) else (cover,)):
+                    lits = term.args if isinstance(term, And) else (term,)
+                    pos = {str(x) for x in lits if not isinstance(x, Not)}
+                    neg = {str(x.args[0]) for x in lits if isinstance(x, Not)}
+                    if not (pos & e.negative or neg & e.positive):
+                        edges.append(dataclasses.replace(e, positive=e.positive | pos, negative=e.negative | neg))
+    return dataclasses.replace(comp, edges=tuple(edges))
+
+
+def _in_cube(n: int, props: list[str], e, ap: frozenset[str]) -> bool:
+    """Whether letter number `n` (bit k from the left: `props[k]`) satisfies `e`'s letter guard."""
+    true = {p for k, p in enumerate(props) if n >> (len(props) - 1 - k) & 1}
+    return e.positive & ap <= true and not e.negative & true
+
+
 @dataclass(frozen=True)
-class _Shared:
-    """The global variables components read and write: propositions, bits, their owners."""
+class Shared:
+    """The global variables components read and write: propositions, bits, their owners (with the
+    prefix of their identifiers)."""
 
     props: dict[str, str]
     bits: dict[str, str]
     owner: dict[str, str]
     forbiddable: frozenset[str]  # bits some non-owner edge demands to be not raised
+    prefix: str = ""
 
 
 def build_components(net: Network, divergence: bool = True, name: str | None = None,
@@ -124,24 +190,9 @@ def build_components(net: Network, divergence: bool = True, name: str | None = N
     `share_step_clock`: components read `Env`'s step clock instead of their own step clocks
     (`step_clocks`; TChecker, where clocks are global; UPPAAL clocks are template-local).
     """
-    constants = [c.bound for comp in net.components for e in comp.edges for c in e.constraints]
-    b = _Builder(name or net.name, constants)
-    props = {}
-    for p in sorted(net.ap):
-        props[p] = b.names(p, "prop")
-        b.net.variables.append(IntVar(props[p], 0, 2, UNREAD, f"proposition {p}: 1 true, 0 false, "
-                                      f"{UNREAD} not read yet at this position"))
-    bit_text = dict(net.bits)
-    owner = dict(net.owner)
-    forbiddable = frozenset(x for comp in net.components for e in comp.edges for x in e.negative
-                            if x in bit_text and owner[x] != comp.name)
-    bits = {}
-    for bit in sorted(bit_text):
-        bits[bit] = b.names(bit, "prop")
-        b.net.variables.append(IntVar(bits[bit], 0, FORBIDDEN if bit in forbiddable else 1, 0,
-                                      f"obligation bit of {bit_text[bit]}: 1 raised at this position by a component "
-                                      f"before its owner {owner[bit]}, which reads and clears it"))
-    shared = _Shared(props, bits, owner, forbiddable)
+    b = Builder(name or net.name, constants(net))
+    shared = add_variables(b, net)
+    props = shared.props
     env, loc = b.process("Env")
     env.comment = ("scheduler and letter process: hands each position to the components one by one, in the "
                    "network's order; propositions and obligation bits are fixed on demand by the components' edges")
@@ -177,12 +228,7 @@ def build_components(net: Network, divergence: bool = True, name: str | None = N
         env.edges.append(EdgeTA(done, wait, [], None, settle, "the next position starts with every proposition unread"))
     env.edges.append(EdgeTA(wait, chain[0], [ClockAtom(t, ">", 0)], None, [], "positions strictly later in time"))
     b.net.processes.append(env)
-    buchi = []
-    for comp, ev in zip(net.components, reads):
-        proc, locs = _component(b, comp, ev, shared, t if share_step_clock else None)
-        b.net.syncs.append(Sync(ev, (env.name, proc.name)))
-        if comp.acceptance:
-            buchi.append((proc, comp, locs))
+    buchi = add_processes(b, net, shared, env.name, reads, t if share_step_clock else None)
     declare_empty_sets(b.net, env)
     mark_positions(b.net, env, [chain[0]], reads[0] if reads else None)
     if divergence:
@@ -197,10 +243,51 @@ def build_components(net: Network, divergence: bool = True, name: str | None = N
     return b.net
 
 
-def _component(b: _Builder, comp: TimedBuchiAutomaton, event: str, shared: _Shared,
+def constants(net: Network) -> list[Fraction]:
+    """The clock constants of `net`'s components (for the export's time scale)."""
+    return [c.bound for comp in net.components for e in comp.edges for c in e.constraints]
+
+
+def add_variables(b: Builder, net: Network, prefix: str = "") -> Shared:
+    """Declare `net`'s propositions (ints, `UNREAD` at the start) and obligation bits in `b`'s network,
+    named `prefix` + their names."""
+    props = {}
+    for p in sorted(net.ap):
+        props[p] = b.names(prefix + p, "prop")
+        b.net.variables.append(IntVar(props[p], 0, 2, UNREAD, f"proposition {p}: 1 true, 0 false, "
+                                      f"{UNREAD} not read yet at this position"))
+    bit_text = dict(net.bits)
+    owner = dict(net.owner)
+    forbiddable = frozenset(x for comp in net.components for e in comp.edges for x in e.negative
+                            if x in bit_text and owner[x] != comp.name)
+    bits = {}
+    for bit in sorted(bit_text):
+        bits[bit] = b.names(prefix + bit, "prop")
+        b.net.variables.append(IntVar(bits[bit], 0, FORBIDDEN if bit in forbiddable else 1, 0,
+                                      f"obligation bit of {bit_text[bit]}: 1 raised at this position by a component "
+                                      f"before its owner {owner[bit]}, which reads and clears it"))
+    return Shared(props, bits, owner, forbiddable, prefix)
+
+
+def add_processes(b: Builder, net: Network, shared: Shared, sender: str, reads: list[str],
+                  step: str | None) -> list[tuple[Process, TimedBuchiAutomaton, dict[str, str]]]:
+    """One process per component of `net`, component k reading on `reads[k]` sent by `sender`
+    (`step`: the letter process's step clock, or None for own clocks); returns the Büchi ones
+    with their location names."""
+    buchi = []
+    for comp, ev in zip(net.components, reads):
+        proc, locs = _component(b, comp, ev, shared, step)
+        b.net.syncs.append(Sync(ev, (sender, proc.name)))
+        if comp.acceptance:
+            buchi.append((proc, comp, locs))
+    return buchi
+
+
+def _component(b: Builder, comp: TimedBuchiAutomaton, event: str, shared: Shared,
                step: str | None) -> tuple[Process, dict[str, str]]:
     """One component as a process reading on `event`, with on-demand bits and propositions."""
-    proc, loc = b.process(comp.name)
+    comp = without_dominated(comp, frozenset(shared.props))
+    proc, loc = b.process(shared.prefix + comp.name)
     proc.comment = f"component {comp.name}: {dict(comp.meta).get('component', 'one edge per position')}"
     read = {c.clock for e in comp.edges for c in e.constraints}
     shared_step = step_clocks(comp) if step is not None else frozenset()
@@ -250,7 +337,7 @@ def _component(b: _Builder, comp: TimedBuchiAutomaton, event: str, shared: _Shar
     return proc, locs
 
 
-def _own_clock(b: _Builder, proc: Process, x: str) -> str:
+def _own_clock(b: Builder, proc: Process, x: str) -> str:
     ident = b.names(x, "clock")
     proc.clocks.append(ident)
     return ident
@@ -265,7 +352,7 @@ def _queries(buchi, env: str, wait: str) -> list[Query]:
     out = []
     for proc, comp, locs in buchi:
         for i, acc in enumerate(comp.acceptance):
-            out.append(Query(f"E<> ({_loc_query(proc.name, [locs[q] for q in acc])}) && {env}.{wait}",
+            out.append(Query(f"E<> ({loc_query(proc.name, [locs[q] for q in acc])}) && {env}.{wait}",
                              f"Necessary condition only, for acceptance set {i} of component {comp.name}. No: no run "
                              "reaches the set, so no timed word is accepted. Yes: proves nothing more. " + NO_BUCHI))
     return out

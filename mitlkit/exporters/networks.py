@@ -82,7 +82,7 @@ def add_edges(proc: Process, tba: TimedBuchiAutomaton, locs: dict[str, str], loc
     proc.edges.extend(edge(locs[e.source], e) for e in tba.edges)
 
 
-class _Builder:
+class Builder:
     """Shared state of one encoding: the scale, the global namer and the network being built."""
 
     def __init__(self, name: str, constants: list[Fraction]):
@@ -168,7 +168,7 @@ class _Builder:
         return proc
 
 
-def _loc_query(proc: str, locs) -> str:
+def loc_query(proc: str, locs) -> str:
     return " || ".join(f"{proc}.{q}" for q in sorted(locs)) or "false"
 
 
@@ -216,7 +216,7 @@ def acceptance_queries(goals: list[tuple[Process, TimedBuchiAutomaton, dict[str,
             (p, t, l), = goals
             sinks = [l[q] for q in t.locations if absorbing(t, q)]
             if sinks:
-                out.append(Query(f"E<> ({_loc_query(p.name, sinks)}){settle}",
+                out.append(Query(f"E<> ({loc_query(p.name, sinks)}){settle}",
                                  "Sufficient condition only. These locations are absorbing (a self-loop reading any "
                                  "letter with no clock guard, resetting every clock of their invariant). Yes: one is "
                                  "reached after finitely many positions and a positive delay, and reading one position "
@@ -234,7 +234,7 @@ def acceptance_queries(goals: list[tuple[Process, TimedBuchiAutomaton, dict[str,
     if exact and context == "wts":
         exact = all(_admits(t, q, max_delay, scale) for _, t, _ in buchi for q in t.acceptance[0])
     if absorbing_all:
-        parts = [_loc_query(p.name, [l[q] for q in t.acceptance[0]]) for p, t, l in buchi]
+        parts = [loc_query(p.name, [l[q] for q in t.acceptance[0]]) for p, t, l in buchi]
         conj = parts[0] if len(parts) == 1 else " && ".join(f"({x})" for x in parts)
         if exact:
             wait = ("and some positive time has passed there (Env waits after the read): reading one position per half "
@@ -255,7 +255,7 @@ def acceptance_queries(goals: list[tuple[Process, TimedBuchiAutomaton, dict[str,
     out = []
     for p, t, l in buchi:
         for i, acc in enumerate(t.acceptance):
-            out.append(Query(f"E<> ({_loc_query(p.name, [l[q] for q in acc])}){extra}",
+            out.append(Query(f"E<> ({loc_query(p.name, [l[q] for q in acc])}){extra}",
                              f"Necessary condition only, for acceptance set {i} of {t.name}. No: no run reaches the set, "
                              "so no timed word is accepted (the language is empty). Yes: a location of the set is "
                              "reachable, which does not prove that it can be visited infinitely often. " + NO_BUCHI))
@@ -265,7 +265,7 @@ def acceptance_queries(goals: list[tuple[Process, TimedBuchiAutomaton, dict[str,
 def build_tba(tba: TimedBuchiAutomaton, divergence: bool = True, name: str | None = None) -> TANetwork:
     """The TBA read by the free letter process `Env`; `divergence`: add the time-divergence gadget
     (TChecker needs it for an exact Büchi check; UPPAAL queries cannot use it)."""
-    b = _Builder(name or tba.name, list(tba.constants()))
+    b = Builder(name or tba.name, list(tba.constants()))
     props = b.props(tba.ap)
     read = b.names("read", "event")
     env, loc = b.process("Env")
@@ -303,7 +303,7 @@ def build_tba(tba: TimedBuchiAutomaton, divergence: bool = True, name: str | Non
 
 def build_wts(wts: WTS, divergence: bool = False, name: str | None = None) -> TANetwork:
     """The WTS alone: its Büchi check asks for an infinite run (there always is one)."""
-    b = _Builder(name or wts.name, list(wts.weights()))
+    b = Builder(name or wts.name, list(wts.weights()))
     props = b.props(wts.ap)
     b.wts(wts, props, None)
     b.net.queries.append(Query("A[] not deadlock",
@@ -330,7 +330,7 @@ def _good_states(g: BuchiGraph) -> set:
 
 def build_buchi(g: BuchiGraph, divergence: bool = False, name: str | None = None) -> TANetwork:
     """An explicit Büchi WTS as one automaton, its accepting states labelled."""
-    b = _Builder(name or g.name, list(g.weights()))
+    b = Builder(name or g.name, list(g.weights()))
     props = b.props(g.ap)
     proc, loc = b.process(g.name)
     proc.comment = "explicit Büchi WTS: a position per state location, a move per edge location"
@@ -364,7 +364,7 @@ def build_buchi(g: BuchiGraph, divergence: bool = False, name: str | None = None
     declare_empty_sets(b.net, proc)  # also `position` when nothing is reachable
     good = _good_states(g)
     b.net.queries.append(Query(
-        f"E<> ({_loc_query(proc.name, [states[s] for s in good])})",
+        f"E<> ({loc_query(proc.name, [states[s] for s in good])})",
         "Exact Büchi non-emptiness. mitlkit computed, when exporting, the states on cycles (strongly connected "
         "components) that meet every acceptance set. Yes: one of them is reachable, so a run loops through every "
         "acceptance set forever, each step one positive weight long (an accepted timed word with diverging time). "
@@ -386,7 +386,7 @@ def build_network(net: AgentNetwork, divergence: bool = False, name: str | None 
                          f"of every agent to last the same δt; found weights {sorted(frac_text(w) for w in weights)}")
     dt = next(iter(weights))
     consts = [dt] + [c for a in agents if a.tba is not None for c in a.tba.constants()]
-    b = _Builder(name or net.name, consts)
+    b = Builder(name or net.name, consts)
     n = len(agents)
     tick, go = b.names("tick", "event"), b.names("go", "event")
     moved = b.names("moved", "var")
@@ -461,7 +461,7 @@ def build_network(net: AgentNetwork, divergence: bool = False, name: str | None 
 def _build_single(net: AgentNetwork, divergence: bool, name: str | None) -> TANetwork:
     a = net.agents[0]
     consts = list(a.wts.weights()) + (list(a.tba.constants()) if a.tba else [])
-    b = _Builder(name or net.name, consts)
+    b = Builder(name or net.name, consts)
     props = b.props(a.wts.ap | (a.tba.ap if a.tba else frozenset()))
     read = b.names("read", "event") if a.tba is not None else None
     wproc = b.wts(a.wts, props, read)

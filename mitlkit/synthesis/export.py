@@ -11,6 +11,11 @@ Actions are the configurations (l_i, l_j1, …) as JSON lists of cell names, whi
 into the coupling guards of Def. product_TS. Cells first reached at the horizon have no explored
 configuration; they get the unconstrained closing self-loop "horizon-closure" (the planner's
 horizon closure), so that every state has a successor.
+
+`plan_certificate(plan)` is the plan itself as a checkable object: its lasso (per agent the cells,
+their services as the letters and the step times) read by each agent's formula network
+(`mitlkit.exporters.certificate`); TChecker's check of its export answers whether the plan's
+words satisfy the formulas.
 """
 from __future__ import annotations
 
@@ -40,6 +45,20 @@ def product_network(plan: Plan):
             tba = flat_automaton(tba.formula, tba.name)
         agents.append(Agent(sc_agent.name, wts, tba, tuple(ab.scenario.agents[j].name for j in ab.neighbours(i))))
     return AgentNetwork(tuple(agents), name=f"{plan.scenario}_product")
+
+
+def plan_certificate(plan: Plan):
+    """The `mitlkit.exporters.certificate.Certificate` of a found plan: one reader per agent, φ_i's
+    network reading the agent's word (works for a loaded plan too: it needs only plan.json's words)."""
+    from ..automata.network import compile_network
+    from ..exporters.certificate import Certificate, Reader
+
+    if not plan.found:
+        raise InputError("plan", "no plan was found: there is nothing to certify")
+    readers = [Reader(a.name, compile_network(a.formula, name=a.name), a.word, tuple(cell_name(c) for c in a.cells))
+               for a in plan.agents]
+    # a team formula (over every agent's services) is one more reader of the joint word, appended here
+    return Certificate(f"{plan.scenario}_certificate", tuple(readers))
 
 
 def export_product(plan: Plan, fmt: str, path: str | Path) -> Path:
