@@ -5,7 +5,9 @@ Runs the paper's five-step synthesis on SCENARIO (default: the bundled paper Exa
 writes, atomically, into DIR (default ./mitlkit-out, created with its missing parents):
 plan.json (per agent: formula, cells per step, times, automaton run, timed word under "word"; the
 producing step and per-step statistics), summary.txt (also printed), product.xml / .tck / .dot /
-.json with --to uppaal / tchecker / dot / json (the network of the agents' WTSs and TBAs whose product the plan came from), and with
+.json with --to uppaal / tchecker / dot / json (the network of the agents' WTSs and TBAs whose product the plan came from),
+certificate.xml / .tck with --to uppaal / tchecker (the plan's lasso read by every agent's formula network: the
+header's TChecker check answers CYCLE true iff the plan's words satisfy the formulas), and with
 --simulate simulation.json (closed-loop checks of the lifted plan; --plot FILE draws it).
 Exit 0: a plan exists (and, with --simulate, every check passed); 1: no plan (the summary names the
 agent whose formula cannot be met alone, or says it fails only jointly) or a simulation check
@@ -122,11 +124,14 @@ def run(args: argparse.Namespace) -> int:
     exports = {}
     if result.found and args.to:
         from ..exporters import export_text
-        from ..synthesis.export import product_network
+        from ..exporters import certificate
+        from ..synthesis.export import plan_certificate, product_network
 
         network = product_network(result)
         for fmt in dict.fromkeys(args.to):
             exports[f"product{EXTENSIONS[fmt]}"] = export_text(network, fmt)
+            if fmt in certificate.FORMATS:  # the plan's own lasso, checkable in seconds
+                exports[f"certificate{EXTENSIONS[fmt]}"] = certificate.export(plan_certificate(result), fmt)
     texts["summary.txt"] = summary
     texts.update(exports)
     make_output_dir(out, "-o")

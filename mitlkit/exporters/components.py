@@ -296,7 +296,7 @@ def _component(b: Builder, comp: TimedBuchiAutomaton, event: str, shared: Shared
         if x in shared_step:
             clocks[x] = step
         elif x in read:
-            clocks[x] = _own_clock(b, proc, x)
+            clocks[x] = _own_clock(b, proc, shared.prefix + x)
     own_clocks = [x for x in comp.clocks if x in read and x not in shared_step]
     live = live_clocks(comp)
     locs = {q: loc(q) for q in comp.locations}

@@ -22,6 +22,7 @@ from mitlkit.synthesis.horizon import LayeredAgentTS, neighbour_reachable_cells
 from mitlkit.synthesis.individual import IndividualProduct
 from mitlkit.synthesis.planner import decided_by, plan
 from mitlkit.synthesis.result import Plan
+from tests.support.certificates import check_plan_certificate
 from tests.support.paths import EXAMPLES
 
 
@@ -107,10 +108,11 @@ def test_centralized_step_alone_gives_a_consistent_plan(tiny, engine):
 
 
 @pytest.mark.parametrize("name", ["example1_lambda014", "example1_lambda021", "example2_lambda014", "example2_lambda021"])
-def test_paper_examples_produce_plans(name):
+def test_paper_examples_produce_plans(name, checks):
     sc = load_scenario(EXAMPLES / f"{name}.toml")
     p = plan(sc)
     check_plan(sc, p)
+    check_plan_certificate(checks, p)  # the plan's certificate verifies (TChecker within 1 s when found)
     # the paper's Example 2 reports satisfaction within 10 δt for every agent
     for a in p.agents:
         assert any(a.word.letter(k) for k in range(sc.horizon + 1))

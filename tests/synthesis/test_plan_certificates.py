@@ -1,0 +1,71 @@
+"""Plan certificates (`plan --to tchecker|uppaal`): the real certificate of a plan verifies, and a
+tampered one (a letter, a cell's services, the times) gets the reference semantics' answer on the
+changed words, false for the changes that break a formula."""
+from __future__ import annotations
+
+from fractions import Fraction
+
+import pytest
+
+from mitlkit.logic.parser import parse
+from mitlkit.logic.semantics import evaluate
+from mitlkit.logic.words import LassoWord
+from mitlkit.scenario import load_scenario
+from mitlkit.synthesis.planner import plan
+from mitlkit.synthesis.result import Plan
+from tests.support.certificates import check_plan_certificate, flip_letter, interpreter_cycle, scale_gaps, tchecker_cycle
+from tests.support.paths import EXAMPLES
+
+
+@pytest.fixture(scope="module")
+def tiny_plan() -> Plan:
+    p = plan(load_scenario(EXAMPLES / "tiny.toml"))
+    assert p.found
+    return p
+
+
+def retimed(w: LassoWord, j: int | None = None, flip: str | None = None, factor: int = 1) -> LassoWord:
+    """`w` with `flip` toggled at listed position j (and its repetitions) and times scaled."""
+    def entry(n, e):
+        return e[0] * factor, e[1] ^ {flip} if n == j and flip else e[1]
+    n0 = len(w.prefix)
+    return LassoWord(tuple(entry(n, e) for n, e in enumerate(w.prefix)),
+                     tuple(entry(n0 + n, e) for n, e in enumerate(w.loop)), w.shift * factor)
+
+
+def test_tiny_plan_certificate_verifies_and_tampering_is_caught(checks, tiny_plan):
+    text = check_plan_certificate(checks, tiny_plan)
+    failing = 0
+    for a in tiny_plan.agents:
+        f = parse(a.formula)
+        prop = sorted(parse(a.formula).atoms())[0]
+        for j in range(len(a.cells)):
+            expected = evaluate(f, retimed(a.word, j, prop))
+            tampered = flip_letter(text, j, f"{a.name}_{prop}")
+            assert interpreter_cycle(checks, tampered) == expected
+            assert tchecker_cycle(tampered) in (expected, None)
+            failing += not expected
+    assert failing >= 1
+    assert not all(evaluate(parse(a.formula), retimed(a.word, factor=2)) for a in tiny_plan.agents)
+    stretched = scale_gaps(text, 2)  # every step twice as long: some deadline is missed
+    assert not interpreter_cycle(checks, stretched) and tchecker_cycle(stretched) in (False, None)
+
+
+def test_loaded_plan_gives_the_same_certificate(tiny_plan):
+    from mitlkit.exporters.certificate import export
+    from mitlkit.synthesis.export import plan_certificate
+
+    loaded = Plan.from_json(tiny_plan.to_json())
+    assert export(plan_certificate(loaded), "tchecker") == export(plan_certificate(tiny_plan), "tchecker")
+
+
+def test_plan_command_writes_the_certificates(tmp_path, checks):
+    from mitlkit.cli import main
+
+    out = tmp_path / "out"
+    assert main(["plan", str(EXAMPLES / "tiny.toml"), "-o", str(out), "--to", "tchecker", "--to", "uppaal",
+                 "--no-progress"]) == 0
+    text = (out / "certificate.tck").read_text()
+    assert interpreter_cycle(checks, text) and tchecker_cycle(text) in (True, None)
+    checks.check_uppaal((out / "certificate.xml").read_text())
+    assert (out / "plan.json").is_file()
