@@ -11,7 +11,9 @@ header's TChecker check answers CYCLE true iff the plan's words satisfy the form
 --simulate simulation.json (closed-loop checks of the lifted plan; --plot FILE draws it).
 Exit 0: a plan exists (and, with --simulate, every check passed); 1: no plan (the summary names the
 agent whose formula cannot be met alone, or says it fails only jointly) or a simulation check
-failed; 2: bad input or an exhausted --max-states budget.
+failed; 2: bad input or an exhausted --max-states budget; 3: the plan was found and written
+(plan.json, summary.txt, simulation.json) but an export (--to) failed, e.g. past its budget — the
+message names the export and why.
 """
 from __future__ import annotations
 
@@ -20,7 +22,7 @@ import sys
 from pathlib import Path
 
 from ..budget import MemoryBudget
-from ..errors import InputError, SizeBudgetExceeded
+from ..errors import ExportFailed, InputError, MitlkitError, SizeBudgetExceeded
 from ..executor import make_executor
 from ..outputs import check_output_dir, check_output_file, make_output_dir, write_atomic
 from .options import EXTENSIONS, FORMATS, add_executor_options, input_file
@@ -121,19 +123,11 @@ def run(args: argparse.Namespace) -> int:
         summary += "simulation:\n" + sim_report.summary().rstrip("\n") + "\n"
         if not sim_report.ok:
             code = 1
-    exports = {}
-    if result.found and args.to:
-        from ..exporters import export_text
-        from ..exporters import certificate
-        from ..synthesis.export import plan_certificate, product_network
-
-        network = product_network(result)
-        for fmt in dict.fromkeys(args.to):
-            exports[f"product{EXTENSIONS[fmt]}"] = export_text(network, fmt)
-            if fmt in certificate.FORMATS:  # the plan's own lasso, checkable in seconds
-                exports[f"certificate{EXTENSIONS[fmt]}"] = certificate.export(plan_certificate(result), fmt)
     texts["summary.txt"] = summary
-    texts.update(exports)
+    failed: tuple[str, ...] = ()
+    cause: MitlkitError | None = None
+    if result.found and args.to:
+        failed, cause = _exports(result, tuple(dict.fromkeys(args.to)), texts)
     make_output_dir(out, "-o")
     if sim_report is not None and args.plot:  # the slow rendering first, so an interrupt leaves no partial set
         from ..control.plot import plot_simulation
@@ -142,6 +136,36 @@ def run(args: argparse.Namespace) -> int:
     for name, text in texts.items():
         write_atomic(out / name, text)
     sys.stdout.write(summary)
-    sys.stdout.write(f"wrote {', '.join(str(out / n) for n in texts)}" + (f", {args.plot}" if args.plot and sim_report else "")
-                     + "\n")
+    written = tuple(str(out / n) for n in texts) + ((args.plot,) if args.plot and sim_report else ())
+    sys.stdout.write(f"wrote {', '.join(written)}\n")
+    if cause is not None:
+        raise ExportFailed(failed, written, cause)
     return code
+
+
+def _exports(result, formats: tuple[str, ...], texts: dict[str, str]) -> tuple[tuple[str, ...], MitlkitError | None]:
+    """Add the plan's certificates and the product network's exports to `texts`; the exports that
+    failed and why (the plan is kept)."""
+    from ..exporters import certificate, export_text
+    from ..synthesis.export import plan_certificate, product_network
+
+    failed: list[str] = []
+    cause: MitlkitError | None = None
+    for fmt in formats:
+        if fmt in certificate.FORMATS:  # the plan's own lasso read by the formulas: decided in a second
+            try:
+                texts[f"certificate{EXTENSIONS[fmt]}"] = certificate.export(plan_certificate(result), fmt)
+            except MitlkitError as e:
+                failed.append(f"{fmt} certificate")
+                cause = cause or e
+    try:
+        network = product_network(result)
+    except MitlkitError as e:
+        return tuple(failed) + formats, cause or e
+    for fmt in formats:
+        try:
+            texts[f"product{EXTENSIONS[fmt]}"] = export_text(network, fmt)
+        except MitlkitError as e:
+            failed.append(fmt)
+            cause = cause or e
+    return tuple(failed), cause

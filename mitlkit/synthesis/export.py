@@ -20,7 +20,6 @@ words satisfy the formulas.
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 from ..abstraction.abstraction import cell_name
 from ..automata.network import Network as AutomataNetwork
@@ -59,10 +58,3 @@ def plan_certificate(plan: Plan):
                for a in plan.agents]
     # a team formula (over every agent's services) is one more reader of the joint word, appended here
     return Certificate(f"{plan.scenario}_certificate", tuple(readers))
-
-
-def export_product(plan: Plan, fmt: str, path: str | Path) -> Path:
-    """Write the plan's product network in `fmt` ("uppaal", "tchecker", "dot", "json") atomically."""
-    from ..exporters import write
-
-    return write(product_network(plan), fmt, path)
