@@ -155,14 +155,14 @@ def _exports(result, formats: tuple[str, ...], texts: dict[str, str]) -> tuple[t
         if fmt in certificate.FORMATS:  # the plan's own lasso read by the formulas: decided in a second
             try:
                 texts[f"certificate{EXTENSIONS[fmt]}"] = certificate.export(plan_certificate(result), fmt)
-            except MitlkitError as e:
-                failed.append(f"{fmt} certificate")
+            except MitlkitError as e:  # the export to fmt failed: its product is not written either
+                failed.append(fmt)
                 cause = cause or e
     try:
         network = product_network(result)
     except MitlkitError as e:
-        return tuple(failed) + formats, cause or e
-    for fmt in formats:
+        return formats, cause or e
+    for fmt in (f for f in formats if f not in failed):
         try:
             texts[f"product{EXTENSIONS[fmt]}"] = export_text(network, fmt)
         except MitlkitError as e:
