@@ -5,7 +5,9 @@ Runs the paper's five-step synthesis on SCENARIO (default: the bundled paper Exa
 writes, atomically, into DIR (default ./mitlkit-out, created with its missing parents):
 plan.json (per agent: formula, cells per step, times, automaton run, timed word under "word"; the
 producing step and per-step statistics), summary.txt (also printed), product.xml / .tck / .dot /
-.json with --to uppaal / tchecker / dot / json (the network of the agents' WTSs and TBAs whose product the plan came from), and with
+.json with --to uppaal / tchecker / dot / json (the network of the agents' WTSs and TBAs whose product the plan came from),
+certificate.xml / .tck with --to uppaal / tchecker (the plan's lasso read by every agent's formula network: the
+header's TChecker check answers CYCLE true iff the plan's words satisfy the formulas), and with
 --simulate simulation.json (closed-loop checks of the lifted plan; --plot FILE draws it).
 Exit 0: a plan exists (and, with --simulate, every check passed); 1: no plan (the summary names the
 agent whose formula cannot be met alone, or says it fails only jointly) or a simulation check
@@ -165,17 +167,25 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _exports(result, formats: tuple[str, ...], texts: dict[str, str]) -> tuple[tuple[str, ...], MitlkitError | None]:
-    """Add the product network's exports to `texts`; the formats that failed and why (the plan is kept)."""
-    from ..exporters import export_text
-    from ..synthesis.export import product_network
+    """Add the plan's certificates and the product network's exports to `texts`; the exports that
+    failed and why (the plan is kept)."""
+    from ..exporters import certificate, export_text
+    from ..synthesis.export import plan_certificate, product_network
 
-    try:
-        network = product_network(result)
-    except MitlkitError as e:
-        return formats, e
     failed: list[str] = []
     cause: MitlkitError | None = None
     for fmt in formats:
+        if fmt in certificate.FORMATS:  # the plan's own lasso read by the formulas: decided in a second
+            try:
+                texts[f"certificate{EXTENSIONS[fmt]}"] = certificate.export(plan_certificate(result), fmt)
+            except MitlkitError as e:  # the export to fmt failed: its product is not written either
+                failed.append(fmt)
+                cause = cause or e
+    try:
+        network = product_network(result)
+    except MitlkitError as e:
+        return formats, cause or e
+    for fmt in (f for f in formats if f not in failed):
         try:
             texts[f"product{EXTENSIONS[fmt]}"] = export_text(network, fmt)
         except MitlkitError as e:

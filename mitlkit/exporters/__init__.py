@@ -20,8 +20,8 @@ time-divergent run with infinitely many positions accepted?" (`mitlkit.exporters
 
 Modules: `model` (the duck-typed values accepted, `AgentNetwork`), `networks` and `components`
 (encodings as tool-neutral timed-automata networks of `ta`), `liveness` (the Büchi conditions of
-the checks), `common` (scaling and identifiers), and one writer per format: `uppaal`, `tchecker`,
-`dot`, `json`.
+the checks), `certificate` (a plan's lasso as a letter process read by formula networks),
+`common` (scaling and identifiers), and one writer per format: `uppaal`, `tchecker`, `dot`, `json`.
 """
 from __future__ import annotations
 
