@@ -126,8 +126,16 @@ def run(args: argparse.Namespace) -> int:
                            max_states=args.max_states, progress=progress, seed=args.seed, executor=executor,
                            flat=args.flat, on_step=lambda step: note(f"step {step.line()}"),
                            stop_after=args.stop_after)
-    texts = {"plan.json": json.dumps(result.to_json(), indent=2, ensure_ascii=False) + "\n"}
+    obj = result.to_json()
     summary = result.summary()
+    if result.found and result.source:
+        from ..control.feedback import waypoints, waypoints_text
+
+        rows = waypoints(result.source[0], result)
+        for agent, agent_rows in zip(obj["agents"], rows):
+            agent["waypoints"] = agent_rows
+        summary += waypoints_text(result, rows)
+    texts = {"plan.json": json.dumps(obj, indent=2, ensure_ascii=False) + "\n"}
     code = 0 if result.found else 1
     sim_report = None
     if result.found and args.simulate:

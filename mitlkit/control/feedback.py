@@ -6,6 +6,7 @@ Public interface (stable; `mitlkit plan --simulate` and `mitlkit simulate` build
     law = ctrl.law(i, k)                          # TransitionLaw of agent i at step k
     V = ctrl.step_input(k, x_k)                   # all agents' inputs V(t, x) on step k
     V = ctrl.input(t, x, held)                    # the whole plan as a piecewise controller
+    rows = waypoints(abstraction, plan)           # per agent and step: time, cell, centre, point reached
 
 Every step k of the runs (a cycle plan unrolled as far as asked) gets, per agent, the one feedback
 law of `mitlkit.abstraction.law` for the move l_i(k) → l_i(k+1) under the configuration pr_i(l(k)):
@@ -19,6 +20,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ..abstraction.law import TransitionLaw, transition_law
+from ..logic.words import fraction_to_json
 from ..synthesis.result import Plan
 
 
@@ -77,3 +79,29 @@ def lift_plan(ab, plan: Plan, steps: int | None = None) -> PlanController:
             made[key] = row
         laws.append(row)
     return PlanController(tuple(laws), ab.graph.laplacian.copy(), float(ab.dt))
+
+
+def waypoints(ab, plan: Plan) -> list[list[dict]]:
+    """Per agent and listed position k: the time kδt, the cell, its centre c_l and the point x_i(kδt)
+    the lifted laws reach there (the start position at k = 0, the end point y of the move into it after)."""
+    ctrl = lift_plan(ab, plan)
+    x0 = [a.position for a in ab.scenario.agents]
+    out = []
+    for i, agent in enumerate(plan.agents):
+        rows = []
+        for k, cell in enumerate(agent.cells):
+            point = x0[i] if k == 0 else ctrl.law(i, k - 1).y
+            rows.append({"time": fraction_to_json(k * plan.dt), "cell": int(cell),
+                         "centre": [round(float(x), 9) for x in ab.cells.centres[cell]],
+                         "point": [round(float(x), 9) for x in point]})
+        out.append(rows)
+    return out
+
+
+def waypoints_text(plan: Plan, rows: list[list[dict]]) -> str:
+    """The summary's waypoint lines: per agent, 't=<time> c<cell> (<point>)' for every listed position."""
+    lines = ["waypoints (time, cell, the point reached there; cell centres in plan.json):"]
+    for agent, agent_rows in zip(plan.agents, rows):
+        pts = " ".join(f"t={r['time']} c{r['cell']} ({', '.join(f'{x:.4g}' for x in r['point'])})" for r in agent_rows)
+        lines.append(f"  {agent.name}: {pts}")
+    return "\n".join(lines) + "\n"

@@ -35,6 +35,21 @@ from .runs import moves  # noqa: E402
 AGENT_COLOURS = ("tab:purple", "tab:cyan", "tab:olive", "tab:red", "tab:blue", "tab:brown", "tab:pink", "tab:gray")
 SERVICE_COLOURS = ("#66c2a5", "#fc8d62", "#8da0cb", "#e78ac3", "#a6d854", "#ffd92f", "#e5c494", "#b3b3b3")
 FORMATS = {".png": "png", ".svg": "svg"}
+#: opacity of the reachable-cell shading in the zoom panel (the outline marks the set; the fill stays light)
+REACHABLE_ALPHA = 0.04
+
+
+def input_panel_title(report) -> str:
+    """The input panel's title: whether the input checks (||v_i|| ≤ v_max) passed, and the other
+    failed checks by kind, so that a formula failure is not read as an input failure."""
+    failed: dict[str, int] = {}
+    for c in report.failures:
+        failed[c.check] = failed.get(c.check, 0) + 1
+    inputs = failed.pop("input", 0)
+    head = "inputs vs v_max: " + (f"{inputs} input check(s) FAILED" if inputs else "input checks passed")
+    if not failed:
+        return head + ("" if inputs else "; all checks passed")
+    return head + "; also FAILED: " + ", ".join(f"{n} {kind} check(s)" for kind, n in sorted(failed.items()))
 
 
 def service_colour(name: str, k: int) -> str:
@@ -42,15 +57,25 @@ def service_colour(name: str, k: int) -> str:
     return name if matplotlib.colors.is_color_like(name) else SERVICE_COLOURS[k % len(SERVICE_COLOURS)]
 
 
+def region_groups(scenario: Scenario) -> list[tuple[tuple[tuple[float, ...], tuple[float, ...]], tuple[str, ...]]]:
+    """The regions as drawn: one entry per distinct box (its first two axes), with every service on it,
+    so that services sharing a box get one patch and one label instead of stacked copies."""
+    groups: dict[tuple, list[str]] = {}
+    for r in scenario.regions:
+        groups.setdefault((tuple(r.lower[:2]), tuple(r.upper[:2])), []).append(r.name)
+    return [(box, tuple(names)) for box, names in groups.items()]
+
+
 def _regions(ax, scenario: Scenario, alpha: float = 0.45, lo=None, hi=None) -> None:
-    for k, r in enumerate(scenario.regions):
-        col = service_colour(r.name, k)
-        ax.add_patch(Rectangle(r.lower[:2], r.upper[0] - r.lower[0], r.upper[1] - r.lower[1], facecolor=col,
-                               edgecolor="k", linewidth=0.8, alpha=alpha, zorder=1, label=f"service {r.name}"))
-        c = [(a + b) / 2 for a, b in zip(r.lower[:2], r.upper[:2])]
+    for k, ((lower, upper), names) in enumerate(region_groups(scenario)):
+        col = service_colour(names[0], k)
+        text = ", ".join(names)
+        ax.add_patch(Rectangle(lower, upper[0] - lower[0], upper[1] - lower[1], facecolor=col,
+                               edgecolor="k", linewidth=0.8, alpha=alpha, zorder=1, label=f"service {text}"))
+        c = [(a + b) / 2 for a, b in zip(lower, upper)]
         if lo is not None:
             c = [min(max(c[d], lo[d]), hi[d]) for d in range(2)]
-        ax.text(c[0], c[1], r.name, ha="center", va="center", fontsize=8, fontweight="bold", color="0.1",
+        ax.text(c[0], c[1], text, ha="center", va="center", fontsize=8, fontweight="bold", color="0.1",
                 zorder=8, clip_on=True, bbox=dict(boxstyle="round,pad=0.15", facecolor="white", alpha=0.6,
                                                   edgecolor="none"))
 
@@ -179,8 +204,8 @@ def plot_simulation(scenario: Scenario, report, path, *, abstraction=None, reach
         if reach[i]:
             c = np.asarray(reach[i], dtype=int)
             rects = [Rectangle(ab.cells.lower[j][:2], *(ab.cells.upper[j][:2] - ab.cells.lower[j][:2])) for j in c]
-            ax1.add_collection(PatchCollection(rects, facecolor=col, edgecolor="none", alpha=0.10, zorder=2))
-            ax1.add_collection(LineCollection(_outline(ab, c), colors=col, linewidths=1.8, zorder=3))
+            ax1.add_collection(PatchCollection(rects, facecolor=col, edgecolor="none", alpha=REACHABLE_ALPHA, zorder=2))
+            ax1.add_collection(LineCollection(_outline(ab, c), colors=col, linewidths=1.2, alpha=0.8, zorder=3))
             ax1.plot([], [], "-", color=col, linewidth=1.8, alpha=0.6,
                      label=f"{report.agents[i]} {'cover of its reachable' if cycle else 'reachable'} cells ({len(c)})")
     _grid(ax1, ab, lo, hi)
@@ -234,8 +259,7 @@ def plot_simulation(scenario: Scenario, report, path, *, abstraction=None, reach
     ax2.set_xlabel("t")
     ax2.set_ylabel("input norm")
     ax2.set_ylim(0, 1.1 * max(report.v_max, float(report.v_norm.max()) if report.v_norm.size else 0))
-    verdict = "all checks passed" if report.ok else f"{len(report.failures)} check(s) FAILED"
-    ax2.set_title(f"inputs vs v_max ({verdict})")
+    ax2.set_title(input_panel_title(report))
     ax2.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=4, fontsize=7, framealpha=0.85)
     fig.tight_layout()
 

@@ -40,7 +40,7 @@ MODES = ("lasso", "horizon")
 _PLAN_KEYS = {"scenario", "found", "mode", "horizon", "dt", "produced_by", "produced_by_text", "loop", "reason",
               "unmet_alone", "agents", "steps", "timings", "reachable_product_states"}
 _AGENT_KEYS = {"name", "formula", "automaton", "cells", "times", "automaton_run", "word", "holds",
-               "continuation_independent"}
+               "continuation_independent", "waypoints"}
 _LOOP_KEYS = {"kind", "start", "length", "period", "explanation"}
 
 
@@ -394,6 +394,8 @@ def _read_agent(obj: Any, where: str, dt: Fraction, loop: Loop | None) -> AgentP
         for k, t in enumerate(times):
             if to_fraction(t, f"{where}.times[{k}]") != k * dt:
                 raise InputError(f"{where}.times[{k}]", f"time {t} is not {k}·δt = {_text(k * dt)}")
+    if "waypoints" in d:   # informational (`mitlkit.control.feedback.waypoints`): recomputed from the cells
+        _list(d["waypoints"], f"{where}.waypoints")
     run = _table(d["automaton_run"], f"{where}.automaton_run", {"loop_start", "positions"},
                  required=("loop_start", "positions"))
     positions = []
