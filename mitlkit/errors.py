@@ -5,6 +5,8 @@ escaping is a bug in mitlkit.
 """
 from __future__ import annotations
 
+import copy
+
 
 class MitlkitError(Exception):
     """Base of all errors caused by bad input (formula, file, parameter)."""
@@ -82,11 +84,23 @@ class BudgetExceeded(MitlkitError):
         self.limit = limit
         super().__init__(message)
 
+    def explained(self, context: str) -> "BudgetExceeded":
+        """The same stop (class, budget, statistics) with `context` appended to its message."""
+        new = copy.copy(self)
+        new.args = (f"{self}; {context}",)
+        return new
+
 
 class SearchBudgetExceeded(BudgetExceeded):
     """A search stopped at its state (or configuration) budget."""
 
     budget = "states"
+
+
+class RowBudgetExceeded(SearchBudgetExceeded):
+    """An exploration would write out more successor rows than its row limit (`--max-transitions`)."""
+
+    budget = "successor rows"
 
 
 class CompileBudgetExceeded(BudgetExceeded):
@@ -120,6 +134,21 @@ class SizeBudgetExceeded(BudgetExceeded):
         self.message = message
         self.budget = bound
         super().__init__(f"{where}: {message}", stats, limit=limit)
+
+
+class ExportFailed(MitlkitError):
+    """A found plan was written but an export of it failed (exit 3, not 2: the plan is not lost).
+
+    `exports` names the failed exports (e.g. "tchecker"), `written` the files written anyway and
+    `cause` the error that stopped the export (often a budget, whose statistics the CLI prints).
+    """
+
+    def __init__(self, exports: tuple[str, ...], written: tuple[str, ...], cause: MitlkitError):
+        self.exports = exports
+        self.written = written
+        self.cause = cause
+        super().__init__(f"the plan was written ({', '.join(written)}), but the export to {', '.join(exports)} "
+                         f"failed: {cause}")
 
 
 class SimulationCheckFailed(Exception):

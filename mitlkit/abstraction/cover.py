@@ -201,12 +201,6 @@ class SuccessorCover:
             found.append(np.unique(ids))
         return np.unique(np.concatenate(found))
 
-    def _centres(self, cell: int, n_i: int, total: MinkowskiSum, lat: CentreLattice | None = None) -> np.ndarray:
-        """Ball centres (1 − δt N_i) c + δt (N_i o + q·s) for one own cell and every lattice sum s."""
-        lat = lat or self.lattice
-        c = self.ab.cells.centres[int(cell)]
-        return (1 - self.dt * n_i) * c + self.dt * (n_i * lat.origin + lat.spacing * total.points)
-
     # -- covers ----------------------------------------------------------------------------------
     def successor_cover(self, i: int, own_cells: Sequence[int], neighbour_cell_sets: Sequence[Sequence[int]],
                         method: str = "exact") -> np.ndarray:
@@ -318,14 +312,15 @@ class SuccessorCover:
         for ids, _ in self._factors(sets):
             if len(values) * len(ids) > limit:
                 return None
-            self._reserve(len(values) * len(ids) * C.shape[1] * 24)
+            self.reserve(len(values) * len(ids) * C.shape[1] * 24)
             pairs = (values[:, None, :] + C[ids][None, :, :]).reshape(-1, C.shape[1])
             first = unique_rows(np.rint(pairs / tol).astype(np.int64))[0]
             values = pairs[first]
             back.append((first // len(ids), ids[first % len(ids)]))
         return ExactSums(values, tuple(back), tol * len(back))
 
-    def _reserve(self, nbytes: int) -> None:
+    def reserve(self, nbytes: int) -> None:
+        """Refuse an allocation of `nbytes` that would take the process past the memory budget."""
         if self.ab.memory is not None:
             self.ab.memory.reserve("successor cover", nbytes)
 

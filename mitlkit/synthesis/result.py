@@ -40,7 +40,7 @@ MODES = ("lasso", "horizon")
 _PLAN_KEYS = {"scenario", "found", "mode", "horizon", "dt", "produced_by", "produced_by_text", "loop", "reason",
               "unmet_alone", "agents", "steps", "timings", "reachable_product_states"}
 _AGENT_KEYS = {"name", "formula", "automaton", "cells", "times", "automaton_run", "word", "holds",
-               "continuation_independent"}
+               "continuation_independent", "waypoints"}
 _LOOP_KEYS = {"kind", "start", "length", "period", "explanation"}
 
 
@@ -145,6 +145,11 @@ class StepReport:
     seconds: float = 0.0
     outcome: str = ""
     detail: dict = field(default_factory=dict, compare=False)
+
+    def line(self) -> str:
+        """One line: '<step> <title>: <states> states, <transitions> transitions, <seconds> s — <outcome>'."""
+        stats = f"{self.states} states, {self.transitions} transitions, " if self.states or self.transitions else ""
+        return f"{self.step} {self.title}: {stats}{self.seconds:.3f} s — {self.outcome}"
 
     def to_json(self) -> dict:
         return {"step": self.step, "title": self.title, "states": self.states, "transitions": self.transitions,
@@ -325,9 +330,7 @@ class Plan:
         else:
             lines.append(f"NO PLAN: {self.reason}")
         lines.append("steps:")
-        for s in self.steps:
-            stats = f"{s.states} states, {s.transitions} transitions, " if s.states or s.transitions else ""
-            lines.append(f"  {s.step:>2} {s.title}: {stats}{s.seconds:.3f} s — {s.outcome}")
+        lines += [f"  {s.step:>2}{s.line()[len(s.step):]}" for s in self.steps]
         lines.append(f"time: abstraction {self.abstraction_seconds:.2f} s, search {self.search_seconds:.2f} s, "
                      f"total {self.total_seconds:.2f} s")
         return "\n".join(lines) + "\n"
@@ -391,6 +394,8 @@ def _read_agent(obj: Any, where: str, dt: Fraction, loop: Loop | None) -> AgentP
         for k, t in enumerate(times):
             if to_fraction(t, f"{where}.times[{k}]") != k * dt:
                 raise InputError(f"{where}.times[{k}]", f"time {t} is not {k}·δt = {_text(k * dt)}")
+    if "waypoints" in d:   # informational (`mitlkit.control.feedback.waypoints`): recomputed from the cells
+        _list(d["waypoints"], f"{where}.waypoints")
     run = _table(d["automaton_run"], f"{where}.automaton_run", {"loop_start", "positions"},
                  required=("loop_start", "positions"))
     positions = []

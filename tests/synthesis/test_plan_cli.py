@@ -48,6 +48,7 @@ def _toml(d: dict) -> str:
     return "\n".join(out) + "\n"
 
 
+@pytest.mark.slow
 def test_default_is_paper_example_1_into_mitlkit_out(tmp_path, monkeypatch, capsys):
     """The README's main job: the bundled Example 1 plans, and its simulation passes every check."""
     monkeypatch.chdir(tmp_path)
@@ -60,10 +61,11 @@ def test_default_is_paper_example_1_into_mitlkit_out(tmp_path, monkeypatch, caps
         assert evaluate(parse(a["formula"]), LassoWord.from_json(a["word"]))
         word_file = tmp_path / f"{a['name']}.json"
         word_file.write_text(json.dumps(a["word"]))
-        assert main(["eval", a["formula"], "--word", str(word_file)]) == 0  # the word file is DESIGN §7 format
+        assert main(["eval", a["formula"], "--word", str(word_file)]) == 0  # the word file format of README.md, section Files
         assert main(["eval", f"!({a['formula']})", "--word", str(word_file)]) == 1
 
 
+@pytest.mark.slow
 def test_output_dir_and_product_export(tmp_path):
     out = tmp_path / "deep" / "out"
     assert main(["plan", str(EXAMPLES / "example1_lambda014.toml"), "-o", str(out), "--to", "tchecker",
@@ -76,6 +78,7 @@ def test_output_dir_and_product_export(tmp_path):
     assert not list(out.glob(".*.tmp"))
 
 
+@pytest.mark.slow
 def test_simulate_and_plot(tmp_path):
     out = tmp_path / "o"
     assert main(["plan", str(EXAMPLES / "tiny.toml"), "-o", str(out), "--simulate", "--plot", str(out / "p.png"),
@@ -125,6 +128,7 @@ def test_bad_input_exits_2_without_outputs(tmp_path, monkeypatch, capsys, args, 
     assert not (tmp_path / "mitlkit-out").exists()
 
 
+@pytest.mark.slow
 def test_patrol_plans_simulates_and_plots(tmp_path, capsys):
     """The README's patrol command: a lasso plan, K = 3 periods simulated and checked, and a picture
     (its reachable cells are the time-invariant cover: the exact layers of a 40-step run are
@@ -135,3 +139,20 @@ def test_patrol_plans_simulates_and_plots(tmp_path, capsys):
     assert "wts-cycle" in out and "all checks passed" in out
     assert png.stat().st_size > 10_000
     assert json.loads((tmp_path / "plan.json").read_text())["loop"]["kind"] == "wts-cycle"
+
+
+def test_an_export_that_does_not_fit_keeps_the_plan_and_exits_3(tmp_path, capsys):
+    """The plan is written first; the failed export is named in one line with exit 3 (not 2)."""
+    text = (EXAMPLES / "tiny.toml").read_text().replace('"F[0.1,0.4] p"', '"F[0.1,0.4] p || G[0,200000000] p"')
+    sc = tmp_path / "big_constant.toml"
+    sc.write_text(text)
+    out = tmp_path / "out"
+    code = main(["plan", str(sc), "-o", str(out), "--to", "dot", "--to", "tchecker", "--no-progress"])
+    captured = capsys.readouterr()
+    assert code == 3
+    plan = json.loads((out / "plan.json").read_text())
+    assert plan["found"] is True and (out / "summary.txt").is_file() and (out / "product.dot").is_file()
+    assert not (out / "product.tck").exists()
+    err = captured.err.strip()
+    assert "\n" not in err and "the plan was written" in err and str(out / "plan.json") in err
+    assert "export to tchecker failed" in err and "200000000" in err
