@@ -16,13 +16,19 @@ Why the encodings have the point-wise semantics of mitlkit (docs/exporters.md):
   position locations hand the letter to the TBA with `read`. Weights are positive, so time
   diverges on every infinite run.
 - **Explicit Büchi WTS**: one automaton, like a WTS, with the accepting states labelled.
-- **Multi-agent network** (paper Def. product_TS): a scheduler with clock `t` fires `tick` every δt
-  (all weights must equal δt, as in the paper); every agent must take a `tick` edge, guarded by
-  its neighbours' current cells (`cell_j == k`: the action `pr_i(l)`), and sets its own cell and
-  labels. The scheduler then checks that all N agents moved (`moved == N`; TChecker's strong `sync`
-  guarantees it, UPPAAL's broadcast needs the counter) and fires `go`; each agent then hands its
-  letter to its own TBA on `read_i` from a committed location. Joint moves are exactly the
-  product's; each TBA reads its agent's word.
+- **Multi-agent network** (paper Def. product_TS): every δt (all weights must equal δt, as in the
+  paper) the scheduler with clock `t` lets the agents move **one at a time** (binary `move_i`
+  from its committed chain `turn_i`): agent i takes an edge of its own cell guarded by its
+  neighbours' cells (`cell_j` ranges: the configurations `pr_i(l)` of its WTS's transitions from
+  that cell to that target, covered by boxes, `box_cover`), and waits in `m_<target>`. Cells do
+  not change during the moves, so every agent reads the neighbours' cells of the last position.
+  Then `go`, taken by every agent at once, sets each agent's cell and labels; each agent then
+  hands its letter to its own TBA on `read_i` from a committed location. Joint moves are exactly
+  the product's (an agent without a move blocks the chain, as it blocks the product); each TBA
+  reads its agent's word. The agents are automata over their own cells with the cells as shared
+  variables: no process enumerates joint configurations, and each step tries each agent's edges
+  once (a strong synchronisation of all agents would make the tool try every combination of
+  their edges).
 
 **Büchi checks** (`liveness.py`): every encoding marks its letter process's positions with the
 label `position` (a committed location left only by the hand-over of the position) and lists it
@@ -48,9 +54,34 @@ from .common import Namer, Scale
 from .liveness import POSITION, add_divergence_gadget, declare_empty_sets, mark_positions
 from .model import AgentNetwork, BuchiGraph, coupling
 from .ta import (
-    BoolAtom, BoolVar, ClockAtom, EdgeTA, Increment, IntAtom, IntVar, Location, Process, Query, Reset, SetBool,
+    Atom, BoolAtom, BoolVar, ClockAtom, EdgeTA, IntAtom, IntVar, Location, Process, Query, Reset, SetBool,
     SetInt, Sync, TANetwork,
 )
+
+def box_cover(points: set[tuple[int, ...]]) -> list[tuple[tuple[int, int], ...]]:
+    """Boxes (a (low, high) range per coordinate) whose union is exactly `points`: greedily, from
+    the smallest point left, each box grows coordinate by coordinate while it holds only points of
+    the set (boxes may overlap). One guard per box instead of one per point.
+
+    >>> box_cover({(0, 0), (1, 0), (2, 0), (0, 1), (1, 1), (5, 5)})
+    [((0, 2), (0, 0)), ((0, 1), (1, 1)), ((5, 5), (5, 5))]
+    """
+    import itertools
+
+    left, out = set(points), []
+    while left:
+        box = [(v, v) for v in min(left)]
+        for d in range(len(box)):
+            while True:
+                grown = box[:d] + [(box[d][0], box[d][1] + 1)] + box[d + 1:]
+                if all(q in points for q in itertools.product(*(range(lo, hi + 1) for lo, hi in grown))):
+                    box = grown
+                else:
+                    break
+        out.append(tuple(box))
+        left -= set(itertools.product(*(range(lo, hi + 1) for lo, hi in box)))
+    return out
+
 
 def acceptance_labels(prefix: str, k: int) -> list[str]:
     """Location labels for k acceptance sets: `accepting` for one set, `accepting_i` for several."""
@@ -387,10 +418,8 @@ def build_network(net: AgentNetwork, divergence: bool = False, name: str | None 
     dt = next(iter(weights))
     consts = [dt] + [c for a in agents if a.tba is not None for c in a.tba.constants()]
     b = Builder(name or net.name, consts)
-    n = len(agents)
-    tick, go = b.names("tick", "event"), b.names("go", "event")
-    moved = b.names("moved", "var")
-    b.net.variables.append(IntVar(moved, 0, n, 0, "agents that took the current tick"))
+    go = b.names("go", "event")
+    moves = {a.name: b.names(f"move_{a.name}", "event") for a in agents}
     idx = {a.name: {s: k for k, s in enumerate(a.wts.states)} for a in agents}
     cells = {}
     for a in agents:
@@ -400,15 +429,21 @@ def build_network(net: AgentNetwork, divergence: bool = False, name: str | None 
     props = {a.name: b.props(a.wts.ap | (a.tba.ap if a.tba else frozenset()), a.name) for a in agents}
 
     sched, sloc = b.process("Scheduler")
-    sched.comment = f"fires tick every δt = {frac_text(dt)} and go once every agent has moved"
+    sched.comment = (f"every δt = {frac_text(dt)} lets the agents move one at a time (each reads its neighbours' "
+                     "cells of the last position), then fires go: every agent enters its new cell at once")
     t = b.clock(sched, "t")
-    idle, check = sloc("idle"), sloc("check")
+    idle = sloc("idle")
+    turns = [sloc(f"turn_{a.name}") for a in agents] + [sloc("check")]
     sched.initial = idle
     d = b.scale.int(dt)
     sched.add(Location(idle, [ClockAtom(t, "<=", d)], grid=(0, 0)))
-    sched.add(Location(check, committed=True, comment="all agents moved?", grid=(0, 1)))
-    sched.edges.append(EdgeTA(idle, check, [ClockAtom(t, "==", d)], tick, [Reset(t)]))
-    sched.edges.append(EdgeTA(check, idle, [IntAtom(moved, "==", n)], go, [SetInt(moved, 0)]))
+    for k, (c, a) in enumerate(zip(turns, agents)):
+        sched.add(Location(c, committed=True, comment=f"{a.name} moves now", grid=(0, k + 1)))
+    sched.add(Location(turns[-1], committed=True, comment="every agent moved", grid=(0, len(agents) + 1)))
+    sched.edges.append(EdgeTA(idle, turns[0], [ClockAtom(t, "==", d)], None, [Reset(t)]))
+    for k, a in enumerate(agents):
+        sched.edges.append(EdgeTA(turns[k], turns[k + 1], [], moves[a.name]))
+    sched.edges.append(EdgeTA(turns[-1], idle, [], go))
     b.net.processes.append(sched)
 
     agent_procs, tba_goals, read_locs, reads = [], [], {}, {}
@@ -436,19 +471,28 @@ def build_network(net: AgentNetwork, divergence: bool = False, name: str | None 
             proc.edges.append(EdgeTA(start, read_loc[s], [], None, enter(s)))
         for s in a.wts.states:
             proc.edges.append(EdgeTA(read_loc[s], rest[s], [], read))
-            proc.edges.append(EdgeTA(moved_loc[s], read_loc[s], [], go))
+            proc.edges.append(EdgeTA(moved_loc[s], read_loc[s], [], go, enter(s)))  # cells change together
+        groups: dict[tuple, set[tuple[int, ...]]] = {}
         for k, tr in enumerate(a.wts.transitions):
-            req = coupling(net, a, k, tr)
-            guard = [IntAtom(cells[j], "==", idx[j][v]) for j, v in sorted(req.items())]
-            proc.edges.append(EdgeTA(rest[tr.source], moved_loc[tr.target], guard, tick, enter(tr.target) + [Increment(moved)],
-                                     f"action {tr.action}" if tr.action else ""))
+            req = sorted(coupling(net, a, k, tr).items())
+            groups.setdefault((tr.source, tr.target, tuple(j for j, _ in req)), set()).add(
+                tuple(idx[j][v] for j, v in req))
+        for (source, target, neighbours), configs in groups.items():
+            for box in box_cover(configs):
+                guard: list[Atom] = []
+                for j, (lo, hi) in zip(neighbours, box):
+                    guard += [IntAtom(cells[j], "==", lo)] if lo == hi else [IntAtom(cells[j], ">=", lo),
+                                                                             IntAtom(cells[j], "<=", hi)]
+                proc.edges.append(EdgeTA(rest[source], moved_loc[target], guard, moves[a.name], [],
+                                         f"{len(configs)} neighbour configurations" if neighbours else ""))
         b.net.processes.append(proc)
         agent_procs.append(proc)
         if a.tba is not None:
             tproc, locs = b.tba(a.tba, ps, read, f"accepting_{proc.name}", f"{a.name}_A")
             b.net.syncs.append(Sync(read, (proc.name, tproc.name)))
             tba_goals.append((tproc, a.tba, locs))
-    b.net.syncs.append(Sync(tick, (sched.name,) + tuple(p.name for p in agent_procs), all_of=True))
+    for a, proc in zip(agents, agent_procs):
+        b.net.syncs.append(Sync(moves[a.name], (sched.name, proc.name)))
     b.net.syncs.append(Sync(go, (sched.name,) + tuple(p.name for p in agent_procs), all_of=True))
     for a, proc in zip(agents, agent_procs):
         mark_positions(b.net, proc, [read_locs[a.name][s] for s in a.wts.states], reads[a.name])

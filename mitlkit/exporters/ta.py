@@ -55,12 +55,7 @@ class SetInt:
     value: int
 
 
-@dataclass(frozen=True)
-class Increment:
-    var: str
-
-
-Update = Reset | SetBool | SetInt | Increment
+Update = Reset | SetBool | SetInt
 
 
 @dataclass

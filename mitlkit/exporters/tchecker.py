@@ -20,7 +20,7 @@ from __future__ import annotations
 from .liveness import describe
 from .model import as_buchi_graph, as_network
 from .networks import build_buchi, build_network, build_tba, build_wts
-from .ta import BoolAtom, BoolVar, ClockAtom, Increment, IntAtom, IntVar, Reset, SetBool, SetInt, TANetwork
+from .ta import BoolAtom, BoolVar, ClockAtom, IntAtom, IntVar, Reset, SetBool, SetInt, TANetwork
 
 
 def _atom(a) -> str:
@@ -40,8 +40,6 @@ def _update(u) -> str:
         return f"{u.var}={1 if u.value else 0}"
     if isinstance(u, SetInt):
         return f"{u.var}={u.value}"
-    if isinstance(u, Increment):
-        return f"{u.var}={u.var}+1"
     raise TypeError(u)
 
 

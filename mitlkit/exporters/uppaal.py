@@ -5,7 +5,7 @@ The encodings and why their UPPAAL semantics is mitlkit's point-wise semantics a
 `name`, `declaration`, `location`s, `init`, `transition`s; `<system>`; `<queries>`), integer
 constants (the scale is in a comment and in `const int SCALE`), `id<N>` ids, integer `x`/`y` on
 every location and label, escaped text. Binary synchronisations become `chan`s, all-agent ones
-`broadcast chan`s (their completeness is checked by the network's `moved` counter). UPPAAL has
+`broadcast chan`s (a network's `go`, which every agent waiting for it receives). UPPAAL has
 no Büchi check: each query's comment says exactly what a yes and a no mean there, and whether
 the query is exact, necessary or sufficient (`networks.acceptance_queries`). There is no
 time-divergence gadget here (`non_zeno=True` is refused): UPPAAL queries cannot use it.
@@ -21,7 +21,7 @@ from mitlkit.errors import InputError
 
 from .model import as_buchi_graph, as_network
 from .networks import build_buchi, build_network, build_tba, build_wts
-from .ta import BoolAtom, BoolVar, ClockAtom, Increment, IntAtom, IntVar, Reset, SetBool, SetInt, TANetwork
+from .ta import BoolAtom, BoolVar, ClockAtom, IntAtom, IntVar, Reset, SetBool, SetInt, TANetwork
 
 
 def escape(text: str) -> str:
@@ -50,8 +50,6 @@ def _update(u) -> str:
         return f"{u.var} = {'true' if u.value else 'false'}"
     if isinstance(u, SetInt):
         return f"{u.var} = {u.value}"
-    if isinstance(u, Increment):
-        return f"{u.var} = {u.var} + 1"
     raise TypeError(u)
 
 

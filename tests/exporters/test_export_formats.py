@@ -197,9 +197,10 @@ def test_tchecker_labels_and_non_zeno_gadget(paper, checks):
 def test_tchecker_network_synchronises_every_agent(checks):
     doc = checks.parse_tchecker(export_text(two_agents(), "tchecker"))
     syncs = sorted((s[0][1], tuple(p for p, _ in s)) for s in doc.syncs)
-    assert syncs == [("go", ("Scheduler", "r1", "r2")), ("read_r1", ("r1", "r1_A")), ("tick", ("Scheduler", "r1", "r2"))]
+    assert syncs == [("go", ("Scheduler", "r1", "r2")), ("move_r1", ("Scheduler", "r1")),
+                     ("move_r2", ("Scheduler", "r2")), ("read_r1", ("r1", "r1_A"))]
     r1 = doc.processes["r1"]
-    coupled = [e for e in r1.edges if e.event == "tick" and e.source == "a" and e.target == "m_b"]
+    coupled = [e for e in r1.edges if e.event == "move_r1" and e.source == "a" and e.target == "m_b"]
     assert [e.guard for e in coupled] == [[("cell_r2", "==", 0)]]  # r2 must be in a
     assert doc.processes["Scheduler"].locations["idle"].invariant == [("Scheduler_t", "<=", 1)]
 

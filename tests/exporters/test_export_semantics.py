@@ -235,22 +235,21 @@ def test_network_joint_moves_are_the_product_wts(style, fmt, checks):
     seen, steps = it.explore()
     cell = [it.ints.index(f"cell_{a.name}") for a in net.agents]
     names = [a.wts.states for a in net.agents]
-    goes = {before for before, label, _ in steps if label[0] == "sync" and label[1] == "go"}
-    got, partial = set(), 0
+    # agents move one at a time (cells unchanged until go), then go sets every cell at once: a joint
+    # move is the cells before and after a go step
+    got = set()
     for before, label, after in steps:
-        if label[0] == "sync" and label[1] == "tick":
-            if after not in goes:  # some agent could not move: UPPAAL's broadcast left it behind, go is blocked
-                partial += 1
-                continue
+        if label[0] == "sync" and label[1] == "go":
             got.add(tuple(tuple(names[i][c[1][cell[i]]] for i in range(len(cell))) for c in (before, after)))
+        if label[0] == "sync" and label[1].startswith("move_"):
+            assert before[1] == after[1]  # a move changes no cell: later agents read the last position's cells
     assert got == expected
-    assert partial == 0 or fmt == "uppaal"  # TChecker's strong sync never lets a tick happen partially
     tba = it.procs.index("r1_A")
     assert any(c[0][tba] == "ok" for c in seen)  # r1 reaches b within 3 time units
-    # the UPPAAL rendering of the same network is well formed and counts the agents that moved
+    # the UPPAAL rendering of the same network is well formed: binary move channels, go broadcast
     doc = checks.check_uppaal(export_text(net, "uppaal"))
-    check = [t for t in doc.templates["Scheduler"].transitions if t.synchronisation == "go!"]
-    assert [t.guard for t in check] == ["moved == 2"]
+    sends = sorted(t.synchronisation for t in doc.templates["Scheduler"].transitions if t.synchronisation)
+    assert sends == ["go!", "move_r1!", "move_r2!"]
 
 
 def tba_positions(tba: TimedBuchiAutomaton, scale: int):
