@@ -2,7 +2,9 @@
 
 Exit codes: 0 success, 1 a property fails / no plan exists, 2 bad input or an exhausted budget
 (one line on stderr naming the place, ending with the statistics of an exhausted budget;
-no traceback), 130 interrupted (Ctrl-C).
+no traceback), 130 interrupted (Ctrl-C, SIGINT), 143 terminated (SIGTERM): one line, and
+nothing half-written (SIGTERM is turned into an interrupt while `main` runs, so the same cleanup
+runs for both).
 
 Building the parser imports only the command modules' argument definitions; each command imports
 what it needs (lark, the compiler, numpy, ...) when it runs, so `mitlkit parse` stays fast.
@@ -10,7 +12,9 @@ what it needs (lark, the compiler, numpy, ...) when it runs, so `mitlkit parse` 
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 from dataclasses import asdict, is_dataclass
 from importlib import import_module
 from typing import Any
@@ -66,8 +70,26 @@ def _statistics(e: BudgetExceeded) -> str:
     return "statistics: " + ", ".join(parts) if parts else ""
 
 
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where the program is, like Ctrl-C (the same cleanup; exit code 143)."""
+
+
+def _terminate(signum, frame) -> None:
+    raise _Terminated()
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
+    in_main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _terminate) if in_main_thread else None
+    try:
+        return _main(argv)
+    finally:
+        if in_main_thread:
+            signal.signal(signal.SIGTERM, previous if previous is not None else signal.SIG_DFL)
+
+
+def _main(argv: list[str]) -> int:
     try:
         args = build_parser(argv[0] if argv else None).parse_args(argv)
         return int(args.run(args))
@@ -81,9 +103,10 @@ def main(argv: list[str] | None = None) -> int:
     except MitlkitError as e:
         sys.stderr.write(f"mitlkit: error: {e}\n")
         return 2
-    except KeyboardInterrupt:
-        sys.stderr.write("mitlkit: interrupted\n")
-        return 130
+    except KeyboardInterrupt as e:
+        terminated = isinstance(e, _Terminated)
+        sys.stderr.write("mitlkit: terminated\n" if terminated else "mitlkit: interrupted\n")
+        return 143 if terminated else 130
     except BrokenPipeError:
         return 0
 

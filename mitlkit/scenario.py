@@ -53,20 +53,15 @@ from typing import TYPE_CHECKING, Any
 
 from .datafiles import check_keys, read_data
 from .errors import InputError, MitlSyntaxError, SizeBudgetExceeded
+from .logic.numbers import MAX_MAGNITUDE, MAX_TIME_SCALE, count_text
 
 if TYPE_CHECKING:
     from .logic.ast import Formula
 
 #: how configurations failing the input-bound check are handled (docs/abstraction.md)
 WELL_POSEDNESS_MODES = ("report", "joint", "agent")
-#: numbers of a scenario lie in [-MAX_MAGNITUDE, MAX_MAGNITUDE]: the abstraction squares and
-#: multiplies them in floating point
-MAX_MAGNITUDE = 1e12
 #: at most this many steps: the abstraction and the planner store every step up to the horizon
 MAX_HORIZON = 100_000
-#: at most this many clock ticks per time unit: the common denominator of dt and of the formulas'
-#: interval ends, by which the planner scales time to integers (clock values grow with it)
-MAX_TIME_SCALE = 10**6
 
 _TOP_KEYS = {"name", "dimension", "v_max", "lambda", "d_max", "dt", "horizon", "R_selec", "R_bar",
              "well_posedness", "workspace", "agents", "services", "graph", "description"}
@@ -350,22 +345,15 @@ def _build(obj: Any, source: str, default_name: str) -> Scenario:
                     well_posedness=mode)
 
 
-def _count(n: int) -> str:
-    return str(n) if n < 10**6 else f"about 10^{len(str(n)) - 1}"
-
-
 def _check_time_scale(dt: Fraction, agents: list[Agent]) -> None:
-    """Refuse a time scale (ticks per time unit) beyond `MAX_TIME_SCALE`, naming dt or the formula."""
+    """Refuse a time scale (ticks per time unit) beyond `MAX_TIME_SCALE`, naming the formula that
+    pushes it there (dt's own denominator is bounded when it is read, by `check_bounds`)."""
     scale = dt.denominator
-    if scale > MAX_TIME_SCALE:
-        raise SizeBudgetExceeded("dt", f"{float(dt):g} needs {_count(scale)} clock ticks per time unit (the "
-                                 f"denominator of dt); at most {MAX_TIME_SCALE} are supported",
-                                 {"time_scale": scale}, limit=MAX_TIME_SCALE, bound="time scale")
     for k, agent in enumerate(agents):
         scale = math.lcm(scale, agent.formula.denominator_lcm())
         if scale > MAX_TIME_SCALE:
             raise SizeBudgetExceeded(f"agents[{k}].formula", f"with dt = {float(dt):g} its interval ends need "
-                                     f"{_count(scale)} clock ticks per time unit (the common denominator); at most "
+                                     f"{count_text(scale)} clock ticks per time unit (the common denominator); at most "
                                      f"{MAX_TIME_SCALE} are supported", {"time_scale": scale},
                                      limit=MAX_TIME_SCALE, bound="time scale")
 

@@ -51,9 +51,11 @@ import math
 from collections import deque
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 from ..errors import SearchBudgetExceeded
+if TYPE_CHECKING:
+    from ..budget import MemoryBudget
 from ..graphs import accepting_components, accepting_cycle, couvreur_search, shortest_path
 from ..logic.words import LassoWord
 from .tba import Edge, TimedBuchiAutomaton
@@ -327,24 +329,27 @@ def _accepting_components(graph: _Graph, nodes: list[Node], adj: list[list[int]]
     return accepting_components(adj, lambda v: graph.marks(nodes[v]), (1 << len(graph.acc_sets)) - 1)
 
 
-def accepts(tba: TimedBuchiAutomaton, word: LassoWord, *, max_configurations: int | None = None) -> bool:
+def accepts(tba: TimedBuchiAutomaton, word: LassoWord, *, max_configurations: int | None = None,
+            memory: MemoryBudget | None = None) -> bool:
     """Whether `tba` accepts the lasso timed word `word` (exact: a finite-graph decision).
 
     Couvreur's SCC search on the fly (`mitlkit.graphs.couvreur_search`): the graph is generated
     while it is searched, and the search stops as soon as a strongly connected component is
     known to be accepting. The graph is finite but can be large for big nondeterministic
     automata on dense words: with
-    `max_configurations` the search raises `SearchBudgetExceeded` instead of exploring more.
+    `max_configurations` the search raises `SearchBudgetExceeded` instead of exploring more, and
+    with `memory` `MemoryBudgetExceeded` when the process grows past it.
     """
-    return search(_Graph(tba, word), f"automaton {tba.name}", max_configurations)
+    return search(_Graph(tba, word), f"automaton {tba.name}", max_configurations, memory)
 
 
-def search(graph, what: str, max_configurations: int | None = None) -> bool:
+def search(graph, what: str, max_configurations: int | None = None, memory: MemoryBudget | None = None) -> bool:
     """Whether the configuration graph `graph` has a reachable accepting strongly connected
     component (with an edge, meeting every acceptance set), searched on the fly.
 
     `graph` provides `initial()`, `successors(node)`, `acc_sets` and `marks(node)`, the bit set of
-    the acceptance sets of the node's location `node[1]` (cached per location here).
+    the acceptance sets of the node's location `node[1]` (cached per location here). `memory` is
+    checked every few thousand configurations.
     """
     full = (1 << len(graph.acc_sets)) - 1
     mark_cache: dict = {}
@@ -356,9 +361,13 @@ def search(graph, what: str, max_configurations: int | None = None) -> bool:
             m = mark_cache[q] = graph.marks(node)
         return m
 
+    def check_memory(progress) -> None:
+        assert memory is not None
+        memory.check(f"acceptance check of {what}", {"configurations": progress.counts()["states"]})
+
     try:
-        found = couvreur_search(graph.initial(), graph.successors, mark_of, full,
-                                stop_first=True, max_states=max_configurations)
+        found = couvreur_search(graph.initial(), graph.successors, mark_of, full, stop_first=True,
+                                max_states=max_configurations, on_progress=check_memory if memory else None)
     except SearchBudgetExceeded as e:
         raise SearchBudgetExceeded(
             f"acceptance check of {what}: more than {max_configurations} configurations",

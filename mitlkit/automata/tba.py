@@ -254,11 +254,12 @@ class TimedBuchiAutomaton:
             self.name, self.meta,
         )
 
-    def accepts(self, word) -> bool:
-        """Whether this automaton accepts the lasso timed word `word` (exact decision)."""
+    def accepts(self, word, *, max_configurations: int | None = None, memory=None) -> bool:
+        """Whether this automaton accepts the lasso timed word `word` (exact decision), within the
+        budgets of `mitlkit.automata.acceptance.accepts`."""
         from .acceptance import accepts
 
-        return accepts(self, word)
+        return accepts(self, word, max_configurations=max_configurations, memory=memory)
 
     def to_location_labelled(self) -> "LocationLabelledTBA":
         """The same language in the paper's form: letters on locations, edges carry only clocks.

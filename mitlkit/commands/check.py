@@ -15,7 +15,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..errors import InputError
+from ..errors import InputError, SizeBudgetExceeded
 from ..logic.numbers import fraction_text
 from ..outputs import check_output_file, write_atomic
 from .options import FORMATS, input_file
@@ -88,7 +88,10 @@ def run(args: argparse.Namespace) -> int:
     options = dict(strategy=strategy, horizon_steps=args.horizon_steps, horizon_time=horizon_time,
                    max_states=args.max_states, memory=memory, progress=args.progress)
     automaton, _ = to_automaton(formula, network=not args.flat)
-    product = BuchiWTS(wts, automaton, subset_letters=args.subset_letters)
+    try:
+        product = BuchiWTS(wts, automaton, subset_letters=args.subset_letters)
+    except SizeBudgetExceeded as e:  # the time scale of the weights and the formula: name the file
+        raise SizeBudgetExceeded(args.wts, e.message, e.stats, limit=e.limit, bound=e.budget) from None
     if args.to:
         from ..exporters import export_text
 

@@ -11,15 +11,17 @@ its operator) and by `check_limits` for formulas built in Python, e.g. at the co
   as written: a chain of 10,000 `&&` has 20,001);
 - `MAX_FORMULA_DEPTH` = 15,000 nested operators on a root-to-leaf path (parentheses do not count:
   `p && q && ... ` with 10,000 `&&` has depth 10,000, `F F F p` has depth 3);
-- `MAX_CONSTANT_DIGITS` = 1,000 digits for an interval end (`mitlkit.logic.numbers`).
+- `MAX_CONSTANT_DIGITS` = 1,000 digits for an interval end as written, `MAX_MAGNITUDE` = 10^12 for
+  its value and `MAX_TIME_SCALE` = 10^6 for its denominator and for the common denominator of all
+  of a formula's interval ends (`mitlkit.logic.numbers`).
 """
 from __future__ import annotations
 
 from ..errors import InputError
 from .ast import Formula
-from .numbers import MAX_CONSTANT_DIGITS, within_constant_limit
+from .numbers import MAX_CONSTANT_DIGITS, MAX_MAGNITUDE, MAX_TIME_SCALE, check_bounds, count_text, fraction_text
 
-__all__ = ["MAX_CONSTANT_DIGITS", "MAX_FORMULA_DEPTH", "MAX_FORMULA_LENGTH", "MAX_FORMULA_SIZE",
+__all__ = ["MAX_CONSTANT_DIGITS", "MAX_MAGNITUDE", "MAX_TIME_SCALE", "MAX_FORMULA_DEPTH", "MAX_FORMULA_LENGTH", "MAX_FORMULA_SIZE",
            "check_limits", "depth_error", "size_error"]
 
 MAX_FORMULA_LENGTH = 200_000
@@ -38,7 +40,8 @@ def depth_error(depth: int) -> str:
 
 
 def check_limits(formula: Formula, where: str = "formula") -> Formula:
-    """`formula` itself if it is within `MAX_FORMULA_SIZE`, `MAX_FORMULA_DEPTH` and `MAX_CONSTANT_DIGITS`.
+    """`formula` itself if it is within `MAX_FORMULA_SIZE`, `MAX_FORMULA_DEPTH`, and its interval ends
+    within `MAX_MAGNITUDE` and `MAX_TIME_SCALE` (each, and their common denominator).
 
     Size and depth are cached on every node, so this is O(1) for them and one pass over the
     distinct intervals for the constants. Call it where formulas enter from Python rather than
@@ -59,8 +62,14 @@ def check_limits(formula: Formula, where: str = "formula") -> Formula:
         raise InputError(where, size_error(formula.size))
     if formula.depth > MAX_FORMULA_DEPTH:
         raise InputError(where, depth_error(formula.depth))
-    for c in formula.constants():
-        if not within_constant_limit(c):
-            raise InputError(where, f"an interval end has more than MAX_CONSTANT_DIGITS = {MAX_CONSTANT_DIGITS:,} "
-                                    "digits in its numerator or denominator")
+    for c in set(formula.constants()):
+        try:
+            text = fraction_text(c)
+            check_bounds(c, f"the interval end {text}" if len(text) <= 40 else "an interval end")
+        except ValueError as e:
+            raise InputError(where, str(e)) from None
+    scale = formula.denominator_lcm()
+    if scale > MAX_TIME_SCALE:
+        raise InputError(where, f"the interval ends' common denominator is {count_text(scale)} clock ticks per "
+                                "time unit; at most 10^6 (MAX_TIME_SCALE) are supported")
     return formula

@@ -3,19 +3,30 @@
 Every interval end, timestamp and weight in mitlkit is a `Fraction`. `rational_from_text` reads
 what a user writes (`3`, `0.25`, `1e308`, `2.5E-3`, `1/3`) exactly, refusing numbers whose
 numerator or denominator would need more than `MAX_CONSTANT_DIGITS` decimal digits before it
-builds them (so `1e999999999` is an error, not minutes of arithmetic). `fraction_text` writes a
-rational back as `3` or `1/3`; `fraction_to_json` keeps integers as JSON numbers.
+builds them (so `1e999999999` is an error, not minutes of arithmetic). `check_bounds` refuses a
+number a user wrote (interval end, time, weight, scenario parameter) of magnitude above
+`MAX_MAGNITUDE` (10^12) or with a denominator above `MAX_TIME_SCALE` (10^6 clock ticks per time
+unit): the engines scale times to integers by the common denominator, and these bounds keep every
+scaled constant within 64 bits and every exploration's clock values small enough to enumerate.
+`fraction_text` writes a rational back as `3` or `1/3`; `fraction_to_json` keeps integers as JSON
+numbers.
 """
 from __future__ import annotations
 
 import re
 from fractions import Fraction
 
-__all__ = ["MAX_CONSTANT_DIGITS", "fraction_text", "fraction_to_json", "rational_from_text", "within_constant_limit"]
+__all__ = ["MAX_CONSTANT_DIGITS", "MAX_MAGNITUDE", "MAX_TIME_SCALE", "check_bounds", "count_text", "fraction_text", "fraction_to_json", "rational_from_text", "within_constant_limit"]
 
 #: Most significant digits a written constant may have, and most digits of its numerator and of its
 #: denominator in lowest terms (`1e999` is fine, `1e1000` and `1e-1000` are not).
 MAX_CONSTANT_DIGITS = 1000
+
+#: Largest magnitude of a number a user writes (interval ends, times, weights, scenario parameters).
+MAX_MAGNITUDE = 10**12
+#: Most clock ticks per time unit: the largest denominator of such a number, and of the common
+#: denominator by which an engine scales a formula's (and a WTS's, a scenario's dt) constants.
+MAX_TIME_SCALE = 10**6
 
 _DECIMAL = re.compile(r"([+-]?)([0-9]*)(?:\.([0-9]*))?(?:[eE]([+-]?)([0-9]+))?")
 _RATIO = re.compile(r"([+-]?)([0-9]+)/([0-9]+)")
@@ -97,3 +108,35 @@ def _checked(q: Fraction, sign: str) -> Fraction:
 def within_constant_limit(q: Fraction) -> bool:
     """Whether `q`'s numerator and denominator (in lowest terms) have at most `MAX_CONSTANT_DIGITS` digits."""
     return abs(q.numerator) < _LIMIT and q.denominator < _LIMIT
+
+
+def count_text(n: int) -> str:
+    """`n` with thousands separators below a billion, else as its order of magnitude (`about 10^300`).
+
+    Examples
+    --------
+    >>> count_text(1_000_001), count_text(10**300)
+    ('1,000,001', 'about 10^300')
+    """
+    return f"{n:,}" if n < 10**9 else f"about 10^{len(str(n)) - 1}"
+
+
+def check_bounds(q: Fraction, shown: str) -> Fraction:
+    """`q` itself if its magnitude is at most `MAX_MAGNITUDE` and its denominator at most
+    `MAX_TIME_SCALE`; else a `ValueError` with a one-line reason about `shown` (how it was written).
+
+    Examples
+    --------
+    >>> check_bounds(Fraction(1, 4), "0.25")
+    Fraction(1, 4)
+    >>> check_bounds(Fraction(1, 10**300), "1e-300")
+    Traceback (most recent call last):
+    ...
+    ValueError: 1e-300 needs about 10^300 clock ticks per time unit (its denominator); at most 10^6 (MAX_TIME_SCALE) are supported
+    """
+    if abs(q) > MAX_MAGNITUDE:
+        raise ValueError(f"{shown} is too large: numbers of magnitude at most 10^12 (MAX_MAGNITUDE) are supported")
+    if q.denominator > MAX_TIME_SCALE:
+        raise ValueError(f"{shown} needs {count_text(q.denominator)} clock ticks per time unit (its denominator); "
+                         "at most 10^6 (MAX_TIME_SCALE) are supported")
+    return q

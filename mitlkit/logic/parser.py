@@ -8,9 +8,11 @@ recursion), checking the limits of `mitlkit.logic.limits` at each node: the firs
 """
 from __future__ import annotations
 
+import math
 import os
 import sys
 from functools import lru_cache
+from typing import cast
 from importlib import resources
 
 import lark
@@ -35,7 +37,7 @@ from .ast import (
     Until,
 )
 from .limits import MAX_FORMULA_DEPTH, MAX_FORMULA_LENGTH, MAX_FORMULA_SIZE, depth_error, size_error
-from .numbers import rational_from_text
+from .numbers import MAX_TIME_SCALE, check_bounds, count_text, rational_from_text
 
 __all__ = ["grammar_text", "parse"]
 
@@ -72,9 +74,22 @@ def _checked(node: Formula, token: Token) -> Formula:
 
 def _const(tok: Token):
     try:
-        return rational_from_text(str(tok))
+        return check_bounds(rational_from_text(str(tok)), str(tok))
     except ValueError as e:
         raise _Refused(str(e), tok) from None
+
+
+def _time_scale_error(text: str) -> _Refused:
+    """The refusal of a formula whose interval ends' common denominator exceeds `MAX_TIME_SCALE`,
+    at the first constant (in reading order) that takes it past the bound."""
+    scale = 1
+    for tok in _parser().lex(text):
+        if tok.type == "CONST":
+            scale = math.lcm(scale, rational_from_text(str(tok)).denominator)
+            if scale > MAX_TIME_SCALE:
+                return _Refused(f"the interval ends' common denominator reaches {count_text(scale)} clock ticks "
+                                "per time unit here; at most 10^6 (MAX_TIME_SCALE) are supported", tok)
+    raise AssertionError("the formula's constants were lexed from its text")  # pragma: no cover
 
 
 class _Interval:
@@ -117,13 +132,12 @@ class _Build(Transformer):
         return _checked(Iff(c[0], c[2]), c[1])
 
     def upper(self, c):
-        if c[0].type == "INF":
-            return (None, False, c[0])
-        return (_const(c[0]), c[1].type == "RSQB", c[0])
+        return (None, False) if c[0].type == "INF" else (c[0], c[1].type == "RSQB")
 
     def interval(self, c):
-        left, lo_tok, _comma, (hi, hi_closed, _hi_tok) = c
+        left, lo_tok, _comma, (hi_tok, hi_closed) = c
         lo = _const(lo_tok)
+        hi = None if hi_tok is None else _const(hi_tok)
         if hi is not None and not lo < hi:
             raise _Refused(f"{'punctual' if lo == hi else 'empty'} interval: MITL needs lower < upper bound", left)
         return _Interval(Interval(lo, hi, left.type == "LSQB", hi_closed))
@@ -199,7 +213,8 @@ def parse(text: str) -> Formula:
     ------
     MitlSyntaxError
         Pointing at the first problem: a syntax error, a punctual or empty interval, a number
-        past `MAX_CONSTANT_DIGITS`, or a formula past `MAX_FORMULA_LENGTH`, `MAX_FORMULA_SIZE` or
+        past `MAX_CONSTANT_DIGITS`, `MAX_MAGNITUDE` or `MAX_TIME_SCALE` (its own denominator, or
+        the common denominator of the interval ends up to it: `mitlkit.logic.numbers`), or a formula past `MAX_FORMULA_LENGTH`, `MAX_FORMULA_SIZE` or
         `MAX_FORMULA_DEPTH` (`mitlkit.logic.limits`), naming the limit.
     InputError
         When `text` is not a string.
@@ -216,7 +231,10 @@ def parse(text: str) -> Formula:
         raise MitlSyntaxError(f"formula too long: {len(text):,} characters, more than the limit "
                               f"MAX_FORMULA_LENGTH = {MAX_FORMULA_LENGTH:,}", text, line, col)
     try:
-        return _parser().parse(text)
+        formula = cast(Formula, _parser().parse(text))  # the transformer builds formula nodes
+        if formula.denominator_lcm() > MAX_TIME_SCALE:
+            raise _time_scale_error(text)
+        return formula
     except _Refused as e:
         raise MitlSyntaxError(e.message, text, e.token.line, e.token.column) from None
     except UnexpectedToken as e:

@@ -12,7 +12,7 @@ from typing import Any, Iterable, Sequence
 
 from ..datafiles import check_keys, read_data
 from ..errors import InputError
-from .numbers import fraction_to_json, rational_from_text
+from .numbers import check_bounds, fraction_text, fraction_to_json, rational_from_text
 
 Letter = frozenset  # a set of atomic propositions
 Entry = tuple[Fraction, frozenset]
@@ -22,23 +22,33 @@ def to_fraction(value: Any, where: str) -> Fraction:
     """An exact rational from an int, a decimal number (read as written) or a string like "1/3" or "1e-3".
 
     Strings are read by `mitlkit.logic.numbers.rational_from_text` (with a sign), so their size is
-    bounded by `MAX_CONSTANT_DIGITS`.
+    bounded by `MAX_CONSTANT_DIGITS`; every value must lie within `MAX_MAGNITUDE` and have a
+    denominator of at most `MAX_TIME_SCALE` (`check_bounds`).
     """
     if isinstance(value, bool):
         raise InputError(where, f"expected a number, got {value!r}")
     if isinstance(value, (int, Fraction)):
-        return Fraction(value)
-    if isinstance(value, float):
+        q = Fraction(value)
+    elif isinstance(value, float):
         if value != value or value in (float("inf"), float("-inf")):
             raise InputError(where, f"expected a finite number, got {value!r}")
-        return Fraction(repr(value))
-    if isinstance(value, str):
+        q = Fraction(repr(value))
+    elif isinstance(value, str):
         try:
-            return rational_from_text(value.strip(), signed=True)
+            q = rational_from_text(value.strip(), signed=True)
         except ValueError as e:
-            shown = value if len(value) <= 40 else value[:37] + "..."
-            raise InputError(where, f"expected a rational number like 3, 0.5, 1e-3 or 1/3, got {shown!r}: {e}") from None
-    raise InputError(where, f"expected a number, got {type(value).__name__}")
+            raise InputError(where, f"expected a rational number like 3, 0.5, 1e-3 or 1/3, got {_shown(value)!r}: {e}") from None
+    else:
+        raise InputError(where, f"expected a number, got {type(value).__name__}")
+    try:
+        written = value if isinstance(value, str) else repr(value) if isinstance(value, float) else fraction_text(q)
+        return check_bounds(q, _shown(written.strip()))
+    except ValueError as e:
+        raise InputError(where, str(e)) from None
+
+
+def _shown(text: str) -> str:
+    return text if len(text) <= 40 else text[:37] + "..."
 
 
 def _entries(raw: Any, where: str) -> tuple[Entry, ...]:

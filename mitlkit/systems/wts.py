@@ -212,8 +212,7 @@ class WTS:
             if not (isinstance(t, dict) and t.keys() <= _TRANSITION_KEYSET and isinstance(t.get("source"), str)
                     and isinstance(t.get("target"), str) and "weight" in t):
                 _refuse_transition(t, f"{where}.transitions[{k}]")
-            weight = t["weight"]
-            weight = Fraction(weight) if type(weight) is int else to_fraction(weight, f"{where}.transitions[{k}].weight")
+            weight = to_fraction(t["weight"], f"{where}.transitions[{k}].weight")
             action = t.get("action")
             if action is not None and not isinstance(action, str):
                 action = json.dumps(action)

@@ -197,11 +197,16 @@ def test_huge_upper_bound_keeps_its_clock_guard():
     from mitlkit import compile_tba, parse
     from mitlkit.logic.words import LassoWord
 
-    # positions 0, 2^62, 2^63, ...: the clock passes the bound at the second position already
-    never = LassoWord.from_json({"prefix": [], "loop": [[0, []]], "shift": 2 ** 62})
-    tba = compile_tba(parse(f"F[0,{2 ** 61}] p"))
-    assert any(c.bound == 2 ** 61 for e in tba.edges for c in e.constraints)
+    # positions 0, 10^12, 2·10^12, ...: the clock passes the bound at the second position already
+    never = LassoWord.from_json({"prefix": [], "loop": [[0, []]], "shift": 10 ** 12})
+    tba = compile_tba(parse(f"F[0,{10 ** 12 - 1}] p"))
+    assert any(c.bound == 10 ** 12 - 1 for e in tba.edges for c in e.constraints)
     assert not tba.accepts(never)
+    # with the finest time scale too: 10^18 ticks, still within 64 bits
+    tba = compile_tba(parse(f"F[0,{10 ** 12 - 1}.999999] p"))
+    assert not tba.accepts(never)
+    assert tba.accepts(LassoWord.from_json({"prefix": [[0, []]], "loop": [[str(10 ** 12 - 1) + ".999999", ["p"]]],
+                                            "shift": 1}))
 
 
 def test_abstract_with_no_steps_still_says_something(capsys):

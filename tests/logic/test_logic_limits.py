@@ -24,7 +24,8 @@ from mitlkit.logic.ast import (
     Temporal, Until,
 )
 from mitlkit.logic.limits import (
-    MAX_CONSTANT_DIGITS, MAX_FORMULA_DEPTH, MAX_FORMULA_LENGTH, MAX_FORMULA_SIZE, check_limits,
+    MAX_CONSTANT_DIGITS, MAX_FORMULA_DEPTH, MAX_FORMULA_LENGTH, MAX_FORMULA_SIZE, MAX_MAGNITUDE, MAX_TIME_SCALE,
+    check_limits,
 )
 from mitlkit.logic.normal import simplify, to_nnf
 from mitlkit.logic.numbers import fraction_text, fraction_to_json, rational_from_text
@@ -198,9 +199,16 @@ def test_check_limits_for_formulas_built_in_python():
         wide = Or(And(p, q), wide) if wide.depth < 100 else Or(wide, And(q, p))
     with pytest.raises(InputError, match="MAX_FORMULA_SIZE"):
         check_limits(Or(wide, wide))
-    with pytest.raises(InputError, match="MAX_CONSTANT_DIGITS"):
+    with pytest.raises(InputError, match="MAX_MAGNITUDE"):
         check_limits(Eventually(p, Interval(0, 10 ** MAX_CONSTANT_DIGITS)))
-    assert check_limits(Eventually(p, Interval(0, 10 ** MAX_CONSTANT_DIGITS - 1))).depth == 1
+    with pytest.raises(InputError, match="MAX_MAGNITUDE"):
+        check_limits(Eventually(p, Interval(0, MAX_MAGNITUDE + 1)))
+    with pytest.raises(InputError, match="MAX_TIME_SCALE"):
+        check_limits(Eventually(p, Interval(0, Fraction(1, MAX_TIME_SCALE + 1))))
+    with pytest.raises(InputError, match=r"common denominator is about 10\^11"):  # 999983 and 999979 are primes
+        check_limits(And(Eventually(p, Interval(0, Fraction(1, 999983))), Eventually(q, Interval(0, Fraction(1, 999979)))))
+    assert check_limits(Eventually(p, Interval(Fraction(-0), MAX_MAGNITUDE))).depth == 1
+    assert check_limits(Eventually(p, Interval(0, Fraction(1, MAX_TIME_SCALE)))).depth == 1
 
 
 def test_nnf_of_nested_iff_shares_subformulas_and_its_tree_is_past_the_limit():
@@ -299,15 +307,33 @@ def test_one_fraction_writer():
 
 
 def test_exponents_in_intervals_are_exact():
-    f = parse("F[0,1e308] p")
-    assert f.interval.hi == 10 ** 308 and parse(str(f)) is f
+    f = parse("F[0,1e12] p")
+    assert f.interval.hi == 10 ** 12 and parse(str(f)) is f
     assert parse("G(2.5e-1, 1E1] q").interval == Interval(Fraction(1, 4), 10, False, True)
+    assert parse("F[1e-6,2e-6] p").interval == Interval(Fraction(1, 10**6), Fraction(2, 10**6), True, True)
     with pytest.raises(MitlSyntaxError) as info:
         parse("F[0,1e1000] p")
     assert info.value.column == 5 and "MAX_CONSTANT_DIGITS" in info.value.message
     with pytest.raises(MitlSyntaxError) as info:
         parse("F[0," + "7" * 5000 + "] p")
     assert info.value.column == 5 and "digits" in info.value.message
+
+
+@pytest.mark.parametrize("text, column, says", [
+    ("F[1e999,2e999] p", 3, "1e999 is too large: numbers of magnitude at most 10^12 (MAX_MAGNITUDE)"),
+    ("F[0,1000000000001] p", 5, "MAX_MAGNITUDE"),
+    ("G[0,1.0000000000001e12] p", 5, "MAX_MAGNITUDE"),
+    ("F[0,1e-300] green", 5, "1e-300 needs about 10^300 clock ticks per time unit (its denominator)"),
+    ("F[0,1e-7] p", 5, "10,000,000 clock ticks"),
+    ("p U(1/1000001,2] q", 5, "1/1000001 needs 1,000,001 clock ticks"),
+    ("F[0,1/999983] p && G[0,1/999979] q", 24, "common denominator reaches about 10^11 clock ticks"),
+    ("F[0,1/1000] p ||\n X[0,1/999983) q", 6, "common denominator"),
+])
+def test_interval_ends_past_the_bounds_are_refused_at_their_column(text, column, says):
+    with pytest.raises(MitlSyntaxError) as info:
+        parse(text)
+    assert (info.value.line, info.value.column) == (text.count("\n") + 1, column)
+    assert says in info.value.message and "MAX_" in info.value.message
 
 
 def test_evaluate_refuses_a_bad_position():

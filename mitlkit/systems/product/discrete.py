@@ -14,7 +14,8 @@ from typing import Callable, Hashable, Iterable, Sequence
 
 from ...automata.network import Network
 from ...automata.tba import Edge, TimedBuchiAutomaton
-from ...errors import InputError, InternalCheckError
+from ...errors import InputError, InternalCheckError, SizeBudgetExceeded
+from ...logic.numbers import MAX_TIME_SCALE, count_text
 from ..wts import TransitionSystem
 
 INF = math.inf  # the paper's "∞" clock value in decoded product states
@@ -28,12 +29,23 @@ INT_OPS = {"<": int.__lt__, "<=": int.__le__, ">": int.__gt__, ">=": int.__ge__,
 
 def time_scale_for(ts: TransitionSystem, automata: Sequence[TimedBuchiAutomaton | Network]) -> int:
     """LCM of the denominators of the automata's (or networks' components') constants and, if `ts`
-    lists them, its weights."""
+    lists them, its weights.
+
+    Raises:
+        SizeBudgetExceeded: the LCM is above `MAX_TIME_SCALE` clock ticks per time unit (scaled
+            weights and constants would no longer be bounded by 10^18).
+    """
     dens = [c.denominator_lcm() for a in automata for c in (a.components if isinstance(a, Network) else (a,))]
     weights = getattr(ts, "weights", None)
     if callable(weights):
         dens += [Fraction(w).denominator for w in weights()]
-    return math.lcm(1, *dens)
+    scale = math.lcm(1, *dens)
+    if scale > MAX_TIME_SCALE:
+        raise SizeBudgetExceeded(getattr(ts, "name", "the transition system"),
+                                 f"its weights and the formula's interval ends need {count_text(scale)} clock ticks "
+                                 "per time unit (their common denominator); at most 10^6 (MAX_TIME_SCALE) are "
+                                 "supported", {"time_scale": scale}, limit=MAX_TIME_SCALE, bound="time scale")
+    return scale
 
 
 class DiscreteAutomaton:
