@@ -74,7 +74,7 @@ class _Terminated(KeyboardInterrupt):
     """SIGTERM, raised where the program is, like Ctrl-C (the same cleanup; exit code 143)."""
 
 
-def _terminate(signum, frame) -> None:
+def _terminate(_signum: int, _frame: object) -> None:
     raise _Terminated()
 
 

@@ -15,7 +15,7 @@ from mitlkit.logic.parser import parse
 from mitlkit.logic.semantics import evaluate
 from mitlkit.logic.words import LassoWord
 
-BIG = 10 ** 400
+BIG = 10 ** 12 - 20  # near MAX_MAGNITUDE, the largest interval end a formula may have
 
 
 def _once(text: str) -> set[str]:
