@@ -34,6 +34,19 @@ File format (all keys are checked; unknown keys are errors)::
     [graph]
     edges = [["a1", "a2"], ["a2", "a3"]]   # agent names or 0-based indices
 
+    [obstacles.shelf]              # optional: boxes no agent's trajectory may enter
+    lower = [1.0, 1.0]
+    upper = [2.0, 1.5]
+
+    [team]                         # optional: constraints over several agents (docs/synthesis.md)
+    separation = 0.3               # at all times, any two agents at least this far apart
+    formula = "G F[0,4] (a1.dock && a2.dock)"   # over agent-qualified propositions AGENT.REGION
+    agents = ["a1", "a2"]          # optional: the agents the formula is about (default: those it names)
+
+With a [team] table a region may be a service of several agents (the paper's Σ_i ∩ Σ_j = ∅ is
+lifted): in agent i's formula `dock` means "agent i is in dock". An agent may set its own `v_max`
+(default: the scenario's).
+
 Every parameter is a number (a string such as `dt = "0.1"` is refused like `v_max = "8"`) of
 magnitude at most `MAX_MAGNITUDE`; `dt` is kept exact as written. Sizes that follow from the
 constants are checked before any work: `horizon` <= `MAX_HORIZON` steps and at most
@@ -69,7 +82,8 @@ MAX_HORIZON = 100_000
 MAX_TIME_SCALE = 10**6
 
 _TOP_KEYS = {"name", "dimension", "v_max", "lambda", "d_max", "dt", "horizon", "R_selec", "R_bar",
-             "well_posedness", "workspace", "agents", "services", "graph", "description"}
+             "well_posedness", "workspace", "agents", "services", "graph", "description", "obstacles", "team"}
+_TEAM_KEYS = {"separation", "formula", "agents"}
 _AGENT_KEYS = {"name", "position", "services", "formula"}
 _BOX_KEYS = {"lower", "upper"}
 
@@ -99,6 +113,27 @@ class Agent:
 
 
 @dataclass(frozen=True)
+class Team:
+    """The [team] table: the separation kept between any two agents and the team formula.
+
+    `propositions` maps each agent-qualified proposition of the formula (`a1.dock`) to (agent
+    index, region name); `agents` are the agents the formula is about (indices, sorted).
+    """
+
+    separation: float = 0.0
+    formula_text: str | None = None
+    formula: Formula | None = None
+    agents: tuple[int, ...] = ()
+    propositions: tuple[tuple[str, int, str], ...] = ()
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.separation) and self.separation >= 0):
+            raise InputError("team.separation", f"must be a finite number >= 0, got {self.separation!r}")
+        if (self.formula is None) != (self.formula_text is None):
+            raise InputError("team.formula", "the formula text and its parse go together")
+
+
+@dataclass(frozen=True)
 class Scenario:
     """A validated planning problem; agents are indexed 0..N-1 in file order."""
 
@@ -118,6 +153,8 @@ class Scenario:
     R_selec: int | None = None
     R_bar: float | None = None
     well_posedness: str = "report"
+    obstacles: tuple[Region, ...] = ()
+    team: Team | None = None
 
     @property
     def N(self) -> int:
@@ -298,9 +335,10 @@ def _build(obj: Any, source: str, default_name: str) -> Scenario:
         for s in svc:
             if s not in region_names:
                 raise InputError(f"{where}.services", f"service {s!r} is not defined under [services]")
-            if s in owner and owner[s] != k:
+            if s in owner and owner[s] != k and "team" not in obj:
                 raise InputError(f"{where}.services", f"service {s!r} is also a service of agent "
-                                 f"{agents[owner[s]].name!r}; the paper assumes Σ_i ∩ Σ_j = ∅")
+                                 f"{agents[owner[s]].name!r}; the paper assumes Σ_i ∩ Σ_j = ∅ (a [team] "
+                                 "table lifts it: regions shared by several agents)")
             owner[s] = k
         text = a["formula"]
         if not isinstance(text, str):
@@ -314,7 +352,9 @@ def _build(obj: Any, source: str, default_name: str) -> Scenario:
             raise InputError(f"{where}.formula", f"proposition {extra[0]!r} is not a service of agent {aname!r}")
         agents.append(Agent(aname, pos, tuple(dict.fromkeys(svc)), text, formula))
 
-    _check_time_scale(dt, agents)
+    obstacles = _obstacles(obj.get("obstacles", {}), n, region_names, agents)
+    team = _team(obj["team"], agents, region_names) if "team" in obj else None
+    _check_time_scale(dt, agents, team)
 
     graph = obj["graph"]
     if not isinstance(graph, dict):
@@ -347,24 +387,96 @@ def _build(obj: Any, source: str, default_name: str) -> Scenario:
     return Scenario(name=name, source=source, dimension=n, workspace_lower=ws_lo, workspace_upper=ws_hi,
                     agents=tuple(agents), regions=tuple(regions), edges=tuple(sorted(edges)), v_max=v_max,
                     lam=lam, d_max=d_max, dt=dt, horizon=horizon, R_selec=r_selec, R_bar=r_bar,
-                    well_posedness=mode)
+                    well_posedness=mode, obstacles=obstacles, team=team)
+
+
+def _obstacles(raw: Any, n: int, region_names: set[str], agents: list[Agent]) -> tuple[Region, ...]:
+    """The [obstacles.NAME] boxes; no agent may start in one (closed boxes)."""
+    if not isinstance(raw, dict):
+        raise InputError("obstacles", "expected a table of named boxes, [obstacles.NAME] lower/upper")
+    out = []
+    for oname, box in raw.items():
+        where = f"obstacles.{oname}"
+        if oname in region_names:
+            raise InputError(where, f"{oname!r} is also a service region; give the obstacle another name")
+        lo, hi = _box(box, n, where)
+        ob = Region(str(oname), lo, hi)
+        for k, a in enumerate(agents):
+            if ob.contains(a.position):
+                raise InputError(f"agents[{k}].position", f"agent {a.name!r} starts at {list(a.position)}, in "
+                                 f"obstacle {oname!r}")
+        out.append(ob)
+    return tuple(out)
+
+
+def _team(raw: Any, agents: list[Agent], region_names: set[str]) -> Team:
+    """The [team] table; the team formula's propositions are AGENT.REGION (an unknown one names its column)."""
+    from .logic.parser import atom_column, parse
+
+    if not isinstance(raw, dict):
+        raise InputError("team", "expected a table with separation, formula, agents")
+    check_keys(raw, _TEAM_KEYS, "team")
+    separation = _number(raw["separation"], "team.separation") if "separation" in raw else 0.0
+    if separation < 0:
+        raise InputError("team.separation", f"must be >= 0, got {raw['separation']!r}")
+    names = {a.name: k for k, a in enumerate(agents)}
+    text = raw.get("formula")
+    formula = None
+    props: list[tuple[str, int, str]] = []
+    if text is not None:
+        if not isinstance(text, str):
+            raise InputError("team.formula", "expected an MITL formula string")
+        try:
+            formula = parse(text)
+        except MitlSyntaxError as e:
+            raise InputError("team.formula", e.one_line()) from None
+        for atom in sorted(formula.atoms()):
+            agent, dot, region = atom.partition(".")
+            problem = ("is not agent-qualified: write AGENT.REGION, e.g. "
+                       f"{agents[0].name}.{sorted(region_names)[0]}" if not dot or not agent or not region else
+                       f"names no agent: {agent!r} is not one of {', '.join(names)}" if agent not in names else
+                       f"names no region: {region!r} is not defined under [services]" if region not in region_names
+                       else None)
+            if problem is not None:
+                raise InputError("team.formula", MitlSyntaxError(f"proposition {atom!r} {problem}", text,
+                                                                 *atom_column(text, atom)).one_line())
+            props.append((atom, names[agent], region))
+    named = sorted({k for _, k, _ in props})
+    members = named
+    if "agents" in raw:
+        listed = raw["agents"]
+        if not isinstance(listed, list) or not all(isinstance(a, str) for a in listed):
+            raise InputError("team.agents", "expected a list of agent names")
+        for a in listed:
+            if a not in names:
+                raise InputError("team.agents", f"{a!r} is not an agent")
+        if len(set(listed)) != len(listed):
+            raise InputError("team.agents", "an agent is listed twice")
+        members = sorted(names[a] for a in listed)
+        missing = [agents[k].name for k in named if k not in members]
+        if missing:
+            raise InputError("team.agents", f"the team formula names {missing[0]!r}, which is not listed")
+    return Team(separation, text, formula, tuple(members), tuple(props))
 
 
 def _count(n: int) -> str:
     return str(n) if n < 10**6 else f"about 10^{len(str(n)) - 1}"
 
 
-def _check_time_scale(dt: Fraction, agents: list[Agent]) -> None:
+def _check_time_scale(dt: Fraction, agents: list[Agent], team: Team | None = None) -> None:
     """Refuse a time scale (ticks per time unit) beyond `MAX_TIME_SCALE`, naming dt or the formula."""
     scale = dt.denominator
     if scale > MAX_TIME_SCALE:
         raise SizeBudgetExceeded("dt", f"{float(dt):g} needs {_count(scale)} clock ticks per time unit (the "
                                  f"denominator of dt); at most {MAX_TIME_SCALE} are supported",
                                  {"time_scale": scale}, limit=MAX_TIME_SCALE, bound="time scale")
-    for k, agent in enumerate(agents):
-        scale = math.lcm(scale, agent.formula.denominator_lcm())
+    formulas = [(f"agents[{k}].formula", a.formula) for k, a in enumerate(agents)]
+    if team is not None and team.formula is not None:
+        formulas.append(("team.formula", team.formula))
+    for where, formula in formulas:
+        scale = math.lcm(scale, formula.denominator_lcm())
         if scale > MAX_TIME_SCALE:
-            raise SizeBudgetExceeded(f"agents[{k}].formula", f"with dt = {float(dt):g} its interval ends need "
+            raise SizeBudgetExceeded(where, f"with dt = {float(dt):g} its interval ends need "
                                      f"{_count(scale)} clock ticks per time unit (the common denominator); at most "
                                      f"{MAX_TIME_SCALE} are supported", {"time_scale": scale},
                                      limit=MAX_TIME_SCALE, bound="time scale")

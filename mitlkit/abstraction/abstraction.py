@@ -24,6 +24,8 @@ Transition (Def. indiv_WTS): from configuration (l_i, l_J) with reference points
 `l_i → l'` iff int(S_l') meets B(c_i + δt f_i(c_i, c_J), λ v_max δt), duration δt. The feedback
 v_i = f_i(c_i,c_J) − f_i(x_i,x_J) + (c_i − x_i(0))/δt + λ v_max w makes ẋ_i constant, so x_i(δt) =
 y = c_i + δt f_i(c) + δt λ v_max w for every start point in the cell and any neighbour motion.
+With obstacles, a transition whose tube (tubes.py: every trajectory of the law over [0, δt]) meets
+an obstacle's interior is removed from every successor query below.
 Whether ||v_i|| ≤ v_max also holds is checked per configuration (docs/abstraction.md):
 
 * agent check (docs/abstraction.md, neighbours arbitrary with ||v_j|| ≤ v_max inside 𝒳):
@@ -58,6 +60,7 @@ from .cells import GridDecomposition
 from .reach import Reachability, StepStats, reachable_layers
 from .dynamics import GraphConstants, conditions, coupling
 from .law import TransitionLaw, transition_law
+from .tubes import tube_distances, tubes_meet_box
 
 if TYPE_CHECKING:  # pragma: no cover
     from .cover import SuccessorCover
@@ -91,7 +94,8 @@ class Abstraction:
                                      x0, scenario.R_bar)
         try:
             self.cells = GridDecomposition.build(scenario.workspace_lower, scenario.workspace_upper, scenario.d_max,
-                                                 [(r.name, r.lower, r.upper) for r in scenario.regions])
+                                                 [(r.name, r.lower, r.upper)
+                                                  for r in scenario.regions + scenario.obstacles])
         except InputError as e:
             raise InputError(f"{scenario.source}: {e.where}", e.message) from None
         self._nbrs = tuple(scenario.neighbours(i) for i in range(self.N))
@@ -108,6 +112,7 @@ class Abstraction:
         self._observed_horizon: int | None = None
         self._cover: SuccessorCover | None = None
         self._fixpoint: tuple[frozenset[int], ...] | None = None
+        self._blocked: dict[tuple[int, int], bool] = {}
         self.build_seconds = time.perf_counter() - t0
 
     # -- basic accessors ---------------------------------------------------------------------------
@@ -144,6 +149,56 @@ class Abstraction:
         p, r = self.ball(cell, neighbour_cells)
         return tuple(int(c) for c in self.cells.cells_meeting_ball(p, r))
 
+    def blocked(self, cell: int, targets: Sequence[int]) -> np.ndarray:
+        """Per target, whether the tube of `cell → target` meets an obstacle's interior (tubes.py; cached)."""
+        out = np.zeros(len(targets), dtype=bool)
+        if not self.scenario.obstacles or not len(targets):
+            return out
+        cache = self._blocked
+        todo = [k for k, t in enumerate(targets) if (cell, int(t)) not in cache]
+        if todo:
+            lo, hi = self.cells.lower, self.cells.upper
+            tgt = np.asarray([int(targets[k]) for k in todo], dtype=np.int64)
+            hit = np.zeros(len(todo), dtype=bool)
+            for ob in self.scenario.obstacles:
+                hit |= tubes_meet_box(lo[[cell]], hi[[cell]], lo[tgt], hi[tgt], ob.lower, ob.upper)
+            for t, h in zip(tgt.tolist(), hit.tolist()):
+                cache[(cell, t)] = h
+        out[:] = [cache[(cell, int(t))] for t in targets]
+        return out
+
+    @property
+    def separation(self) -> float:
+        """The [team] separation D (0: none): any two agents at least D apart at all times."""
+        team = self.scenario.team
+        return 0.0 if team is None else team.separation
+
+    def separated(self, ci: int, ti: Sequence[int], cj: int, tj: Sequence[int]) -> np.ndarray:
+        """(len(ti), len(tj)): whether moves ci → ti[a] and cj → tj[b] keep the two agents ≥ D apart
+        throughout the step (tubes.py: exact on the moving boxes of both tubes)."""
+        ti_a, tj_a = np.asarray(ti, dtype=np.int64), np.asarray(tj, dtype=np.int64)
+        D = self.separation
+        out = np.ones((len(ti_a), len(tj_a)), dtype=bool)
+        if D <= 0 or not out.size:
+            return out
+        lo, hi = self.cells.lower, self.cells.upper
+        hull = [(np.minimum(lo[c], lo[t].min(axis=0)), np.maximum(hi[c], hi[t].max(axis=0)))
+                for c, t in ((ci, ti_a), (cj, tj_a))]
+        gap = np.maximum(0.0, np.maximum(hull[0][0] - hull[1][1], hull[1][0] - hull[0][1]))
+        if float(np.sqrt(np.sum(gap * gap))) >= D:   # the two tubes' hulls are already D apart
+            return out
+        a, b = np.repeat(ti_a, len(tj_a)), np.tile(tj_a, len(ti_a))
+        src_i = (lo[[ci]], hi[[ci]])
+        src_j = (lo[[cj]], hi[[cj]])
+        d = tube_distances(src_i, (lo[a], hi[a]), src_j, (lo[b], hi[b]))
+        return (d >= D).reshape(out.shape)
+
+    def _clear(self, cell: int, targets: Sequence[int]) -> tuple[int, ...]:
+        """The targets whose tube from `cell` stays out of every obstacle."""
+        if not self.scenario.obstacles:
+            return tuple(targets)
+        return tuple(t for t, b in zip(targets, self.blocked(int(cell), targets).tolist()) if not b)
+
     def successors_under(self, i: int, cell: int, neighbour_cells: Sequence[int]) -> tuple[int, ...]:
         """Post_i(l_i, (l_i, l_J)): agent i's successor cells given its neighbours' cells (cached)."""
         if len(neighbour_cells) != len(self._nbrs[i]):
@@ -154,7 +209,7 @@ class Abstraction:
             if self.well_posedness == "agent" and self.input_bound_margin(i, cell, neighbour_cells) < 0:
                 out = ()
             else:
-                out = self.geometric_successors(cell, neighbour_cells)
+                out = self._clear(cell, self.geometric_successors(cell, neighbour_cells))
             self._succ[key] = out
         return out
 
@@ -202,7 +257,7 @@ class Abstraction:
             flat_l = flat.tolist()
             pos = 0
             for k, cnt in zip(missing, counts.tolist()):
-                cache[keys[k]] = tuple(flat_l[pos:pos + cnt])
+                cache[keys[k]] = self._clear(keys[k][0], flat_l[pos:pos + cnt])
                 pos += cnt
         return [cache[key] for key in keys]
 
@@ -283,12 +338,23 @@ class Abstraction:
         """
         own = [int(cells)] if isinstance(cells, (int, np.integer)) else list(cells)
         sets = [list(s) for s in neighbour_cell_sets]
-        return tuple(int(c) for c in self.cover.successor_cover(i, own, sets, method))
+        out = [int(c) for c in self.cover.successor_cover(i, own, sets, method)]
+        if self.scenario.obstacles:   # a target stays if its tube from some own cell is clear
+            free = np.zeros(len(out), dtype=bool)
+            for c in own:
+                free |= ~self.blocked(int(c), out)
+            out = [t for t, f in zip(out, free.tolist()) if f]
+        return tuple(out)
 
     def neighbour_moves(self, i: int, cells: Iterable[int], neighbour_cell_sets: Sequence[Iterable[int]]
                         ) -> dict[int, list[tuple[tuple[int, ...], int]]]:
-        """Per own cell, each geometric successor over the sets once with a configuration producing it."""
-        return self.cover.neighbour_moves(i, list(cells), [list(s) for s in neighbour_cell_sets])
+        """Per own cell, each successor over the sets (tube clear of obstacles) once with a configuration producing it."""
+        moves = self.cover.neighbour_moves(i, list(cells), [list(s) for s in neighbour_cell_sets])
+        if self.scenario.obstacles:
+            for c, row in moves.items():
+                hit = self.blocked(int(c), [t for _, t in row]).tolist()
+                moves[c] = [m for m, b in zip(row, hit) if not b]
+        return moves
 
     def reachable_cells_by_step(self, horizon: int, method: str = "exact", progress: Callable[[int], None] | None = None,
                                 executor: AgentExecutor | None = None) -> tuple[tuple[frozenset[int], ...], ...]:
@@ -350,7 +416,7 @@ class Abstraction:
     def __getstate__(self) -> dict:
         """Pickled without its caches (they are rebuilt on demand): what executor tasks receive."""
         state = self.__dict__.copy()
-        state.update(_succ={}, _observed=None, _observed_horizon=None, _cover=None, _fixpoint=None)
+        state.update(_succ={}, _blocked={}, _observed=None, _observed_horizon=None, _cover=None, _fixpoint=None)
         return state
 
     # -- transition systems ------------------------------------------------------------------------

@@ -271,7 +271,8 @@ def reachable_layers(ab: "Abstraction", horizon: int, progress: Callable[[int], 
     seen_rows = None if st.use_code else {tuple(r) for r in layer.tolist()}
     bad_rows = _joint_bad(ab, layer, 0, st.examples)
     engine: "TableEngine | None" = None
-    tables_tried = method == "enumerate" or not st.use_code
+    # the successor tables (dense.py) know no obstacles: with obstacles every row comes from successors_batch
+    tables_tried = method == "enumerate" or not st.use_code or bool(ab.scenario.obstacles)
     prev_src = None
     for k in range(1, horizon + 1):
         t0 = time.perf_counter()

@@ -37,7 +37,7 @@ from .ast import (
 from .limits import MAX_FORMULA_DEPTH, MAX_FORMULA_LENGTH, MAX_FORMULA_SIZE, depth_error, size_error
 from .numbers import rational_from_text
 
-__all__ = ["grammar_text", "parse"]
+__all__ = ["atom_column", "grammar_text", "parse"]
 
 _TERMINAL_NAMES = {
     "LSQB": '"["', "RSQB": '"]"', "LPAR": '"("', "RPAR": '")"', "COMMA": '","',
@@ -230,6 +230,18 @@ def parse(text: str) -> Formula:
     except UnexpectedEOF as e:
         line, col = _end_position(text)
         raise MitlSyntaxError("unexpected end of formula", text, line, col, _expected(e)) from None
+
+
+def atom_column(text: str, atom: str) -> tuple[int, int]:
+    """1-based line and column of the first occurrence of proposition `atom` in the formula `text`.
+
+    >>> atom_column("G F[0,4] (r1.dock && r3.dock)", "r3.dock")
+    (1, 22)
+    """
+    for tok in _parser().lex(text):
+        if tok.type == "NAME" and str(tok) == atom:
+            return tok.line or 1, tok.column or 1
+    return 1, 1
 
 
 def _end_position(text: str) -> tuple[int, int]:

@@ -1,0 +1,96 @@
+"""Continuous-time tubes of transitions: where an agent can be during [0, δt], and the team tests on them.
+
+Under the transition law (docs/control.md §1) agent i's velocity is constant on a step,
+ẋ_i = (y − x_i(0))/δt, whatever its neighbours do, so with s = t/δt ∈ [0, 1]
+
+    x_i(t) = (1 − s) x_i(0) + s y,    x_i(0) ∈ S_l (the source cell), y ∈ S_l' (the target cell).
+
+Hence at time s·δt the agent lies in the *moving box* T(s) = (1 − s) S_l + s S_l' (Minkowski
+combination of two boxes: a box with corners (1 − s)lo + s lo', (1 − s)hi + s hi'), for every start
+point of the source cell, every target point of the target cell and every neighbour motion. The
+tube of the transition l → l' is the union of T(s) over s ∈ [0, 1] (the convex hull of the two
+cells). It depends on the two cells only, so decentralized (per-agent) and joint searches see the
+same tubes.
+
+* Obstacles: the transition is removed iff some T(s) meets the obstacle's interior. Per axis k the
+  conditions (1 − s)lo_k + s lo'_k < O.hi_k and (1 − s)hi_k + s hi'_k > O.lo_k are linear in s, so
+  the set of such s is an interval, computed exactly (`tubes_meet_box`).
+* Separation: both agents move on the same clock s, so x_i − x_j ∈ (1 − s)(S_l ⊖ S_m) + s(S_l' ⊖ S_m')
+  (⊖: the box of differences), again a moving box D(s). The smallest distance between the two
+  agents over the step is min_s dist(0, D(s)); dist(0, D(s))² = Σ_k e_k(s)², e_k = max(0, lo_k(s),
+  −hi_k(s)) piecewise linear in s, so the minimum is attained at s = 0, 1, a breakpoint (lo_k or hi_k
+  vanishing) or the vertex of the quadratic of a piece; all are evaluated (`tube_distances`).
+
+Both are sound for every trajectory of the law from the closed cells, and exact for the moving
+boxes: tests compare them with dense samples of simulated trajectories.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["tube_boxes", "tubes_meet_box", "tube_distances"]
+
+
+def tube_boxes(src_lo, src_hi, dst_lo, dst_hi, s):
+    """The moving box T(s) = (1 − s) S_src + s S_dst: its lower and upper corners at each s."""
+    s = np.asarray(s, dtype=float)[..., None]
+    return (1 - s) * np.asarray(src_lo) + s * np.asarray(dst_lo), (1 - s) * np.asarray(src_hi) + s * np.asarray(dst_hi)
+
+
+def tubes_meet_box(src_lo, src_hi, dst_lo, dst_hi, box_lo, box_hi) -> np.ndarray:
+    """Whether T(s) meets the open box (box_lo, box_hi) for some s ∈ [0, 1]; arrays (m, n) → (m,).
+
+    >>> bool(tubes_meet_box([[0, 0]], [[1, 1]], [[2, 2]], [[3, 3]], [1.2, -5], [1.8, 1.1])[0])
+    True
+    >>> bool(tubes_meet_box([[0, 0]], [[1, 1]], [[0, 1]], [[1, 2]], [1, 0], [2, 2])[0])  # touching only
+    False
+    """
+    a_lo, a_hi = np.atleast_2d(np.asarray(src_lo, float)), np.atleast_2d(np.asarray(src_hi, float))
+    b_lo, b_hi = np.atleast_2d(np.asarray(dst_lo, float)), np.atleast_2d(np.asarray(dst_hi, float))
+    o_lo, o_hi = np.asarray(box_lo, float), np.asarray(box_hi, float)
+    # constraints alpha + beta s < 0: lower ends below o_hi, upper ends above o_lo
+    alpha = np.concatenate([a_lo - o_hi, o_lo - a_hi], axis=1)
+    beta = np.concatenate([b_lo - a_lo, a_hi - b_hi], axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        root = -alpha / beta
+    lower = np.where(beta < 0, root, -np.inf).max(axis=1)
+    upper = np.where(beta > 0, root, np.inf).min(axis=1)
+    constant_ok = np.all((beta != 0) | (alpha < 0), axis=1)
+    return constant_ok & (np.maximum(lower, 0.0) < np.minimum(upper, 1.0))
+
+
+def tube_distances(i_src, i_dst, j_src, j_dst) -> np.ndarray:
+    """min over s ∈ [0, 1] of dist(T_i(s), T_j(s)) for pairs of moves; each argument is (lo, hi) of (m, n) arrays.
+
+    >>> b = lambda lo, hi: (np.array([lo], float), np.array([hi], float))
+    >>> float(tube_distances(b([0, 0], [1, 1]), b([0, 0], [1, 1]), b([3, 0], [4, 1]), b([3, 0], [4, 1]))[0])
+    2.0
+    >>> float(tube_distances(b([0, 0], [1, 1]), b([4, 0], [5, 1]), b([4, 0], [5, 1]), b([0, 0], [1, 1]))[0])  # swap
+    0.0
+    """
+    d0_lo, d0_hi = i_src[0] - j_src[1], i_src[1] - j_src[0]       # S_l ⊖ S_m
+    d1_lo, d1_hi = i_dst[0] - j_dst[1], i_dst[1] - j_dst[0]       # S_l' ⊖ S_m'
+    d0_lo, d0_hi, d1_lo, d1_hi = (np.atleast_2d(np.asarray(x, float)) for x in (d0_lo, d0_hi, d1_lo, d1_hi))
+    m = d0_lo.shape[0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r_lo = d0_lo / (d0_lo - d1_lo)       # where the lower end crosses 0
+        r_hi = d0_hi / (d0_hi - d1_hi)
+    roots = np.concatenate([r_lo, r_hi], axis=1)
+    roots = np.where(np.isfinite(roots) & (roots > 0) & (roots < 1), roots, 0.0)
+    breaks = np.sort(np.concatenate([np.zeros((m, 1)), np.ones((m, 1)), roots], axis=1), axis=1)
+    mids = (breaks[:, :-1] + breaks[:, 1:]) / 2                   # one point inside every piece
+    # on a piece, e_k(s) = u_k + v_k s (the active end, or 0): the quadratic's vertex, clipped to the piece
+    lo_m = (1 - mids[..., None]) * d0_lo[:, None] + mids[..., None] * d1_lo[:, None]
+    hi_m = (1 - mids[..., None]) * d0_hi[:, None] + mids[..., None] * d1_hi[:, None]
+    use_lo, use_hi = lo_m > 0, hi_m < 0
+    u = np.where(use_lo, d0_lo[:, None], np.where(use_hi, -d0_hi[:, None], 0.0))
+    v = np.where(use_lo, (d1_lo - d0_lo)[:, None], np.where(use_hi, -(d1_hi - d0_hi)[:, None], 0.0))
+    vv = np.sum(v * v, axis=2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        vertex = np.where(vv > 0, -np.sum(u * v, axis=2) / vv, mids)
+    vertex = np.clip(vertex, breaks[:, :-1], breaks[:, 1:])
+    cand = np.concatenate([breaks, vertex], axis=1)               # (m, c)
+    lo = (1 - cand[..., None]) * d0_lo[:, None] + cand[..., None] * d1_lo[:, None]
+    hi = (1 - cand[..., None]) * d0_hi[:, None] + cand[..., None] * d1_hi[:, None]
+    e = np.maximum(0.0, np.maximum(lo, -hi))
+    return np.sqrt(np.sum(e * e, axis=2)).min(axis=1)
