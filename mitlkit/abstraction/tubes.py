@@ -70,7 +70,8 @@ def tube_distances(i_src, i_dst, j_src, j_dst) -> np.ndarray:
     """
     d0_lo, d0_hi = i_src[0] - j_src[1], i_src[1] - j_src[0]       # S_l ⊖ S_m
     d1_lo, d1_hi = i_dst[0] - j_dst[1], i_dst[1] - j_dst[0]       # S_l' ⊖ S_m'
-    d0_lo, d0_hi, d1_lo, d1_hi = (np.atleast_2d(np.asarray(x, float)) for x in (d0_lo, d0_hi, d1_lo, d1_hi))
+    d0_lo, d0_hi, d1_lo, d1_hi = np.broadcast_arrays(*(np.atleast_2d(np.asarray(x, float))
+                                                       for x in (d0_lo, d0_hi, d1_lo, d1_hi)))
     m = d0_lo.shape[0]
     with np.errstate(divide="ignore", invalid="ignore"):
         r_lo = d0_lo / (d0_lo - d1_lo)       # where the lower end crosses 0

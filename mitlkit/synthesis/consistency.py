@@ -3,7 +3,8 @@
 Agent i's move at step k is valid iff l_i(k+1) ∈ Post_i(l_i(k), (l_i(k), l_J(k))) with l_J(k) its
 neighbours' actual cells at step k (Def. product_TS); in "joint" well-posedness mode the joint
 configuration l(k) must also pass the joint input-bound check (the product WTS gives failing
-configurations no successors).
+configurations no successors). With a team separation D, every two agents' moves must keep them
+≥ D apart throughout the step (`team.separation_pairs`).
 """
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ from typing import Sequence
 import numpy as np
 
 from ..abstraction.abstraction import Abstraction
+from .team import separation_pairs
 
 
 @dataclass(frozen=True)
@@ -24,12 +26,16 @@ class Violation:
     cell: int
     target: int
     neighbour_cells: tuple[int, ...]
-    reason: str  # "move" (not a successor) or "joint-check" (joint input bound fails)
+    reason: str  # "move" (not a successor), "joint-check" (joint input bound fails) or "separation"
+    other: int | None = None  # "separation": the agent it comes too close to
 
     def describe(self, ab: Abstraction) -> str:
         name = ab.scenario.agents[self.agent].name
         if self.reason == "joint-check":
             return f"step {self.step}: joint configuration fails the joint input-bound check (agent {name})"
+        if self.reason == "separation" and self.other is not None:
+            return (f"step {self.step}: agents {name} and {ab.scenario.agents[self.other].name} may come closer than "
+                    f"the separation {ab.separation:g} (c{self.cell} → c{self.target})")
         return (f"step {self.step}: agent {name} c{self.cell} → c{self.target} is not allowed with its "
                 f"neighbours at {', '.join(f'c{c}' for c in self.neighbour_cells) or '(none)'}")
 
@@ -62,11 +68,15 @@ def _invalid_moves(ab: Abstraction, cells: Sequence[Sequence[int]], moves: Seque
             nbrs = tuple(column[j] for j in ab.neighbours(i))
             if int(cells[i][k2]) not in ab.successors_under(i, column[i], nbrs):
                 out.append(Violation(i, k, column[i], int(cells[i][k2]), nbrs, "move"))
+        for i, j in separation_pairs(ab, column, [int(cells[i][k2]) for i in range(ab.N)]):
+            out.append(Violation(i, k, column[i], int(cells[i][k2]), (), "separation", j))
     return out
 
 
 def stays_put(ab: Abstraction, joint: Sequence[int]) -> bool:
     """Whether T_p has the self-loop l → l at joint configuration `joint` (every agent may stay)."""
     if ab.well_posedness == "joint" and np.any(ab.joint_input_bound_margins(list(joint)) < 0):
+        return False
+    if separation_pairs(ab, joint, joint):
         return False
     return all(int(joint[i]) in ab.successors_under(i, *ab.configuration(i, joint)) for i in range(ab.N))

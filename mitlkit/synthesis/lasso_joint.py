@@ -30,12 +30,16 @@ from typing import Sequence
 import numpy as np
 
 from ..abstraction.abstraction import Abstraction
+from ..automata.network import Network
+from ..automata.tba import TimedBuchiAutomaton
 from ..budget import MemoryBudget
 from ..errors import SearchBudgetExceeded
 from ..graphs import accepting_cycle, couvreur_search
 from ..progress import progress_bar
+from ..systems.run import Run
 from .individual import IndividualProduct
 from .lasso import AgentLasso
+from .team import JointTS, TeamProduct, separated_moves
 
 Joint = tuple  # one code per agent
 
@@ -58,19 +62,22 @@ class _Choices:
 
 @dataclass(frozen=True)
 class JointSearch:
-    """Step 4's outcome: the joint lasso (one `AgentLasso` per agent) or None, and the work done."""
+    """Step 4's outcome: the joint lasso (one `AgentLasso` per agent) or None, the team automaton's
+    run along it (with a team formula), and the work done."""
 
     lassos: list[AgentLasso] | None
     states: int
     transitions: int
     seconds: float
+    team: Run | None = None
 
 
 class JointProduct:
     """T_p ⊗ A_1 ⊗ … ⊗ A_N over tuples of good cover-product states (module docstring)."""
 
-    def __init__(self, ab: Abstraction, individual: Sequence[IndividualProduct]):
+    def __init__(self, ab: Abstraction, individual: Sequence[IndividualProduct], separation: bool = True):
         self.ab = ab
+        self.separation = separation and ab.separation > 0
         self.individual = list(individual)
         self.nbrs = [ab.neighbours(i) for i in range(ab.N)]
         self.joint_mode = ab.well_posedness == "joint"
@@ -81,6 +88,7 @@ class JointProduct:
             bit += ind.product.full_mask.bit_length()
         self.full = (1 << bit) - 1
         self._options: dict[Joint, list[list[int]] | None] = {}
+        self._separated: dict[Joint, list[Joint]] = {}
 
     def initial(self) -> list[Joint]:
         starts = [sorted((c for c in ind.initial if c in ind.good), key=ind.distance) for ind in self.individual]
@@ -109,9 +117,17 @@ class JointProduct:
         self._options[js] = out
         return out
 
-    def successors(self, js: Joint) -> _Choices | tuple:
+    def successors(self, js: Joint) -> _Choices | list | tuple:
         opts = self.options(js)
-        return () if opts is None else _Choices(opts)
+        if opts is None:
+            return ()
+        if self.separation:   # the team's separation: joint moves whose tubes stay D apart (team.py)
+            got = self._separated.get(js)
+            if got is None:
+                cells = [ind.cell(c) for ind, c in zip(self.individual, js)]
+                got = self._separated[js] = separated_moves(self.ab, cells, opts, [ind.cell for ind in self.individual])
+            return got
+        return _Choices(opts)
 
     def mask(self, js: Joint) -> int:
         m = 0
@@ -124,26 +140,37 @@ class JointProduct:
         opts = self.options(js)
         if opts is None:
             return []
+        if self.separation:
+            return [t for t in self.successors(js) if t in region]
         parts = [set(s[i] for s in region) for i in range(len(js))]
         return [t for t in itertools.product(*([o for o in opt if o in parts[i]] for i, opt in enumerate(opts)))
                 if t in region]
 
 
 def joint_search(ab: Abstraction, individual: Sequence[IndividualProduct], max_states: int | None = None,
-                 depth: int | None = None, progress: bool = False) -> JointSearch:
-    """An accepting lasso of the pruned joint product, or None (module docstring).
+                 depth: int | None = None, progress: bool = False,
+                 team: Network | TimedBuchiAutomaton | None = None, separation: bool = True) -> JointSearch:
+    """An accepting lasso of the pruned joint product, or None (module docstring); with `team` (A_team)
+    of the product with the team automaton too (`team.TeamProduct`); `separation=False` ignores the
+    team's separation (to tell which constraint blocks).
 
     Raises:
         SearchBudgetExceeded: more than `max_states` joint states.
         MemoryBudgetExceeded: the process outgrew `ab.memory` (default: `MemoryBudget.default()`).
     """
     t0 = time.perf_counter()
-    jp = JointProduct(ab, individual)
+    jp = JointProduct(ab, individual, separation)
     initial = jp.initial()
     succ = jp.successors
     if depth is not None:
         region = _within(jp, initial, depth, max_states)
         succ = lambda js: [t for t in jp.successors(js) if t in region]  # noqa: E731
+    tp = None
+    mask, full = jp.mask, jp.full
+    if team is not None:
+        tp = TeamProduct(JointTS(ab, initial, succ, lambda js: [ind.cell(c) for ind, c in zip(jp.individual, js)]),
+                         team, jp.mask, jp.full)
+        initial, succ, mask, full = tp.initial(), tp.successors, tp.mask, tp.full
     bar = progress_bar("Step 4: joint lasso search", unit="states") if progress else None
     memory = ab.memory or MemoryBudget.default()   # the user's --max-memory, carried by the abstraction
 
@@ -153,7 +180,7 @@ def joint_search(ab: Abstraction, individual: Sequence[IndividualProduct], max_s
             bar.update(found.states - bar.n)
 
     try:
-        found = couvreur_search(initial, succ, jp.mask, jp.full, stop_first=True, max_states=max_states, on_progress=tick)
+        found = couvreur_search(initial, succ, mask, full, stop_first=True, max_states=max_states, on_progress=tick)
     except SearchBudgetExceeded as e:
         raise SearchBudgetExceeded(f"Step 4: more than {max_states} joint product states (raise --max-states); "
                                    "no verdict", e.stats, limit=max_states) from None
@@ -163,13 +190,21 @@ def joint_search(ab: Abstraction, individual: Sequence[IndividualProduct], max_s
     if found.path is None:
         return JointSearch(None, found.states, found.transitions, time.perf_counter() - t0)
     path, scc = found.path, found.scc
-    cycle = accepting_cycle(path[-1], scc.__contains__, lambda js: [(t, 1) for t in jp.successors_within(js, scc)],
-                            jp.mask, jp.full, False)
+    if tp is None:
+        cycle = accepting_cycle(path[-1], scc.__contains__, lambda js: [(t, 1) for t in jp.successors_within(js, scc)],
+                                mask, full, False)
+    else:
+        cycle = accepting_cycle(path[-1], scc.__contains__, lambda c: [(t, 1) for t in tp.successors(c) if t in scc],
+                                mask, full, False)
     states = path[:-1] + cycle
     m = len(path) - 1
+    team_run = None
+    if tp is not None:
+        team_run = tp.run(path[:-1], cycle, ab.scenario.team.formula)
+        states = [tp.joint(c) for c in states]
     lassos = [AgentLasso(ind.product, ind.cell_of, ind.formula, tuple(js[i] for js in states), m)
               for i, ind in enumerate(individual)]
-    return JointSearch(lassos, found.states, found.transitions, time.perf_counter() - t0)
+    return JointSearch(lassos, found.states, found.transitions, time.perf_counter() - t0, team_run)
 
 
 def _within(jp: JointProduct, initial: Sequence[Joint], depth: int, max_states: int | None) -> set:

@@ -17,15 +17,16 @@ from __future__ import annotations
 import time
 from typing import Sequence
 
-from ..errors import InternalCheckError
+from ..errors import InternalCheckError, SearchBudgetExceeded
 from ..logic.semantics import evaluate
 from .consistency import lasso_violations
 from .cover import CoverAgentTS, ReachableCover, reachable_cover
 from .individual import IndividualProduct
 from .lasso import AgentLasso, joint_cells, replan as replan_lassos, replan_in_turn, select
-from .lasso_joint import joint_search
+from .lasso_joint import JointSearch, joint_search
 from .planner import Planning
-from .result import AgentPlan, Loop, Plan, Position, StepReport
+from .result import AgentPlan, Loop, Plan, Position, StepReport, TeamPlan
+from .team import team_active, team_word
 
 
 def plan_lasso(ctx: Planning, K: int | None, *, replan: bool, decentralized: bool) -> Plan:
@@ -33,21 +34,23 @@ def plan_lasso(ctx: Planning, K: int | None, *, replan: bool, decentralized: boo
     cover, individual, alone = step2(ctx, K)
     if alone:
         return _no_plan_alone(ctx, K, cover, alone)
-    if decentralized:
+    if decentralized:   # with a team: a decentralized lasso is kept only if it meets the team formula too
         best = step3(ctx, individual, K)
-        if best is not None and not best[0]:
+        if best is not None and not best[0] and team_holds(ctx, best[1]):
             return assemble(ctx, K, "selection", best[1])
         if replan:
             lassos = step3b(ctx, best, K)
-            if lassos is not None:
+            if lassos is not None and team_holds(ctx, lassos):
                 return assemble(ctx, K, "replanning", lassos)
-    lassos = step4(ctx, individual, K)
-    if lassos is None:
+    res = step4(ctx, individual, K)
+    if res.lassos is None:
         within = "" if K is None else f" with prefix + cycle ≤ {K} steps (bounded by --horizon; raise it or drop it)"
+        if team_active(ctx.ab):
+            return ctx.finish(False, "lasso", K, reason=blocking_team_constraint(ctx, individual, K) + within)
         return ctx.finish(False, "lasso", K, reason=(
             "every agent's formula can be met alone, but not all together: the product WTS T_p ⊗ A_1 ⊗ … ⊗ A_N has "
             f"no accepting lasso{within} meeting {' and '.join(a.formula_text for a in ctx.scenario.agents)}"))
-    return assemble(ctx, K, "centralized", lassos)
+    return assemble(ctx, K, "centralized", res.lassos)
 
 
 # -- Step 2 ---------------------------------------------------------------------------------------------
@@ -118,22 +121,70 @@ def step3b(ctx: Planning, best, K: int | None) -> list[AgentLasso] | None:
 
 
 # -- Step 4 ---------------------------------------------------------------------------------------------
-def step4(ctx: Planning, individual: Sequence[IndividualProduct], K: int | None) -> list[AgentLasso] | None:
-    """The pruned on-the-fly lasso search of T_p ⊗ A_1 ⊗ … ⊗ A_N (complete within the bound)."""
+def step4(ctx: Planning, individual: Sequence[IndividualProduct], K: int | None) -> JointSearch:
+    """The pruned on-the-fly lasso search of T_p ⊗ A_1 ⊗ … ⊗ A_N (⊗ A_team; complete within the bound)."""
     ts = time.perf_counter()
-    res = joint_search(ctx.ab, individual, ctx.max_states, None if K is None else K - 1, ctx.progress)
-    ctx.steps.append(StepReport("4", "centralized product Büchi WTS T_p ⊗ A_1 ⊗ … ⊗ A_N, lasso search (pruned by Step 2)",
-                                res.states, res.transitions, time.perf_counter() - ts,
+    res = joint_search(ctx.ab, individual, ctx.max_states, None if K is None else K - 1, ctx.progress, ctx.team)
+    title = ("centralized product Büchi WTS T_p ⊗ A_1 ⊗ … ⊗ A_N" + (" ⊗ A_team" if ctx.team is not None else "")
+             + (f" over moves ≥ {ctx.ab.separation:g} apart" if ctx.ab.separation > 0 else "")
+             + ", lasso search (pruned by Step 2)")
+    ctx.steps.append(StepReport("4", title, res.states, res.transitions, time.perf_counter() - ts,
                                 "accepting lasso found" if res.lassos else
                                 "no accepting lasso" + ("" if K is None else f" within {K - 1} steps of the start"),
                                 {"engine": "pruned-lasso"}))
-    return res.lassos
+    return res
+
+
+def team_holds(ctx: Planning, lassos: Sequence[AgentLasso]) -> bool:
+    """Whether a joint lasso's team word satisfies the team formula (True without one)."""
+    team = ctx.scenario.team
+    if team is None or team.formula is None:
+        return True
+    return evaluate(team.formula, team_word(ctx.ab, joint_cells(lassos), lassos[0].loop_start))
+
+
+def blocking_team_constraint(ctx: Planning, individual: Sequence[IndividualProduct], K: int | None) -> str:
+    """Why Step 4 found nothing with a team: which of the separation and the team formula blocks,
+    told by searching again without each (the same budget; undecided when a search runs out of it)."""
+    team = ctx.scenario.team
+    assert team is not None
+    depth = None if K is None else K - 1
+    sep = ctx.ab.separation > 0
+    formulas = " and ".join(a.formula_text for a in ctx.scenario.agents)
+
+    def exists(with_team: bool, with_sep: bool) -> bool | None:
+        try:
+            res = joint_search(ctx.ab, individual, ctx.max_states, depth, False, ctx.team if with_team else None,
+                               with_sep)
+        except SearchBudgetExceeded:
+            return None
+        return res.lassos is not None
+
+    sep_text = f"the separation {team.separation:g} (every two agents at least that far apart at all times)"
+    if ctx.team is not None:
+        named = ", ".join(ctx.scenario.agents[k].name for k in team.agents)
+        team_text = f"the team formula {team.formula_text} (agents {named})"
+        without_team = exists(False, sep) if sep else True
+        if without_team:
+            if sep and exists(True, False):
+                return (f"{team_text} cannot be met together with {sep_text}: each can be met without the other "
+                        f"alongside the agents' formulas {formulas}")
+            return (f"{team_text} cannot be met: the agents' formulas {formulas} can be met together"
+                    + (f" with {sep_text}" if sep else "") + ", but no joint lasso also satisfies the team formula")
+        if without_team is None:
+            return f"no joint lasso meets {formulas}, {team_text} and {sep_text} (which one blocks is undecided: budget)"
+    if exists(False, False):
+        return (f"{sep_text} blocks: the agents' formulas {formulas} can be met together without it, but not with every "
+                f"joint move keeping the agents' tubes that far apart")
+    return (f"every agent's formula can be met alone, but not all together, even without the team constraints: "
+            f"the product WTS T_p ⊗ A_1 ⊗ … ⊗ A_N has no accepting lasso meeting {formulas}")
 
 
 # -- assembly -------------------------------------------------------------------------------------------
 def assemble(ctx: Planning, K: int | None, producer: str, lassos: Sequence[AgentLasso]) -> Plan:
     """The plan of a joint lasso, re-checked: its cells are a run of T_p forever (prefix, cycle,
-    wrap-around), each automaton run replays and accepts, each agent's lasso word satisfies φ_i."""
+    wrap-around; with a team, every move separated), each automaton run replays and accepts, each
+    agent's lasso word satisfies φ_i and the team's word φ_team (reference semantics)."""
     ab = ctx.ab
     cells = joint_cells(lassos)
     k0 = lassos[0].loop_start
@@ -155,4 +206,12 @@ def assemble(ctx: Planning, K: int | None, producer: str, lassos: Sequence[Agent
                           for j in range(P))
         agents.append(AgentPlan(agent.name, agent.formula_text, ctx.automata[i].name, tuple(cells[i]), positions, k0,
                                 word, True, True))
-    return ctx.finish(True, "lasso", K, agents=tuple(agents), produced_by=producer, loop=Loop("wts-cycle", k0, P - k0))
+    team = None
+    if ctx.scenario.team is not None:
+        spec = ctx.scenario.team
+        word = team_word(ab, cells, k0)
+        if spec.formula is not None and not evaluate(spec.formula, word):
+            raise InternalCheckError(f"planner: the team's lasso word violates {spec.formula_text}")
+        team = TeamPlan(spec.separation, spec.formula_text, word, True)
+    return ctx.finish(True, "lasso", K, agents=tuple(agents), produced_by=producer, loop=Loop("wts-cycle", k0, P - k0),
+                      team=team)

@@ -37,6 +37,7 @@ from ..progress import progress_bar
 from ..scenario import Scenario
 from .automata import agent_automaton
 from .result import Loop, Plan, StepReport
+from .team import team_active
 
 DEFAULT_R_SELEC = 10
 MODES = ("auto", "lasso", "horizon")
@@ -58,6 +59,7 @@ class Planning:
     t0: float = field(default_factory=time.perf_counter)
     executor: AgentExecutor | None = None   # runs the abstraction's per-agent tasks (mitlkit.executor)
     flat: bool = False   # Step 1 compiles monolithic TBAs instead of networks
+    team: Network | TimedBuchiAutomaton | None = None   # A_team of the scenario's team formula
 
     @property
     def names(self) -> list[str]:
@@ -120,6 +122,11 @@ def plan(scenario: Scenario, *, mode: str = "auto", horizon: int | None = None, 
                    executor=executor, flat=flat)
     ctx.automata = step1_automata(ctx)
     options = dict(replan=replan, decentralized=decentralized)
+    if team_active(ab):   # separation and team formulas are joint constraints of the lasso search only
+        if mode == "horizon":
+            raise ArgumentError("mode", "a scenario with a [team] separation or formula is planned in lasso mode "
+                                "(--mode lasso or auto)")
+        return lasso_steps.plan_lasso(ctx, horizon, **options)
     if mode == "lasso" or (mode == "auto" and not all(bounded(a.formula) for a in scenario.agents)):
         return lasso_steps.plan_lasso(ctx, horizon, **options)
     result = horizon_steps.plan_horizon(ctx, H, centralized=centralized, **options)
@@ -176,6 +183,10 @@ def step1_automata(ctx: Planning) -> tuple[Network | TimedBuchiAutomaton, ...]:
     ts = time.perf_counter()
     automata = tuple(agent_automaton(a.formula, f"A_{a.name}", flat=ctx.flat) for a in ctx.scenario.agents)
     outcome = ", ".join(f"{n}: {_size(t)}" for n, t in zip(ctx.names, automata))
+    team = ctx.scenario.team
+    if team is not None and team.formula is not None:
+        ctx.team = agent_automaton(team.formula, "A_team", flat=ctx.flat)
+        outcome += f"; team: {_size(ctx.team)}"
     what = "TBA per agent" if ctx.flat else "network of components per agent"
     ctx.steps.append(StepReport("1", what, seconds=time.perf_counter() - ts, outcome=outcome))
     return automata

@@ -38,7 +38,8 @@ REAL_LOOPS = ("wts-cycle", "wts-self-loop")  # kinds whose wrap-around is a tran
 MODES = ("lasso", "horizon")
 
 _PLAN_KEYS = {"scenario", "found", "mode", "horizon", "dt", "produced_by", "produced_by_text", "loop", "reason",
-              "unmet_alone", "agents", "steps", "timings", "reachable_product_states"}
+              "unmet_alone", "agents", "team", "steps", "timings", "reachable_product_states"}
+_TEAM_KEYS = {"formula", "separation", "word", "holds"}
 _AGENT_KEYS = {"name", "formula", "automaton", "cells", "times", "automaton_run", "word", "holds",
                "continuation_independent"}
 _LOOP_KEYS = {"kind", "start", "length", "period", "explanation"}
@@ -135,6 +136,21 @@ class AgentPlan:
 
 
 @dataclass(frozen=True)
+class TeamPlan:
+    """The team's part of a plan: the separation kept and the team formula with its lasso word
+    (letters: the agent-qualified propositions `a.r` holding at kδt)."""
+
+    separation: float
+    formula: str | None
+    word: LassoWord
+    holds: bool  # the reference semantics: word ⊨ φ_team (True without a formula)
+
+    def to_json(self) -> dict:
+        return {"formula": self.formula, "separation": self.separation, "word": self.word.to_json(),
+                "holds": self.holds}
+
+
+@dataclass(frozen=True)
 class StepReport:
     """What one step of the procedure did: product states stored, transitions, seconds, outcome."""
 
@@ -176,6 +192,7 @@ class Plan:
     reachable: tuple[tuple[int, int, int], ...] = ()  # (step, |layer|, cumulative) of T_p
     mode: str = "horizon"
     source: Any = field(default=None, compare=False, repr=False)  # (Abstraction, automata) for exports
+    team: TeamPlan | None = None
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:
@@ -195,19 +212,14 @@ class Plan:
         if len(set(names)) != len(names):
             raise InputError("agents", f"duplicate agent names in {names}")
         loop, period = self.loop, self.loop.period(self.dt)
+        if self.team is not None:
+            self._check_word(self.team.word, "team.word")
         for n, a in enumerate(self.agents):
             where = f"agents[{n}]"
             if len(a.cells) != loop.positions:
                 raise InputError(f"{where}.cells", f"has {len(a.cells)} cells, expected loop.start + loop.length "
                                  f"= {loop.positions} (the prefix and one cycle)")
-            w = a.word
-            if (len(w.prefix), len(w.loop)) != (loop.start, loop.length) or w.shift != period:
-                raise InputError(f"{where}.word", f"expected a prefix of {loop.start} and a loop of {loop.length} "
-                                 f"positions with shift {_text(period)} (the plan's loop), got "
-                                 f"{len(w.prefix)}, {len(w.loop)} and {_text(w.shift)}")
-            for k in range(loop.positions):
-                if w.time(k) != k * self.dt:
-                    raise InputError(f"{where}.word", f"position {k} is at time {_text(w.time(k))}, not {k}·δt")
+            self._check_word(a.word, f"{where}.word")
             reps = len(a.positions) - a.loop_start
             if a.loop_start < loop.start or reps % loop.length:
                 raise InputError(f"{where}.automaton_run", f"its loop (positions {a.loop_start}..{len(a.positions) - 1}) "
@@ -217,6 +229,19 @@ class Plan:
                     raise InputError(f"{where}.automaton_run.positions[{j}]",
                                      f"expected time {_text(j * self.dt)} and cell {a.cells[loop.canonical(j)]} "
                                      "(the plan's lasso)")
+
+    def _check_word(self, w: LassoWord, where: str) -> None:
+        """A word of the plan follows its loop: prefix k0, loop c, shift c·δt, position k at kδt."""
+        loop = self.loop
+        assert loop is not None
+        period = loop.period(self.dt)
+        if (len(w.prefix), len(w.loop)) != (loop.start, loop.length) or w.shift != period:
+            raise InputError(where, f"expected a prefix of {loop.start} and a loop of {loop.length} "
+                             f"positions with shift {_text(period)} (the plan's loop), got "
+                             f"{len(w.prefix)}, {len(w.loop)} and {_text(w.shift)}")
+        for k in range(loop.positions):
+            if w.time(k) != k * self.dt:
+                raise InputError(where, f"position {k} is at time {_text(w.time(k))}, not {k}·δt")
 
     # -- views ---------------------------------------------------------------------------------------
     @property
@@ -258,6 +283,7 @@ class Plan:
             "reason": self.reason,
             "unmet_alone": list(self.unmet_alone),
             "agents": [a.to_json(self.dt) for a in self.agents],
+            "team": self.team.to_json() if self.team is not None else None,
             "steps": [s.to_json() for s in self.steps],
             "timings": {"abstraction_seconds": round(self.abstraction_seconds, 6),
                         "search_seconds": round(self.search_seconds, 6),
@@ -322,6 +348,14 @@ class Plan:
                 hits = [f"{k} {{{','.join(sorted(a.word.letter(k)))}}}" for k in range(len(a.cells)) if a.word.letter(k)]
                 if hits:
                     lines.append("    services at steps: " + ", ".join(hits))
+            if self.team is not None:
+                verdict = "holds" if self.team.holds else "VIOLATED"
+                lines.append(f"  team: separation {self.team.separation:g}"
+                             + (f", {self.team.formula}  {verdict}" if self.team.formula else ""))
+                hits = [f"{k} {{{','.join(sorted(self.team.word.letter(k)))}}}" for k in range(lp.positions)
+                        if self.team.word.letter(k)]
+                if hits:
+                    lines.append("    team propositions at steps: " + ", ".join(hits))
         else:
             lines.append(f"NO PLAN: {self.reason}")
         lines.append("steps:")
@@ -364,6 +398,7 @@ def _read_plan(obj: Any) -> Plan:
             raise InputError("loop.period", f"{ld['period']!r} is not loop.length·δt = {_text(loop.period(dt))}")
     agents = tuple(_read_agent(a, f"agents[{n}]", dt, loop)
                    for n, a in enumerate(_list(d.get("agents", []), "agents")))
+    team = _read_team(d["team"]) if d.get("team") is not None else None
     steps = tuple(_read_step(s, f"steps[{n}]") for n, s in enumerate(_list(d.get("steps", []), "steps")))
     timings = _table(d.get("timings", {}), "timings", {"abstraction_seconds", "search_seconds", "total_seconds"})
     seconds = {k: _seconds(timings.get(k, 0.0), f"timings.{k}") for k in ("abstraction_seconds", "search_seconds")}
@@ -373,7 +408,19 @@ def _read_plan(obj: Any) -> Plan:
         r = _table(r, where, {"step", "states", "cumulative"}, required=("step", "states", "cumulative"))
         reachable.append(tuple(_int(r[k], f"{where}.{k}", 0) for k in ("step", "states", "cumulative")))
     return Plan(scenario, found, horizon, dt, agents, produced_by, loop, steps, reason, unmet,
-                seconds["abstraction_seconds"], seconds["search_seconds"], tuple(reachable), mode)
+                seconds["abstraction_seconds"], seconds["search_seconds"], tuple(reachable), mode, team=team)
+
+
+def _read_team(obj: Any) -> TeamPlan:
+    d = _table(obj, "team", _TEAM_KEYS, required=("separation", "word"))
+    formula = d.get("formula")
+    if formula is not None:
+        _typed(formula, str, "team.formula")
+    sep = d["separation"]
+    if isinstance(sep, bool) or not isinstance(sep, (int, float)) or not math.isfinite(sep) or sep < 0:
+        raise InputError("team.separation", f"expected a number >= 0, got {sep!r}")
+    return TeamPlan(float(sep), formula, LassoWord.from_json(d["word"], where="team.word"),
+                    _typed(d.get("holds", True), bool, "team.holds"))
 
 
 def _read_agent(obj: Any, where: str, dt: Fraction, loop: Loop | None) -> AgentPlan:
@@ -448,6 +495,15 @@ def _match(plan: Plan, scenario, ncell: int | None, initial_cells: Sequence[int]
             if not same:
                 raise InputError(f"agents[{n}].formula", f"{a.formula!r} is not the scenario's formula "
                                  f"{sa.formula_text!r} for agent {a.name!r}")
+        team = scenario.team
+        if team is not None and team.formula is not None:
+            got_f = plan.team.formula if plan.team is not None else None
+            try:
+                same = got_f is not None and parse(got_f) == team.formula
+            except MitlSyntaxError as err:
+                raise InputError("team.formula", err.one_line()) from None
+            if not same:
+                raise InputError("team.formula", f"{got_f!r} is not the scenario's team formula {team.formula_text!r}")
     for n, a in enumerate(plan.agents):
         if ncell is not None:
             for k, c in enumerate(a.cells):
