@@ -5,8 +5,8 @@ Public interface (stable; `mitlkit plan --simulate --plot FILE` calls it)::
     plot_simulation(scenario, report, path, *, abstraction=None, reachable=True) -> Path
 
 `path` ends in .png or .svg (the format follows the suffix); the file is written atomically.
-Left panel: the workspace with the service regions coloured by service, the agents' initial
-positions and the zoom window. Middle panel (zoomed on the agents' motion): the cell grid, each
+Left panel: the workspace with the service regions coloured by service, the obstacles hatched,
+the agents' initial positions, the closest approach of two agents (red) and the zoom window. Middle panel (zoomed on the agents' motion): the cell grid, each
 agent's reachable cells (a horizon plan: the projection of the product WTS reachable up to the
 horizon; a plan that lasts forever: the abstraction's time-invariant cover of every cell the agent
 can occupy, which lasso planning computed — the exact layers of a long run are far too many), the
@@ -53,6 +53,24 @@ def _regions(ax, scenario: Scenario, alpha: float = 0.45, lo=None, hi=None) -> N
         ax.text(c[0], c[1], r.name, ha="center", va="center", fontsize=8, fontweight="bold", color="0.1",
                 zorder=8, clip_on=True, bbox=dict(boxstyle="round,pad=0.15", facecolor="white", alpha=0.6,
                                                   edgecolor="none"))
+
+
+def _obstacles(ax, scenario: Scenario) -> None:
+    """Obstacles hatched dark grey, above the regions."""
+    for k, r in enumerate(scenario.obstacles):
+        ax.add_patch(Rectangle(r.lower[:2], r.upper[0] - r.lower[0], r.upper[1] - r.lower[1], facecolor="0.35",
+                               edgecolor="k", hatch="//", linewidth=0.8, alpha=0.8, zorder=2,
+                               label="obstacles" if k == 0 else None))
+
+
+def _closest(ax, report) -> None:
+    """The closest approach of two agents: both positions joined by a red segment."""
+    c = report.closest
+    if c is None:
+        return
+    (x1, y1), (x2, y2) = c.points[0][:2], c.points[1][:2]
+    ax.plot([x1, x2], [y1, y2], "x-", color="red", linewidth=1.5, markersize=7, zorder=9,
+            label=f"closest approach {c.distance:.3g} (t = {c.time:.3g})")
 
 
 def _outline(ab, cells) -> list:
@@ -158,6 +176,8 @@ def plot_simulation(scenario: Scenario, report, path, *, abstraction=None, reach
 
     # overview
     _regions(ax0, scenario)
+    _obstacles(ax0, scenario)
+    _closest(ax0, report)
     for i, a in enumerate(scenario.agents):
         col = AGENT_COLOURS[i % len(AGENT_COLOURS)]
         ax0.plot(*a.position[:2], "o", color=col, markeredgecolor="k", zorder=5, label=f"{a.name} start")
@@ -174,6 +194,8 @@ def plot_simulation(scenario: Scenario, report, path, *, abstraction=None, reach
 
     # zoom: grid, reachable cells, plan arrows, trajectories
     _regions(ax1, scenario, alpha=0.3, lo=lo, hi=hi)
+    _obstacles(ax1, scenario)
+    _closest(ax1, report)
     for i in range(ab.N):
         col = AGENT_COLOURS[i % len(AGENT_COLOURS)]
         if reach[i]:

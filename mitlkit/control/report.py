@@ -9,15 +9,19 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from fractions import Fraction
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import SimulationCheckFailed
 from ..logic.words import LassoWord, fraction_to_json
 from .feedback import PlanController
+if TYPE_CHECKING:
+    from .clearance import Closest
 from ..synthesis.result import Plan
 
-CHECKS = ("cell", "target", "input", "periodic", "formula")
+CHECKS = ("cell", "target", "input", "periodic", "formula", "separation", "obstacle", "team-formula")
+_WHOLE_RUN = ("formula", "separation", "obstacle", "team-formula")   # checks about the whole run, not one step
 
 
 @dataclass(frozen=True)
@@ -39,8 +43,9 @@ class Check:
     def describe(self, labels: tuple[str, ...] = ()) -> str:
         who = labels[self.sample] if self.sample < len(labels) else f"sample {self.sample}"
         m = "" if self.margin is None else f" (margin {self.margin:.3g})"
-        at = "" if self.check == "formula" else f"step {self.step}, "
-        return f"agent {self.agent}, {at}{self.check} check failed [{who}]{m}: {self.detail}"
+        at = "" if self.check in _WHOLE_RUN else f"step {self.step}, "
+        who_agent = "team" if self.check == "team-formula" else ("agents " if "," in self.agent else "agent ") + self.agent
+        return f"{who_agent}, {at}{self.check} check failed [{who}]{m}: {self.detail}"
 
 
 @dataclass(frozen=True, eq=False)
@@ -72,6 +77,10 @@ class SimulationReport:
     periods: int = 0
     notes: tuple[str, ...] = ()
     integrator: dict = field(default_factory=dict)
+    team_words: tuple[LassoWord, ...] = ()       # per sample, the sampled team word (with a team formula)
+    min_separation: float | None = None         # smallest pairwise distance over the dense trajectories
+    min_obstacle_clearance: float | None = None  # smallest distance to an obstacle (negative: inside)
+    closest: Closest | None = None              # where the smallest pairwise distance happens
 
     @property
     def steps(self) -> int:
@@ -143,6 +152,16 @@ class SimulationReport:
             lines.append(f"{row['agent']:<8} {_f(row['cell_margin']):>12} {_f(row['target_error']):>11} "
                          f"{row['max_input']:>10.4g} {self.v_max:>7.4g} {_f(row['input_slack']):>9} "
                          f"{'yes' if row['formula'] else 'NO':>8}")
+        if self.min_separation is not None or self.min_obstacle_clearance is not None:
+            parts = []
+            if self.min_separation is not None and self.closest is not None:
+                a, b = (self.agents[k] for k in self.closest.agents)
+                sep = self.plan.team.separation if self.plan.team is not None else 0.0
+                parts.append(f"min separation {self.min_separation:.4g} ({a}–{b} at t = {self.closest.time:.4g}"
+                             + (f"; required {sep:g}" if sep > 0 else "") + ")")
+            if self.min_obstacle_clearance is not None:
+                parts.append(f"min obstacle clearance {self.min_obstacle_clearance:.4g}")
+            lines.append("team: " + ", ".join(parts) + " over the dense trajectories")
         lines.extend(self.notes)
         if self.ok:
             lines.append("all checks passed")
@@ -174,6 +193,13 @@ class SimulationReport:
             "nominal": {a: {"cells": self.cells(i),
                             "states": np.round(self.x_k[0, :, i, :], 9).tolist(),
                             "word": self.words[0][i].to_json()} for i, a in enumerate(self.agents)},
+            "min_separation": self.min_separation,
+            "min_obstacle_clearance": self.min_obstacle_clearance,
+            "closest_approach": None if self.closest is None else {
+                "sample": self.labels[self.closest.sample], "time": self.closest.time,
+                "agents": [self.agents[k] for k in self.closest.agents],
+                "points": [list(p) for p in self.closest.points], "distance": self.closest.distance},
+            "team_word": self.team_words[0].to_json() if self.team_words else None,
             "notes": list(self.notes),
             "integrator": self.integrator,
         }

@@ -51,6 +51,7 @@ from ..logic.parser import parse
 from ..logic.semantics import evaluate
 from ..logic.words import LassoWord
 from ..scenario import Scenario
+from .clearance import check_team
 from .feedback import PlanController, lift_plan
 from .report import Check, SimulationReport
 from ..synthesis.result import Plan
@@ -187,18 +188,32 @@ def check_periodic(plan: Plan, traj: Trajectories) -> list[Check]:
 
 def sampled_words(scenario: Scenario, plan: Plan, traj: Trajectories, sample: int) -> tuple[LassoWord, ...]:
     """Each agent's sampled service word of one sample, as a lasso (see the module doc)."""
-    dt = plan.dt
     K = traj.x_k.shape[1] - 1
     out = []
     for i, agent in enumerate(plan.agents):
         letters = [services_at(scenario, i, traj.x_k[sample, k, i]) for k in range(K + 1)]
-        if plan.loop.real:
-            k0, c = plan.loop.start, plan.loop.length
-            ent = [(k * dt, letters[k]) for k in range(k0 + 1 + c)]
-            out.append(LassoWord(tuple(ent[:k0 + 1]), tuple(ent[k0 + 1:]), c * dt))
-        else:
-            out.append(closure_word(agent.word, letters))
+        out.append(_lasso(plan, letters, agent.word))
     return tuple(out)
+
+
+def sampled_team_word(scenario: Scenario, plan: Plan, x_k: np.ndarray) -> LassoWord:
+    """One sample's team word: `a.r` at kδt where agent a's state lies in region r (x_k: (K+1, N, n))."""
+    team = scenario.team
+    assert team is not None
+    letters = [frozenset(p for p, a, r in team.propositions if scenario.region(r).contains(x_k[k, a]))
+               for k in range(x_k.shape[0])]
+    return _lasso(plan, letters, plan.team.word if plan.team is not None else None)
+
+
+def _lasso(plan: Plan, letters: list[frozenset], planned: LassoWord | None) -> LassoWord:
+    """The sampled lasso word of letters at kδt (module doc): a real cycle's exact word, or a horizon
+    closure's (the planned word's split)."""
+    dt = plan.dt
+    if plan.loop.real or planned is None:
+        k0, c = plan.loop.start, plan.loop.length
+        ent = [(k * dt, letters[k]) for k in range(k0 + 1 + c)]
+        return LassoWord(tuple(ent[:k0 + 1]), tuple(ent[k0 + 1:]), c * dt)
+    return closure_word(planned, letters)
 
 
 def closure_word(planned: LassoWord, letters: list[frozenset]) -> LassoWord:
@@ -267,8 +282,13 @@ def simulate_plan(scenario: Scenario, plan: Any, samples: int = 0, *, periods: i
     checks = check_steps(ab, plan, ctrl, traj, scenario.v_max) + check_periodic(plan, traj)
     words = [sampled_words(scenario, plan, traj, s) for s in range(len(labels))]
     checks += check_formulas(plan, words)
-    return SimulationReport(scenario.name, tuple(a.name for a in plan.agents), scenario.v_max, scenario.dt, plan,
+    names = tuple(a.name for a in plan.agents)
+    team_checks, min_sep, min_clear, closest, team_words = check_team(
+        scenario, names, traj.t, traj.x, traj.x_k, lambda xk: sampled_team_word(scenario, plan, xk))
+    checks += team_checks
+    return SimulationReport(scenario.name, names, scenario.v_max, scenario.dt, plan,
                             ctrl, labels, traj.t, traj.x, traj.v_norm, traj.x_k, tuple(words), tuple(checks),
                             time.perf_counter() - t_start, periods if loop.real else 0,
                             _notes(plan, periods),
-                            {"method": "DOP853", "rtol": rtol, "atol": atol, "nfev": traj.nfev, "grid": grid})
+                            {"method": "DOP853", "rtol": rtol, "atol": atol, "nfev": traj.nfev, "grid": grid},
+                            team_words, min_sep, min_clear, closest)
