@@ -24,6 +24,7 @@ from ..datafiles import read_data
 from ..errors import InputError
 from ..scenario import Scenario
 from ..synthesis.result import Plan
+from ..synthesis.team import separation_pairs
 
 
 def load_plan(scenario: Scenario, plan: Any, ab, source: str = "plan") -> Plan:
@@ -67,11 +68,16 @@ def transition_error(ab, plan: Plan, k: int, k_next: int, source: str = "plan") 
         succ = ab.successors_under(i, cell, nbs)
         if nxt[i] not in succ:
             p, r = ab.ball(cell, nbs)
+            why = (f"its tube from cell {cell} meets an obstacle" if nxt[i] in ab.geometric_successors(cell, nbs) else
+                   f"it does not meet the reachable ball B({np.round(p, 6).tolist()}, {r:.6g})")
             return InputError(f"{source}: agents[{i}].cells[{k_next}]",
                               f"cell {nxt[i]} is not a successor of agent {agent.name!r} in configuration "
-                              f"{[cell, *nbs]} at step {k}{wrap}: it does not meet the reachable ball "
-                              f"B({np.round(p, 6).tolist()}, {r:.6g})"
+                              f"{[cell, *nbs]} at step {k}{wrap}: {why}"
                               + ("" if succ else " (the configuration has no successors)"))
+    for i, j in separation_pairs(ab, joint, nxt):
+        return InputError(f"{source}: agents[{i}].cells[{k_next}]",
+                          f"the move of agents {plan.agents[i].name!r} and {plan.agents[j].name!r} from step {k}{wrap} "
+                          f"may bring them closer than the separation {ab.separation:g}")
     return None
 
 

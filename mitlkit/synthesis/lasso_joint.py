@@ -39,7 +39,7 @@ from ..progress import progress_bar
 from ..systems.run import Run
 from .individual import IndividualProduct
 from .lasso import AgentLasso
-from .team import JointTS, TeamProduct, separated_moves
+from .team import JointTS, SeparatedChoices, TeamProduct, separated_moves
 
 Joint = tuple  # one code per agent
 
@@ -88,7 +88,7 @@ class JointProduct:
             bit += ind.product.full_mask.bit_length()
         self.full = (1 << bit) - 1
         self._options: dict[Joint, list[list[int]] | None] = {}
-        self._separated: dict[Joint, list[Joint]] = {}
+        self._separated: dict = {}   # separated target rows by joint cells and target cells
 
     def initial(self) -> list[Joint]:
         starts = [sorted((c for c in ind.initial if c in ind.good), key=ind.distance) for ind in self.individual]
@@ -117,16 +117,13 @@ class JointProduct:
         self._options[js] = out
         return out
 
-    def successors(self, js: Joint) -> _Choices | list | tuple:
+    def successors(self, js: Joint) -> _Choices | SeparatedChoices | tuple:
         opts = self.options(js)
         if opts is None:
             return ()
         if self.separation:   # the team's separation: joint moves whose tubes stay D apart (team.py)
-            got = self._separated.get(js)
-            if got is None:
-                cells = [ind.cell(c) for ind, c in zip(self.individual, js)]
-                got = self._separated[js] = separated_moves(self.ab, cells, opts, [ind.cell for ind in self.individual])
-            return got
+            cells = [ind.cell(c) for ind, c in zip(self.individual, js)]
+            return separated_moves(self.ab, cells, opts, [ind.cell for ind in self.individual], self._separated)
         return _Choices(opts)
 
     def mask(self, js: Joint) -> int:

@@ -15,7 +15,10 @@ bounded; without it, it is exact.
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 from typing import Sequence
+
+from ..abstraction.abstraction import Abstraction
 
 from ..errors import InternalCheckError, SearchBudgetExceeded
 from ..logic.semantics import evaluate
@@ -77,10 +80,29 @@ def _no_plan_alone(ctx: Planning, K: int | None, cover: ReachableCover, alone: l
     names = ctx.names
     where = ("within the cells it can reach in " + f"{K - 1} steps" if cover.bounded else
              "on the cells it can ever reach, with its neighbours anywhere they can ever be")
+    blocked = _blocked_by_obstacles(ctx, K, [names.index(n) for n in alone])
     reason = "; ".join(f"agent {n}'s formula {ctx.scenario.agents[names.index(n)].formula_text} cannot be met even "
                        f"alone: no infinite run of its WTS {where} satisfies it"
-                       + (" (bounded by --horizon)" if cover.bounded else "") for n in alone)
+                       + (" (bounded by --horizon)" if cover.bounded else "")
+                       + (": the obstacles block it (without them it can be met alone)" if n in blocked else "")
+                       for n in alone)
     return ctx.finish(False, "lasso", K, reason=reason, unmet_alone=tuple(alone))
+
+
+def _blocked_by_obstacles(ctx: Planning, K: int | None, agents: list[int]) -> set[str]:
+    """The agents among `agents` whose formula can be met alone once the obstacles are removed
+    (Step 2 again on the abstraction without them; none when that runs out of budget)."""
+    if not ctx.scenario.obstacles:
+        return set()
+    free = replace(ctx.scenario, obstacles=())
+    ab = Abstraction(free, well_posedness=ctx.ab.well_posedness, memory=ctx.ab.memory)
+    try:
+        cover = reachable_cover(ab, None if K is None else K - 1)
+        return {ctx.names[i] for i in agents
+                if IndividualProduct(CoverAgentTS(ab, i, cover), ctx.automata[i], free.agents[i].formula,
+                                     max_states=ctx.max_states).has_run}
+    except SearchBudgetExceeded:
+        return set()
 
 
 # -- Step 3 ---------------------------------------------------------------------------------------------

@@ -4,8 +4,8 @@ A scenario's [team] table adds two joint constraints to T_p ⊗ A_1 ⊗ … ⊗ 
 
 * **separation D**: a joint move is kept only if every two agents' tubes (`abstraction/tubes.py`:
   every trajectory of the law over [0, δt] from any point of the source cells) stay ≥ D apart at
-  every instant of the step. `separated_moves` enumerates the joint successors agent by agent,
-  rejecting an agent's option as soon as it comes too close to an option already chosen.
+  every instant of the step. `separated_moves` builds the joint successors agent by agent,
+  rejecting an agent's target as soon as it comes too close to a target already chosen.
 * **team formula φ_team** over agent-qualified propositions `a.r` ("agent a is in region r"): its
   automaton A_team reads the letter of the joint configuration (`team_letter`) and joins the
   product as one more automaton: `TeamProduct` is the Büchi WTS `J ⊗ A_team` where J is the joint
@@ -16,6 +16,7 @@ Obstacles are not here: they remove moves from T_p itself (`Abstraction.blocked`
 """
 from __future__ import annotations
 
+import itertools
 from fractions import Fraction
 from typing import Callable, Iterable, Sequence
 
@@ -61,33 +62,70 @@ def separation_pairs(ab: Abstraction, joint: Sequence[int], nxt: Sequence[int]) 
             if not ab.separated(int(joint[i]), [int(nxt[i])], int(joint[j]), [int(nxt[j])])[0, 0]]
 
 
-def separated_moves(ab: Abstraction, cells: Sequence[int], options: Sequence[Sequence[int]],
-                    cell_of: Sequence[Callable[[int], int]]) -> list[Joint]:
-    """The joint successors (one option per agent) whose moves keep every pair ≥ D apart.
+def separated_cells(ab: Abstraction, cells: Sequence[int], targets: Sequence[Sequence[int]]) -> np.ndarray:
+    """Rows (one index into `targets[i]` per agent) of the joint moves keeping every pair ≥ D apart.
 
-    Agent by agent: after choosing agent k's option, every later agent's options are narrowed to
-    those compatible with it (a boolean matrix per pair, `Abstraction.separated`), so a choice
-    that leaves some agent without options is abandoned at once.
+    Agent by agent: the partial rows of agents 0..k−1 are extended by every target of agent k and
+    the extensions coming too close to an earlier agent's choice are dropped at once (one boolean
+    matrix per pair, `Abstraction.separated`), so rejected prefixes are never extended.
     """
-    N = len(options)
-    targets = [[f(o) for o in opts] for f, opts in zip(cell_of, options)]
-    pair = {(i, j): ab.separated(cells[i], targets[i], cells[j], targets[j]) for i in range(N) for j in range(i + 1, N)}
-    out: list[Joint] = []
-    chosen: list[int] = []
+    N = len(targets)
+    rows = np.arange(len(targets[0]), dtype=np.int64)[:, None]
+    for k in range(1, N):
+        if not len(rows):
+            break
+        m = len(targets[k])
+        cand = np.concatenate([np.repeat(rows, m, axis=0), np.tile(np.arange(m, dtype=np.int64), len(rows))[:, None]],
+                              axis=1)
+        ok = np.ones(len(cand), dtype=bool)
+        for j in range(k):
+            pair = ab.separated(cells[j], targets[j], cells[k], targets[k])
+            ok &= pair[cand[:, j], cand[:, k]]
+        rows = cand[ok]
+    return rows.reshape(-1, N)
 
-    def extend(k: int, allowed: list[np.ndarray]) -> None:
-        if k == N:
-            out.append(tuple(options[i][a] for i, a in enumerate(chosen)))
-            return
-        for a in np.flatnonzero(allowed[k]).tolist():
-            narrowed = allowed[:k + 1] + [allowed[j] & pair[(k, j)][a] for j in range(k + 1, N)]
-            if all(narrowed[j].any() for j in range(k + 1, N)):
-                chosen.append(a)
-                extend(k + 1, narrowed)
-                chosen.pop()
 
-    extend(0, [np.ones(len(o), dtype=bool) for o in options])
-    return out
+class SeparatedChoices:
+    """The separated joint successors as a lazy, sized product: per allowed row of target cells, every
+    combination of the agents' options in those cells."""
+
+    __slots__ = ("rows", "groups", "n")
+
+    def __init__(self, rows: np.ndarray, groups: Sequence[Sequence[Sequence[int]]]):
+        self.rows = rows.tolist()
+        self.groups = groups
+        sizes = [np.array([len(g) for g in gs], dtype=np.int64) for gs in groups]
+        self.n = int(np.prod(np.stack([sizes[i][rows[:, i]] for i in range(len(groups))]), axis=0).sum()) if len(rows) else 0
+
+    def __len__(self) -> int:
+        return self.n
+
+    def __iter__(self):
+        groups = self.groups
+        for row in self.rows:
+            yield from itertools.product(*(groups[i][u] for i, u in enumerate(row)))
+
+
+def separated_moves(ab: Abstraction, cells: Sequence[int], options: Sequence[Sequence[int]],
+                    cell_of: Sequence[Callable[[int], int]], cache: dict | None = None) -> SeparatedChoices:
+    """The joint successors (one option per agent, an option's target cell `cell_of[i](option)`) whose
+    moves keep every pair ≥ D apart; the rows of target cells are cached in `cache` by the joint
+    cells and the agents' target cells (many joint states share them: only automaton states differ)."""
+    targets: list[list[int]] = []
+    groups: list[list[list[int]]] = []
+    for f, opts in zip(cell_of, options):
+        by: dict[int, list[int]] = {}
+        for o in opts:
+            by.setdefault(f(o), []).append(o)
+        targets.append(list(by))
+        groups.append(list(by.values()))
+    key = (tuple(cells), tuple(tuple(t) for t in targets))
+    rows = None if cache is None else cache.get(key)
+    if rows is None:
+        rows = separated_cells(ab, cells, targets)
+        if cache is not None:
+            cache[key] = rows
+    return SeparatedChoices(rows, groups)
 
 
 class JointTS:

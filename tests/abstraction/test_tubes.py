@@ -1,0 +1,115 @@
+"""The continuous-time tubes (abstraction/tubes.py) against simulated trajectories and brute force."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+import mitlkit
+from mitlkit.abstraction import Abstraction
+from mitlkit.abstraction.tubes import tube_boxes, tube_distances, tubes_meet_box
+
+TIMES = np.linspace(0.0, 1.0, 201)  # s = t/δt
+
+
+def _random_boxes(rng, m, n=2):
+    lo = rng.uniform(-3, 3, (m, n))
+    return lo, lo + rng.uniform(0.05, 1.5, (m, n))
+
+
+def test_tube_distance_is_the_minimum_over_the_step():
+    """Never above the distance sampled at 4001 instants, and within the sampling error of it."""
+    rng = np.random.default_rng(1)
+    m = 400
+    A, B, C, D = (_random_boxes(rng, m) for _ in range(4))
+    got = tube_distances(A, B, C, D)
+    s = np.linspace(0, 1, 4001)
+    for k in range(m):
+        lo1, hi1 = tube_boxes(A[0][k], A[1][k], B[0][k], B[1][k], s)
+        lo2, hi2 = tube_boxes(C[0][k], C[1][k], D[0][k], D[1][k], s)
+        gap = np.maximum(0, np.maximum(lo1 - hi2, lo2 - hi1))
+        sampled = np.sqrt((gap ** 2).sum(axis=1)).min()
+        assert got[k] <= sampled + 1e-12
+        assert sampled - got[k] < 5e-3
+
+
+def test_tube_meets_box_agrees_with_dense_instants():
+    rng = np.random.default_rng(2)
+    m = 400
+    A, B = _random_boxes(rng, m), _random_boxes(rng, m)
+    O = _random_boxes(rng, 1)
+    got = tubes_meet_box(A[0], A[1], B[0], B[1], O[0][0], O[1][0])
+    s = np.linspace(0, 1, 20001)
+    for k in range(m):
+        lo, hi = tube_boxes(A[0][k], A[1][k], B[0][k], B[1][k], s)
+        dense = bool(np.any(np.all((lo < O[1][0]) & (hi > O[0][0]), axis=1)))
+        assert dense == bool(got[k])
+    assert 0 < got.sum() < m   # both outcomes occur
+
+
+def _simulate(ab, joint, targets, starts, wiggle, rng):
+    """All agents under their laws (joint → targets) from `starts`; agents in `wiggle` instead follow
+    random sinusoids (any neighbour motion). Returns the states at TIMES·δt, (T, N, n)."""
+    dt = float(ab.dt)
+    N, n = starts.shape
+    laws = [ab.transition_law(i, joint[i], [joint[j] for j in ab.neighbours(i)], targets[i]) for i in range(N)]
+    ctrl = [law.controller(starts[i]) for i, law in enumerate(laws)]
+    amp, freq, phase = rng.uniform(0.2, 2, (N, n)), rng.uniform(5, 60, (N, n)), rng.uniform(0, 6, (N, n))
+    lap = ab.graph.laplacian
+
+    def rhs(t, z):
+        x = z.reshape(N, n)
+        dx = -lap @ x
+        out = np.empty_like(x)
+        for i in range(N):
+            out[i] = (amp[i] * freq[i] * np.cos(freq[i] * t + phase[i]) if i in wiggle
+                      else dx[i] + ctrl[i](t, x))
+        return out.ravel()
+
+    sol = solve_ivp(rhs, (0, dt), starts.ravel(), method="DOP853", rtol=1e-10, atol=1e-12, dense_output=True)
+    return sol.sol(TIMES * dt).T.reshape(len(TIMES), N, n)
+
+
+def _random_move(ab, rng):
+    """A reachable joint configuration of tiny.toml (a short random walk in T_p) and one successor per agent."""
+    joint = list(ab.initial_configuration())
+    for _ in range(rng.integers(0, 4)):
+        joint = [int(rng.choice(ab.successors_under(i, joint[i], [joint[j] for j in ab.neighbours(i)])))
+                 for i in range(ab.N)]
+    targets = [int(rng.choice(ab.successors_under(i, joint[i], [joint[j] for j in ab.neighbours(i)])))
+               for i in range(ab.N)]
+    return joint, targets
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_no_simulated_trajectory_leaves_its_tube(seed):
+    """Random moves, random start points in the cells, random neighbour motions (not even inside
+    their cells): every agent's state at 201 instants of the step lies in its moving box T(s), every
+    pair is at least the tube distance apart, and an obstacle missed by the tube is never entered."""
+    rng = np.random.default_rng(seed)
+    ab = Abstraction(mitlkit.load_scenario("examples/tiny.toml"))
+    lo, hi = ab.cells.lower, ab.cells.upper
+    missed = 0
+    for _ in range(12):
+        joint, targets = _random_move(ab, rng)
+        wiggle = {int(rng.integers(0, ab.N))} if rng.random() < 0.5 else set()
+        starts = np.array([rng.uniform(lo[c], hi[c]) for c in joint])
+        x = _simulate(ab, joint, targets, starts, wiggle, rng)
+        law_agents = [i for i in range(ab.N) if i not in wiggle]
+        for i in law_agents:
+            blo, bhi = tube_boxes(lo[joint[i]], hi[joint[i]], lo[targets[i]], hi[targets[i]], TIMES)
+            assert np.all(x[:, i] >= blo - 1e-9) and np.all(x[:, i] <= bhi + 1e-9)
+        for a in law_agents:
+            for b in law_agents:
+                if a < b:
+                    bound = tube_distances((lo[[joint[a]]], hi[[joint[a]]]), (lo[[targets[a]]], hi[[targets[a]]]),
+                                           (lo[[joint[b]]], hi[[joint[b]]]), (lo[[targets[b]]], hi[[targets[b]]]))[0]
+                    assert np.linalg.norm(x[:, a] - x[:, b], axis=1).min() >= bound - 1e-9
+        i = law_agents[0]
+        ob_lo = rng.uniform(0.5, 3.0, 2)
+        ob_hi = ob_lo + rng.uniform(0.1, 0.8, 2)
+        meets = bool(tubes_meet_box(lo[[joint[i]]], hi[[joint[i]]], lo[[targets[i]]], hi[[targets[i]]], ob_lo, ob_hi)[0])
+        inside = bool(np.any(np.all((x[:, i] > ob_lo) & (x[:, i] < ob_hi), axis=1)))
+        assert meets or not inside
+        missed += not meets
+    assert missed > 0

@@ -1,0 +1,177 @@
+"""Team missions: separation, obstacles and team formulas, against a brute-force search of the
+explicit joint product, and hand-made scenarios whose verdict and reason are known."""
+from __future__ import annotations
+
+import itertools
+from fractions import Fraction
+
+import numpy as np
+import pytest
+
+import mitlkit
+from mitlkit.abstraction import Abstraction
+from mitlkit.abstraction.tubes import tube_distances, tubes_meet_box
+from mitlkit.automata.compile import compile_tba
+from mitlkit.scenario import scenario_from_dict
+from mitlkit.systems.emptiness import search
+from mitlkit.systems.product import BuchiWTS
+
+
+def corridor(width=1.0, separation=0.3, team=None, obstacles=None, fa="F[0,3] right", fb="F[0,3] left"):
+    """Agents a (left end) and b (right end) of a 2 × width corridor must swap ends."""
+    d = {"name": "corridor", "dimension": 2, "v_max": 20.0, "lambda": 0.2, "d_max": 0.5, "dt": 0.1, "horizon": 4,
+         "workspace": {"lower": [0.0, 0.0], "upper": [2.0, width]},
+         "agents": [{"name": "a", "position": [0.1, 0.1], "services": ["left", "right"], "formula": fa},
+                    {"name": "b", "position": [1.9, 0.1], "services": ["left", "right"], "formula": fb}],
+         "services": {"left": {"lower": [0.0, 0.0], "upper": [0.25, width]},
+                      "right": {"lower": [1.75, 0.0], "upper": [2.0, width]},
+                      "dock": {"lower": [1.75, 0.0], "upper": [2.0, 0.5]}},
+         "graph": {"edges": [["a", "b"]]}, "team": {"separation": separation}}
+    if team is not None:
+        d["team"]["formula"] = team
+    if obstacles is not None:
+        d["obstacles"] = obstacles
+    return scenario_from_dict(d, source="corridor.toml")
+
+
+class ExplicitJointTS:
+    """T_p with the team constraints, written out independently of the planner: every combination of
+    the agents' geometric successors, minus the moves whose tube meets an obstacle (tubes_meet_box)
+    and the joint moves whose tubes come closer than the separation (tube_distances)."""
+
+    def __init__(self, ab: Abstraction):
+        self.ab = ab
+        self.dt = ab.dt
+        sc = ab.scenario
+        self.D = sc.team.separation if sc.team else 0.0
+        self.lo, self.hi = ab.cells.lower, ab.cells.upper
+
+    def initial_states(self):
+        return (tuple(self.ab.initial_configuration()),)
+
+    def label(self, joint):
+        return frozenset()
+
+    def weights(self):
+        return (self.dt,)
+
+    def _moves(self, cell, nbrs):
+        out = []
+        for t in self.ab.geometric_successors(cell, nbrs):
+            if not any(tubes_meet_box(self.lo[[cell]], self.hi[[cell]], self.lo[[t]], self.hi[[t]], o.lower, o.upper)[0]
+                       for o in self.ab.scenario.obstacles):
+                out.append(t)
+        return out
+
+    def successors(self, joint):
+        lo, hi = self.lo, self.hi
+        per = [self._moves(joint[i], [joint[j] for j in self.ab.neighbours(i)]) for i in range(self.ab.N)]
+        combos = np.array(list(itertools.product(*per)), dtype=np.int64).reshape(-1, self.ab.N)
+        ok = np.ones(len(combos), dtype=bool)
+        for i, j in itertools.combinations(range(self.ab.N), 2):   # all combinations at once per pair
+            d = tube_distances((lo[[joint[i]]], hi[[joint[i]]]), (lo[combos[:, i]], hi[combos[:, i]]),
+                               (lo[[joint[j]]], hi[[joint[j]]]), (lo[combos[:, j]], hi[combos[:, j]]))
+            ok &= d >= self.D
+        return [(None, tuple(int(c) for c in row), self.dt) for row in combos[ok]]
+
+
+def brute_force(sc) -> bool:
+    """Whether the explicit product T_p ⊗ A_1 ⊗ … ⊗ A_N ⊗ A_team (flat TBAs) has an accepting lasso."""
+    ab = Abstraction(sc)
+    team = sc.team
+    automata = [compile_tba(a.formula) for a in sc.agents]
+    proj = [lambda j, i=i: ab.label(i, j[i]) for i in range(sc.N)]
+    if team is not None and team.formula is not None:
+        automata.append(compile_tba(team.formula))
+        cells = ab.cells
+        proj.append(lambda j: frozenset(p for p, k, r in team.propositions if cells.labels(j[k], (r,))))
+    res = search(BuchiWTS(ExplicitJointTS(ab), automata, proj), max_states=2_000_000)
+    assert res.stats.complete or res.run is not None
+    return res.run is not None
+
+
+def _move_distances(sc, plan):
+    """Per move of the plan (wrap-around included), the tube distance of the two agents."""
+    ab = Abstraction(sc)
+    lo, hi = ab.cells.lower, ab.cells.upper
+    cells = plan.joint_cells()
+    P = len(cells)
+    out = []
+    for k in range(P):
+        a, b = cells[k], cells[k + 1 if k + 1 < P else plan.loop.start]
+        out.append(float(tube_distances((lo[[a[0]]], hi[[a[0]]]), (lo[[b[0]]], hi[[b[0]]]),
+                                        (lo[[a[1]]], hi[[a[1]]]), (lo[[b[1]]], hi[[b[1]]]))[0]))
+    return out
+
+
+CASES = {  # name: (corridor arguments, None if a plan exists, else what the reason must contain)
+    "wide corridor, separation": (dict(width=1.0, separation=0.3), None),
+    "narrow corridor, separation": (dict(width=0.5, separation=0.3),
+                                    "the separation 0.3 (every two agents at least that far apart at all times) "
+                                    "blocks: the agents' formulas F[0,3] right and F[0,3] left can be met together"),
+    "team meeting with separation": (dict(width=1.0, separation=0.3, team="G F[0,1] (a.left && b.left)"), None),
+    "team formula against separation": (dict(width=1.0, separation=0.3, team="F (a.dock && b.dock)", fa="F left",
+                                             fb="F right"),
+                                        "the team formula F (a.dock && b.dock) (agents a, b) cannot be met together "
+                                        "with the separation 0.3"),
+    "team formula against the agents'": (dict(width=1.0, separation=0.3, team="G a.left"),
+                                         "the team formula G a.left (agents a) cannot be met: the agents' formulas "
+                                         "F[0,3] right and F[0,3] left can be met together with the separation"),
+    "wall with a gap": (dict(width=1.0, separation=0.3, obstacles={"wall": {"lower": [0.9, 0.0], "upper": [1.1, 0.7]}}),
+                        None),
+    "full wall": (dict(width=1.0, separation=0.0, obstacles={"wall": {"lower": [0.9, 0.0], "upper": [1.1, 1.0]}}),
+                  "agent a's formula F[0,3] right cannot be met even alone"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_planner_verdict_matches_the_explicit_joint_product(name):
+    """Same verdict as the brute-force product; a found plan keeps the separation on every move and
+    meets the team formula; a missing one names the blocking constraint."""
+    args, reason = CASES[name]
+    sc = corridor(**args)
+    p = mitlkit.plan(sc)
+    assert p.found == brute_force(sc) == (reason is None), p.reason
+    if p.found:
+        assert min(_move_distances(sc, p)) >= sc.team.separation
+        if sc.team.formula is not None:
+            assert p.team.holds and mitlkit.evaluate(sc.team.formula, p.team.word)
+    else:
+        assert reason in p.reason
+    if sc.obstacles and not p.found:
+        assert set(p.unmet_alone) == {"a", "b"} and "the obstacles block it" in p.reason
+
+
+def test_separation_forces_a_detour():
+    """Without separation the agents pass each other closer than 0.3; with it every move keeps 0.3."""
+    free = mitlkit.plan(corridor(1.0, 0.0))
+    kept = mitlkit.plan(corridor(1.0, 0.3))
+    assert free.found and kept.found
+    assert min(_move_distances(corridor(1.0, 0.0), free)) < 0.3
+    assert min(_move_distances(corridor(1.0, 0.3), kept)) >= 0.3
+
+
+def test_plan_json_round_trips_the_team_entry():
+    sc = corridor(1.0, 0.3, team="G F[0,1] (a.left && b.left)")
+    p = mitlkit.plan(sc)
+    q = mitlkit.synthesis.result.Plan.from_json(p.to_json(), "plan.json", scenario=sc)
+    assert q.team == p.team and q.team.formula == "G F[0,1] (a.left && b.left)"
+    doc = p.to_json()
+    doc["team"]["formula"] = "F (a.left && b.right)"
+    with pytest.raises(mitlkit.errors.InputError, match="plan.json: team.formula"):
+        mitlkit.synthesis.result.Plan.from_json(doc, "plan.json", scenario=sc)
+
+
+def test_tampered_plan_is_rejected_by_simulation_for_separation():
+    """The separation-free plan claimed for the scenario with separation: validation refuses it and,
+    simulated anyway, the dense separation check fails (the agents pass closer than 0.3)."""
+    sc = corridor(1.0, 0.3)
+    doc = mitlkit.plan(corridor(1.0, 0.0)).to_json()
+    with pytest.raises(mitlkit.errors.InputError, match="separation"):
+        mitlkit.simulate_plan(sc, doc)
+    report = mitlkit.simulate_plan(sc, doc, validate=False)
+    failed = {c.check for c in report.failures}
+    assert "separation" in failed and report.min_separation < 0.3
+    honest = mitlkit.simulate_plan(sc, mitlkit.plan(sc).to_json())
+    assert not any(c.check == "separation" for c in honest.failures) and honest.min_separation >= 0.3
+    assert honest.to_json()["min_separation"] == honest.min_separation
