@@ -100,8 +100,7 @@ class Abstraction:
             raise InputError(f"{scenario.source}: {e.where}", e.message) from None
         self._nbrs = tuple(scenario.neighbours(i) for i in range(self.N))
         self._services = tuple(a.services for a in scenario.agents)
-        init = self.cells.locate(x0)
-        self._init = tuple(int(c) for c in init)
+        self._init = tuple(self.cells.locate_in(x0[i], *scenario.start_box(i)) for i in range(self.N))
         self.v_max = scenario.v_max
         self.lam = scenario.lam
         self.ball_radius = scenario.lam * scenario.v_max * self._dt
@@ -496,9 +495,6 @@ class ProductWTS:
         """L_p(l) = ∪_i L_i(l_i)."""
         ab = self.abstraction
         return frozenset().union(*(ab.label(i, c) for i, c in enumerate(state)))
-
-    def agent_label(self, state: Sequence[int], i: int) -> frozenset[str]:
-        return self.abstraction.label(i, state[i])
 
     def successors(self, state: Sequence[int]) -> Iterable[tuple[None, tuple[int, ...], Fraction]]:
         ab = self.abstraction

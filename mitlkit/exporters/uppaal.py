@@ -62,11 +62,12 @@ def _comment(text: str) -> str:
 def render(net: TANetwork) -> str:
     """The network as a UPPAAL XML document."""
     roles: dict[tuple[str, str], str] = {}
-    chans, broadcasts = [], []
+    chans: list[str] = []
+    broadcasts: list[str] = []
     for s in net.syncs:
         (broadcasts if s.all_of else chans).append(s.event)
-        for k, p in enumerate(s.processes):
-            roles[(p, s.event)] = "!" if k == 0 else "?"
+        for k, name in enumerate(s.processes):
+            roles[(name, s.event)] = "!" if k == 0 else "?"
     ids = iter(range(10 ** 9))
     out = [HEADER, "<nta>\n"]
     out.append(f"<!-- {_comment(net.name)} exported by mitlkit; {_comment(net.scale_comment)} -->\n")
@@ -163,9 +164,16 @@ def export_buchi(obj, non_zeno: bool = False, name: str | None = None) -> str:
     return render(build_buchi(as_buchi_graph(obj), name=name))
 
 
-def export_network(obj, non_zeno: bool = False, name: str | None = None) -> str:
+def export_agent_network(obj, non_zeno: bool = False, name: str | None = None) -> str:
     _no_gadget(non_zeno)
     return render(build_network(as_network(obj), name=name))
 
 
-__all__ = ["render", "export_tba", "export_wts", "export_buchi", "export_network"]
+
+def export_components(net, non_zeno: bool = False, name: str | None = None) -> str:
+    _no_gadget(non_zeno)
+    from .components import export  # here: components.py builds on this module
+
+    return export(net, "uppaal", name=name)
+
+__all__ = ["render", "export_tba", "export_wts", "export_buchi", "export_agent_network", "export_components"]

@@ -15,19 +15,21 @@ joint lasso is an accepting run of the cover product), so it is never entered: t
 complete for the accepting lassos of T_p ⊗ A_1 ⊗ … ⊗ A_N. It is Couvreur's on-the-fly SCC search
 (`mitlkit.graphs.couvreur_search`), stopping at the first accepting SCC; each agent's successors are
 tried nearest-to-acceptance first, staying in its cell first among equals (so that agents with
-nothing left to do hold still and cycles close early). With `depth = K` the search is restricted to joint states
+nothing left to do hold still and cycles close early). Joint moves come lazily, agent by agent,
+and a partial move is dropped as soon as it leads where some agent has no move left
+(`joint_moves.JointMoveGenerator`): such states lie on no lasso. With `depth = K` the search is restricted to joint states
 within K steps of the initial one (a bounded verdict).
+
+With a team (`team.py`): the separation is one more constraint per pair of agents on the partial
+moves, and a team formula's automaton A_team joins the product (`team.TeamProduct`, one more
+acceptance set per acceptance set of A_team).
 """
 from __future__ import annotations
 
-import itertools
-import math
 import time
 from collections import deque
 from dataclasses import dataclass
-from typing import Sequence
-
-import numpy as np
+from typing import Iterable, Sequence
 
 from ..abstraction.abstraction import Abstraction
 from ..automata.network import Network
@@ -38,27 +40,9 @@ from ..graphs import accepting_cycle, couvreur_search
 from ..progress import progress_bar
 from ..systems.run import Run
 from .individual import IndividualProduct
+from .joint_moves import Joint, JointMoveGenerator, JointMoves, MoveConstraint
 from .lasso import AgentLasso
-from .team import JointTS, SeparatedChoices, TeamProduct, separated_moves
-
-Joint = tuple  # one code per agent
-
-
-class _Choices:
-    """The joint successors as a lazy cartesian product (sized: the search counts transitions)."""
-
-    __slots__ = ("options", "n")
-
-    def __init__(self, options: Sequence[Sequence[int]]):
-        self.options = options
-        self.n = math.prod(len(o) for o in options)
-
-    def __len__(self) -> int:
-        return self.n
-
-    def __iter__(self):
-        return itertools.product(*self.options)
-
+from .team import JointTS, TeamProduct, separation_constraints
 
 @dataclass(frozen=True)
 class JointSearch:
@@ -71,60 +55,37 @@ class JointSearch:
     seconds: float
     team: Run | None = None
 
+    @property
+    def rate(self) -> float:
+        """Joint states explored per second."""
+        return self.states / self.seconds if self.seconds > 0 else 0.0
+
 
 class JointProduct:
     """T_p ⊗ A_1 ⊗ … ⊗ A_N over tuples of good cover-product states (module docstring)."""
 
-    def __init__(self, ab: Abstraction, individual: Sequence[IndividualProduct], separation: bool = True):
+    def __init__(self, ab: Abstraction, individual: Sequence[IndividualProduct],
+                 constraints: Sequence[MoveConstraint] = ()):
         self.ab = ab
-        self.separation = separation and ab.separation > 0
         self.individual = list(individual)
-        self.nbrs = [ab.neighbours(i) for i in range(ab.N)]
-        self.joint_mode = ab.well_posedness == "joint"
+        self.moves = JointMoveGenerator(ab, individual, order=self._order, extra=constraints)
         self.offsets = []
         bit = 0
         for ind in self.individual:
             self.offsets.append(bit)
             bit += ind.product.full_mask.bit_length()
         self.full = (1 << bit) - 1
-        self._options: dict[Joint, list[list[int]] | None] = {}
-        self._separated: dict = {}   # separated target rows by joint cells and target cells
 
-    def initial(self) -> list[Joint]:
-        starts = [sorted((c for c in ind.initial if c in ind.good), key=ind.distance) for ind in self.individual]
-        return list(itertools.product(*starts))
+    def _order(self, i: int, code: int, t: int) -> tuple:
+        """Nearest to acceptance first, staying in the cell first among equals."""
+        cell = self.moves.cell
+        return (self.individual[i].distance(t), cell(i, t) != cell(i, code))
 
-    def options(self, js: Joint) -> list[list[int]] | None:
-        """Per agent, its good successors that are T_p moves from `js` (None: no joint successor)."""
-        got = self._options.get(js, False)
-        if got is not False:
-            return got
-        inds = self.individual
-        cells = [ind.cell(c) for ind, c in zip(inds, js)]
-        out: list[list[int]] | None = []
-        if self.joint_mode and np.any(self.ab.joint_input_bound_margins(cells) < 0):
-            out = None
-        else:
-            for i, (ind, c) in enumerate(zip(inds, js)):
-                allowed = set(self.ab.successors_under(i, cells[i], [cells[j] for j in self.nbrs[i]]))
-                here = cells[i]
-                opts = sorted((t for t in ind.good_successors(c) if ind.cell(t) in allowed),
-                              key=lambda t, ind=ind, here=here: (ind.distance(t), ind.cell(t) != here))
-                if not opts:
-                    out = None
-                    break
-                out.append(opts)
-        self._options[js] = out
-        return out
+    def initial(self) -> JointMoves:
+        return self.moves.initial(key=lambda i, c: self.individual[i].distance(c))
 
-    def successors(self, js: Joint) -> _Choices | SeparatedChoices | tuple:
-        opts = self.options(js)
-        if opts is None:
-            return ()
-        if self.separation:   # the team's separation: joint moves whose tubes stay D apart (team.py)
-            cells = [ind.cell(c) for ind, c in zip(self.individual, js)]
-            return separated_moves(self.ab, cells, opts, [ind.cell for ind in self.individual], self._separated)
-        return _Choices(opts)
+    def successors(self, js: Joint) -> JointMoves | tuple:
+        return self.moves.moves(js)
 
     def mask(self, js: Joint) -> int:
         m = 0
@@ -134,38 +95,37 @@ class JointProduct:
 
     def successors_within(self, js: Joint, region: set) -> list[Joint]:
         """The successors of `js` that lie in `region` (per-agent filtering first)."""
-        opts = self.options(js)
-        if opts is None:
-            return []
-        if self.separation:
-            return [t for t in self.successors(js) if t in region]
         parts = [set(s[i] for s in region) for i in range(len(js))]
-        return [t for t in itertools.product(*([o for o in opt if o in parts[i]] for i, opt in enumerate(opts)))
-                if t in region]
+        return [t for t in self.moves.moves(js, within=parts) if t in region]
 
 
 def joint_search(ab: Abstraction, individual: Sequence[IndividualProduct], max_states: int | None = None,
                  depth: int | None = None, progress: bool = False,
-                 team: Network | TimedBuchiAutomaton | None = None, separation: bool = True) -> JointSearch:
-    """An accepting lasso of the pruned joint product, or None (module docstring); with `team` (A_team)
-    of the product with the team automaton too (`team.TeamProduct`); `separation=False` ignores the
-    team's separation (to tell which constraint blocks).
+                 constraints: Sequence[MoveConstraint] = (), team: Network | TimedBuchiAutomaton | None = None,
+                 separation: bool = True) -> JointSearch:
+    """An accepting lasso of the pruned joint product, or None (module docstring); `constraints`
+    are further predicates on partial joint moves (`joint_moves.MoveConstraint`). The team's
+    separation is one of them unless `separation` is False (to tell which constraint blocks); with
+    `team` (A_team) the product with the team automaton is searched (`team.TeamProduct`).
 
     Raises:
         SearchBudgetExceeded: more than `max_states` joint states.
         MemoryBudgetExceeded: the process outgrew `ab.memory` (default: `MemoryBudget.default()`).
     """
     t0 = time.perf_counter()
-    jp = JointProduct(ab, individual, separation)
-    initial = jp.initial()
+    if separation:
+        constraints = list(constraints) + separation_constraints(ab)
+    jp = JointProduct(ab, individual, constraints)
+    initial: Iterable = jp.initial()
     succ = jp.successors
     if depth is not None:
+        initial = list(initial)
         region = _within(jp, initial, depth, max_states)
         succ = lambda js: [t for t in jp.successors(js) if t in region]  # noqa: E731
     tp = None
     mask, full = jp.mask, jp.full
     if team is not None:
-        tp = TeamProduct(JointTS(ab, initial, succ, lambda js: [ind.cell(c) for ind, c in zip(jp.individual, js)]),
+        tp = TeamProduct(JointTS(ab, list(initial), succ, lambda js: [jp.moves.cell(i, c) for i, c in enumerate(js)]),
                          team, jp.mask, jp.full)
         initial, succ, mask, full = tp.initial(), tp.successors, tp.mask, tp.full
     bar = progress_bar("Step 4: joint lasso search", unit="states") if progress else None

@@ -19,10 +19,9 @@ from dataclasses import replace
 from typing import Sequence
 
 from ..abstraction.abstraction import Abstraction
-
-from ..errors import InternalCheckError, SearchBudgetExceeded
+from ..errors import BudgetExceeded, InternalCheckError
 from ..logic.semantics import evaluate
-from .consistency import lasso_violations
+from .consistency import describe_conflicts, lasso_violations
 from .cover import CoverAgentTS, ReachableCover, reachable_cover
 from .individual import IndividualProduct
 from .lasso import AgentLasso, joint_cells, replan as replan_lassos, replan_in_turn, select
@@ -37,15 +36,24 @@ def plan_lasso(ctx: Planning, K: int | None, *, replan: bool, decentralized: boo
     cover, individual, alone = step2(ctx, K)
     if alone:
         return _no_plan_alone(ctx, K, cover, alone)
+    if ctx.stops_after("2"):
+        return ctx.stopped("2", "lasso", K)
     if decentralized:   # with a team: a decentralized lasso is kept only if it meets the team formula too
         best = step3(ctx, individual, K)
         if best is not None and not best[0] and team_holds(ctx, best[1]):
             return assemble(ctx, K, "selection", best[1])
+        if ctx.stops_after("3"):
+            return ctx.stopped("3", "lasso", K)
         if replan:
             lassos = step3b(ctx, best, K)
             if lassos is not None and team_holds(ctx, lassos):
                 return assemble(ctx, K, "replanning", lassos)
-    res = step4(ctx, individual, K)
+        if ctx.stops_after("3b"):
+            return ctx.stopped("3b", "lasso", K)
+    try:
+        res = step4(ctx, individual, K)
+    except BudgetExceeded as e:
+        raise ctx.centralized_budget(e) from None
     if res.lassos is None:
         within = "" if K is None else f" with prefix + cycle ≤ {K} steps (bounded by --horizon; raise it or drop it)"
         if team_active(ctx.ab):
@@ -66,7 +74,7 @@ def step2(ctx: Planning, K: int | None) -> tuple[ReachableCover, list[Individual
     individual = [IndividualProduct(CoverAgentTS(ab, i, cover), ctx.automata[i], a.formula, max_states=ctx.max_states)
                   for i, a in enumerate(ctx.scenario.agents)]
     alone = [n for n, ind in zip(ctx.names, individual) if not ind.has_run]
-    ctx.steps.append(StepReport(
+    ctx.report(StepReport(
         "2", "Büchi WTS T_i ⊗ A_i per agent over its reachable cells", sum(x.states for x in individual),
         sum(x.transitions for x in individual), time.perf_counter() - ts,
         "accepting lassos for every agent" if not alone else f"no accepting lasso for {', '.join(alone)}",
@@ -101,7 +109,7 @@ def _blocked_by_obstacles(ctx: Planning, K: int | None, agents: list[int]) -> se
         return {ctx.names[i] for i in agents
                 if IndividualProduct(CoverAgentTS(ab, i, cover), ctx.automata[i], free.agents[i].formula,
                                      max_states=ctx.max_states).has_run}
-    except SearchBudgetExceeded:
+    except BudgetExceeded:
         return set()
 
 
@@ -111,11 +119,13 @@ def step3(ctx: Planning, individual: Sequence[IndividualProduct], K: int | None)
     ts = time.perf_counter()
     sel = select(ctx.ab, individual, ctx.R_selec, ctx.seed, K)
     best = sel.best
-    ctx.steps.append(StepReport("3", "selection of individual accepting lassos", seconds=time.perf_counter() - ts,
-                                outcome=(f"consistent joint lasso at attempt {sel.attempts}" if sel.consistent else
-                                         f"{sel.attempts} joint lassos (R_selec = {ctx.R_selec}), none consistent"
-                                         + (f"; best has {len(best[0])} invalid moves" if best else "")),
-                                detail={"attempts": sel.attempts, "R_selec": ctx.R_selec}))
+    conflicts = describe_conflicts(ctx.ab, best[0]) if best is not None and best[0] else None
+    ctx.report(StepReport("3", "selection of individual accepting lassos", seconds=time.perf_counter() - ts,
+                          outcome=(f"consistent joint lasso at attempt {sel.attempts}" if sel.consistent else
+                                   f"{sel.attempts} joint lassos (R_selec = {ctx.R_selec}), none consistent"
+                                   + (f"; best has {conflicts}" if conflicts else "")),
+                          detail={"attempts": sel.attempts, "R_selec": ctx.R_selec}),
+               None if sel.consistent else f"best of {sel.attempts} joint lassos has {conflicts or 'no lassos'}")
     return best
 
 
@@ -134,11 +144,12 @@ def step3b(ctx: Planning, best, K: int | None) -> list[AgentLasso] | None:
     if tries[-1][1].consistent:
         outcome = f"consistent ({tries[-1][0]})"
     else:
-        outcome = "; ".join(f"{name}: " + (f"{len(o.bad)} invalid moves remain" if o.lassos else "an agent has no "
-                                           "accepting lasso against the others'") for name, o in tries)
-    ctx.steps.append(StepReport("3b", "replanning against neighbours' lassos", sum(o.states for _, o in tries),
-                                sum(o.transitions for _, o in tries), time.perf_counter() - ts, outcome,
-                                {"replans": sum(o.replans for _, o in tries), "starts": [name for name, _ in tries]}))
+        outcome = "; ".join(f"{name}: " + (f"still {describe_conflicts(ctx.ab, o.bad)}" if o.lassos else "an agent "
+                                           "has no accepting lasso against the others'") for name, o in tries)
+    ctx.report(StepReport("3b", "replanning against neighbours' lassos", sum(o.states for _, o in tries),
+                          sum(o.transitions for _, o in tries), time.perf_counter() - ts, outcome,
+                          {"replans": sum(o.replans for _, o in tries), "starts": [name for name, _ in tries]}),
+               None if tries[-1][1].consistent else f"replanning {outcome}")
     return tries[-1][1].lassos if tries[-1][1].consistent else None
 
 
@@ -146,14 +157,15 @@ def step3b(ctx: Planning, best, K: int | None) -> list[AgentLasso] | None:
 def step4(ctx: Planning, individual: Sequence[IndividualProduct], K: int | None) -> JointSearch:
     """The pruned on-the-fly lasso search of T_p ⊗ A_1 ⊗ … ⊗ A_N (⊗ A_team; complete within the bound)."""
     ts = time.perf_counter()
-    res = joint_search(ctx.ab, individual, ctx.max_states, None if K is None else K - 1, ctx.progress, ctx.team)
+    res = joint_search(ctx.ab, individual, ctx.max_states, None if K is None else K - 1, ctx.progress, team=ctx.team)
     title = ("centralized product Büchi WTS T_p ⊗ A_1 ⊗ … ⊗ A_N" + (" ⊗ A_team" if ctx.team is not None else "")
              + (f" over moves ≥ {ctx.ab.separation:g} apart" if ctx.ab.separation > 0 else "")
              + ", lasso search (pruned by Step 2)")
-    ctx.steps.append(StepReport("4", title, res.states, res.transitions, time.perf_counter() - ts,
-                                "accepting lasso found" if res.lassos else
-                                "no accepting lasso" + ("" if K is None else f" within {K - 1} steps of the start"),
-                                {"engine": "pruned-lasso"}))
+    ctx.report(StepReport("4", title, res.states, res.transitions, time.perf_counter() - ts,
+                          ("accepting lasso found" if res.lassos else
+                           "no accepting lasso" + ("" if K is None else f" within {K - 1} steps of the start"))
+                          + f" ({res.rate:.0f} joint states/s)",
+                          {"engine": "pruned-lasso", "states_per_second": round(res.rate, 1)}))
     return res
 
 
@@ -176,9 +188,9 @@ def blocking_team_constraint(ctx: Planning, individual: Sequence[IndividualProdu
 
     def exists(with_team: bool, with_sep: bool) -> bool | None:
         try:
-            res = joint_search(ctx.ab, individual, ctx.max_states, depth, False, ctx.team if with_team else None,
-                               with_sep)
-        except SearchBudgetExceeded:
+            res = joint_search(ctx.ab, individual, ctx.max_states, depth, team=ctx.team if with_team else None,
+                               separation=with_sep)
+        except BudgetExceeded:
             return None
         return res.lassos is not None
 

@@ -4,8 +4,9 @@ A scenario's [team] table adds two joint constraints to T_p ⊗ A_1 ⊗ … ⊗ 
 
 * **separation D**: a joint move is kept only if every two agents' tubes (`abstraction/tubes.py`:
   every trajectory of the law over [0, δt] from any point of the source cells) stay ≥ D apart at
-  every instant of the step. `separated_moves` builds the joint successors agent by agent,
-  rejecting an agent's target as soon as it comes too close to a target already chosen.
+  every instant of the step: one constraint per pair on the partial joint moves
+  (`separation_constraints`, plugged into `joint_moves.JointMoveGenerator`, which rejects a
+  partial move as soon as its two agents have targets).
 * **team formula φ_team** over agent-qualified propositions `a.r` ("agent a is in region r"): its
   automaton A_team reads the letter of the joint configuration (`team_letter`) and joins the
   product as one more automaton: `TeamProduct` is the Büchi WTS `J ⊗ A_team` where J is the joint
@@ -16,11 +17,9 @@ Obstacles are not here: they remove moves from T_p itself (`Abstraction.blocked`
 """
 from __future__ import annotations
 
-import itertools
 from fractions import Fraction
 from typing import Callable, Iterable, Sequence
 
-import numpy as np
 
 from ..abstraction.abstraction import Abstraction
 from ..automata.network import Network
@@ -29,6 +28,7 @@ from ..logic.words import LassoWord
 from ..systems.emptiness import build_run
 from ..systems.product import BuchiWTS
 from ..systems.run import Run, SearchStats
+from .joint_moves import MoveConstraint, PartialMove
 
 Joint = tuple
 
@@ -62,70 +62,37 @@ def separation_pairs(ab: Abstraction, joint: Sequence[int], nxt: Sequence[int]) 
             if not ab.separated(int(joint[i]), [int(nxt[i])], int(joint[j]), [int(nxt[j])])[0, 0]]
 
 
-def separated_cells(ab: Abstraction, cells: Sequence[int], targets: Sequence[Sequence[int]]) -> np.ndarray:
-    """Rows (one index into `targets[i]` per agent) of the joint moves keeping every pair ≥ D apart.
+def separation_constraints(ab: Abstraction) -> list[MoveConstraint]:
+    """One joint-move constraint per pair of agents: their moves keep them ≥ D apart (none without D).
 
-    Agent by agent: the partial rows of agents 0..k−1 are extended by every target of agent k and
-    the extensions coming too close to an earlier agent's choice are dropped at once (one boolean
-    matrix per pair, `Abstraction.separated`), so rejected prefixes are never extended.
+    A pair's verdict for (l_i → t_i, l_j → t_j) is memoized; on a miss the whole row over agent j's
+    successors `successors_under(j, l_j, l_J)` is computed at once (`Abstraction.separated`).
     """
-    N = len(targets)
-    rows = np.arange(len(targets[0]), dtype=np.int64)[:, None]
-    for k in range(1, N):
-        if not len(rows):
-            break
-        m = len(targets[k])
-        cand = np.concatenate([np.repeat(rows, m, axis=0), np.tile(np.arange(m, dtype=np.int64), len(rows))[:, None]],
-                              axis=1)
-        ok = np.ones(len(cand), dtype=bool)
-        for j in range(k):
-            pair = ab.separated(cells[j], targets[j], cells[k], targets[k])
-            ok &= pair[cand[:, j], cand[:, k]]
-        rows = cand[ok]
-    return rows.reshape(-1, N)
+    if ab.separation <= 0:
+        return []
+    memo: dict[tuple[int, int, int, int, int, int], bool] = {}
+    nbrs = [ab.neighbours(j) for j in range(ab.N)]
 
+    def pair(i: int, j: int):
+        def holds(m: PartialMove) -> bool:
+            src, tgt = m.source_cells, m.target_cells
+            if src is None:
+                return True
+            key = (i, j, src[i], tgt[i], src[j], tgt[j])
+            got = memo.get(key)
+            if got is None:
+                row = list(ab.successors_under(j, src[j], [src[k] for k in nbrs[j]]))
+                if tgt[j] not in row:
+                    row.append(tgt[j])
+                ok = ab.separated(src[i], [tgt[i]], src[j], row)[0].tolist()
+                for t, v in zip(row, ok):
+                    memo[(i, j, src[i], tgt[i], src[j], t)] = v
+                got = memo[key]
+            return got
+        return holds
 
-class SeparatedChoices:
-    """The separated joint successors as a lazy, sized product: per allowed row of target cells, every
-    combination of the agents' options in those cells."""
-
-    __slots__ = ("rows", "groups", "n")
-
-    def __init__(self, rows: np.ndarray, groups: Sequence[Sequence[Sequence[int]]]):
-        self.rows = rows.tolist()
-        self.groups = groups
-        sizes = [np.array([len(g) for g in gs], dtype=np.int64) for gs in groups]
-        self.n = int(np.prod(np.stack([sizes[i][rows[:, i]] for i in range(len(groups))]), axis=0).sum()) if len(rows) else 0
-
-    def __len__(self) -> int:
-        return self.n
-
-    def __iter__(self):
-        groups = self.groups
-        for row in self.rows:
-            yield from itertools.product(*(groups[i][u] for i, u in enumerate(row)))
-
-
-def separated_moves(ab: Abstraction, cells: Sequence[int], options: Sequence[Sequence[int]],
-                    cell_of: Sequence[Callable[[int], int]], cache: dict | None = None) -> SeparatedChoices:
-    """The joint successors (one option per agent, an option's target cell `cell_of[i](option)`) whose
-    moves keep every pair ≥ D apart; the rows of target cells are cached in `cache` by the joint
-    cells and the agents' target cells (many joint states share them: only automaton states differ)."""
-    targets: list[list[int]] = []
-    groups: list[list[list[int]]] = []
-    for f, opts in zip(cell_of, options):
-        by: dict[int, list[int]] = {}
-        for o in opts:
-            by.setdefault(f(o), []).append(o)
-        targets.append(list(by))
-        groups.append(list(by.values()))
-    key = (tuple(cells), tuple(tuple(t) for t in targets))
-    rows = None if cache is None else cache.get(key)
-    if rows is None:
-        rows = separated_cells(ab, cells, targets)
-        if cache is not None:
-            cache[key] = rows
-    return SeparatedChoices(rows, groups)
+    return [MoveConstraint(f"agents {i} and {j} at least {ab.separation:g} apart", frozenset({i, j}), pair(i, j))
+            for i in range(ab.N) for j in range(i + 1, ab.N)]
 
 
 class JointTS:
