@@ -58,7 +58,7 @@ def _regions(ax, scenario: Scenario, alpha: float = 0.45, lo=None, hi=None) -> N
 def _obstacles(ax, scenario: Scenario) -> None:
     """Obstacles hatched dark grey, above the regions."""
     for k, r in enumerate(scenario.obstacles):
-        ax.add_patch(Rectangle(r.lower[:2], r.upper[0] - r.lower[0], r.upper[1] - r.lower[1], facecolor="0.35",
+        ax.add_patch(Rectangle((r.lower[0], r.lower[1]), r.upper[0] - r.lower[0], r.upper[1] - r.lower[1], facecolor="0.35",
                                edgecolor="k", hatch="//", linewidth=0.8, alpha=0.8, zorder=2,
                                label="obstacles" if k == 0 else None))
 

@@ -29,7 +29,7 @@ from __future__ import annotations
 import time
 from collections import deque
 from dataclasses import dataclass
-from typing import Iterable, Sequence
+from typing import Any, Callable, Iterable, Sequence
 
 from ..abstraction.abstraction import Abstraction
 from ..automata.network import Network
@@ -116,14 +116,15 @@ def joint_search(ab: Abstraction, individual: Sequence[IndividualProduct], max_s
     if separation:
         constraints = list(constraints) + separation_constraints(ab)
     jp = JointProduct(ab, individual, constraints)
-    initial: Iterable = jp.initial()
-    succ = jp.successors
+    initial: Iterable[Any] = jp.initial()
+    succ: Callable[[Any], Iterable[Any]] = jp.successors
     if depth is not None:
         initial = list(initial)
         region = _within(jp, initial, depth, max_states)
         succ = lambda js: [t for t in jp.successors(js) if t in region]  # noqa: E731
     tp = None
-    mask, full = jp.mask, jp.full
+    mask: Callable[[Any], int] = jp.mask
+    full = jp.full
     if team is not None:
         tp = TeamProduct(JointTS(ab, list(initial), succ, lambda js: [jp.moves.cell(i, c) for i, c in enumerate(js)]),
                          team, jp.mask, jp.full)
@@ -146,18 +147,20 @@ def joint_search(ab: Abstraction, individual: Sequence[IndividualProduct], max_s
             bar.close()
     if found.path is None:
         return JointSearch(None, found.states, found.transitions, time.perf_counter() - t0)
-    path, scc = found.path, found.scc
-    if tp is None:
-        cycle = accepting_cycle(path[-1], scc.__contains__, lambda js: [(t, 1) for t in jp.successors_within(js, scc)],
-                                mask, full, False)
-    else:
-        cycle = accepting_cycle(path[-1], scc.__contains__, lambda c: [(t, 1) for t in tp.successors(c) if t in scc],
-                                mask, full, False)
+    path = found.path
+    scc: set[Any] = found.scc or set()
+    team_succ = None if tp is None else tp.successors
+
+    def inside(x: Any) -> Iterable[Any]:
+        return jp.successors_within(x, scc) if team_succ is None else [t for t in team_succ(x) if t in scc]
+
+    cycle = accepting_cycle(path[-1], scc.__contains__, lambda x: [(t, 1) for t in inside(x)], mask, full, False)
     states = path[:-1] + cycle
     m = len(path) - 1
     team_run = None
     if tp is not None:
-        team_run = tp.run(path[:-1], cycle, ab.scenario.team.formula)
+        spec = ab.scenario.team
+        team_run = tp.run(path[:-1], cycle, spec.formula if spec is not None else None)
         states = [tp.joint(c) for c in states]
     lassos = [AgentLasso(ind.product, ind.cell_of, ind.formula, tuple(js[i] for js in states), m)
               for i, ind in enumerate(individual)]

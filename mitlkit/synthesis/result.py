@@ -357,7 +357,7 @@ class Plan:
                 verdict = "holds" if self.team.holds else "VIOLATED"
                 lines.append(f"  team: separation {self.team.separation:g}"
                              + (f", {self.team.formula}  {verdict}" if self.team.formula else ""))
-                hits = [f"{k} {{{','.join(sorted(self.team.word.letter(k)))}}}" for k in range(lp.positions)
+                hits = [f"{k} {{{','.join(sorted(self.team.word.letter(k)))}}}" for k in range(len(self.agents[0].cells))
                         if self.team.word.letter(k)]
                 if hits:
                     lines.append("    team propositions at steps: " + ", ".join(hits))

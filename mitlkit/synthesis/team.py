@@ -18,12 +18,13 @@ Obstacles are not here: they remove moves from T_p itself (`Abstraction.blocked`
 from __future__ import annotations
 
 from fractions import Fraction
-from typing import Callable, Iterable, Sequence
+from typing import Callable, Hashable, Iterable, Sequence, cast
 
 
 from ..abstraction.abstraction import Abstraction
 from ..automata.network import Network
 from ..automata.tba import TimedBuchiAutomaton
+from ..logic.ast import Formula
 from ..logic.words import LassoWord
 from ..systems.emptiness import build_run
 from ..systems.product import BuchiWTS
@@ -75,18 +76,18 @@ def separation_constraints(ab: Abstraction) -> list[MoveConstraint]:
 
     def pair(i: int, j: int):
         def holds(m: PartialMove) -> bool:
-            src, tgt = m.source_cells, m.target_cells
-            if src is None:
+            src, ti, tj = m.source_cells, m.target_cells[i], m.target_cells[j]
+            if src is None or ti is None or tj is None:
                 return True
-            key = (i, j, src[i], tgt[i], src[j], tgt[j])
+            key = (i, j, src[i], ti, src[j], tj)
             got = memo.get(key)
             if got is None:
                 row = list(ab.successors_under(j, src[j], [src[k] for k in nbrs[j]]))
-                if tgt[j] not in row:
-                    row.append(tgt[j])
-                ok = ab.separated(src[i], [tgt[i]], src[j], row)[0].tolist()
+                if tj not in row:
+                    row.append(tj)
+                ok = ab.separated(src[i], [ti], src[j], row)[0].tolist()
                 for t, v in zip(row, ok):
-                    memo[(i, j, src[i], tgt[i], src[j], t)] = v
+                    memo[(i, j, src[i], ti, src[j], t)] = v
                 got = memo[key]
             return got
         return holds
@@ -109,11 +110,11 @@ class JointTS:
     def initial_states(self) -> tuple[Joint, ...]:
         return self._initial
 
-    def label(self, js: Joint) -> frozenset[str]:
-        return team_letter(self.ab, self._cells(js))
+    def label(self, state: Hashable) -> frozenset[str]:
+        return team_letter(self.ab, self._cells(cast(Joint, state)))
 
-    def successors(self, js: Joint):
-        return [(None, t, self.dt) for t in self._succ(js)]
+    def successors(self, state: Hashable) -> list[tuple[Hashable, Hashable, Fraction]]:
+        return [(None, t, self.dt) for t in self._succ(cast(Joint, state))]
 
     def weights(self) -> tuple[Fraction, ...]:
         return (self.dt,)
@@ -140,11 +141,11 @@ class TeamProduct:
         return got
 
     def mask(self, code: int) -> int:
-        return self._joint_mask(self.product.wts_state(code)) | (self.product.acceptance_mask(code) << self._shift)
+        return self._joint_mask(self.joint(code)) | (self.product.acceptance_mask(code) << self._shift)
 
     def joint(self, code: int) -> Joint:
-        return self.product.wts_state(code)
+        return cast(Joint, self.product.wts_state(code))
 
-    def run(self, prefix: Sequence[int], cycle: Sequence[int], formula) -> Run:
+    def run(self, prefix: Sequence[int], cycle: Sequence[int], formula: Formula | None) -> Run:
         """A_team's run along the lasso, replayed with exact clocks and re-checked (`build_run`)."""
         return build_run(self.product, prefix, cycle, SearchStats(len(self._succ), 0), formulas=[formula])

@@ -78,7 +78,7 @@ if TYPE_CHECKING:
 class BuchiWTS:
     """The on-the-fly Büchi WTS of a transition system and one or more TBAs (see module doc)."""
 
-    def __init__(self, ts: TransitionSystem, automata: TimedBuchiAutomaton | Sequence[TimedBuchiAutomaton],
+    def __init__(self, ts: TransitionSystem, automata: TimedBuchiAutomaton | Network | Sequence[TimedBuchiAutomaton | Network],
                  projections: Sequence[Projection | None] | None = None, *,
                  subset_letters: bool | Sequence[bool] = False, time_scale: int | None = None, name: str | None = None):
         auts = (automata,) if isinstance(automata, (TimedBuchiAutomaton, Network)) else tuple(automata)
