@@ -19,31 +19,41 @@ nothing left to do hold still and cycles close early). Joint moves come lazily, 
 and a partial move is dropped as soon as it leads where some agent has no move left
 (`joint_moves.JointMoveGenerator`): such states lie on no lasso. With `depth = K` the search is restricted to joint states
 within K steps of the initial one (a bounded verdict).
+
+With a team (`team.py`): the separation is one more constraint per pair of agents on the partial
+moves, and a team formula's automaton A_team joins the product (`team.TeamProduct`, one more
+acceptance set per acceptance set of A_team).
 """
 from __future__ import annotations
 
 import time
 from collections import deque
 from dataclasses import dataclass
-from typing import Iterable, Sequence
+from typing import Any, Callable, Iterable, Sequence
 
 from ..abstraction.abstraction import Abstraction
+from ..automata.network import Network
+from ..automata.tba import TimedBuchiAutomaton
 from ..budget import MemoryBudget
 from ..errors import SearchBudgetExceeded
 from ..graphs import accepting_cycle, couvreur_search
 from ..progress import progress_bar
+from ..systems.run import Run
 from .individual import IndividualProduct
 from .joint_moves import Joint, JointMoveGenerator, JointMoves, MoveConstraint
 from .lasso import AgentLasso
+from .team import JointTS, TeamProduct, separation_constraints
 
 @dataclass(frozen=True)
 class JointSearch:
-    """Step 4's outcome: the joint lasso (one `AgentLasso` per agent) or None, and the work done."""
+    """Step 4's outcome: the joint lasso (one `AgentLasso` per agent) or None, the team automaton's
+    run along it (with a team formula), and the work done."""
 
     lassos: list[AgentLasso] | None
     states: int
     transitions: int
     seconds: float
+    team: Run | None = None
 
     @property
     def rate(self) -> float:
@@ -91,22 +101,34 @@ class JointProduct:
 
 def joint_search(ab: Abstraction, individual: Sequence[IndividualProduct], max_states: int | None = None,
                  depth: int | None = None, progress: bool = False,
-                 constraints: Sequence[MoveConstraint] = ()) -> JointSearch:
+                 constraints: Sequence[MoveConstraint] = (), team: Network | TimedBuchiAutomaton | None = None,
+                 separation: bool = True) -> JointSearch:
     """An accepting lasso of the pruned joint product, or None (module docstring); `constraints`
-    are further predicates on partial joint moves (`joint_moves.MoveConstraint`).
+    are further predicates on partial joint moves (`joint_moves.MoveConstraint`). The team's
+    separation is one of them unless `separation` is False (to tell which constraint blocks); with
+    `team` (A_team) the product with the team automaton is searched (`team.TeamProduct`).
 
     Raises:
         SearchBudgetExceeded: more than `max_states` joint states.
         MemoryBudgetExceeded: the process outgrew `ab.memory` (default: `MemoryBudget.default()`).
     """
     t0 = time.perf_counter()
+    if separation:
+        constraints = list(constraints) + separation_constraints(ab)
     jp = JointProduct(ab, individual, constraints)
-    initial: Iterable[Joint] = jp.initial()
-    succ = jp.successors
+    initial: Iterable[Any] = jp.initial()
+    succ: Callable[[Any], Iterable[Any]] = jp.successors
     if depth is not None:
         initial = list(initial)
         region = _within(jp, initial, depth, max_states)
         succ = lambda js: [t for t in jp.successors(js) if t in region]  # noqa: E731
+    tp = None
+    mask: Callable[[Any], int] = jp.mask
+    full = jp.full
+    if team is not None:
+        tp = TeamProduct(JointTS(ab, list(initial), succ, lambda js: [jp.moves.cell(i, c) for i, c in enumerate(js)]),
+                         team, jp.mask, jp.full)
+        initial, succ, mask, full = tp.initial(), tp.successors, tp.mask, tp.full
     bar = progress_bar("Step 4: joint lasso search", unit="states") if progress else None
     memory = ab.memory or MemoryBudget.default()   # the user's --max-memory, carried by the abstraction
 
@@ -116,7 +138,7 @@ def joint_search(ab: Abstraction, individual: Sequence[IndividualProduct], max_s
             bar.update(found.states - bar.n)
 
     try:
-        found = couvreur_search(initial, succ, jp.mask, jp.full, stop_first=True, max_states=max_states, on_progress=tick)
+        found = couvreur_search(initial, succ, mask, full, stop_first=True, max_states=max_states, on_progress=tick)
     except SearchBudgetExceeded as e:
         raise SearchBudgetExceeded(f"Step 4: more than {max_states} joint product states (raise --max-states); "
                                    "no verdict", e.stats, limit=max_states) from None
@@ -125,14 +147,24 @@ def joint_search(ab: Abstraction, individual: Sequence[IndividualProduct], max_s
             bar.close()
     if found.path is None:
         return JointSearch(None, found.states, found.transitions, time.perf_counter() - t0)
-    path, scc = found.path, found.scc
-    cycle = accepting_cycle(path[-1], scc.__contains__, lambda js: [(t, 1) for t in jp.successors_within(js, scc)],
-                            jp.mask, jp.full, False)
+    path = found.path
+    scc: set[Any] = found.scc or set()
+    team_succ = None if tp is None else tp.successors
+
+    def inside(x: Any) -> Iterable[Any]:
+        return jp.successors_within(x, scc) if team_succ is None else [t for t in team_succ(x) if t in scc]
+
+    cycle = accepting_cycle(path[-1], scc.__contains__, lambda x: [(t, 1) for t in inside(x)], mask, full, False)
     states = path[:-1] + cycle
     m = len(path) - 1
+    team_run = None
+    if tp is not None:
+        spec = ab.scenario.team
+        team_run = tp.run(path[:-1], cycle, spec.formula if spec is not None else None)
+        states = [tp.joint(c) for c in states]
     lassos = [AgentLasso(ind.product, ind.cell_of, ind.formula, tuple(js[i] for js in states), m)
               for i, ind in enumerate(individual)]
-    return JointSearch(lassos, found.states, found.transitions, time.perf_counter() - t0)
+    return JointSearch(lassos, found.states, found.transitions, time.perf_counter() - t0, team_run)
 
 
 def _within(jp: JointProduct, initial: Sequence[Joint], depth: int, max_states: int | None) -> set:
