@@ -28,6 +28,7 @@ _API = {
     "Abstraction": "mitlkit.abstraction.abstraction",
     "find_run": "mitlkit.systems.emptiness",
     "WTS": "mitlkit.systems.wts",
+    "Transition": "mitlkit.systems.wts",
     "Run": "mitlkit.systems.run",
     "BuchiWTS": "mitlkit.systems.product",
     "simulate_plan": "mitlkit.control.simulate",

@@ -167,6 +167,12 @@ class Scenario:
                 out.add(a)
         return tuple(sorted(out))
 
+    @classmethod
+    def from_dict(cls, obj: Any, source: str = "scenario", name: str = "scenario") -> "Scenario":
+        """The scenario of a parsed document in the file layout (a dict as TOML gives it), validated
+        like `load_scenario` (errors name `source: key`)."""
+        return scenario_from_dict(obj, source=source, default_name=name)
+
     def start_box(self, i: int) -> tuple[tuple[float, ...], tuple[float, ...]]:
         """The box of cells agent i may start in: the workspace ∩ its regions containing its position."""
         own = [self.region(s) for s in self.agents[i].services]

@@ -4,6 +4,7 @@ Public interface (stable; the planner builds on it)::
 
     ab = Abstraction(scenario)           # or Abstraction(scenario, well_posedness="joint")
     ab.cells                             # GridDecomposition: ids, centres, radii, locate, labels
+    ab.cell_centres                      # (cells, n) the reference points c_l, by cell id
     ab.N, ab.dt (Fraction), ab.neighbours(i) -> tuple[int, ...]   (N(i) sorted; order of l_J)
     ab.initial_cell(i) -> int            ab.initial_configuration() -> tuple[int, ...]
     ab.label(i, cell) -> frozenset[str]  # agent i's services holding in `cell`
@@ -112,6 +113,11 @@ class Abstraction:
     # -- basic accessors ---------------------------------------------------------------------------
     def neighbours(self, i: int) -> tuple[int, ...]:
         return self._nbrs[i]
+
+    @property
+    def cell_centres(self) -> np.ndarray:
+        """(cells, n) the cells' reference points c_l (their box centres), indexed by cell id."""
+        return self.cells.centres
 
     def initial_cell(self, i: int) -> int:
         return self._init[i]

@@ -97,6 +97,18 @@ class Network:
     def clocks(self) -> tuple[str, ...]:
         return tuple(x for c in self.components for x in c.clocks)
 
+    def location_legend(self) -> tuple[str, ...]:
+        """One line per component: its name, the subformula it watches and what each location means
+        (from the compiler's notes), for reading a run's location column `q0;q1;…` (one per component)."""
+        lines = []
+        for c in self.components:
+            notes = dict(c.meta)
+            described = [(q, notes.get(f"location {q}", "")) for q in c.locations]
+            watched = next((d.split(": ", 1)[0] for _, d in described if ": " in d), "")
+            meanings = ", ".join(f"{q} = {d.split(': ', 1)[-1]}" for q, d in described if d)
+            lines.append(f"{c.name}" + (f" watches {watched}" if watched else "") + (f": {meanings}" if meanings else ""))
+        return tuple(lines)
+
     def stats(self) -> dict[str, object]:
         """Sizes: components, their total locations, edges and clocks, bits, acceptance sets."""
         return {

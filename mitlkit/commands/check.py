@@ -95,10 +95,10 @@ def run(args: argparse.Namespace) -> int:
         graph = product.explore(max_states=args.max_states, memory=memory)
         write_atomic(args.output, export_text(graph, args.to, **({"non_zeno": True} if args.non_zeno else {})))
     found = search(product, formulas=[formula], **options)
-    return _report(args, formula, found, product.scale, horizon_time)
+    return _report(args, formula, found, product.scale, horizon_time, automaton)
 
 
-def _report(args: argparse.Namespace, formula, found, scale: int, horizon_time) -> int:
+def _report(args: argparse.Namespace, formula, found, scale: int, horizon_time, automaton) -> int:
     """Print the verdict (and run) of `found`; the exit code."""
     import json
 
@@ -123,7 +123,15 @@ def _report(args: argparse.Namespace, formula, found, scale: int, horizon_time) 
         print(f"a run satisfies {formula}: {len(result.prefix)} prefix + {len(result.cycle)} cycle positions, "
               f"cycle period {fraction_text(result.period)}")
         if args.witness:
-            print(result.pretty())
+            from ..automata.network import Network
+
+            if isinstance(automaton, Network):
+                print(result.pretty([tuple(c.name for c in automaton.components)]))
+                print("locations, one per component of the formula's network:")
+                for line in automaton.location_legend():
+                    print(f"  {line}")
+            else:
+                print(result.pretty())
         else:
             steps = " ".join(f"({s},{fraction_text(t)})" for s, t in result.timed_run())
             print(f"timed run: {steps} ... (loop from position {result.loop_start})")

@@ -240,6 +240,7 @@ class Plan:
     def agent(self, name: str) -> AgentPlan:
         return next(a for a in self.agents if a.name == name)
 
+    @property
     def joint_cells(self) -> tuple[tuple[int, ...], ...]:
         """The product WTS lasso l(0..k0+c−1) the plan's runs are the projections of."""
         return tuple(zip(*(a.cells for a in self.agents)))
@@ -290,7 +291,7 @@ class Plan:
         >>> import json, mitlkit
         >>> sc = mitlkit.load_scenario("examples/tiny.toml")
         >>> p = mitlkit.plan(sc)
-        >>> Plan.from_json(json.loads(json.dumps(p.to_json())), "plan.json", scenario=sc).joint_cells() == p.joint_cells()
+        >>> Plan.from_json(json.loads(json.dumps(p.to_json())), "plan.json", scenario=sc).joint_cells == p.joint_cells
         True
         """
         try:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Hashable
+from typing import Hashable, Sequence
 
 from ..errors import InternalCheckError
 from ..logic.numbers import fraction_text
@@ -102,12 +102,23 @@ class Run:
             "stats": self.stats.to_json(),
         }
 
-    def pretty(self) -> str:
-        """A human-readable table of the lasso: one line per position, the loop marked."""
+    def pretty(self, components: Sequence[Sequence[str] | None] | None = None) -> str:
+        """A human-readable table of the lasso: one line per position, the loop marked.
+
+        `components[i]`, when given, names automaton i's components (a network's location is its
+        components' locations joined by ";"): the column then reads `U1=q0 U2=q1` instead of `q0;q1`.
+        """
+        def located(i: int, loc: str) -> str:
+            names = components[i] if components is not None and i < len(components) else None
+            parts = loc.split(";")
+            if not names or len(parts) != len(names):
+                return loc
+            return " ".join(f"{n}={q}" for n, q in zip(names, parts))
+
         lines = []
         for j, (s, tm) in enumerate(zip(self.states, self.times)):
             mark = "loop→" if j == self.loop_start else "     "
-            locs = " ".join(self.locations[i][j] for i in range(len(self.locations)))
+            locs = " ".join(located(i, self.locations[i][j]) for i in range(len(self.locations)))
             lab = "{" + ",".join(sorted(self.word.letter(j))) + "}" if self.word.letter(j) else "∅"
             act = "" if self.actions[j] is None else f"  --{self.actions[j]}-->"
             lines.append(f"{mark} {j:>3}  t={fraction_text(tm):>8}  {str(s):<14} {lab:<12} [{locs}]{act}")

@@ -72,9 +72,30 @@ class Transition:
             object.__setattr__(self, "weight", Fraction(self.weight))
 
 
+def _transition(t: Any, k: int) -> Transition:
+    """A `Transition` from itself, a (source, target, weight[, action]) tuple or a dict with those keys."""
+    if isinstance(t, Transition):
+        return t
+    try:
+        return Transition(**t) if isinstance(t, dict) else Transition(*t)   # weights: numbers or "1/3"
+    except (TypeError, ValueError, ZeroDivisionError):
+        raise InputError(f"transitions[{k}]", f"expected a Transition, (source, target, weight[, action]) or a "
+                         f"dict with those keys, got {t!r}") from None
+
+
 @dataclass(frozen=True)
 class WTS:
-    """`(S, S0, Act, →, d, AP, L)` with states named by strings and exact positive weights."""
+    """`(S, S0, Act, →, d, AP, L)` with states named by strings and exact positive weights.
+
+    Keyword construction takes plain Python values: any iterables for `states`, `initial`, `ap`,
+    `labels` as a mapping {state: propositions} (or pairs), `transitions` as `Transition`s, tuples
+    (source, target, weight[, action]) or dicts; `from_dict` reads the JSON file layout.
+
+    >>> t = WTS(states=["a", "b"], initial=["a"], ap=["p"], labels={"b": ["p"]},
+    ...         transitions=[("a", "b", 1), ("b", "b", "1/2")])
+    >>> t.successors("b"), t.label("b")
+    (((None, 'b', Fraction(1, 2)),), frozenset({'p'}))
+    """
 
     states: tuple[str, ...]
     initial: frozenset[str]
@@ -90,7 +111,7 @@ class WTS:
         labels = dict(self.labels)
         object.__setattr__(self, "labels", tuple(sorted((s, frozenset(labels.get(s, ()))) for s in self.states)))
         # → is a relation: a transition listed twice is one transition (files listing one twice are refused)
-        transitions = tuple(self.transitions)
+        transitions = tuple(_transition(t, k) for k, t in enumerate(self.transitions))
         keys = {(t.source, t.target, t.weight.numerator, t.weight.denominator, t.action) for t in transitions}
         object.__setattr__(self, "transitions", transitions if len(keys) == len(transitions)
                            else tuple(dict.fromkeys(transitions)))
@@ -169,6 +190,11 @@ class WTS:
                 for t in self.transitions
             ],
         }
+
+    @classmethod
+    def from_dict(cls, obj: Any, where: str = "wts") -> "WTS":
+        """The WTS of a parsed document in the file layout (README "Files"), validated like `load`."""
+        return cls.from_json(obj, where)
 
     @classmethod
     def from_json(cls, obj: Any, where: str = "wts") -> "WTS":

@@ -292,7 +292,7 @@ def test_plan_json_round_trip(tiny):
     obj = json.loads(json.dumps(p.to_json()))
     q = Plan.from_json(obj, "plan.json", scenario=tiny, ncell=len(p.source[0].cells),
                        initial_cells=p.source[0].initial_configuration())
-    assert q.joint_cells() == p.joint_cells() and q.agents == p.agents and q.loop == p.loop
+    assert q.joint_cells == p.joint_cells and q.agents == p.agents and q.loop == p.loop
     assert [(s.step, s.states, s.outcome) for s in q.steps] == [(s.step, s.states, s.outcome) for s in p.steps]
     assert obj["loop"]["start"] + obj["loop"]["length"] == len(obj["agents"][0]["cells"])
     assert Fraction(obj["loop"]["period"]) == obj["loop"]["length"] * tiny.dt

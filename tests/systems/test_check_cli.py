@@ -57,8 +57,8 @@ def test_witness_table(capsys):
     assert code == 0
     lines = out.splitlines()
     assert any(line.startswith("loop→") for line in lines)
-    assert "then back to position" in lines[-1]
-    assert "{green}" in out
+    assert "then back to position" in out and "locations, one per component" in lines[-2]
+    assert "{green}" in out and "U1 watches true U[2,5] green" in lines[-1]
 
 
 def test_budget_exhaustion_exits_2_without_verdict(capsys):
@@ -163,8 +163,9 @@ def test_a_long_witness_is_built_checked_and_printed_whole(capsys, tmp_path):
     assert code == 1
     code, out, _ = run(capsys, "check", "--wts", chain, "--witness", "G F goal")
     lines = out.splitlines()
-    assert code == 0 and sum("loop→" in line for line in lines) == 1 and lines[-1].startswith("      then back")
-    rows = [re.search(r"t=\s*(\S+)\s+(\S+)\s+(\S+)", line).groups() for line in lines[1:-1]]
+    end = next(k for k, line in enumerate(lines) if line.startswith("      then back"))  # the legend follows
+    assert code == 0 and sum("loop→" in line for line in lines) == 1 and lines[end + 1].startswith("locations")
+    rows = [re.search(r"t=\s*(\S+)\s+(\S+)\s+(\S+)", line).groups() for line in lines[1:end]]
     assert rows[:n] == [(str(i), f"s{i}", "{goal}" if i == n - 1 else "∅") for i in range(n)]
 
 

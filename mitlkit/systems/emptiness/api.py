@@ -19,11 +19,12 @@ def find_run(wts: TransitionSystem, formula_or_tba, *, projections: Sequence[Pro
              subset_letters: bool | Sequence[bool] = False, strategy: str = "first", time_scale: int | None = None,
              horizon_steps: int | None = None, horizon_time=None, max_states: int | None = None,
              memory: MemoryBudget | None = None, progress: bool = False, check: bool = True,
-             engine: str = "auto", network: bool = False) -> Run | None:
+             engine: str = "auto", network: bool = True) -> Run | None:
     """A run of `wts` accepted by the automaton of each spec (formula text, `Formula`, TBA or
     `Network`; a list for several at once, each with its own acceptance sets and projection), or
-    None if none exists. Formulas are compiled to their flat TBA, or with `network=True` to their
-    network of components (`mitlkit.automata.network`: the flat TBA is never built).
+    None if none exists. Formulas are compiled to their network of components
+    (`mitlkit.automata.network`, as `mitlkit check` does: the flat TBA is never built), or with
+    `network=False` to their flat TBA (`check --flat`).
 
     The one-call form of `BuchiWTS(...)` then `search(...)` (the search's statistics are the run's
     `stats`; call `search` for those of an empty search).
