@@ -363,12 +363,12 @@ def _dot_text(net: Network) -> str:
     for comp in net.components:
         body.append(f"  subgraph {dotfmt.q('cluster_' + comp.name)} {{")
         body.append(f"  label={dotfmt.q(comp.name + ': ' + dict(comp.meta).get('component', _owned(net, comp.name)))};")
-        body += ["  " + line for line in dotfmt._tba_lines(comp, f"{comp.name}/")]
+        body += ["  " + line for line in dotfmt.tba_lines(comp, f"{comp.name}/")]
         body.append("  }")
     header = (f"network of {len(net.components)} components for {net.formula}, exported by mitlkit; every component "
               "takes one edge per position, reading the same letter and obligation bits ("
               + ", ".join(f"{b}: {t}" for b, t in net.bits) + ")")
-    return dotfmt._graph(net.name, body, header)
+    return dotfmt.digraph(net.name, body, header)
 
 
 def _owned(net: Network, name: str) -> str:

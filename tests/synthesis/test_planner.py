@@ -292,7 +292,7 @@ def test_plan_json_round_trip(tiny):
     obj = json.loads(json.dumps(p.to_json()))
     q = Plan.from_json(obj, "plan.json", scenario=tiny, ncell=len(p.source[0].cells),
                        initial_cells=p.source[0].initial_configuration())
-    assert q.joint_cells() == p.joint_cells() and q.agents == p.agents and q.loop == p.loop
+    assert q.joint_cells == p.joint_cells and q.agents == p.agents and q.loop == p.loop
     assert [(s.step, s.states, s.outcome) for s in q.steps] == [(s.step, s.states, s.outcome) for s in p.steps]
     assert obj["loop"]["start"] + obj["loop"]["length"] == len(obj["agents"][0]["cells"])
     assert Fraction(obj["loop"]["period"]) == obj["loop"]["length"] * tiny.dt
@@ -367,6 +367,7 @@ def recurrence_dict() -> dict:
     return d
 
 
+@pytest.mark.slow
 def test_recurrence_spec_plans_as_a_lasso():
     sc = scenario_from_dict(recurrence_dict(), source="tiny-recurrence.toml")
     assert not plan(sc, mode="horizon", horizon=6).found  # the horizon closure can never alternate
@@ -377,6 +378,7 @@ def test_recurrence_spec_plans_as_a_lasso():
     check_lasso_plan(sc, plan(sc, mode="lasso", decentralized=False))
 
 
+@pytest.mark.slow
 def test_patrol_example_plans_a_lasso():
     sc = load_scenario(EXAMPLES / "patrol.toml")
     p = plan(sc)
@@ -535,6 +537,7 @@ def patrol_row_dict(n: int) -> dict:
             "graph": {"edges": [[f"r{k}", f"r{k + 1}"] for k in range(n - 1)]}}
 
 
+@pytest.mark.slow
 def test_patrol_row_is_planned_in_turn():
     """Coupled patrollers in a row: Step 3 finds no consistent joint lasso, planning in turn does
     (no Step 4), and the plan passes the independent re-checks."""
