@@ -28,6 +28,8 @@ _.velocity  # TransitionLaw.velocity, docs/control.md
 _.raise_on_failure  # SimulationReport, docs/control.md
 _.to_location_labelled  # TimedBuchiAutomaton, docs/compiler.md
 _.loop_kind  # Plan, docs/synthesis.md
+_.from_dict  # WTS.from_dict, Scenario.from_dict, README.md (Python API)
+_.cell_centres  # Abstraction.cell_centres, README.md (Python API)
 TimedWord  # mitlkit.TimedWord
 _.periodic  # LassoWord.periodic, docs/compiler.md
 _.origins  # TimedBuchiAutomaton field: which formula each location checks

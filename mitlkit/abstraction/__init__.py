@@ -6,7 +6,8 @@ of one transition), `cover` (successor covers over sets of neighbour cells), `su
 Minkowski sums with witnesses), `moves` (the planner's per-agent moves), `reach` (exact reachable
 layers in bounded memory), `dense` and `reach_tables` (successor tables and dense-array layers),
 `report` (constants, conditions and per-step reachability), `suggest` (parameters that satisfy
-the conditions, `abstract --suggest`).
+the conditions, `abstract --suggest`), `tubes` (where an agent can be during a step, and the team
+tests on them).
 """
 from .abstraction import Abstraction, AgentWTS, ProductWTS, cell_name
 

@@ -1,5 +1,6 @@
 """Feedback controllers from plans, closed-loop simulation, checks and plots.
 
 Modules: `runs` (the discrete plan being lifted), `feedback` (the paper's feedback laws),
-`simulate` (closed-loop simulation and its checks), `report` (what a simulation found), `plot`
-(figures, headless)."""
+`simulate` (closed-loop simulation and its checks), `clearance` (the team checks: separation,
+obstacle clearance, the team formula), `report` (what a simulation found), `plot` (figures,
+headless)."""

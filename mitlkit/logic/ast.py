@@ -34,6 +34,7 @@ from .numbers import fraction_text
 
 Number = Union[int, Fraction]
 T = TypeVar("T")
+F = TypeVar("F", bound="Formula")
 
 #: Proposition names: what the grammar's NAME accepts (the keywords are not names).
 NAME_PATTERN = re.compile(r"(?!(?:X|F|G|U|R|true|false|inf|not|and|or)(?![A-Za-z0-9_.]))[A-Za-z_][A-Za-z0-9_.]*")
@@ -206,7 +207,7 @@ class Formula:
         return tuple(children), data
 
     @classmethod
-    def _intern(cls, children: tuple["Formula", ...], data: Any) -> "Formula":
+    def _intern(cls: type[F], children: tuple["Formula", ...], data: Any) -> F:
         key = (cls, data, *children)
         with _LOCK:
             ref = _TABLE.get(key)

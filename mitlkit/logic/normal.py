@@ -6,6 +6,8 @@ NNF is over `true, false, p, !p, &&, ||, X_I, U_I, R_I` (R the dual of U): `F_I 
 """
 from __future__ import annotations
 
+from fractions import Fraction
+
 from .ast import (
     FALSE, TRUE, Always, And, Atom, Const, Eventually, Formula, Iff, Implies, Interval, Next, Not, Or,
     Release, Until,
@@ -16,7 +18,7 @@ def complement_pieces(interval: Interval) -> tuple[Interval, ...]:
     """The non-punctual intervals covering (0, ∞) minus `interval` (time differences are positive)."""
     pieces = []
     if interval.lo > 0:
-        pieces.append(Interval(0, interval.lo, True, not interval.lo_closed))
+        pieces.append(Interval(Fraction(0), interval.lo, True, not interval.lo_closed))
     if interval.hi is not None:
         pieces.append(Interval(interval.hi, None, not interval.hi_closed, False))
     return tuple(pieces)

@@ -14,17 +14,17 @@ from typing import Iterable, Iterator
 __all__ = ["INF", "Bounds", "merge", "merge_bounds", "as_constraints", "weaker", "holds_at_zero"]
 
 INF = math.inf  # no upper bound; unlike a large integer it cannot collide with a real one
-Bounds = tuple[tuple[str, int, int], ...]  # sorted (clock, lo2, hi2), trivial bounds left out
+Bounds = tuple[tuple[str, int, float], ...]  # sorted (clock, lo2, hi2: an int or INF), trivial bounds left out
 
 
-def _code(op: str, b: int) -> tuple[int, int]:
+def _code(op: str, b: int) -> tuple[int, float]:
     return {">=": (2 * b, INF), ">": (2 * b + 1, INF), "<=": (0, 2 * b), "<": (0, 2 * b - 1),
             "==": (2 * b, 2 * b)}[op]
 
 
 def merge(bounds: Bounds, constraints: Iterable[tuple[str, str, int]]) -> Bounds | None:
     """`bounds` tightened by `constraints` (clock, op, bound); None if some clock's interval is empty."""
-    d = {c: (lo, hi) for c, lo, hi in bounds}
+    d: dict[str, tuple[int, float]] = {c: (lo, hi) for c, lo, hi in bounds}
     for clock, op, b in constraints:
         lo, hi = d.get(clock, (0, INF))
         clo, chi = _code(op, b)
@@ -73,7 +73,7 @@ def as_constraints(bounds: Bounds) -> Iterator[tuple[str, str, int]]:
         if lo > 0:
             yield (c, ">" if lo % 2 else ">=", lo // 2)
         if hi < INF:
-            yield (c, "<" if hi % 2 else "<=", (hi + 1) // 2)
+            yield (c, "<" if hi % 2 else "<=", int((hi + 1) // 2))  # hi is an int below INF
 
 
 def weaker(a: Bounds, b: Bounds) -> bool:
