@@ -7,6 +7,7 @@ diagonal constraints), constants are integers after scaling (`common.Scale`).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Sequence
 
 
 @dataclass(frozen=True)
@@ -77,9 +78,9 @@ class Location:
 class EdgeTA:
     source: str
     target: str
-    guard: list[Atom] = field(default_factory=list)
+    guard: Sequence[Atom] = field(default_factory=list)  # read only: any list of atoms
     event: str | None = None  # None: asynchronous (TChecker event `tau`)
-    updates: list[Update] = field(default_factory=list)
+    updates: Sequence[Update] = field(default_factory=list)
     comment: str = ""
 
 
