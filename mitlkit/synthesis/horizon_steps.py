@@ -29,13 +29,14 @@ from .joint import joint_search
 from .lasso import REPLAN_STATES
 from .planner import Planning
 from .result import AgentPlan, Loop, Plan, Position, StepReport
+from .team import team_active
 
 Best = tuple[list[Violation], list[list[int]], list[list[int]]]  # (invalid moves, cells, paths)
 
 
 def plan_horizon(ctx: Planning, H: int, *, replan: bool, decentralized: bool, centralized: str) -> Plan:
     """Steps 2–4 within H steps; the first step that yields consistent runs makes the plan."""
-    if decentralized and replan and ctx.stop_after not in ("2", "3"):
+    if decentralized and replan and ctx.stop_after not in ("2", "3") and not team_active(ctx.ab):   # a team constrains jointly
         early = step3b_in_turn(ctx, H)
         if early is not None:
             return assemble(ctx, H, "replanning", *early, False)
@@ -211,8 +212,9 @@ def step3b_in_turn(ctx: Planning, H: int) -> tuple[list[tuple[Run, int]], list[l
         runs.append((found.run, 0))
     else:
         bad = violations(ab, cells, H)
-        if bad:   # pragma: no cover - the invariant above makes every move valid
-            raise InternalCheckError(f"planner: planning in turn left {len(bad)} invalid moves")
+        if bad:   # the invariant above makes every move valid; kept as a check, never a plan
+            outcome = f"still {describe_conflicts(ab, bad)}"
+            runs = []
     ctx.report(StepReport("3b", "planning in turn against neighbours' runs (needs no Step 2)", nstates, ntrans,
                           time.perf_counter() - ts, outcome, {"replans": len(runs) + (len(runs) < ab.N)}),
                None if len(runs) == ab.N else f"planning in turn: {outcome}")

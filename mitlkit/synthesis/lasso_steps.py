@@ -33,7 +33,7 @@ from .team import team_active, team_word
 
 def plan_lasso(ctx: Planning, K: int | None, *, replan: bool, decentralized: bool) -> Plan:
     """Steps 2–4 of the lasso search; `K` bounds prefix + cycle (None: complete)."""
-    if decentralized and replan and ctx.stop_after not in ("2", "3"):
+    if decentralized and replan and ctx.stop_after not in ("2", "3") and not team_active(ctx.ab):   # a team constrains jointly
         lassos = step3b_in_turn(ctx, K)
         if lassos is not None:
             return assemble(ctx, K, "replanning", lassos)
