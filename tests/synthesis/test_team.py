@@ -175,3 +175,48 @@ def test_tampered_plan_is_rejected_by_simulation_for_separation():
     honest = mitlkit.simulate_plan(sc, mitlkit.plan(sc).to_json())
     assert not any(c.check == "separation" for c in honest.failures) and honest.min_separation >= 0.3
     assert honest.to_json()["min_separation"] == honest.min_separation
+
+
+def _doc(**team):
+    d = {"name": "t", "dimension": 2, "v_max": 8.0, "lambda": 0.2, "d_max": 0.5, "dt": 0.1, "horizon": 4,
+         "workspace": {"lower": [0.0, 0.0], "upper": [2.0, 2.0]},
+         "agents": [{"name": "a1", "position": [0.2, 0.2], "services": ["dock"], "formula": "F dock"},
+                    {"name": "a2", "position": [1.8, 1.8], "services": ["dock"], "formula": "F dock"}],
+         "services": {"dock": {"lower": [0.5, 0.5], "upper": [1.5, 1.0]}},
+         "graph": {"edges": [["a1", "a2"]]}}
+    if team:
+        d.update(team)
+    return d
+
+
+@pytest.mark.parametrize("change, where, message", [
+    ({"team": {"formula": "G F (a1.dock && a3.dock)"}}, "t.toml: team.formula",
+     "formula, column 17: proposition 'a3.dock' names no agent: 'a3' is not one of a1, a2"),
+    ({"team": {"formula": "F a1.dok"}}, "t.toml: team.formula",
+     "formula, column 3: proposition 'a1.dok' names no region: 'dok' is not defined under [services]"),
+    ({"team": {"formula": "F dock"}}, "t.toml: team.formula", "column 3: proposition 'dock' is not agent-qualified"),
+    ({"team": {"formula": "F a1.dock", "agents": ["a2"]}}, "t.toml: team.agents",
+     "the team formula names 'a1', which is not listed"),
+    ({"team": {"separation": -1}}, "t.toml: team.separation", "must be >= 0"),
+    ({"team": {"separation": "0.3"}}, "t.toml: team.separation", "expected a number, got the string"),
+    ({"team": {"spacing": 1}}, "t.toml: team.spacing", ""),
+    ({"team": {}, "obstacles": {"box": {"lower": [0.0, 0.0], "upper": [0.5, 0.5]}}}, "t.toml: agents[0].position",
+     "agent 'a1' starts at [0.2, 0.2], in obstacle 'box'"),
+    ({"team": {}, "obstacles": {"dock": {"lower": [0.0, 0.0], "upper": [0.1, 0.1]}}}, "t.toml: obstacles.dock",
+     "also a service region"),
+    ({}, "t.toml: agents[1].services", "the paper assumes Σ_i ∩ Σ_j = ∅ (a [team] table lifts it"),
+])
+def test_team_keys_are_validated_with_one_line_naming_file_and_key(change, where, message):
+    with pytest.raises(mitlkit.errors.InputError) as e:
+        scenario_from_dict(_doc(**change), source="t.toml")
+    assert e.value.where == where and message in e.value.message and "\n" not in str(e.value)
+
+
+def test_shared_regions_and_the_warehouse_example_load():
+    sc = scenario_from_dict(_doc(team={"separation": 0.3, "formula": "G F[0,4] (a1.dock && a2.dock)"}), source="t.toml")
+    assert sc.team.agents == (0, 1) and sc.team.propositions == (("a1.dock", 0, "dock"), ("a2.dock", 1, "dock"))
+    with pytest.raises(mitlkit.errors.ArgumentError, match="lasso mode"):
+        mitlkit.plan(sc, mode="horizon")
+    wh = mitlkit.load_scenario("examples/warehouse.toml")
+    assert wh.N == 4 and [o.name for o in wh.obstacles] == ["shelf"] and wh.team.separation == 0.3
+    assert wh.team.formula_text == "G F[0,4] (r1.dock && r3.dock)" and wh.team.agents == (0, 2)
