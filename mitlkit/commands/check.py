@@ -15,7 +15,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..errors import InputError
+from ..errors import InputError, SizeBudgetExceeded
 from ..logic.numbers import fraction_text
 from ..outputs import check_output_file, write_atomic
 from .options import FORMATS, input_file
@@ -88,17 +88,20 @@ def run(args: argparse.Namespace) -> int:
     options = dict(strategy=strategy, horizon_steps=args.horizon_steps, horizon_time=horizon_time,
                    max_states=args.max_states, memory=memory, progress=args.progress)
     automaton, _ = to_automaton(formula, network=not args.flat)
-    product = BuchiWTS(wts, automaton, subset_letters=args.subset_letters)
+    try:
+        product = BuchiWTS(wts, automaton, subset_letters=args.subset_letters)
+    except SizeBudgetExceeded as e:  # the time scale of the weights and the formula: name the file
+        raise SizeBudgetExceeded(args.wts, e.message, e.stats, limit=e.limit, bound=e.budget) from None
     if args.to:
         from ..exporters import export_text
 
         graph = product.explore(max_states=args.max_states, memory=memory)
         write_atomic(args.output, export_text(graph, args.to, **({"non_zeno": True} if args.non_zeno else {})))
     found = search(product, formulas=[formula], **options)
-    return _report(args, formula, found, product.scale, horizon_time)
+    return _report(args, formula, found, product.scale, horizon_time, automaton)
 
 
-def _report(args: argparse.Namespace, formula, found, scale: int, horizon_time) -> int:
+def _report(args: argparse.Namespace, formula, found, scale: int, horizon_time, automaton) -> int:
     """Print the verdict (and run) of `found`; the exit code."""
     import json
 
@@ -123,7 +126,15 @@ def _report(args: argparse.Namespace, formula, found, scale: int, horizon_time) 
         print(f"a run satisfies {formula}: {len(result.prefix)} prefix + {len(result.cycle)} cycle positions, "
               f"cycle period {fraction_text(result.period)}")
         if args.witness:
-            print(result.pretty())
+            from ..automata.network import Network
+
+            if isinstance(automaton, Network):
+                print(result.pretty([tuple(c.name for c in automaton.components)]))
+                print("locations, one per component of the formula's network:")
+                for line in automaton.location_legend():
+                    print(f"  {line}")
+            else:
+                print(result.pretty())
         else:
             steps = " ".join(f"({s},{fraction_text(t)})" for s, t in result.timed_run())
             print(f"timed run: {steps} ... (loop from position {result.loop_start})")
