@@ -75,7 +75,7 @@ def explore_arrays(product: BuchiWTS, max_states: int | None = None, max_depth: 
     radix_after = [math.prod(a.na for a in auts[i + 1:]) for i in range(k)]
     init = np.array(product.initial_codes(), dtype=np.int64)
     ids = _IdMap(na)
-    ids.add(init)
+    _, init = ids.lookup_add(init)  # ids in the map's order (sorted once it is a dict), duplicates once
     codes = _Grow(np.int64)
     codes.extend(init.tolist())
     src_parts, dst_parts, w_parts = [], [], []
@@ -271,9 +271,6 @@ class _IdMap:
         known = np.nonzero(self.dense >= 0)[0]
         self.d = dict(zip(known.tolist(), self.dense[known].tolist()))
         self.dense = None
-
-    def add(self, codes) -> None:
-        self.lookup_add(codes)
 
     def lookup(self, cand):
         """Ids of `cand`, -1 for codes never added."""
