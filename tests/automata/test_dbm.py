@@ -39,10 +39,11 @@ def grid(n: int, step: Fraction, top: int = MAXC + 2):
     return itertools.product(axis, repeat=n)
 
 
-def points(d, n):
-    """The grid points (step 1/(n+1)) of the zone `d`, checked in one vectorized pass."""
-    den = n + 1
-    pts = np.array(list(grid(n, Fraction(1, den))), dtype=object)
+def points(d, n, den: int | None = None, top: int | None = None):
+    """The grid points (step 1/den, default 1/(n+1)) of the zone `d`, checked in one vectorized pass."""
+    den = den or n + 1
+    top = top or (n + 1) * MAXC + 1  # beyond every point a chain of n constraints can force
+    pts = np.array(list(grid(n, Fraction(1, den), top)), dtype=object)
     ints = np.array([[int(x * den) for x in v] for v in pts], dtype=np.int64).reshape(len(pts), n)
     vals = np.concatenate([np.zeros((len(pts), 1), dtype=np.int64), ints], axis=1)
     ok = np.ones(len(pts), dtype=bool)
@@ -158,7 +159,7 @@ def test_extrapolation_is_a_sound_abstraction(z, data):
     assert inside <= points(e, n)  # it only grows
     again = e.copy()
     assert dbm.canonical(again) and (again == e).all()
-    fine = [v for v in grid(n, Fraction(1, 2 * (n + 1)), MAXC + 3) if dbm.contains(d, v)]
+    fine = points(d, n, 2 * (n + 1), 3 * MAXC + 3)  # a simulating point may lie far beyond the grid
     for v in points(e, n) - inside:  # what it adds is simulated by a point of the zone
         assert any(simulated(v, w, lower, upper) for w in fine), (v, d, e, lower, upper)
 

@@ -33,16 +33,17 @@ from typing import Sequence
 import numpy as np
 
 __all__ = ["INF", "LE_ZERO", "NO_BOUND", "bound", "unpack", "zero", "universe", "canonical", "is_empty", "up",
-           "reset", "constrain", "includes", "extrapolate_lu", "contains", "a_point", "MAX_CONSTANT"]
+           "reset", "constrain", "satisfiable", "add", "includes", "extrapolate_lu", "contains", "a_point", "MAX_CONSTANT"]
 
-#: the code of "no bound" (x_i − x_j < ∞); every finite code is far below it
-INF = 1 << 62
+#: the code of "no bound" (x_i − x_j < ∞); a sum at or above `HALF` is no bound either
+INF = 1 << 50
+HALF = 1 << 49
 #: the code of (0, ≤)
 LE_ZERO = 1
 #: an L or U bound of a clock that is never compared (−∞)
-NO_BOUND = -(1 << 62)
-#: the largest constant a DBM may hold: sums of two bounds stay far from int64 overflow and from INF
-MAX_CONSTANT = 1 << 58
+NO_BOUND = -(1 << 50)
+#: the largest constant a DBM may hold: sums along simple paths of up to 1000 clocks stay below HALF
+MAX_CONSTANT = 1 << 36
 
 
 def bound(c: int, strict: bool) -> int:
@@ -57,10 +58,16 @@ def unpack(b: int) -> tuple[int, bool] | None:
     return b >> 1, not b & 1
 
 
-def _add(a, b):
-    """Code of the sum of two bounds (element-wise on arrays); INF absorbs."""
+def add(a, b):
+    """Code of the sum of two bounds (element-wise on arrays); a sum with `INF` is `INF`.
+
+    Finite codes stay far below `HALF` (`MAX_CONSTANT`), so a sum at or above it has an `INF` term.
+    """
     s = ((a >> 1) + (b >> 1)) * 2 + (a & b & 1)
-    return np.where((a >= INF) | (b >= INF), INF, s)
+    if isinstance(s, np.ndarray):
+        np.putmask(s, s >= HALF, INF)
+        return s
+    return INF if s >= HALF else s
 
 
 def zero(n: int) -> np.ndarray:
@@ -77,12 +84,14 @@ def universe(n: int) -> np.ndarray:
 
 
 def canonical(d: np.ndarray) -> bool:
-    """Close `d` in place (Floyd–Warshall on the codes); False iff the zone is empty."""
+    """Close `d` in place (Floyd–Warshall on the codes); False iff the zone is empty. A negative
+    cycle is reported as soon as it closes, before its sums can grow."""
+    diag = np.diagonal(d)
     for k in range(d.shape[0]):
-        np.minimum(d, _add(d[:, k, None], d[None, k, :]), out=d)
-        if d[k, k] < LE_ZERO:
+        np.minimum(d, add(d[:, k, None], d[None, k, :]), out=d)
+        if diag.min() < LE_ZERO:
             return False
-    return not bool((np.diagonal(d) < LE_ZERO).any())
+    return True
 
 
 def is_empty(d: np.ndarray) -> bool:
@@ -107,11 +116,16 @@ def constrain(d: np.ndarray, i: int, j: int, b: int) -> bool:
     False iff the result is empty (then `d` is left unspecified)."""
     if b >= d[i, j]:
         return True
-    if _add(np.int64(b), d[j, i]) < LE_ZERO:
+    if not satisfiable(d, i, j, b):
         return False
     d[i, j] = b
-    np.minimum(d, _add(_add(d[:, i, None], np.int64(b)), d[None, j, :]), out=d)
+    np.minimum(d, add(add(d[:, i, None], b), d[None, j, :]), out=d)
     return True
+
+
+def satisfiable(d: np.ndarray, i: int, j: int, b: int) -> bool:
+    """Whether the canonical non-empty `d` meets x_i − x_j ≺ c (code `b`), without changing it."""
+    return add(b, int(d[j, i])) >= LE_ZERO
 
 
 def includes(big: np.ndarray, small: np.ndarray) -> bool:

@@ -1,0 +1,145 @@
+"""Dense-time satisfiability of MITL formulas: `sat`, `check_sat`, `valid`, `implies` (docs/satisfiability.md).
+
+A formula is satisfiable iff the zone graph of its network of components
+(`mitlkit.automata.zones.graph`) has an accepting cycle reachable from an initial state:
+Couvreur's SCC search (`mitlkit.graphs.couvreur_search`) on the fly, with the components'
+acceptance sets and the tick. A satisfiable formula gets a lasso timed word with rational
+timestamps (`mitlkit.automata.zones.witness`) that the reference semantics accepts before it is
+returned: a word it rejects is a bug (`InternalCheckError`), never an answer.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+from ...budget import MemoryBudget
+from ...errors import InternalCheckError, MitlkitError
+from ...graphs import accepting_cycle, couvreur_search
+from ...logic.ast import And, Formula, Not
+from ...logic.semantics import evaluate
+from ...logic.words import LassoWord
+from ...progress import progress_bar
+from ..network import compile_network
+from .graph import State, Step, ZoneGraph
+from .witness import lasso_word
+
+__all__ = ["SatResult", "check_sat", "sat", "valid", "implies"]
+
+
+@dataclass(frozen=True)
+class SatResult:
+    """The verdict on `formula`: `satisfiable`, a `witness` word the reference semantics accepts
+    (None when unsatisfiable, or when asked for no witness), and the search's `stats`."""
+
+    formula: Formula
+    satisfiable: bool
+    witness: LassoWord | None = None
+    stats: dict = field(default_factory=dict, compare=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.formula, Formula):
+            raise MitlkitError(f"SatResult needs a formula, got {type(self.formula).__name__}")
+        if self.witness is not None and not self.satisfiable:
+            raise MitlkitError("SatResult: an unsatisfiable formula has no witness")
+
+
+def _formula(f: Formula | str) -> Formula:
+    if isinstance(f, str):
+        from ...logic.parser import parse
+
+        return parse(f)
+    if not isinstance(f, Formula):
+        raise MitlkitError(f"expected a formula or its text, got {type(f).__name__}")
+    return f
+
+
+def check_sat(formula: Formula | str, *, witness: bool = True, max_states: int | None = None,
+              memory: MemoryBudget | None = None, progress: bool | None = False) -> SatResult:
+    """Whether some infinite, time-divergent timed word satisfies `formula` (exact, dense time).
+
+    Raises:
+        SearchBudgetExceeded: more than `max_states` zones (with the statistics).
+        MemoryBudgetExceeded: the process grew past `memory`.
+        CompileBudgetExceeded: a component of the network is too large.
+        InternalCheckError: a witness the reference semantics rejects (a bug).
+
+    Examples:
+        >>> check_sat("F[0,1000000000] p && G !p").satisfiable
+        False
+        >>> w = check_sat("G (p -> F[1,2] q) && F p").witness
+        >>> evaluate(_formula("G (p -> F[1,2] q) && F p"), w)
+        True
+    """
+    f = _formula(formula)
+    start = time.perf_counter()
+    net = compile_network(f, memory=memory)
+    graph = ZoneGraph(net)
+    bar = progress_bar("zones", unit="zone", enabled=progress)
+
+    def tick(found) -> None:
+        bar.update(found.states - bar.n)
+        if memory is not None:
+            memory.check("sat", found.counts())
+
+    try:
+        found = couvreur_search(graph.initial(), graph.successors, graph.mask, graph.full, stop_first=True,
+                                max_states=max_states, on_progress=tick, every=1024)
+    finally:
+        bar.close()
+    stats = {"zones": found.states, "transitions": found.transitions, "components": len(net.components),
+             "clocks": graph.size - 1, "seconds": round(time.perf_counter() - start, 3)}
+    if found.path is None:
+        return SatResult(f, False, None, stats)
+    if not witness:
+        return SatResult(f, True, None, stats)
+    word = _witness(graph, found.path, found.scc)
+    if word is None:
+        raise InternalCheckError(f"{f}: an accepting cycle of the zone graph but no periodic word was found for it")
+    if not evaluate(f, word):
+        raise InternalCheckError(f"{f}: the zone graph's witness {word.to_json()} violates the formula")
+    stats["seconds"] = round(time.perf_counter() - start, 3)
+    return SatResult(f, True, word, stats)
+
+
+def _witness(graph: ZoneGraph, path: list[State], scc: set) -> LassoWord | None:
+    """A lasso word through the stack `path` (initial state to the SCC's root) and an accepting
+    cycle of `scc` from the root."""
+    root = path[-1]
+    cycle = accepting_cycle(root, scc.__contains__, lambda s: [(t, 1) for t in graph.successors(s)], graph.mask,
+                            graph.full, False)
+    states = path + cycle[1:] + [root]
+    steps = [_step(graph.initial_steps(), states[0])]
+    steps += [_step(graph.steps(a), b) for a, b in zip(states, states[1:])]
+    return lasso_word(steps, len(path), graph.scale, graph.net.ap)
+
+
+def _step(options: list[tuple[State, Step]], target: State) -> Step:
+    for s, step in options:
+        if s == target:
+            return step
+    raise InternalCheckError("a zone-graph path without a step")  # pragma: no cover
+
+
+def sat(formula: Formula | str, **options) -> LassoWord | None:
+    """A lasso timed word satisfying `formula` (checked by the reference semantics), or None if no
+    timed word does. Options as for `check_sat`.
+
+    Examples:
+        >>> sat("F[1,2] p && G[0,3] !p") is None
+        True
+        >>> sat("G F[0,1] p") is not None
+        True
+    """
+    return check_sat(formula, **options).witness
+
+
+def valid(formula: Formula | str, **options) -> SatResult:
+    """Whether every timed word satisfies `formula`: the verdict on `!formula`, whose witness (if
+    any) is a counterexample."""
+    return check_sat(Not(_formula(formula)), **options)
+
+
+def implies(a: Formula | str, b: Formula | str, **options) -> SatResult:
+    """Whether every timed word satisfying `a` satisfies `b`: the verdict on `a && !b` (unsatisfiable:
+    the implication holds), whose witness (if any) is a counterexample."""
+    return check_sat(And(_formula(a), Not(_formula(b))), **options)
