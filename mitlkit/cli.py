@@ -19,7 +19,7 @@ from . import __version__
 from .errors import BudgetExceeded, MitlkitError, MitlSyntaxError
 
 # subcommand -> module in mitlkit.commands defining `add_parser(subparsers)` and `run(args) -> int`
-COMMANDS = ("parse", "eval", "check", "compile", "abstract", "plan", "simulate")
+COMMANDS = ("parse", "eval", "check", "compile", "sat", "valid", "implies", "abstract", "plan", "simulate")
 
 
 class _Parser(argparse.ArgumentParser):

@@ -183,14 +183,15 @@ def contains(d: np.ndarray, v: Sequence) -> bool:
     return True
 
 
-def a_point(d: np.ndarray, prefer_integers: bool = True) -> list[Fraction] | None:
-    """A valuation of clocks 1..n inside the zone `d`, or None if it is empty.
+def a_point(d: np.ndarray, unit: int = 1) -> list[Fraction] | None:
+    """A valuation of clocks 1..n inside the zone `d`, or None if it is empty; `d`'s constants
+    count in 1/`unit` of a time unit, and the coordinates are returned in time units.
 
     A zone with integer constants holds a point whose coordinates are multiples of 1/(n+1) (it is
     a union of regions, and each region has one), so the zone is scaled by n+1, strict bounds
     become non-strict on the integers, and the coordinates are fixed one by one inside the
-    closure: at the midpoint of their range, or at the first whole time unit of an unbounded
-    range (`prefer_integers`), else at the range's lower end.
+    closure (any value of a coordinate's range extends to a point): the simplest one, a whole
+    time unit if the range has one, else a half, a third, ...
     """
     n = d.shape[0] - 1
     s = n + 1
@@ -199,16 +200,24 @@ def a_point(d: np.ndarray, prefer_integers: bool = True) -> list[Fraction] | Non
     ints = np.where(d >= INF, INF, np.where(strict, 2 * (c * s - 1) + 1, 2 * (c * s) + 1))
     if not canonical(ints):
         return None
+    whole = unit * s  # integer units per time unit
     for i in range(1, n + 1):
         lo = -int(ints[0, i] >> 1)
         hi = None if ints[i, 0] >= INF else int(ints[i, 0] >> 1)
-        if hi is not None:
-            v = (lo + hi) // 2
-        elif prefer_integers:
-            v = -(-lo // s) * s
-        else:
-            v = lo
+        v = _simplest(lo, hi, whole)
         ok = constrain(ints, i, 0, bound(v, False)) and constrain(ints, 0, i, bound(-v, False))
         if not ok:  # pragma: no cover - the closure admits every value of the range
             return None
-    return [Fraction(int(ints[i, 0] >> 1), s) for i in range(1, n + 1)]
+    return [Fraction(int(ints[i, 0] >> 1), whole) for i in range(1, n + 1)]
+
+
+def _simplest(lo: int, hi: int | None, whole: int) -> int:
+    """The value in [lo, hi] (integers) that is a multiple of whole/q for the smallest q."""
+    for q in range(1, whole + 1):
+        if whole % q:
+            continue
+        step = whole // q
+        v = -(-lo // step) * step
+        if hi is None or v <= hi:
+            return v
+    return lo  # pragma: no cover - q = whole has step 1

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 from ...budget import MemoryBudget
 from ...errors import InternalCheckError, MitlkitError
-from ...graphs import accepting_cycle, couvreur_search
+from ...graphs import accepting_cycle, couvreur_search, shortest_path
 from ...logic.ast import And, Formula, Not
 from ...logic.semantics import evaluate
 from ...logic.words import LassoWord
@@ -92,7 +92,7 @@ def check_sat(formula: Formula | str, *, witness: bool = True, max_states: int |
         return SatResult(f, False, None, stats)
     if not witness:
         return SatResult(f, True, None, stats)
-    word = _witness(graph, found.path, found.scc)
+    word = _witness(graph, found.scc)
     if word is None:
         raise InternalCheckError(f"{f}: an accepting cycle of the zone graph but no periodic word was found for it")
     if not evaluate(f, word):
@@ -101,9 +101,16 @@ def check_sat(formula: Formula | str, *, witness: bool = True, max_states: int |
     return SatResult(f, True, word, stats)
 
 
-def _witness(graph: ZoneGraph, path: list[State], scc: set) -> LassoWord | None:
-    """A lasso word through the stack `path` (initial state to the SCC's root) and an accepting
-    cycle of `scc` from the root."""
+def _witness(graph: ZoneGraph, scc: set) -> LassoWord | None:
+    """A lasso word through a fewest-positions path from an initial state to the accepting SCC
+    `scc` and an accepting cycle of `scc` from where it enters."""
+    initial = graph.initial()
+    path = shortest_path(None, lambda s: s in scc, lambda s: [(t, 1) for t in (initial if s is None else
+                                                                            graph.successors(s))],
+                         lambda s: True, False, min_one=True)
+    if path is None:  # pragma: no cover - the search reached scc
+        raise InternalCheckError("an accepting SCC that no shortest path reaches")
+    path = [s for s in path if s is not None]  # without the virtual start before the initial states
     root = path[-1]
     cycle = accepting_cycle(root, scc.__contains__, lambda s: [(t, 1) for t in graph.successors(s)], graph.mask,
                             graph.full, False)

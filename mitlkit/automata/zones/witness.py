@@ -60,10 +60,10 @@ def _periodic(prefix: list[Step], cycle: list[Step], scale: int, ap: frozenset[s
         d = _system(rows, len(seq), period, den)
         if d is None:
             continue
-        point = dbm.a_point(d)
+        point = dbm.a_point(d, den)
         if point is None:  # pragma: no cover - a canonical non-empty DBM has a point
             continue
-        times = [Fraction(0)] + [Fraction(v) / den for v in point]
+        times = [Fraction(0)] + point
         entries = [(times[i], _letter(s, ap)) for i, s in enumerate(seq)]
         return LassoWord(tuple(entries[:m]), tuple(entries[m:]), Fraction(period, den))
     return None
@@ -115,10 +115,13 @@ def _constraints(seq: list[Step], m: int) -> list[Row] | None:
 
 
 def _candidates(rows: list[Row], n: int, den: int) -> Iterator[int]:
-    """Periods to try, in 1/den: a few round values, then simple fractions near the most central
+    """Periods to try, in 1/den: whole time units up to twice the largest constant (at most 16),
+    then simple fractions near the most central
     period of the rows' relaxation (a linear program maximizing the slack of the strict rows,
     scipy's HiGHS: imported only when the round values fail)."""
-    yield from (den, 2 * den, 4 * den)
+    largest = max((c for *_, c in rows), default=Fraction(0))
+    rounds = [den * k for k in range(1, min(int(2 * largest) + 2, 16) + 1)]
+    yield from rounds
     from scipy.optimize import linprog
 
     nv = n + 1  # T_1..T_{n-1}, P, slack
@@ -141,7 +144,7 @@ def _candidates(rows: list[Row], n: int, den: int) -> Iterator[int]:
     if res.status == 0 and res.x[n] > 1e-9:
         p = Fraction(float(res.x[n - 1]))
         near = [int(p.limit_denominator(limit) * den) for limit in (1, 2, 4, 8, 16, den)] + [int(round(p * den))]
-        yield from (q for q in dict.fromkeys(near) if q > 0 and q not in (den, 2 * den, 4 * den))
+        yield from (q for q in dict.fromkeys(near) if q > 0 and q not in rounds)
 
 
 def _system(rows: list[Row], n: int, period: int, den: int) -> np.ndarray | None:
