@@ -26,12 +26,12 @@ combinations of component locations reachable on that word (`mitlkit.automata.ne
 """
 from __future__ import annotations
 
-from collections import deque
 from dataclasses import dataclass, field
 from typing import Callable, Hashable, Sequence, TypeVar
 
 from ..budget import MemoryBudget
 from ..errors import CompileBudgetExceeded, MitlkitError
+from ..graphs.explore import BreadthFirst
 from ..logic.ast import FALSE, TRUE, Formula, Next, Temporal, Until
 from .compile.bounds import merge
 from .compile.build import build
@@ -44,7 +44,7 @@ from .compile.skeletons import EMPTY, Skeletons, Term
 from .components import Component, NextComponent, ReleaseComponent, UntilComponent
 from .tba import TimedBuchiAutomaton
 
-__all__ = ["Network", "compile_network", "choices_in_order", "MAX_COMPONENT_LOCATIONS"]
+__all__ = ["Network", "compile_network", "choices_in_order", "undominated", "MAX_COMPONENT_LOCATIONS"]
 
 #: default bound on the locations of one component before `CompileBudgetExceeded`
 MAX_COMPONENT_LOCATIONS = 200_000
@@ -67,7 +67,7 @@ class Network:
     owner: tuple[tuple[str, str], ...]
     ap: frozenset[str]
     name: str = "N"
-    _cache: dict = field(default_factory=dict, compare=False, repr=False, hash=False)
+    memo: dict = field(default_factory=dict, compare=False, repr=False, hash=False)  # the acceptance check's
 
     def __post_init__(self) -> None:
         names = [c.name for c in self.components]
@@ -156,7 +156,7 @@ def choices_in_order(options: Sequence[Sequence[tuple[frozenset, frozenset, T]]]
     """
     partial: list[tuple[dict, tuple]] = [({}, ())]
     for k, opts in enumerate(options):
-        opts = _undominated(opts, effect)
+        opts = undominated(opts, effect)
         bit = own[k]
         nxt = []
         for fixed, chosen in partial:
@@ -179,10 +179,15 @@ def choices_in_order(options: Sequence[Sequence[tuple[frozenset, frozenset, T]]]
     return [chosen for _, chosen in partial]
 
 
-def _undominated(opts: Sequence[tuple[frozenset, frozenset, T]],
-                 effect: Callable[[T], Hashable] | None) -> Sequence[tuple[frozenset, frozenset, T]]:
+def undominated(opts: Sequence[tuple[frozenset, frozenset, T]],
+                effect: Callable[[T], Hashable] | None = None) -> Sequence[tuple[frozenset, frozenset, T]]:
     """`opts` without the candidates that another one with the same effect and strictly fewer
-    literals dominates (`choices_in_order`)."""
+    literals dominates: the dominance rule of `choices_in_order` (also applied by the network
+    exports, `mitlkit.exporters.components`).
+
+    >>> undominated([({"o"}, set(), "stay"), (set(), set(), "stay"), ({"o"}, set(), "go")])
+    [(set(), set(), 'stay'), ({'o'}, set(), 'go')]
+    """
     if len(opts) < 2:
         return opts
     keys = [payload if effect is None else effect(payload) for _, _, payload in opts]
@@ -310,29 +315,21 @@ def _explore_component(comp: Component, pre: bool, bits: dict[Formula, str], sk:
     and reduced."""
     own = bits.get(comp.node)
     start = comp.pre_raised() if pre else comp.initial()
-    ids = {start: 0}
-    states = [start]
     edges: list[Raw] = []
-    queue = deque([0])
+    bfs = BreadthFirst([start], max_states=effort.max_locations, exceeded=lambda n: CompileBudgetExceeded(
+        f"component {comp.name} ({text}) exceeds the budget of {effort.max_locations} locations",
+        {"locations": n}, limit=effort.max_locations))
+    states = bfs.states
     choices = (False, True) if own is not None else (False,)
-    while queue:
-        i = queue.popleft()
+    for i, state in bfs:
         effort.tick({"locations": len(states), "edges": len(edges)})
         by_key: dict[tuple, set[bool]] = {}
         for raised in choices:
-            for opt in comp.options(states[i], raised):
+            for opt in comp.options(state, raised):
                 bounds = merge((), opt.constraints)
                 if bounds is None:
                     continue
-                j = ids.get(opt.target)
-                if j is None:
-                    if len(states) >= effort.max_locations:
-                        raise CompileBudgetExceeded(
-                            f"component {comp.name} ({text}) exceeds the budget of {effort.max_locations} locations",
-                            {"locations": len(states)}, limit=effort.max_locations)
-                    j = ids[opt.target] = len(states)
-                    states.append(opt.target)
-                    queue.append(j)
+                j = bfs.id(opt.target)
                 for term in sk.all(opt.demands):
                     p, n = _guard(term, bits)
                     by_key.setdefault((j, p, n, bounds, opt.resets), set()).add(raised)

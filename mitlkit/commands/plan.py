@@ -5,24 +5,33 @@ Runs the paper's five-step synthesis on SCENARIO (default: the bundled paper Exa
 writes, atomically, into DIR (default ./mitlkit-out, created with its missing parents):
 plan.json (per agent: formula, cells per step, times, automaton run, timed word under "word"; the
 producing step and per-step statistics), summary.txt (also printed), product.xml / .tck / .dot /
-.json with --to uppaal / tchecker / dot / json (the network of the agents' WTSs and TBAs whose product the plan came from), and with
+.json with --to uppaal / tchecker / dot / json (the network of the agents' WTSs and TBAs whose product the plan came from),
+certificate.xml / .tck with --to uppaal / tchecker (the plan's lasso read by every agent's formula network: the
+header's TChecker check answers CYCLE true iff the plan's words satisfy the formulas), and with
 --simulate simulation.json (closed-loop checks of the lifted plan; --plot FILE draws it).
 Exit 0: a plan exists (and, with --simulate, every check passed); 1: no plan (the summary names the
 agent whose formula cannot be met alone, or says it fails only jointly) or a simulation check
-failed; 2: bad input or an exhausted --max-states budget.
+failed; 2: bad input or an exhausted --max-states budget; 3: the plan was found and written
+(plan.json, summary.txt, simulation.json) but an export (--to) failed, e.g. past its budget — the
+message names the export and why.
 """
 from __future__ import annotations
 
 import argparse
 import sys
+import time
 from pathlib import Path
 
 from ..budget import MemoryBudget
-from ..errors import InputError, SizeBudgetExceeded
+from ..errors import ExportFailed, InputError, MitlkitError, SizeBudgetExceeded
 from ..executor import make_executor
 from ..outputs import check_output_dir, check_output_file, make_output_dir, write_atomic
 from .options import EXTENSIONS, FORMATS, add_executor_options, input_file
 from .simulate import MAX_PERIODS
+
+#: the steps `--stop-after` accepts (mitlkit.synthesis.planner.STOP_AFTER, kept here so that building
+#: the parser imports no numpy)
+STOP_AFTER = ("2", "3", "3b")
 
 DEFAULT_EXAMPLE = "example1.toml"
 
@@ -53,7 +62,13 @@ def add_parser(sub) -> None:
     p.add_argument("--periods", type=int, default=3, metavar="K",
                    help="with --simulate: periods of a cycle plan's cycle simulated after its prefix (default 3)")
     p.add_argument("--plot", metavar="FILE", help="with --simulate: draw the simulation (.png or .svg)")
-    p.add_argument("--no-progress", action="store_true", help="no progress bars on stderr")
+    p.add_argument("--stop-after", choices=STOP_AFTER, default=None, metavar="STEP",
+                   help="stop after Step 2, 3 or 3b instead of running the centralized Step 4 (which can be "
+                        "long): a plan found by then is kept, otherwise the summary says what the steps found "
+                        "(which agents' moves conflict) and that there is no verdict")
+    p.add_argument("--no-progress", action="store_true",
+                   help="no progress bars and no step lines on stderr (by default each step's outcome is "
+                        "printed on stderr as it ends, also when stderr is not a terminal)")
     p.add_argument("--max-memory", metavar="SIZE", default=None,
                    help="memory budget of the abstraction, e.g. 2G (default: half the machine's RAM)")
     add_executor_options(p)
@@ -102,12 +117,27 @@ def run(args: argparse.Namespace) -> int:
     from ..synthesis.planner import plan as make_plan
 
     progress = not args.no_progress and sys.stderr.isatty()
+
+    def note(text: str) -> None:
+        if not args.no_progress:
+            sys.stderr.write(f"mitlkit: {text}\n")
+            sys.stderr.flush()
+
     with make_executor(args.executor, args.jobs) as executor:
         result = make_plan(scenario, mode=args.mode, horizon=args.horizon, abstraction=Abstraction(scenario, memory=memory),
                            max_states=args.max_states, progress=progress, seed=args.seed, executor=executor,
-                           flat=args.flat)
-    texts = {"plan.json": json.dumps(result.to_json(), indent=2, ensure_ascii=False) + "\n"}
+                           flat=args.flat, on_step=lambda step: note(f"step {step.line()}"),
+                           stop_after=args.stop_after)
+    obj = result.to_json()
     summary = result.summary()
+    if result.found and result.source:
+        from ..control.feedback import waypoints, waypoints_text
+
+        rows = waypoints(result.source[0], result)
+        for agent, agent_rows in zip(obj["agents"], rows):
+            agent["waypoints"] = agent_rows
+        summary += waypoints_text(result, rows)
+    texts = {"plan.json": json.dumps(obj, indent=2, ensure_ascii=False) + "\n"}
     code = 0 if result.found else 1
     sim_report = None
     if result.found and args.simulate:
@@ -115,20 +145,20 @@ def run(args: argparse.Namespace) -> int:
 
         ab = result.source[0] if result.source else None
         sim_report = simulate_plan(scenario, result, periods=args.periods, abstraction=ab)
+        note(f"simulation: {len(sim_report.checks)} checks, {len(sim_report.failures)} failed, "
+             f"{sim_report.seconds:.3f} s")
         texts["simulation.json"] = json.dumps(sim_report.to_json(), indent=2, ensure_ascii=False, default=str) + "\n"
         summary += "simulation:\n" + sim_report.summary().rstrip("\n") + "\n"
         if not sim_report.ok:
             code = 1
-    exports = {}
-    if result.found and args.to:
-        from ..exporters import export_text
-        from ..synthesis.export import product_network
-
-        network = product_network(result)
-        for fmt in dict.fromkeys(args.to):
-            exports[f"product{EXTENSIONS[fmt]}"] = export_text(network, fmt)
     texts["summary.txt"] = summary
-    texts.update(exports)
+    failed: tuple[str, ...] = ()
+    cause: MitlkitError | None = None
+    if result.found and args.to:
+        t_export = time.perf_counter()
+        failed, cause = _exports(result, tuple(dict.fromkeys(args.to)), texts)
+        note(f"exports: {', '.join(f for f in dict.fromkeys(args.to) if f not in failed) or 'none'} written"
+             + (f", {', '.join(failed)} failed" if failed else "") + f", {time.perf_counter() - t_export:.3f} s")
     make_output_dir(out, "-o")
     if sim_report is not None and args.plot:  # the slow rendering first, so an interrupt leaves no partial set
         from ..control.plot import plot_simulation
@@ -137,6 +167,36 @@ def run(args: argparse.Namespace) -> int:
     for name, text in texts.items():
         write_atomic(out / name, text)
     sys.stdout.write(summary)
-    sys.stdout.write(f"wrote {', '.join(str(out / n) for n in texts)}" + (f", {args.plot}" if args.plot and sim_report else "")
-                     + "\n")
+    written = tuple(str(out / n) for n in texts) + ((args.plot,) if args.plot and sim_report else ())
+    sys.stdout.write(f"wrote {', '.join(written)}\n")
+    if cause is not None:
+        raise ExportFailed(failed, written, cause)
     return code
+
+
+def _exports(result, formats: tuple[str, ...], texts: dict[str, str]) -> tuple[tuple[str, ...], MitlkitError | None]:
+    """Add the plan's certificates and the product network's exports to `texts`; the exports that
+    failed and why (the plan is kept)."""
+    from ..exporters import certificate, export_text
+    from ..synthesis.export import plan_certificate, product_network
+
+    failed: list[str] = []
+    cause: MitlkitError | None = None
+    for fmt in formats:
+        if fmt in certificate.FORMATS:  # the plan's own lasso read by the formulas: decided in a second
+            try:
+                texts[f"certificate{EXTENSIONS[fmt]}"] = certificate.export(plan_certificate(result), fmt)
+            except MitlkitError as e:  # the export to fmt failed: its product is not written either
+                failed.append(fmt)
+                cause = cause or e
+    try:
+        network = product_network(result)
+    except MitlkitError as e:
+        return formats, cause or e
+    for fmt in (f for f in formats if f not in failed):
+        try:
+            texts[f"product{EXTENSIONS[fmt]}"] = export_text(network, fmt)
+        except MitlkitError as e:
+            failed.append(fmt)
+            cause = cause or e
+    return tuple(failed), cause

@@ -61,6 +61,7 @@ CASES = [(CHECKS, "report"), (CHECKS, "agent"), (CHECKS, "joint"), (UNEVEN, "rep
          (STAR, "joint"), (RING, "report"), (PAIR, "report")]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sc,mode", CASES, ids=[f"{sc.N}agents-{len(sc.edges)}edges-{m}" for sc, m in CASES])
 def test_tables_give_the_enumerated_layers_statistics_and_configurations(sc, mode):
     ab, ref, ref_obs = _run(sc, mode, "enumerate")
@@ -108,6 +109,7 @@ def test_random_scenarios_dense_equals_enumeration(sc):
     assert _rows(Abstraction(sc).reachable_by_step(3, method="dense")) == _rows(ref)
 
 
+@pytest.mark.slow
 def test_the_einsum_union_gives_the_bitwise_union(monkeypatch):
     """The bit-row shortcut (a path's middle agent) and the general einsum contraction agree."""
     ref = _rows(_run(UNEVEN, "report", "dense")[1])
@@ -192,13 +194,13 @@ def test_without_room_for_the_tables_the_layers_are_enumerated(monkeypatch):
 
     monkeypatch.setattr(reach_tables.TableEngine, "build", classmethod(spy))
     with monkeypatch.context() as m:
-        m.setattr(reach._Layers, "headroom", lambda self: 1 << 10)       # 1 KiB left under the budget
+        m.setattr(reach.Layers, "headroom", lambda self: 1 << 10)       # 1 KiB left under the budget
         assert _rows(Abstraction(UNEVEN, memory=MemoryBudget(1 << 40)).reachable_by_step(3, method="dense")) == ref
     with monkeypatch.context() as m:
         m.setattr(reach_tables, "DENSE_MAX_STATES", 10)
         assert _rows(Abstraction(UNEVEN).reachable_by_step(3, method="dense")) == ref
     assert built == [None, None]
-    assert isinstance(real(reach_tables.TableEngine, reach._Layers(Abstraction(UNEVEN), None, None), "dense", None),
+    assert isinstance(real(reach_tables.TableEngine, reach.Layers(Abstraction(UNEVEN), None, None), "dense", None),
                       reach_tables.TableEngine)
 
 

@@ -2,7 +2,7 @@
 
 The oracle (`Oracle` below) is deliberately written unlike a "truth vector over canonical
 positions": it is a memoised *recursive* evaluator `sat(φ, j)` over an explicit finite unrolling of
-the lasso word, read straight from the definitions of DESIGN.md §3 (F, G and R are expanded into
+the lasso word, read straight from the definitions of docs/logic.md, "The reference semantics" (F, G and R are expanded into
 their defining U form, X reads the next gap). It never folds a position back onto the canonical
 loop; it only uses periodicity in the *argument* for why a finite scan is exact.
 
@@ -354,12 +354,14 @@ def test_hand_cases_all_positions(f, w, i, expected):
 # ---------------------------------------------------------------------------------------------
 # Generated cases
 # ---------------------------------------------------------------------------------------------
+@pytest.mark.slow
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(formulas(), lasso_words())
 def test_oracle_agrees_with_evaluate_hypothesis(f, w):
     _compare(f, w, bucket="hypothesis")
 
 
+@pytest.mark.slow
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(formulas(max_leaves=14), lasso_words(max_prefix=2, max_loop=3), st.integers(0, 12))
 def test_oracle_agrees_with_evaluate_hypothesis_larger(f, w, i):

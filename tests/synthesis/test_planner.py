@@ -22,6 +22,7 @@ from mitlkit.synthesis.horizon import LayeredAgentTS, neighbour_reachable_cells
 from mitlkit.synthesis.individual import IndividualProduct
 from mitlkit.synthesis.planner import decided_by, plan
 from mitlkit.synthesis.result import Plan
+from tests.support.certificates import check_plan_certificate
 from tests.support.paths import EXAMPLES
 
 
@@ -107,10 +108,11 @@ def test_centralized_step_alone_gives_a_consistent_plan(tiny, engine):
 
 
 @pytest.mark.parametrize("name", ["example1_lambda014", "example1_lambda021", "example2_lambda014", "example2_lambda021"])
-def test_paper_examples_produce_plans(name):
+def test_paper_examples_produce_plans(name, checks):
     sc = load_scenario(EXAMPLES / f"{name}.toml")
     p = plan(sc)
     check_plan(sc, p)
+    check_plan_certificate(checks, p)  # the plan's certificate verifies (TChecker within 1 s when found)
     # the paper's Example 2 reports satisfaction within 10 δt for every agent
     for a in p.agents:
         assert any(a.word.letter(k) for k in range(sc.horizon + 1))
@@ -365,6 +367,7 @@ def recurrence_dict() -> dict:
     return d
 
 
+@pytest.mark.slow
 def test_recurrence_spec_plans_as_a_lasso():
     sc = scenario_from_dict(recurrence_dict(), source="tiny-recurrence.toml")
     assert not plan(sc, mode="horizon", horizon=6).found  # the horizon closure can never alternate
@@ -375,6 +378,7 @@ def test_recurrence_spec_plans_as_a_lasso():
     check_lasso_plan(sc, plan(sc, mode="lasso", decentralized=False))
 
 
+@pytest.mark.slow
 def test_patrol_example_plans_a_lasso():
     sc = load_scenario(EXAMPLES / "patrol.toml")
     p = plan(sc)
@@ -533,6 +537,7 @@ def patrol_row_dict(n: int) -> dict:
             "graph": {"edges": [[f"r{k}", f"r{k + 1}"] for k in range(n - 1)]}}
 
 
+@pytest.mark.slow
 def test_patrol_row_is_planned_in_turn():
     """Coupled patrollers in a row: Step 3 finds no consistent joint lasso, planning in turn does
     (no Step 4), and the plan passes the independent re-checks."""
