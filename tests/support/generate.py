@@ -158,3 +158,20 @@ def random_case(
     rng = random.Random(seed)
     formula = random_formula(rng, atoms, depth, max_temporal=max_temporal)
     return formula, tuple(random_lasso_word(rng, atoms) for _ in range(n_words))
+
+
+#: Intervals of `clashing_formula`: nested, overlapping and disjoint windows, open and closed ends.
+CLASH_INTERVALS: tuple[Interval, ...] = (Interval(), Interval(F(0), F(2)), Interval(F(1), F(3)),
+                                         Interval(F(0), F(1), True, False), Interval(F(1), F(2)))
+
+
+def clashing_formula(rng: random.Random, atoms: Sequence[str] = ("p", "q")) -> Formula:
+    """`G_I g && F_J !g` for a random literal or depth-1 formula g (unsatisfiable when J ⊆ I, up to
+    g's own structure), with a third random G- or F-guarded conjunct now and then: a mix of
+    satisfiable and unsatisfiable formulas for satisfiability checkers."""
+    g = random_formula(rng, atoms, rng.choice((0, 1)), max_temporal=1)
+    out: Formula = And(Always(g, rng.choice(CLASH_INTERVALS)), Eventually(Not(g), rng.choice(CLASH_INTERVALS)))
+    if rng.random() < 0.4:
+        h = random_formula(rng, atoms, 1, max_temporal=1)
+        out = And(out, rng.choice((Always, Eventually))(h, rng.choice(CLASH_INTERVALS)))
+    return out

@@ -1,5 +1,8 @@
-"""Dense-time zones: difference-bound matrices (`dbm`) and the zone graph of a network of components.
+"""Dense-time zones: Büchi emptiness of a network of components in dense time (docs/satisfiability.md).
 
-`dbm` holds the zone operations (numpy integer matrices, canonical forms, delay, reset, guards,
-inclusion, LU extrapolation); docs/satisfiability.md says how the satisfiability check uses them.
+Modules: `dbm` (difference-bound matrices: canonical forms, delay, reset, guards, inclusion, LU
+extrapolation, rational points), `graph` (the zone graph of a network, built on the fly, with the
+tick for time divergence), `witness` (lasso timed words with rational timestamps from its
+accepting lassos), `sat` (`check_sat`, `sat`, `valid`, `implies`: the search and the re-check by
+the reference semantics).
 """

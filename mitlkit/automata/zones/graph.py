@@ -173,7 +173,7 @@ class ZoneGraph:
 
     def initial_steps(self) -> list[tuple[State, Step]]:
         """The states after position 0 (all clocks 0, no delay before it), with their steps."""
-        out = []
+        out: list[tuple[State, Step]] = []
         for locs in itertools.product(*self.initial_locations):
             out.extend(self._post(tuple(locs), dbm.zero(self.size - 1)))
         return out

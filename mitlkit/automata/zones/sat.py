@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from typing import Any, Callable
 
 from ...budget import MemoryBudget
 from ...errors import InternalCheckError, MitlkitError
@@ -81,14 +82,16 @@ def check_sat(formula: Formula | str, *, witness: bool = True, max_states: int |
         if memory is not None:
             memory.check("sat", found.counts())
 
+    succ: Callable[[Any], list] = graph.successors
+    mask: Callable[[Any], int] = graph.mask
     try:
-        found = couvreur_search(graph.initial(), graph.successors, graph.mask, graph.full, stop_first=True,
+        found = couvreur_search(graph.initial(), succ, mask, graph.full, stop_first=True,
                                 max_states=max_states, on_progress=tick, every=1024)
     finally:
         bar.close()
     stats = {"zones": found.states, "transitions": found.transitions, "components": len(net.components),
-             "clocks": graph.size - 1, "seconds": round(time.perf_counter() - start, 3)}
-    if found.path is None:
+             "clocks": len(graph.clock_index), "seconds": round(time.perf_counter() - start, 3)}
+    if found.path is None or found.scc is None:
         return SatResult(f, False, None, stats)
     if not witness:
         return SatResult(f, True, None, stats)
@@ -105,15 +108,15 @@ def _witness(graph: ZoneGraph, scc: set) -> LassoWord | None:
     """A lasso word through a fewest-positions path from an initial state to the accepting SCC
     `scc` and an accepting cycle of `scc` from where it enters."""
     initial = graph.initial()
-    path = shortest_path(None, lambda s: s in scc, lambda s: [(t, 1) for t in (initial if s is None else
-                                                                            graph.successors(s))],
+    succ: Callable[[Any], list] = graph.successors
+    mask: Callable[[Any], int] = graph.mask
+    path = shortest_path(None, lambda s: s in scc, lambda s: [(t, 1) for t in (initial if s is None else succ(s))],
                          lambda s: True, False, min_one=True)
     if path is None:  # pragma: no cover - the search reached scc
         raise InternalCheckError("an accepting SCC that no shortest path reaches")
     path = [s for s in path if s is not None]  # without the virtual start before the initial states
     root = path[-1]
-    cycle = accepting_cycle(root, scc.__contains__, lambda s: [(t, 1) for t in graph.successors(s)], graph.mask,
-                            graph.full, False)
+    cycle = accepting_cycle(root, scc.__contains__, lambda s: [(t, 1) for t in succ(s)], mask, graph.full, False)
     states = path + cycle[1:] + [root]
     steps = [_step(graph.initial_steps(), states[0])]
     steps += [_step(graph.steps(a), b) for a, b in zip(states, states[1:])]

@@ -1,0 +1,179 @@
+"""Dense-time satisfiability (`mitlkit.automata.zones`): verdicts against hand-derived answers, the
+reference semantics, the discrete engine and TChecker; the commands `sat`, `valid`, `implies`.
+
+- the hand-derived `SAT`/`UNSAT` lists of the TChecker tests (traps for positions, zero delays
+  and Zeno runs among them): every verdict, every witness accepted by the reference semantics,
+  by the network on its own configuration graph and by the flat TBA;
+- seeded random formulas: a run found by the discrete engine on a universal WTS (every letter,
+  integer and half delays) is a timed word, so the zone verdict must be "satisfiable" whenever it
+  finds one, and "unsatisfiable" must mean it finds none;
+- seeded random formulas, many unsatisfiable (G- and F-guarded conjuncts that clash), against
+  TChecker on the network export (skipped without TChecker); `benchmarks/bench_sat.py` runs
+  hundreds.
+"""
+from __future__ import annotations
+
+import json
+import random
+import time
+from fractions import Fraction
+
+import pytest
+
+from mitlkit.automata.compile import compile_tba
+from mitlkit.automata.network import compile_network
+from mitlkit.automata.zones.sat import SatResult, check_sat, implies, sat, valid
+from mitlkit.cli import main
+from mitlkit.errors import BudgetExceeded, SearchBudgetExceeded
+from mitlkit.logic.parser import parse
+from mitlkit.logic.semantics import evaluate
+from mitlkit.logic.words import LassoWord
+from tests.exporters.test_tchecker import BIN, SAT, UNSAT, TChecker
+from tests.support.generate import clashing_formula, random_formula
+
+
+@pytest.mark.parametrize("text", SAT)
+def test_satisfiable_with_a_checked_witness(text):
+    f = parse(text)
+    r = check_sat(f)
+    assert r.satisfiable and r.witness is not None
+    assert evaluate(f, r.witness)
+    assert compile_network(f).accepts(r.witness)
+    assert compile_tba(f).accepts(r.witness)
+
+
+@pytest.mark.parametrize("text", UNSAT)
+def test_unsatisfiable(text):
+    r = check_sat(text)
+    assert not r.satisfiable and r.witness is None and r.stats["zones"] >= 0
+
+
+def test_large_constants_answer_at_once():
+    start = time.perf_counter()
+    assert sat("F[0,1000000000] p && G !p") is None
+    assert time.perf_counter() - start < 2  # the discrete clocks need 10^9 steps
+    w = sat("F[999999999,1000000000] p")
+    assert w is not None and evaluate(parse("F[999999999,1000000000] p"), w)
+
+
+def test_valid_and_implies():
+    assert not valid("G p -> F p").satisfiable
+    r = valid("F p -> G p")
+    assert r.satisfiable and not evaluate(parse("F p -> G p"), r.witness)
+    assert not implies("G (p -> F[0,1] q)", "G (p -> F[0,2] q)").satisfiable
+    r = implies("G (p -> F[0,2] q)", "G (p -> F[0,1] q)")
+    assert r.satisfiable and evaluate(parse("G (p -> F[0,2] q)"), r.witness)
+    assert not evaluate(parse("G (p -> F[0,1] q)"), r.witness)
+    # strict and non-strict ends are told apart: (0,1] implies [0,1], not the reverse
+    assert not implies("F(0,1] p", "F[0,1] p").satisfiable
+    assert implies("F[0,1] p", "F(0,1] p").satisfiable
+
+
+def test_hand_computed_witness_and_statistics():
+    r = check_sat("G F[2,3] p")
+    w = r.witness
+    assert w == LassoWord.periodic([(0, []), (1, [])], [(3, ["p"]), (4, [])], 3)
+    assert r.stats["zones"] == 3 and r.stats["components"] == 2 and r.stats["clocks"] == 10
+
+
+def test_budget_stops_with_statistics():
+    f = "G (p0 -> F[0,2] q0) && G (p1 -> F[0,2] q1) && F (p0 && G[0,3] !q0)"
+    with pytest.raises(SearchBudgetExceeded) as e:
+        check_sat(f, max_states=20)
+    assert e.value.stats["states"] == 20 and e.value.limit == 20
+    assert not check_sat(f).satisfiable
+
+
+def test_witness_may_be_skipped():
+    r = check_sat("F[1,2] p", witness=False)
+    assert r.satisfiable and r.witness is None
+    with pytest.raises(Exception):
+        SatResult(parse("p"), False, LassoWord.periodic([], [(0, ["p"])], 1))
+
+
+# -- against the discrete engine ---------------------------------------------------------------
+def universal_wts(atoms):
+    """Every letter at every step, after a delay of 1/2 or 1."""
+    from itertools import combinations
+
+    from mitlkit.systems.wts import WTS, Transition
+
+    letters = [frozenset(c) for k in range(len(atoms) + 1) for c in combinations(sorted(atoms), k)]
+    names = ["s" + "".join(sorted(a)) for a in letters]
+    trans = tuple(Transition(a, b, w) for a in names for b in names for w in (Fraction(1, 2), Fraction(1)))
+    return WTS(tuple(names), frozenset(names), frozenset(atoms), tuple(zip(names, letters)), trans)
+
+
+def test_agrees_with_the_discrete_engine():
+    from mitlkit.systems.emptiness import find_run
+
+    rng = random.Random(2222)
+    wts = universal_wts(("p", "q"))
+    counts = {"both": 0, "dense only": 0, "neither": 0}
+    for _ in range(40):
+        f = random_formula(rng, ("p", "q"), rng.choice((2, 3)), max_temporal=2)
+        run = find_run(wts, f, network=True, max_states=20000)
+        r = check_sat(f, max_states=50000)
+        if run is not None:
+            assert r.satisfiable, f  # a discrete run is a timed word
+            counts["both"] += 1
+        else:
+            counts["dense only" if r.satisfiable else "neither"] += 1
+    assert counts["both"] >= 10 and counts["neither"] >= 3, counts
+
+
+# -- against TChecker --------------------------------------------------------------------------
+@pytest.mark.skipif(BIN is None, reason="TChecker not found: set MITLKIT_TCHECKER_BIN or put it in ../shared/bin")
+def test_agrees_with_tchecker(tmp_path):
+    from mitlkit.exporters import export_text
+
+    tck = TChecker(tmp_path)
+    rng = random.Random(77)
+    verdicts = {True: 0, False: 0}
+    for k in range(24):
+        f = clashing_formula(rng) if k % 3 else random_formula(rng, ("p", "q"), 2, max_temporal=2)
+        mine = check_sat(f).satisfiable
+        assert tck.cycle(export_text(compile_network(f), "tchecker")) == mine, f
+        verdicts[mine] += 1
+    assert verdicts[True] >= 5 and verdicts[False] >= 5, verdicts
+
+
+# -- the commands ------------------------------------------------------------------------------
+def test_sat_command(capsys):
+    assert main(["sat", "F[1,2] p && G[0,3] !p"]) == 1
+    assert "is unsatisfiable" in capsys.readouterr().out
+    assert main(["sat", "G F[2,3] p", "--witness"]) == 0
+    out = capsys.readouterr().out
+    assert "is satisfiable" in out and "the loop repeated every 3" in out and "2: t = 3  {p}" in out
+    assert main(["sat", "F p", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["satisfiable"] and evaluate(parse("F p"), LassoWord.from_json(doc["witness"]))
+
+
+def test_valid_and_implies_commands(capsys):
+    assert main(["valid", "G p -> F p"]) == 0
+    assert "is valid" in capsys.readouterr().out
+    assert main(["valid", "F p -> G p"]) == 1
+    assert "counterexample: " in capsys.readouterr().out
+    assert main(["implies", "G (p -> F[0,2] q)", "G (p -> F[0,1] q)", "--json"]) == 1
+    doc = json.loads(capsys.readouterr().out)
+    assert not doc["implies"] and doc["counterexample"]["loop"]
+    assert main(["implies", "G p", "F p"]) == 0
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["sat", "F[1,2 p"], "formula, column 7"),
+    (["implies", "p", "F["], "B: "),
+    (["sat", "p", "--max-states", "0"], "--max-states"),
+    (["sat", "G (p0 -> F[0,2] q0) && F (p0 && G[0,3] !q0)", "--max-states", "3"], "statistics: states budget 3"),
+    (["sat", "p", "--max-memory", "lots"], "--max-memory"),
+])
+def test_bad_input_and_budgets_exit_2(argv, message, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err and err.count("\n") <= 3
+
+
+def test_budget_errors_are_budget_exceeded():
+    with pytest.raises(BudgetExceeded):
+        check_sat("G (p0 -> F[0,2] q0) && F (p0 && G[0,3] !q0)", max_states=3)
