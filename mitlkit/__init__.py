@@ -39,6 +39,7 @@ _API = {
     "implies": "mitlkit.automata.zones.sat",
     "SatResult": "mitlkit.automata.zones.sat",
     "WTS": "mitlkit.systems.wts",
+    "Transition": "mitlkit.systems.wts",
     "Run": "mitlkit.systems.run",
     "BuchiWTS": "mitlkit.systems.product",
     "simulate_plan": "mitlkit.control.simulate",
