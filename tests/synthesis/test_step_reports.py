@@ -36,7 +36,8 @@ def test_a_step4_budget_stop_names_what_steps_3_and_3b_found():
     with pytest.raises(SearchBudgetExceeded) as e:
         plan(scenario_from_dict(APART), mode="horizon", centralized="product", max_states=200)
     text = str(e.value)
-    assert "before it, Step 3: best of 10 selections has" in text
+    assert "before it, Step 3b: planning in turn: agent a1 has no accepting run" in text   # tried before Step 2
+    assert "; Step 3: best of 10 selections has" in text
     assert "invalid move(s) of agent(s) a" in text and "is not allowed with its neighbours at c" in text
     assert "Step 3b: after 1 replanning(s)" in text
     assert e.value.limit == 200 and "\n" not in text
@@ -45,12 +46,12 @@ def test_a_step4_budget_stop_names_what_steps_3_and_3b_found():
 def test_each_step_is_reported_on_stderr_as_it_ends_also_without_a_terminal(apart_file, tmp_path, capsys):
     seen = []
     result = plan(scenario_from_dict(APART), mode="horizon", on_step=lambda s: seen.append(s.step))
-    assert not result.found and seen == ["1", "2", "3", "3b", "4"] == [s.step for s in result.steps]
+    assert not result.found and seen == ["1", "3b", "2", "3", "3b", "4"] == [s.step for s in result.steps]
     assert main(["plan", apart_file, "-o", str(tmp_path / "o"), "--mode", "horizon"]) == 1
     err = capsys.readouterr().err.splitlines()   # capsys's stderr is not a terminal
     steps = [line for line in err if line.startswith("mitlkit: step ")]
-    assert [line.split()[2] for line in steps] == ["1", "2", "3", "3b", "4"]
-    assert "states" in steps[1] and "invalid move(s) of agent(s)" in steps[2]
+    assert [line.split()[2] for line in steps] == ["1", "3b", "2", "3", "3b", "4"]
+    assert "states" in steps[2] and "invalid move(s) of agent(s)" in steps[3]
     assert main(["plan", apart_file, "-o", str(tmp_path / "o"), "--mode", "horizon", "--no-progress"]) == 1
     assert capsys.readouterr().err == ""
 
@@ -62,7 +63,7 @@ def test_stop_after_3b_skips_step_4_and_says_what_was_found(apart_file, tmp_path
     summary = capsys.readouterr().out
     assert "stopped after Step 3b" in summary and "no verdict" in summary and "invalid move(s)" in summary
     obj = json.loads((out / "plan.json").read_text())
-    assert obj["found"] is False and [s["step"] for s in obj["steps"]] == ["1", "2", "3", "3b"]
+    assert obj["found"] is False and [s["step"] for s in obj["steps"]] == ["1", "3b", "2", "3", "3b"]
     with pytest.raises(SystemExit) as e:
         main(["plan", apart_file, "--stop-after", "4"])
     assert e.value.code == 2
