@@ -8,7 +8,7 @@ from __future__ import annotations
 from typing import Union
 
 from .ast import (
-    Always, And, Atom, Const, Eventually, Formula, Iff, Implies, Next, Not, Or, Release, Until,
+    Always, And, Atom, Binary, Const, Eventually, Formula, Iff, Implies, Next, Not, Or, Release, Until,
 )
 
 # Binding strength, loosest first, as in grammars/mitl.lark.
@@ -34,22 +34,23 @@ def _operand(f: Formula, needs_parentheses: bool) -> list[Union[Formula, str]]:
 
 def _pieces(f: Formula) -> list[Union[Formula, str]]:
     """`f`'s text one level down: strings, and the operands still to print."""
-    cls = type(f)
-    if cls is Const:
+    if isinstance(f, Const):
         return ["true" if f.value else "false"]
-    if cls is Atom:
+    if isinstance(f, Atom):
         return [f.name]
-    if cls is Not:
+    if isinstance(f, Not):
         return ["!", *_operand(f.arg, _prec(f.arg) < _UNARY)]
-    if cls in _UNARY_SYMBOL:
+    if isinstance(f, (Next, Eventually, Always)):
         iv = "" if f.interval.is_default else str(f.interval)
-        return [f"{_UNARY_SYMBOL[cls]}{iv} ", *_operand(f.arg, _prec(f.arg) < _UNARY)]
+        return [f"{_UNARY_SYMBOL[type(f)]}{iv} ", *_operand(f.arg, _prec(f.arg) < _UNARY)]
+    cls = type(f)
     p = _PREC[cls]
-    if cls in (Until, Release):
+    if isinstance(f, (Until, Release)):
         # U/R operands: the left is a unary, the right may be another U/R.
         iv = "" if f.interval.is_default else str(f.interval)
         return [*_operand(f.left, _prec(f.left) <= p), f" {_SYMBOL[cls]}{iv} ",
                 *_operand(f.right, _prec(f.right) < p)]
+    assert isinstance(f, Binary)  # And, Or, Implies, Iff: the formulas left
     right_assoc = cls in _RIGHT_ASSOC
     pl, pr = _prec(f.left), _prec(f.right)
     return [*_operand(f.left, pl < p or (pl == p and right_assoc)), f" {_SYMBOL[cls]} ",
