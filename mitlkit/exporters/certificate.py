@@ -113,7 +113,8 @@ def build_certificate(cert: Certificate, share_step_clock: bool = True) -> TANet
     for j, (c, (i, comp)) in enumerate(zip(turns, comps)):
         plan.add(Location(c, committed=True, grid=(1, j), comment=f"{cert.readers[i].name}'s {comp.name} moves now"))
     plan.add(Location(done, committed=True, grid=(1, len(turns)), comment="every component moved"))
-    plan.add(Location(wait, grid=(2, len(turns)), comment="time passes to the next position"))
+    plan.add(Location(wait, [ClockAtom(t, "<=", b.scale.int(max(gaps)))], grid=(2, len(turns)),
+                      comment="time passes to the next position (never beyond the longest gap)"))
     chain = turns + [done]
     plan.edges.append(EdgeTA(start, chain[0], [], None, _letter(cert, shared, 0), _describe(cert, 0)))
     for j, ev in enumerate(reads):
@@ -164,6 +165,14 @@ def _describe(cert: Certificate, j: int) -> str:
 
 
 def _queries(buchi, plan: str, wait: str) -> list[Query]:
+    """Without Büchi components, `E[] not deadlock` is exact: `wait`'s invariant forces each next
+    position, so an infinite path reads every position of the lasso, and a component without an edge
+    deadlocks the committed chain. With them, reaching each acceptance set is only necessary."""
+    if not buchi:
+        return [Query("E[] not deadlock",
+                      "Exact (safety components only): yes iff every reader's network accepts its word. The letter "
+                      "process is deterministic and its invariant forces every next position, so a path that never "
+                      "deadlocks reads the whole lasso forever; a component that cannot read a position deadlocks.")]
     out = []
     for proc, comp, locs in buchi:
         for i, acc in enumerate(comp.acceptance):

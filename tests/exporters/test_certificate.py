@@ -100,6 +100,16 @@ def test_readers_must_share_positions():
                                                                                word("p,", dt=F(2)))))
 
 
+@pytest.mark.parametrize("formula,letters,expected",
+                         [h for h in HAND if not any(c.acceptance for c in compile_network(h[0]).components)])
+def test_uppaal_certificate_of_safety_formulas_is_exact(checks, formula, letters, expected):
+    """Safety components only: the certificate's `E[] not deadlock` answers the word's satisfaction."""
+    text = export(Certificate("c", (Reader("a", compile_network(formula), word(letters)),)), "uppaal")
+    doc = checks.check_uppaal(text)
+    assert [formula for formula, _ in doc.queries] == ["E[] not deadlock"]
+    assert checks.UppaalInterpreter(doc).query("E[] not deadlock") == expected
+
+
 def test_uppaal_certificate_parses(checks):
     cert = Certificate("c", (Reader("a", compile_network("G (p -> F[0,1] q) && G F p"), word("p,q")),))
     doc = checks.check_uppaal(export(cert, "uppaal"))
