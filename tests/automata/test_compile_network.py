@@ -174,8 +174,8 @@ def test_the_issue_formula_and_the_response_conjunction_in_tchecker(tck):
 
 def test_bits_are_raised_by_their_demanders_and_read_and_cleared_by_their_owner(checks):
     """G (p -> F[1,2] q) = G (!p || F[1,2] q): the G component R1 either reads !p (fixing p to 0) or
-    raises o_U1 (leaving p unread); U1, after it in Env's turns, reads the bit and clears it on
-    every edge; nobody guesses it."""
+    raises o_U1, only where p holds (the demand where !p holds is dominated: it fixes p to 1); U1,
+    after it in Env's turns, reads the bit and clears it on every edge; nobody guesses it."""
     net = compile_network("G (p -> F[1,2] q)")
     doc = checks.parse_tchecker(export(net, "tchecker"))
     assert doc.ints["o_U1"] == (0, 1) and doc.ints["p"] == (0, 2)
@@ -184,7 +184,7 @@ def test_bits_are_raised_by_their_demanders_and_read_and_cleared_by_their_owner(
     assert [e.target for e in env.edges if e.source.startswith("turn_")] == ["turn_U1", "done"]
     r1, u1 = doc.processes["R1"].edges, doc.processes["U1"].edges
     raising = [e for e in r1 if "o_U1=1" in e.do]
-    assert len(raising) == 1 and raising[0].guard == [] and raising[0].do == ["o_U1=1"]
+    assert len(raising) == 1 and raising[0].guard == [("p", "!=", 0)] and raising[0].do == ["o_U1=1", "p=1"]
     assert [(e.guard, e.do) for e in r1 if e not in raising] == [([("p", "!=", 1)], ["p=0"])]
     assert all("o_U1=0" in e.do for e in u1) and any(("o_U1", "==", 1) in e.guard for e in u1)
     assert all(e.event == "read_U1" for e in u1) and all(e.event == "read_R1" for e in r1)
