@@ -47,6 +47,9 @@ def add_parser(sub) -> None:
                    help="search for v_max, lambda, d_max, dt (and the horizon of the same duration) that satisfy "
                         "the paper's conditions and keep transitions, verify them by rebuilding the abstraction, "
                         "and print them (docs/abstraction.md, 'Choosing parameters')")
+    p.add_argument("--specs", action="store_true",
+                   help="also decide each agent's formula in dense time (mitlkit sat): a formula with no model at "
+                        "all cannot be met by any agent, however the scenario is changed")
     p.add_argument("--progress", action="store_true", help="show a progress bar even if stderr is not a TTY")
     p.add_argument("--max-states", type=int, default=None, metavar="N",
                    help="stop (exit 2, with the steps completed) past N reachable product-WTS states")
@@ -113,6 +116,10 @@ def _abstract(args: argparse.Namespace, memory: MemoryBudget, executor: AgentExe
         out["reachability"] = reachability_report(reach, PAPER_TABLES.get(key) if key else None)
         if reach.steps and reach.steps[0].states == 0:
             sys.stderr.write(_no_transition_warning(ab))
+    if args.specs:
+        from ..automata.zones.sat import spec_verdict
+
+        out["specs"] = {a.name: {"formula": a.formula_text, "verdict": spec_verdict(a.formula)} for a in scenario.agents}
     written = []
     if args.to:
         _check_export_size(ab, steps, memory)
@@ -136,6 +143,10 @@ def _abstract(args: argparse.Namespace, memory: MemoryBudget, executor: AgentExe
         elif not args.report:
             print(f"scenario {scenario.name}: {scenario.N} agents, {len(ab.cells)} cells "
                   f"(diameter {ab.cells.diameter:.6g}); no reachability steps asked for (--steps 0)")
+        for name, spec in out.get("specs", {}).items():
+            says = {"satisfiable": "is satisfiable", "unsatisfiable": "has no model at all: no timed word satisfies it",
+                    "unknown": "undecided within the zone budget"}[spec["verdict"]]
+            print(f"agent {name}'s formula {spec['formula']} {says}")
         for path in written:
             print(f"wrote {path}")
     return 0

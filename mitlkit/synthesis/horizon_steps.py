@@ -27,7 +27,7 @@ from .horizon import FixedNeighboursTS, HorizonTS, LayeredAgentTS, neighbour_rea
 from .individual import IndividualProduct
 from .joint import joint_search
 from .lasso import REPLAN_STATES
-from .planner import Planning
+from .planner import Planning, no_model_reason
 from .result import AgentPlan, Loop, Plan, Position, StepReport
 
 Best = tuple[list[Violation], list[list[int]], list[list[int]]]  # (invalid moves, cells, paths)
@@ -96,7 +96,8 @@ def _no_plan_alone(ctx: Planning, H: int, alone: list[str], reach_cells: list[li
         return "" if k is None else (f" (the abstraction gives it no transition at step {k - 1}; "
                                      f"well_posedness = {ab.well_posedness!r})")
 
-    reason = "; ".join(f"agent {n}'s formula {ctx.scenario.agents[names.index(n)].formula_text} cannot be met "
+    reason = "; ".join(no_model_reason(ctx, n) or
+                       f"agent {n}'s formula {ctx.scenario.agents[names.index(n)].formula_text} cannot be met "
                        f"even alone within the horizon of {H} steps{stuck(names.index(n))}" for n in alone)
     return ctx.finish(False, "horizon", H, reason=reason, unmet_alone=tuple(alone))
 

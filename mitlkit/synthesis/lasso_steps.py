@@ -26,7 +26,7 @@ from .cover import CoverAgentTS, ReachableCover, reachable_cover
 from .individual import IndividualProduct
 from .lasso import AgentLasso, joint_cells, replan as replan_lassos, replan_in_turn, select
 from .lasso_joint import JointSearch, joint_search
-from .planner import Planning
+from .planner import Planning, no_model_reason
 from .result import AgentPlan, Loop, Plan, Position, StepReport, TeamPlan
 from .team import team_active, team_word
 
@@ -93,7 +93,8 @@ def _no_plan_alone(ctx: Planning, K: int | None, cover: ReachableCover, alone: l
     where = ("within the cells it can reach in " + f"{K - 1} steps" if cover.bounded else
              "on the cells it can ever reach, with its neighbours anywhere they can ever be")
     blocked = _blocked_by_obstacles(ctx, K, [names.index(n) for n in alone])
-    reason = "; ".join(f"agent {n}'s formula {ctx.scenario.agents[names.index(n)].formula_text} cannot be met even "
+    reason = "; ".join(no_model_reason(ctx, n) or
+                       f"agent {n}'s formula {ctx.scenario.agents[names.index(n)].formula_text} cannot be met even "
                        f"alone: no infinite run of its WTS {where} satisfies it"
                        + (" (bounded by --horizon)" if cover.bounded else "")
                        + (": the obstacles block it (without them it can be met alone)" if n in blocked else "")

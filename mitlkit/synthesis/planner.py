@@ -106,6 +106,18 @@ class Planning:
                     reachable=self.reachable, mode=mode, source=(self.ab, self.automata), **kw)
 
 
+def no_model_reason(ctx: Planning, name: str) -> str | None:
+    """Why agent `name` has no plan when no timed word at all satisfies its formula (dense-time
+    satisfiability, `mitlkit.automata.zones.sat.spec_verdict`), else None: "this formula has no
+    model" is a different fix from "this agent cannot meet it"."""
+    from ..automata.zones.sat import spec_verdict
+
+    agent = ctx.scenario.agents[ctx.names.index(name)]
+    if spec_verdict(agent.formula) != "unsatisfiable":
+        return None
+    return (f"agent {name}'s formula {agent.formula_text} has no model at all: no timed word satisfies it "
+            f"(mitlkit sat), whatever the agent does")
+
 def plan(scenario: Scenario, *, mode: str = "auto", horizon: int | None = None, abstraction: Abstraction | None = None,
          max_states: int | None = None, progress: bool = False, seed: int = 0, replan: bool = True,
          decentralized: bool = True, reachability: bool = False, centralized: str = "pruned",

@@ -177,3 +177,35 @@ def test_bad_input_and_budgets_exit_2(argv, message, capsys):
 def test_budget_errors_are_budget_exceeded():
     with pytest.raises(BudgetExceeded):
         check_sat("G (p0 -> F[0,2] q0) && F (p0 && G[0,3] !q0)", max_states=3)
+
+
+# -- the planner and `abstract --specs`: "no model at all" is not "this agent cannot" -------------
+def unsatisfiable_scenario(tmp_path):
+    from tests.support.paths import ROOT
+
+    text = (ROOT / "examples" / "tiny.toml").read_text(encoding="utf-8")
+    assert 'formula = "F[0.1,0.4] p"' in text
+    path = tmp_path / "tiny_unsat.toml"
+    path.write_text(text.replace('formula = "F[0.1,0.4] p"', 'formula = "F[0.1,0.4] p && G[0,0.5] !p"'), encoding="utf-8")
+    return path
+
+
+def test_plan_says_a_formula_has_no_model(tmp_path):
+    import mitlkit
+
+    scenario = mitlkit.load_scenario(unsatisfiable_scenario(tmp_path))
+    plan = mitlkit.plan(scenario, mode="horizon")
+    assert not plan.found and "a1's formula F[0.1,0.4] p && G[0,0.5] !p has no model at all" in plan.reason
+    assert "a2's formula" not in plan.reason
+
+
+def test_abstract_specs(tmp_path, capsys):
+    path = str(unsatisfiable_scenario(tmp_path))
+    assert main(["abstract", path, "--specs", "--steps", "0"]) == 0
+    out = capsys.readouterr().out
+    assert "agent a1's formula F[0.1,0.4] p && G[0,0.5] !p has no model at all" in out
+    assert "agent a2's formula F[0,0.4] q is satisfiable" in out
+    assert main(["abstract", path, "--specs", "--steps", "0", "--json"]) == 0
+    specs = json.loads(capsys.readouterr().out)["specs"]
+    assert {n: s["verdict"] for n, s in specs.items()} == {"a1": "unsatisfiable", "a2": "satisfiable",
+                                                          "a3": "satisfiable"}

@@ -24,7 +24,10 @@ from ..network import compile_network
 from .graph import State, Step, ZoneGraph
 from .witness import lasso_word
 
-__all__ = ["SatResult", "check_sat", "sat", "valid", "implies"]
+__all__ = ["SatResult", "check_sat", "sat", "valid", "implies", "spec_verdict", "SPEC_STATES"]
+
+#: the zone budget of `spec_verdict` (a side question of the planner and of `abstract --specs`)
+SPEC_STATES = 20_000
 
 
 @dataclass(frozen=True)
@@ -153,3 +156,20 @@ def implies(a: Formula | str, b: Formula | str, **options) -> SatResult:
     """Whether every timed word satisfying `a` satisfies `b`: the verdict on `a && !b` (unsatisfiable:
     the implication holds), whose witness (if any) is a counterexample."""
     return check_sat(And(_formula(a), Not(_formula(b))), **options)
+
+
+def spec_verdict(formula: Formula | str, max_states: int = SPEC_STATES) -> str:
+    """"satisfiable", "unsatisfiable" (no timed word satisfies `formula`, whatever an agent does)
+    or "unknown" (the zone budget `max_states` ran out): the planner's and `abstract --specs`'
+    question before blaming an agent.
+
+    Examples:
+        >>> spec_verdict("F[1,2] p && G[0,3] !p"), spec_verdict("F[1,2] p")
+        ('unsatisfiable', 'satisfiable')
+    """
+    from ...errors import BudgetExceeded
+
+    try:
+        return "satisfiable" if check_sat(formula, witness=False, max_states=max_states).satisfiable else "unsatisfiable"
+    except BudgetExceeded:
+        return "unknown"
