@@ -6,7 +6,7 @@ Two tables. *Goals*: the formulas of issue 22 — conjunctions of k responses `G
 (satisfiable) and the same `&& F (p0 && G[0,3] !q0)` (violated: the whole zone graph is explored),
 k = 2…10, the depth-4 formula of issue 16 alone and `&& G !q`, and `F[0,10^9] p && G !p` — with
 the verdict, the zones explored and the seconds of `check_sat` (witness included, re-checked by
-the reference semantics), and TChecker's verdict and CPU seconds on `compile --to tchecker`.
+the reference semantics; `--max-states`, default 5,000, bounds the zones: past it `budget`), and TChecker's verdict and CPU seconds on `compile --to tchecker`.
 *Random*: N seeded formulas (half `tests.support.generate.random_formula` depth 2–3, half
 `clashing_formula`: `G_I g && F_J !g`, unsatisfiable often): the verdicts that agree, the
 satisfiable/unsatisfiable split, the total seconds of both, and every disagreement (exit 1 if
@@ -76,7 +76,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--timeout", type=float, default=60.0)
     ap.add_argument("--memory", type=float, default=2.0)
     ap.add_argument("--seed", type=int, default=22)
-    ap.add_argument("--max-states", type=int, default=200_000)
+    ap.add_argument("--max-states", type=int, default=5_000)
     args = ap.parse_args(argv)
     binary = tchecker_bin()
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, python {platform.python_version()}, "
