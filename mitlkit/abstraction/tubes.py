@@ -28,13 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["tube_boxes", "tubes_meet_box", "tube_distances"]
-
-
-def tube_boxes(src_lo, src_hi, dst_lo, dst_hi, s):
-    """The moving box T(s) = (1 − s) S_src + s S_dst: its lower and upper corners at each s."""
-    s = np.asarray(s, dtype=float)[..., None]
-    return (1 - s) * np.asarray(src_lo) + s * np.asarray(dst_lo), (1 - s) * np.asarray(src_hi) + s * np.asarray(dst_hi)
+__all__ = ["tubes_meet_box", "tube_distances"]
 
 
 def tubes_meet_box(src_lo, src_hi, dst_lo, dst_hi, box_lo, box_hi) -> np.ndarray:

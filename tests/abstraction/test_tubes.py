@@ -7,9 +7,15 @@ from scipy.integrate import solve_ivp
 
 import mitlkit
 from mitlkit.abstraction import Abstraction
-from mitlkit.abstraction.tubes import tube_boxes, tube_distances, tubes_meet_box
+from mitlkit.abstraction.tubes import tube_distances, tubes_meet_box
 
 TIMES = np.linspace(0.0, 1.0, 201)  # s = t/δt
+
+
+def tube_boxes(src_lo, src_hi, dst_lo, dst_hi, s):
+    """The moving box T(s) = (1 − s) S_src + s S_dst (docs/abstraction.md §3b): its corners at each s."""
+    s = np.asarray(s, dtype=float)[..., None]
+    return (1 - s) * np.asarray(src_lo) + s * np.asarray(dst_lo), (1 - s) * np.asarray(src_hi) + s * np.asarray(dst_hi)
 
 
 def _random_boxes(rng, m, n=2):
