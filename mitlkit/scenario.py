@@ -74,20 +74,15 @@ import numpy as np
 
 from .datafiles import check_keys, read_data
 from .errors import InputError, MitlSyntaxError, SizeBudgetExceeded
+from .logic.numbers import MAX_MAGNITUDE, MAX_TIME_SCALE, count_text
 
 if TYPE_CHECKING:
     from .logic.ast import Formula
 
 #: how configurations failing the input-bound check are handled (docs/abstraction.md)
 WELL_POSEDNESS_MODES = ("report", "joint", "agent")
-#: numbers of a scenario lie in [-MAX_MAGNITUDE, MAX_MAGNITUDE]: the abstraction squares and
-#: multiplies them in floating point
-MAX_MAGNITUDE = 1e12
 #: at most this many steps: the abstraction and the planner store every step up to the horizon
 MAX_HORIZON = 100_000
-#: at most this many clock ticks per time unit: the common denominator of dt and of the formulas'
-#: interval ends, by which the planner scales time to integers (clock values grow with it)
-MAX_TIME_SCALE = 10**6
 
 _TOP_KEYS = {"name", "dimension", "v_max", "lambda", "d_max", "dt", "horizon", "R_selec", "R_bar",
              "well_posedness", "workspace", "agents", "services", "graph", "description", "obstacles", "team"}
@@ -506,17 +501,10 @@ def _check_start(pos: tuple[float, ...], regions: list[Region], ws_lo: tuple[flo
                      "it is in all of them, and no cell is); move it off the boundary")
 
 
-def _count(n: int) -> str:
-    return str(n) if n < 10**6 else f"about 10^{len(str(n)) - 1}"
-
-
 def _check_time_scale(dt: Fraction, agents: list[Agent], team: Team | None = None) -> None:
-    """Refuse a time scale (ticks per time unit) beyond `MAX_TIME_SCALE`, naming dt or the formula."""
+    """Refuse a time scale (ticks per time unit) beyond `MAX_TIME_SCALE`, naming the formula that
+    pushes it there (dt's own denominator is bounded when it is read, by `check_bounds`)."""
     scale = dt.denominator
-    if scale > MAX_TIME_SCALE:
-        raise SizeBudgetExceeded("dt", f"{float(dt):g} needs {_count(scale)} clock ticks per time unit (the "
-                                 f"denominator of dt); at most {MAX_TIME_SCALE} are supported",
-                                 {"time_scale": scale}, limit=MAX_TIME_SCALE, bound="time scale")
     formulas = [(f"agents[{k}].formula", a.formula) for k, a in enumerate(agents)]
     if team is not None and team.formula is not None:
         formulas.append(("team.formula", team.formula))
@@ -524,7 +512,7 @@ def _check_time_scale(dt: Fraction, agents: list[Agent], team: Team | None = Non
         scale = math.lcm(scale, formula.denominator_lcm())
         if scale > MAX_TIME_SCALE:
             raise SizeBudgetExceeded(where, f"with dt = {float(dt):g} its interval ends need "
-                                     f"{_count(scale)} clock ticks per time unit (the common denominator); at most "
+                                     f"{count_text(scale)} clock ticks per time unit (the common denominator); at most "
                                      f"{MAX_TIME_SCALE} are supported", {"time_scale": scale},
                                      limit=MAX_TIME_SCALE, bound="time scale")
 
