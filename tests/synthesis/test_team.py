@@ -94,7 +94,7 @@ def _move_distances(sc, plan):
     """Per move of the plan (wrap-around included), the tube distance of the two agents."""
     ab = Abstraction(sc)
     lo, hi = ab.cells.lower, ab.cells.upper
-    cells = plan.joint_cells()
+    cells = plan.joint_cells
     P = len(cells)
     out = []
     for k in range(P):
