@@ -33,16 +33,17 @@ from typing import Sequence
 import numpy as np
 
 __all__ = ["INF", "LE_ZERO", "NO_BOUND", "bound", "unpack", "zero", "universe", "canonical", "is_empty", "up",
-           "reset", "constrain", "includes", "extrapolate_lu", "contains", "a_point", "MAX_CONSTANT"]
+           "reset", "constrain", "satisfiable", "add", "includes", "extrapolate_lu", "contains", "a_point", "MAX_CONSTANT"]
 
-#: the code of "no bound" (x_i − x_j < ∞); every finite code is far below it
-INF = 1 << 62
+#: the code of "no bound" (x_i − x_j < ∞); a sum at or above `HALF` is no bound either
+INF = 1 << 50
+HALF = 1 << 49
 #: the code of (0, ≤)
 LE_ZERO = 1
 #: an L or U bound of a clock that is never compared (−∞)
-NO_BOUND = -(1 << 62)
-#: the largest constant a DBM may hold: sums of two bounds stay far from int64 overflow and from INF
-MAX_CONSTANT = 1 << 58
+NO_BOUND = -(1 << 50)
+#: the largest constant a DBM may hold: sums along simple paths of up to 1000 clocks stay below HALF
+MAX_CONSTANT = 1 << 36
 
 
 def bound(c: int, strict: bool) -> int:
@@ -57,10 +58,16 @@ def unpack(b: int) -> tuple[int, bool] | None:
     return b >> 1, not b & 1
 
 
-def _add(a, b):
-    """Code of the sum of two bounds (element-wise on arrays); INF absorbs."""
+def add(a, b):
+    """Code of the sum of two bounds (element-wise on arrays); a sum with `INF` is `INF`.
+
+    Finite codes stay far below `HALF` (`MAX_CONSTANT`), so a sum at or above it has an `INF` term.
+    """
     s = ((a >> 1) + (b >> 1)) * 2 + (a & b & 1)
-    return np.where((a >= INF) | (b >= INF), INF, s)
+    if isinstance(s, np.ndarray):
+        np.putmask(s, s >= HALF, INF)
+        return s
+    return INF if s >= HALF else s
 
 
 def zero(n: int) -> np.ndarray:
@@ -77,12 +84,14 @@ def universe(n: int) -> np.ndarray:
 
 
 def canonical(d: np.ndarray) -> bool:
-    """Close `d` in place (Floyd–Warshall on the codes); False iff the zone is empty."""
+    """Close `d` in place (Floyd–Warshall on the codes); False iff the zone is empty. A negative
+    cycle is reported as soon as it closes, before its sums can grow."""
+    diag = np.diagonal(d)
     for k in range(d.shape[0]):
-        np.minimum(d, _add(d[:, k, None], d[None, k, :]), out=d)
-        if d[k, k] < LE_ZERO:
+        np.minimum(d, add(d[:, k, None], d[None, k, :]), out=d)
+        if diag.min() < LE_ZERO:
             return False
-    return not bool((np.diagonal(d) < LE_ZERO).any())
+    return True
 
 
 def is_empty(d: np.ndarray) -> bool:
@@ -107,11 +116,16 @@ def constrain(d: np.ndarray, i: int, j: int, b: int) -> bool:
     False iff the result is empty (then `d` is left unspecified)."""
     if b >= d[i, j]:
         return True
-    if _add(np.int64(b), d[j, i]) < LE_ZERO:
+    if not satisfiable(d, i, j, b):
         return False
     d[i, j] = b
-    np.minimum(d, _add(_add(d[:, i, None], np.int64(b)), d[None, j, :]), out=d)
+    np.minimum(d, add(add(d[:, i, None], b), d[None, j, :]), out=d)
     return True
+
+
+def satisfiable(d: np.ndarray, i: int, j: int, b: int) -> bool:
+    """Whether the canonical non-empty `d` meets x_i − x_j ≺ c (code `b`), without changing it."""
+    return add(b, int(d[j, i])) >= LE_ZERO
 
 
 def includes(big: np.ndarray, small: np.ndarray) -> bool:
@@ -169,14 +183,15 @@ def contains(d: np.ndarray, v: Sequence) -> bool:
     return True
 
 
-def a_point(d: np.ndarray, prefer_integers: bool = True) -> list[Fraction] | None:
-    """A valuation of clocks 1..n inside the zone `d`, or None if it is empty.
+def a_point(d: np.ndarray, unit: int = 1) -> list[Fraction] | None:
+    """A valuation of clocks 1..n inside the zone `d`, or None if it is empty; `d`'s constants
+    count in 1/`unit` of a time unit, and the coordinates are returned in time units.
 
     A zone with integer constants holds a point whose coordinates are multiples of 1/(n+1) (it is
     a union of regions, and each region has one), so the zone is scaled by n+1, strict bounds
     become non-strict on the integers, and the coordinates are fixed one by one inside the
-    closure: at the midpoint of their range, or at the first whole time unit of an unbounded
-    range (`prefer_integers`), else at the range's lower end.
+    closure (any value of a coordinate's range extends to a point): the simplest one, a whole
+    time unit if the range has one, else a half, a third, ...
     """
     n = d.shape[0] - 1
     s = n + 1
@@ -185,16 +200,24 @@ def a_point(d: np.ndarray, prefer_integers: bool = True) -> list[Fraction] | Non
     ints = np.where(d >= INF, INF, np.where(strict, 2 * (c * s - 1) + 1, 2 * (c * s) + 1))
     if not canonical(ints):
         return None
+    whole = unit * s  # integer units per time unit
     for i in range(1, n + 1):
         lo = -int(ints[0, i] >> 1)
         hi = None if ints[i, 0] >= INF else int(ints[i, 0] >> 1)
-        if hi is not None:
-            v = (lo + hi) // 2
-        elif prefer_integers:
-            v = -(-lo // s) * s
-        else:
-            v = lo
+        v = _simplest(lo, hi, whole)
         ok = constrain(ints, i, 0, bound(v, False)) and constrain(ints, 0, i, bound(-v, False))
         if not ok:  # pragma: no cover - the closure admits every value of the range
             return None
-    return [Fraction(int(ints[i, 0] >> 1), s) for i in range(1, n + 1)]
+    return [Fraction(int(ints[i, 0] >> 1), whole) for i in range(1, n + 1)]
+
+
+def _simplest(lo: int, hi: int | None, whole: int) -> int:
+    """The value in [lo, hi] (integers) that is a multiple of whole/q for the smallest q."""
+    for q in range(1, whole + 1):
+        if whole % q:
+            continue
+        step = whole // q
+        v = -(-lo // step) * step
+        if hi is None or v <= hi:
+            return v
+    return lo  # pragma: no cover - q = whole has step 1
