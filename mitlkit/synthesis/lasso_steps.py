@@ -35,7 +35,7 @@ def plan_lasso(ctx: Planning, K: int | None, *, replan: bool, decentralized: boo
     """Steps 2–4 of the lasso search; `K` bounds prefix + cycle (None: complete)."""
     if decentralized and replan and ctx.stop_after not in ("2", "3"):
         lassos = step3b_in_turn(ctx, K)
-        if lassos is not None:
+        if lassos is not None and team_holds(ctx, lassos):
             return assemble(ctx, K, "replanning", lassos)
     cover, individual, alone = step2(ctx, K)
     if alone:
