@@ -35,8 +35,15 @@ BUDGET = ["--max-states", "2000", "--max-memory", "2G"]
 FORMATS = ["text", "json", "uppaal", "tchecker", "dot"]
 
 
+#: ends within the bounds, so that most cases reach the engines
+SMALL = ["0", "1", "2", "3", "0.5", "1/3", "1.5", "4", "5", "10"]
+
+
 def constant(rng: random.Random) -> str:
-    return rng.choice(CONSTANTS) if rng.random() < 0.8 else str(rng.randint(0, 10**rng.randint(1, 15)))
+    r = rng.random()
+    if r < 0.6:
+        return rng.choice(SMALL)
+    return rng.choice(CONSTANTS) if r < 0.9 else str(rng.randint(0, 10**rng.randint(1, 15)))
 
 
 def interval(rng: random.Random) -> str:
@@ -46,16 +53,18 @@ def interval(rng: random.Random) -> str:
     return f"{rng.choice('[(')}{lo},{hi}{')' if hi == 'inf' else rng.choice('])')}"
 
 
-def formula(rng: random.Random, size: int = 3) -> str:
-    """A formula text of about `size` operators, with extreme constants (and now and then a typo)."""
+def formula(rng: random.Random, size: int = 3, atoms: list[str] = ATOMS) -> str:
+    """A formula text of about `size` operators over `atoms`, with extreme constants (and now and
+    then a typo)."""
     if size <= 0 or rng.random() < 0.2:
-        text = rng.choice(ATOMS + ["true", "false"])
+        text = rng.choice(atoms + ["true", "false"])
     elif rng.random() < 0.45:
         op = rng.choice(UNARY)
-        text = f"{op}{interval(rng) if op != '!' else ''} {formula(rng, size - 1)}"
+        text = f"{op}{interval(rng) if op != '!' else ''} {formula(rng, size - 1, atoms)}"
     else:
         op = rng.choice(BINARY)
-        text = f"({formula(rng, size // 2)}) {op}{interval(rng) if op in 'UR' else ''} ({formula(rng, size // 2)})"
+        text = (f"({formula(rng, size // 2, atoms)}) {op}{interval(rng) if op in 'UR' else ''} "
+                f"({formula(rng, size // 2, atoms)})")
     if rng.random() < 0.03:  # a typo: a character dropped or doubled
         k = rng.randrange(len(text))
         text = text[:k] + text[k + 1:] if rng.random() < 0.5 else text[:k] + text[k] + text[k:]
@@ -107,7 +116,8 @@ def scenario_file(rng: random.Random, folder: Path) -> Path:
     for k, line in enumerate(lines):
         key = line.split("=")[0].strip()
         if key == "formula" and rng.random() < 0.5:
-            lines[k] = f'formula = "{formula(rng, 2)}"'
+            service = line.rstrip().rstrip('"').split()[-1]  # the agent's own: the old formula's atom
+            lines[k] = f'formula = "{formula(rng, 2, [service])}"'
         elif key in ("v_max", "lambda", "d_max", "dt", "horizon") and rng.random() < 0.15:
             c = constant(rng)
             lines[k] = f"{key} = {c if not c.startswith(('.', '0e', '1/')) and '/' not in c else repr(c)}"
