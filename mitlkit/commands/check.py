@@ -18,7 +18,7 @@ import sys
 from ..errors import InputError, SizeBudgetExceeded
 from ..logic.numbers import fraction_text
 from ..outputs import check_output_file, write_atomic
-from .options import FORMATS, input_file
+from .options import FORMATS, add_budget_options, input_file, search_budget
 
 
 def add_parser(sub) -> None:
@@ -32,10 +32,7 @@ def add_parser(sub) -> None:
     order = p.add_mutually_exclusive_group()
     order.add_argument("--fewest-steps", action="store_true", help="a run with a shortest prefix and cycle in steps")
     order.add_argument("--least-time", action="store_true", help="a run with a least-time prefix and cycle")
-    p.add_argument("--max-states", type=int, metavar="N", help="stop (exit 2) after storing N product states")
-    p.add_argument("--max-memory", metavar="SIZE",
-                   help="stop (exit 2) when the process grows past SIZE of resident memory (e.g. 512M, 4G; "
-                        "default: half the machine's memory)")
+    add_budget_options(p, "product states")
     horizon = p.add_mutually_exclusive_group()
     horizon.add_argument("--horizon-steps", type=int, metavar="K", help="search only states reachable in K steps")
     horizon.add_argument("--horizon-time", metavar="T", help="search only states reachable within time T")
@@ -54,7 +51,6 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..budget import MemoryBudget
     from ..logic.parser import parse
     from ..logic.words import to_fraction
     from ..systems.emptiness import search, to_automaton
@@ -67,8 +63,7 @@ def run(args: argparse.Namespace) -> int:
         raise InputError("-o", "is the output of --to FORMAT; give --to as well")
     if args.non_zeno and args.to != "tchecker":
         raise InputError("--non-zeno", "applies to --to tchecker only")
-    if args.max_states is not None and args.max_states < 1:
-        raise InputError("--max-states", f"must be a positive integer, got {args.max_states}")
+    memory = search_budget(args)
     if args.horizon_steps is not None and args.horizon_steps < 0:
         raise InputError("--horizon-steps", f"must be a non-negative integer, got {args.horizon_steps}")
     horizon_time = None
@@ -76,7 +71,6 @@ def run(args: argparse.Namespace) -> int:
         horizon_time = to_fraction(args.horizon_time, "--horizon-time")
         if horizon_time < 0:
             raise InputError("--horizon-time", f"must be non-negative, got {args.horizon_time}")
-    memory = MemoryBudget.from_option(args.max_memory)
     if args.output is not None:
         check_output_file(args.output, "-o")
     formula = parse(args.formula)

@@ -8,7 +8,7 @@ from __future__ import annotations
 import argparse
 
 from ..errors import InputError
-from .options import input_file
+from .options import add_budget_options, input_file, search_budget
 
 ENGINES = ("semantics", "automaton")
 
@@ -22,11 +22,7 @@ def add_parser(sub) -> None:
     p.add_argument("--position", type=int, default=0, metavar="I", help="position to evaluate at (default 0)")
     p.add_argument("--engine", choices=ENGINES, default="semantics",
                    help="reference semantics, or acceptance by the compiled TBA (position 0 only)")
-    p.add_argument("--max-states", type=int, metavar="N",
-                   help="with --engine automaton: stop (exit 2) after storing N configurations")
-    p.add_argument("--max-memory", metavar="SIZE",
-                   help="with --engine automaton: stop (exit 2) when the process grows past SIZE of resident "
-                        "memory (e.g. 512M, 4G; default: half the machine's memory)")
+    add_budget_options(p, "configurations", when="with --engine automaton: ")
     p.set_defaults(run=run)
 
 
@@ -39,8 +35,7 @@ def run(args: argparse.Namespace) -> int:
         for option, value in (("--max-states", args.max_states), ("--max-memory", args.max_memory)):
             if value is not None:
                 raise InputError(option, "budgets the automaton engine only; give --engine automaton")
-    if args.max_states is not None and args.max_states < 1:
-        raise InputError("--max-states", f"must be a positive integer, got {args.max_states}")
+    memory = search_budget(args)
     f = parse(args.formula)
     word = LassoWord.load(args.word)
     if args.position < 0:
@@ -49,9 +44,7 @@ def run(args: argparse.Namespace) -> int:
         if args.position != 0:
             raise InputError("--position", "the automaton engine decides position 0 only")
         from ..automata.compile import compile_tba
-        from ..budget import MemoryBudget
 
-        memory = MemoryBudget.from_option(args.max_memory)
         result = compile_tba(f).accepts(word, max_configurations=args.max_states, memory=memory)
     else:
         result = evaluate(f, word, args.position)

@@ -6,7 +6,7 @@ import argparse
 
 from ..exporters import EXTENSIONS, FORMATS
 
-__all__ = ["input_file", "add_executor_options", "FORMATS", "EXTENSIONS"]
+__all__ = ["input_file", "add_executor_options", "add_budget_options", "search_budget", "FORMATS", "EXTENSIONS"]
 
 
 def input_file(text: str) -> str:
@@ -22,3 +22,22 @@ def add_executor_options(p: argparse.ArgumentParser) -> None:
                    help="worker processes for the per-agent tasks (default: the machine's cores)")
     p.add_argument("--executor", metavar="WHERE", default=None,
                    help="processes (default), serial, or dask://HOST:PORT (a Dask scheduler; extra mitlkit[dask])")
+
+
+def add_budget_options(p: argparse.ArgumentParser, stored: str, when: str = "") -> None:
+    """`--max-states N` and `--max-memory SIZE`: the budget of a command's search, past which it stops with
+    exit 2 and its statistics (`stored` names what is counted; `when` qualifies both helps)."""
+    p.add_argument("--max-states", type=int, metavar="N", help=f"{when}stop (exit 2) after storing N {stored}")
+    p.add_argument("--max-memory", metavar="SIZE",
+                   help=f"{when}stop (exit 2) when the process grows past SIZE of resident memory (e.g. 512M, 4G; "
+                        "default: half the machine's memory)")
+
+
+def search_budget(args: argparse.Namespace):
+    """The memory budget of `add_budget_options`, after checking that `--max-states` is positive."""
+    from ..budget import MemoryBudget
+    from ..errors import InputError
+
+    if args.max_states is not None and args.max_states < 1:
+        raise InputError("--max-states", f"must be a positive integer, got {args.max_states}")
+    return MemoryBudget.from_option(args.max_memory)

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import argparse
 
+from .options import add_budget_options, search_budget
+
 
 def add_parser(sub) -> None:
     p = sub.add_parser("sat", help="decide whether some timed word satisfies a formula (dense time)",
@@ -24,22 +26,15 @@ def add_search_options(p: argparse.ArgumentParser) -> None:
     """The options `sat`, `valid` and `implies` share."""
     p.add_argument("--witness", action="store_true", help="print the word position by position")
     p.add_argument("--json", action="store_true", help="print the verdict, the word and the statistics as JSON")
-    p.add_argument("--max-states", type=int, metavar="N", help="stop (exit 2) after storing N zones")
-    p.add_argument("--max-memory", metavar="SIZE",
-                   help="stop (exit 2) when the process grows past SIZE of resident memory (e.g. 512M, 4G; "
-                        "default: half the machine's memory)")
+    add_budget_options(p, "zones")
     p.add_argument("--progress", action="store_true", help="show a progress bar on stderr")
 
 
 def search(args: argparse.Namespace, formula):
     """`check_sat` on `formula` with the command's budgets."""
     from ..automata.zones.sat import check_sat
-    from ..budget import MemoryBudget
-    from ..errors import InputError
 
-    if args.max_states is not None and args.max_states < 1:
-        raise InputError("--max-states", f"must be a positive integer, got {args.max_states}")
-    memory = MemoryBudget.from_option(args.max_memory)
+    memory = search_budget(args)
     return check_sat(formula, max_states=args.max_states, memory=memory, progress=True if args.progress else None)
 
 
