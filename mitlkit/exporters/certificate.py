@@ -31,7 +31,7 @@ from mitlkit.logic.words import LassoWord
 
 from .components import add_processes, add_variables, constants
 from .liveness import declare_empty_sets, mark_positions
-from .networks import NO_BUCHI, Builder, loc_query
+from .networks import Builder, acceptance_set_queries
 from .ta import ClockAtom, EdgeTA, IntAtom, IntVar, Location, Query, Reset, SetInt, TANetwork
 
 __all__ = ["Reader", "Certificate", "build_certificate", "export"]
@@ -173,13 +173,7 @@ def _queries(buchi, plan: str, wait: str) -> list[Query]:
                       "Exact (safety components only): yes iff every reader's network accepts its word. The letter "
                       "process is deterministic and its invariant forces every next position, so a path that never "
                       "deadlocks reads the whole lasso forever; a component that cannot read a position deadlocks.")]
-    out = []
-    for proc, comp, locs in buchi:
-        for i, acc in enumerate(comp.acceptance):
-            out.append(Query(f"E<> ({loc_query(proc.name, [locs[q] for q in acc])}) && {plan}.{wait}",
-                             f"Necessary condition only, for acceptance set {i} of component {proc.name}. No: the "
-                             "word is not accepted. Yes: proves nothing more. " + NO_BUCHI))
-    return out
+    return acceptance_set_queries(buchi, f" && {plan}.{wait}", "the word is not accepted")
 
 
 def export(cert: Certificate, fmt: str) -> str:

@@ -61,7 +61,7 @@ from . import uppaal as _uppaal
 from .common import CLOCK_CONSTANT_LIMIT
 from .json import dump_tba
 from .liveness import NONZENO, declare_empty_sets, mark_positions
-from .networks import NO_BUCHI, Builder, loc_query, acceptance_labels, add_edges
+from .networks import NO_BUCHI, Builder, acceptance_labels, acceptance_set_queries, add_edges
 from .ta import ClockAtom, EdgeTA, IntAtom, IntVar, Location, Process, Query, Reset, SetInt, Sync, TANetwork
 
 __all__ = ["FORMATS", "Shared", "add_processes", "add_variables", "build_components", "constants", "dump", "export", "step_clocks", "tick_period", "without_dominated"]
@@ -349,13 +349,7 @@ def _queries(buchi, env: str, wait: str) -> list[Query]:
                       "Safety components only. Necessary condition only. No: every run dead-ends after finitely many "
                       "positions, so no timed word is accepted. Yes: some run reads infinitely many positions, but its "
                       "time may converge (UPPAAL does not demand time divergence). " + NO_BUCHI)]
-    out = []
-    for proc, comp, locs in buchi:
-        for i, acc in enumerate(comp.acceptance):
-            out.append(Query(f"E<> ({loc_query(proc.name, [locs[q] for q in acc])}) && {env}.{wait}",
-                             f"Necessary condition only, for acceptance set {i} of component {comp.name}. No: no run "
-                             "reaches the set, so no timed word is accepted. Yes: proves nothing more. " + NO_BUCHI))
-    return out
+    return acceptance_set_queries(buchi, f" && {env}.{wait}", "no run reaches the set, so no timed word is accepted")
 
 
 def _dot_text(net: Network) -> str:

@@ -283,14 +283,17 @@ def acceptance_queries(goals: list[tuple[Process, TimedBuchiAutomaton, dict[str,
                    "of the product WTS, safety automata and location invariants may dead-end; UPPAAL does not check "
                    "that). " + NO_BUCHI)
         return [Query(f"E<> ({conj}){extra}", meaning)]
-    out = []
-    for p, t, l in buchi:
-        for i, acc in enumerate(t.acceptance):
-            out.append(Query(f"E<> ({loc_query(p.name, [l[q] for q in acc])}){extra}",
-                             f"Necessary condition only, for acceptance set {i} of {t.name}. No: no run reaches the set, "
-                             "so no timed word is accepted (the language is empty). Yes: a location of the set is "
-                             "reachable, which does not prove that it can be visited infinitely often. " + NO_BUCHI))
-    return out
+    return acceptance_set_queries(buchi, extra, "no run reaches the set, so no timed word is accepted (the language is "
+                                                "empty)")
+
+
+def acceptance_set_queries(buchi, extra: str, no_means: str) -> list[Query]:
+    """One `E<>` per acceptance set of every (process, Büchi automaton, location names) in `buchi`, `extra`
+    conjoined: each a necessary condition only, whose no means `no_means`."""
+    return [Query(f"E<> ({loc_query(p.name, [l[q] for q in acc])}){extra}",
+                  f"Necessary condition only, for acceptance set {i} of {t.name}. No: {no_means}. Yes: a location of "
+                  "the set is reachable, which does not prove that it can be visited infinitely often. " + NO_BUCHI)
+            for p, t, l in buchi for i, acc in enumerate(t.acceptance)]
 
 
 def build_tba(tba: TimedBuchiAutomaton, divergence: bool = True, name: str | None = None) -> TANetwork:
