@@ -3,10 +3,11 @@ import numpy, lark or the compiler)."""
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 from ..exporters import EXTENSIONS, FORMATS
 
-__all__ = ["input_file", "add_executor_options", "add_budget_options", "search_budget", "FORMATS", "EXTENSIONS"]
+__all__ = ["input_file", "add_executor_options", "add_plot_options", "check_plot_file", "add_budget_options", "search_budget", "FORMATS", "EXTENSIONS"]
 
 
 def input_file(text: str) -> str:
@@ -22,6 +23,25 @@ def add_executor_options(p: argparse.ArgumentParser) -> None:
                    help="worker processes for the per-agent tasks (default: the machine's cores)")
     p.add_argument("--executor", metavar="WHERE", default=None,
                    help="processes (default), serial, or dask://HOST:PORT (a Dask scheduler; extra mitlkit[dask])")
+
+
+def add_plot_options(p: argparse.ArgumentParser, when: str = "") -> None:
+    """`--plot FILE` and `--no-reachable`: the simulation figure of `simulate` and `plan --simulate` (one definition,
+    so both commands offer the same drawing choices; `when` qualifies both helps)."""
+    p.add_argument("--plot", metavar="FILE", help=f"{when}draw the simulation to FILE (.png or .svg)")
+    p.add_argument("--no-reachable", action="store_true",
+                   help=f"{when}do not shade the reachable cells in the plot (faster plots, a plainer figure)")
+
+
+def check_plot_file(path: str, creates: Path | None = None) -> Path:
+    """The `--plot` file after checking, before any work, that it can be written and names a .png or .svg figure."""
+    from ..errors import InputError
+    from ..outputs import check_output_file
+
+    checked = check_output_file(path, "--plot", creates=creates)
+    if Path(path).suffix.lower() not in (".png", ".svg"):
+        raise InputError("--plot", f"{path}: expected a .png or .svg file name")
+    return checked
 
 
 def add_budget_options(p: argparse.ArgumentParser, stored: str, when: str = "") -> None:

@@ -25,8 +25,8 @@ from pathlib import Path
 from ..budget import MemoryBudget
 from ..errors import ExportFailed, InputError, MitlkitError, SizeBudgetExceeded
 from ..executor import make_executor
-from ..outputs import check_output_dir, check_output_file, make_output_dir, write_atomic
-from .options import EXTENSIONS, FORMATS, add_executor_options, input_file
+from ..outputs import check_output_dir, make_output_dir, write_atomic
+from .options import EXTENSIONS, FORMATS, add_executor_options, add_plot_options, check_plot_file, input_file
 from .simulate import MAX_PERIODS
 
 #: the steps `--stop-after` accepts (mitlkit.synthesis.planner.STOP_AFTER, kept here so that building
@@ -61,7 +61,7 @@ def add_parser(sub) -> None:
     p.add_argument("--simulate", action="store_true", help="lift the plan to feedback laws and simulate it")
     p.add_argument("--periods", type=int, default=3, metavar="K",
                    help="with --simulate: periods of a cycle plan's cycle simulated after its prefix (default 3)")
-    p.add_argument("--plot", metavar="FILE", help="with --simulate: draw the simulation (.png or .svg)")
+    add_plot_options(p, when="with --simulate: ")
     p.add_argument("--stop-after", choices=STOP_AFTER, default=None, metavar="STEP",
                    help="stop after Step 2, 3 or 3b instead of running the centralized Step 4 (which can be "
                         "long): a plan found by then is kept, otherwise the summary says what the steps found "
@@ -103,11 +103,11 @@ def run(args: argparse.Namespace) -> int:
                                  {"periods": args.periods}, limit=MAX_PERIODS, bound="periods")
     if args.plot is not None and not args.simulate:
         raise InputError("--plot", "needs --simulate")
+    if args.no_reachable and args.plot is None:
+        raise InputError("--no-reachable", "needs --plot")
     out = check_output_dir(args.output_dir, "-o")
     if args.plot is not None:
-        check_output_file(args.plot, "--plot", creates=out)
-        if Path(args.plot).suffix.lower() not in (".png", ".svg"):
-            raise InputError("--plot", f"{args.plot}: expected a .png or .svg file name")
+        check_plot_file(args.plot, creates=out)
     memory = MemoryBudget.from_option(args.max_memory)
     scenario = _scenario(args.scenario)
 
@@ -163,7 +163,8 @@ def run(args: argparse.Namespace) -> int:
     if sim_report is not None and args.plot:  # the slow rendering first, so an interrupt leaves no partial set
         from ..control.plot import plot_simulation
 
-        plot_simulation(scenario, sim_report, args.plot, abstraction=result.source[0] if result.source else None)
+        plot_simulation(scenario, sim_report, args.plot, abstraction=result.source[0] if result.source else None,
+                        reachable=not args.no_reachable)
     for name, text in texts.items():
         write_atomic(out / name, text)
     sys.stdout.write(summary)

@@ -15,8 +15,7 @@ from __future__ import annotations
 import argparse
 
 from ..errors import InputError, SizeBudgetExceeded
-from ..outputs import check_output_file
-from .options import input_file
+from .options import add_plot_options, check_plot_file, input_file
 
 
 def add_parser(sub) -> None:
@@ -24,7 +23,7 @@ def add_parser(sub) -> None:
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("scenario", type=input_file, help="scenario TOML file")
     p.add_argument("--plan", required=True, type=input_file, help="plan JSON written by `mitlkit plan`")
-    p.add_argument("--plot", metavar="FILE", help="write the figure to FILE (.png or .svg)")
+    add_plot_options(p)
     p.add_argument("--periods", type=int, default=3, metavar="K",
                    help="periods of a cycle plan's cycle simulated after its prefix (default 3)")
     p.add_argument("--samples", type=int, default=0, metavar="K",
@@ -35,7 +34,6 @@ def add_parser(sub) -> None:
                    help="input-check points per step (default 20; start states × (grid + 1) <= 10^7)")
     p.add_argument("--no-validate", action="store_true",
                    help="simulate even steps that are not product-WTS transitions (the checks then fail)")
-    p.add_argument("--no-reachable", action="store_true", help="do not draw the reachable cells (faster plots)")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.set_defaults(run=run)
 
@@ -72,9 +70,7 @@ def run(args: argparse.Namespace) -> int:
     if args.grid < 1:
         raise InputError("--grid", f"must be >= 1, got {args.grid}")
     if args.plot is not None:
-        check_output_file(args.plot, "--plot")
-        if not args.plot.lower().endswith((".png", ".svg")):
-            raise InputError(args.plot, "unknown plot format (use a .png or .svg file name)")
+        check_plot_file(args.plot)
     from ..scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
