@@ -182,6 +182,8 @@ def plan(scenario: Scenario, *, mode: str = "auto", horizon: int | None = None, 
     result = horizon_steps.plan_horizon(ctx, H, centralized=centralized, **options)
     if mode == "horizon" or result.found:
         return result
+    if stop_after is not None and not result.unmet_alone:   # stopped before Step 4: no verdict to extend
+        return result
     if all((d := decided_by(a.formula)) is not None and d <= H * scenario.dt for a in scenario.agents):
         return replace(result, reason=f"{result.reason}; every formula is decided by the first {H} steps (its "
                        "nested time bounds add up to at most the horizon), so no lasso plan exists either")

@@ -73,3 +73,15 @@ def test_stop_after_keeps_a_plan_found_before():
     sc = scenario_from_dict({**APART, "agents": [dict(a, formula="G true") for a in APART["agents"]]})
     assert plan(sc, mode="horizon", stop_after="2").found is False
     assert plan(sc, mode="horizon", stop_after="3").found is True
+
+
+def test_stop_after_in_auto_mode_claims_no_verdict_on_lasso_plans():
+    """A stopped horizon search is no verdict, so auto mode must not conclude "no lasso plan exists either"
+    (tiny.toml's formulas are decided within its horizon, which made it say so), nor search lassos past the stop."""
+    from mitlkit.scenario import load_scenario
+    from tests.support.paths import EXAMPLES
+
+    result = plan(load_scenario(EXAMPLES / "tiny.toml"), stop_after="2")
+    assert not result.found and "no verdict" in result.reason
+    assert "no lasso plan exists" not in result.reason
+    assert [s.step for s in result.steps] == ["1", "2"]
