@@ -168,10 +168,21 @@ def _suggest(scenario, as_json: bool) -> int:
 
     from ..abstraction.suggest import SUGGEST_MAX_CELLS, suggest
 
+    from ..abstraction.abstraction import Abstraction
+
+    ab = Abstraction(scenario)
+    current = {"cells": len(ab.cells), "first_layer_states": ab.reachable_by_step(1).steps[0].states,
+               "well_posedness": scenario.well_posedness}
     found = suggest(scenario)
     if as_json:
-        print(json.dumps({"scenario": scenario.name, "suggestion": found.to_json() if found else None}, indent=2))
-    elif found is None:
+        print(json.dumps({"scenario": scenario.name, "current": current,
+                          "suggestion": found.to_json() if found else None}, indent=2))
+        return 0 if found else 1
+    if current["first_layer_states"]:   # the suggestion is then a stricter choice, not a repair
+        print(f"# the scenario's own parameters already keep transitions ({current['first_layer_states']} joint "
+              f"states after one step, {current['cells']} cells, well_posedness = {scenario.well_posedness!r}); "
+              "the parameters below also satisfy the paper's sufficient conditions")
+    if found is None:
         print(f"no parameters found: with lambda = {scenario.lam:g} every candidate that satisfies the paper's "
               f"conditions needs more than {SUGGEST_MAX_CELLS} cells or fails a check (docs/abstraction.md)")
     else:

@@ -2,6 +2,7 @@
 satisfy the paper's conditions and keep transitions, checked here against the formulas by hand)."""
 from __future__ import annotations
 
+import json
 import math
 from fractions import Fraction
 import re
@@ -56,3 +57,19 @@ def test_suggest_prints_parameters_that_satisfy_the_conditions_and_keep_transiti
     assert ab.conditions.paper_conditions_hold
     assert ab.joint_vmax_needed(ab.initial_configuration()) <= v
     assert ab.reachable_by_step(1).steps[0].states > 0             # transitions survive the joint check
+
+
+def test_suggest_says_when_the_scenarios_own_parameters_already_keep_transitions(tmp_path, capsys):
+    """tiny.toml plans as it is (well_posedness = 'joint'); the suggestion there is a stricter choice, not a
+    repair, and must say so instead of silently proposing a grid thousands of times finer."""
+    assert main(["abstract", str(EXAMPLES / "tiny.toml"), "--suggest"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("# the scenario's own parameters already keep transitions (96 joint states")
+    assert "169 cells" in lines[0] and lines[1].startswith("suggested parameters")
+    assert main(["abstract", str(EXAMPLES / "tiny.toml"), "--suggest", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["current"] == {"cells": 169, "first_layer_states": 96,
+                                                            "well_posedness": "joint"}
+    p = tmp_path / "slow.toml"
+    p.write_text(SLOW)
+    assert main(["abstract", str(p), "--suggest"]) == 0
+    assert capsys.readouterr().out.startswith("suggested parameters")
