@@ -74,7 +74,7 @@ import numpy as np
 
 from .datafiles import check_keys, read_data
 from .errors import InputError, MitlSyntaxError, SizeBudgetExceeded
-from .logic.numbers import MAX_MAGNITUDE, MAX_TIME_SCALE, count_text
+from .logic.numbers import MAX_MAGNITUDE, MAX_TIME_SCALE, count_text, too_large_text
 
 if TYPE_CHECKING:
     from .logic.ast import Formula
@@ -235,7 +235,7 @@ def _number(value: Any, where: str) -> float:
     if not math.isfinite(x):
         raise InputError(where, f"expected a finite number, got {value!r}")
     if abs(x) > MAX_MAGNITUDE:
-        raise InputError(where, f"{value!r} is too large: numbers up to {MAX_MAGNITUDE:.0e} in magnitude are supported")
+        raise InputError(where, too_large_text(repr(value)))
     return x
 
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 import re
 from fractions import Fraction
 
-__all__ = ["MAX_CONSTANT_DIGITS", "MAX_MAGNITUDE", "MAX_TIME_SCALE", "check_bounds", "count_text", "fraction_text", "fraction_to_json", "rational_from_text", "within_constant_limit"]
+__all__ = ["MAX_CONSTANT_DIGITS", "MAX_MAGNITUDE", "MAX_TIME_SCALE", "check_bounds", "count_text", "too_large_text", "fraction_text", "fraction_to_json", "rational_from_text", "within_constant_limit"]
 
 #: Most significant digits a written constant may have, and most digits of its numerator and of its
 #: denominator in lowest terms (`1e999` is fine, `1e1000` and `1e-1000` are not).
@@ -121,6 +121,15 @@ def count_text(n: int) -> str:
     return f"{n:,}" if n < 10**9 else f"about 10^{len(str(n)) - 1}"
 
 
+def too_large_text(shown: str) -> str:
+    """The one reason given for a number past `MAX_MAGNITUDE` (formulas, WTS and word files, scenarios alike).
+
+    >>> too_large_text("1e999")
+    '1e999 is too large: numbers of magnitude at most 10^12 (MAX_MAGNITUDE) are supported'
+    """
+    return f"{shown} is too large: numbers of magnitude at most 10^12 (MAX_MAGNITUDE) are supported"
+
+
 def check_bounds(q: Fraction, shown: str) -> Fraction:
     """`q` itself if its magnitude is at most `MAX_MAGNITUDE` and its denominator at most
     `MAX_TIME_SCALE`; else a `ValueError` with a one-line reason about `shown` (how it was written).
@@ -135,7 +144,7 @@ def check_bounds(q: Fraction, shown: str) -> Fraction:
     ValueError: 1e-300 needs about 10^300 clock ticks per time unit (its denominator); at most 10^6 (MAX_TIME_SCALE) are supported
     """
     if abs(q) > MAX_MAGNITUDE:
-        raise ValueError(f"{shown} is too large: numbers of magnitude at most 10^12 (MAX_MAGNITUDE) are supported")
+        raise ValueError(too_large_text(shown))
     if q.denominator > MAX_TIME_SCALE:
         raise ValueError(f"{shown} needs {count_text(q.denominator)} clock ticks per time unit (its denominator); "
                          "at most 10^6 (MAX_TIME_SCALE) are supported")

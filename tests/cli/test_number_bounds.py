@@ -132,3 +132,18 @@ def test_eval_budgets_stop_the_automaton_engine(capsys):
     assert code == 2 and "more than 5000 configurations" in err and "statistics:" in err
     code, _, err = run(capsys, "eval", "F green", "--word", WORD, "--max-states", "5")
     assert code == 2 and err.startswith("mitlkit: error: --max-states: budgets the automaton engine only")
+
+
+def test_a_number_past_the_magnitude_bound_gets_one_reason_in_formulas_wts_and_scenarios(capsys, tmp_path):
+    """The same bound, worded once: a scenario's d_max used to say "numbers up to 1e+12 in magnitude"."""
+    reason = "is too large: numbers of magnitude at most 10^12 (MAX_MAGNITUDE) are supported"
+    sc = tmp_path / "s.toml"
+    sc.write_text((EXAMPLES / "tiny.toml").read_text().replace("d_max = 0.5", "d_max = 1e300"))
+    wts = json.loads((EXAMPLES / "wts_example.json").read_text())
+    wts["transitions"][0]["weight"] = 1e300
+    (tmp_path / "w.json").write_text(json.dumps(wts))
+    for argv, shown in ((["plan", str(sc), "-o", str(tmp_path / "o"), "--no-progress"], "1e+300"),
+                        (["sat", "F[1e300,2e300] p"], "1e300"),
+                        (["check", "--wts", str(tmp_path / "w.json"), "F[0,1] green"], "1e+300")):
+        assert main(argv) == 2
+        assert f"{shown} {reason}" in capsys.readouterr().err
