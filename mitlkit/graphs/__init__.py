@@ -10,7 +10,8 @@ of the compiler's pruning and of the planner share one implementation each:
   reachable-state count),
   `couvreur_search` (Couvreur's iterative generalized-Büchi SCC search, stopping at the first
   accepting SCC or listing all of them), `shortest_path` (breadth-first or Dijkstra inside a
-  predicate), `accepting_cycle` (legs through every acceptance set and back), `closure`
+  predicate), `accepting_cycle` (legs through every acceptance set and back),
+  `shortest_accepting_cycle` and `shortest_lasso` (fewest steps, to shorten a lasso found), `closure`
   (everything reachable from a set);
 - `live_states` (the states where an infinite path starts) of an explicit graph;
 - explicit graphs as successor lists over ids `0..n-1`: `strongly_connected_components`
@@ -50,10 +51,11 @@ Examples:
 from .components import (SCIPY_FROM, accepting_components, scipy_components, strongly_connected_components,
                          tarjan_components)
 from .explore import BreadthFirst
-from .paths import accepting_cycle, closure, live_states, shortest_path
+from .paths import accepting_cycle, closure, live_states, shortest_accepting_cycle, shortest_lasso, shortest_path
 from .search import SCCSearch, couvreur_search
 from .sparse import csr_accepting_cycle, csr_accepting_sccs, csr_bfs_path, unwind_predecessors
 
 __all__ = ["BreadthFirst", "SCCSearch", "couvreur_search", "shortest_path", "accepting_cycle", "closure", "live_states",
+           "shortest_accepting_cycle", "shortest_lasso",
            "strongly_connected_components", "tarjan_components", "scipy_components", "accepting_components",
            "SCIPY_FROM", "csr_accepting_sccs", "csr_bfs_path", "csr_accepting_cycle", "unwind_predecessors"]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import heapq
 from collections import deque
-from typing import Callable, Iterable, Sequence
+from typing import Callable, Iterable, Sequence, cast
 
 from ..errors import InternalCheckError
 from .types import State, Successors, WeightedSuccessors
@@ -102,6 +102,72 @@ def accepting_cycle(x: State, inside: Callable[[State], bool], wsucc: WeightedSu
         raise InternalCheckError("accepting SCC without a cycle back to its entry state")
     path += back[1:-1]
     return path
+
+
+def shortest_accepting_cycle(x: State, inside: Callable[[State], bool], succ: Successors,
+                             mask_of: Callable[[State], int], full: int) -> list | None:
+    """A cycle from `x` back to `x` through states with `inside(state)` meeting every acceptance
+    set with the fewest steps (states, `x` first, `x` not repeated at the end), or None: breadth-first
+    over (state, sets met so far), so at most 2^k times the states for k sets (`accepting_cycle`'s
+    greedy legs are cheaper but not always shortest).
+
+    Examples:
+        >>> succ = {0: [1, 2], 1: [0], 2: [3], 3: [0]}
+        >>> shortest_accepting_cycle(0, succ.__contains__, succ.__getitem__, lambda s: 1 if s == 3 else 0, 1)
+        [0, 2, 3]
+        >>> shortest_accepting_cycle(1, succ.__contains__, succ.__getitem__, lambda s: 1 if s == 3 else 0, 1)
+        [1, 0, 2, 3, 0]
+    """
+    memo: dict[State, list[tuple[State, int]]] = {}   # successors inside with their masks, once per state
+
+    def lifted(sm: State) -> list[tuple[State, int]]:
+        s, m = cast(tuple[State, int], sm)
+        got = memo.get(s)
+        if got is None:
+            got = memo[s] = [(t, mask_of(t) & full) for t in succ(s) if inside(t)]
+        return [((t, m | mt), 1) for t, mt in got]
+
+    path = shortest_path((x, mask_of(x) & full), lambda sm: sm == (x, full), lifted,
+                         lambda sm: True, weighted=False, min_one=True)
+    return None if path is None else [cast(tuple[State, int], sm)[0] for sm in path[:-1]]
+
+
+def shortest_lasso(initial: Iterable[State], succ: Successors, allowed: Callable[[State], bool],
+                   inside: Callable[[State], bool], entries: Iterable[State], mask_of: Callable[[State], int],
+                   full: int, inside_succ: Successors | None = None) -> tuple[list, list] | None:
+    """The shortest (prefix, cycle) among the lassos entering one accepting SCC (`inside`) at its
+    state nearest to an initial state or at one of `entries`: a fewest-steps path through `allowed`
+    states from an initial state to the entry (the entry last), then `shortest_accepting_cycle`
+    through it inside the SCC (`inside_succ`: the successors inside it, if cheaper than filtering
+    `succ`); None when no such lasso exists.
+
+    Examples:
+        >>> succ = {0: [4, 1], 1: [5], 5: [2], 2: [3], 3: [2], 4: [3]}
+        >>> shortest_lasso([0], succ.__getitem__, succ.__contains__, {2, 3}.__contains__, [2],
+        ...                lambda s: 1 if s == 2 else 0, 1)
+        ([0, 4, 3], [3, 2])
+    """
+    source = object()   # one virtual source before every initial state
+    first = list(initial)
+
+    def wsucc(s: State) -> list[tuple[State, int]]:
+        return [(t, 1) for t in (first if s is source else succ(s))]
+
+    best: tuple[list, list] | None = None
+    nearest = shortest_path(source, inside, wsucc, allowed, weighted=False, min_one=True)
+    if nearest is None:
+        return None
+    paths = {nearest[-1]: nearest}
+    for x in entries:
+        if x not in paths:
+            got = shortest_path(source, lambda s: s == x, wsucc, allowed, weighted=False, min_one=True)
+            if got is not None:
+                paths[x] = got
+    for x, path in paths.items():
+        cycle = shortest_accepting_cycle(x, inside, inside_succ or succ, mask_of, full)
+        if cycle is not None and (best is None or len(path) - 2 + len(cycle) < len(best[0]) - 1 + len(best[1])):
+            best = (path[1:], cycle)
+    return best
 
 
 def live_states(adj: Sequence[Sequence[int]]) -> list[bool]:

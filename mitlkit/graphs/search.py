@@ -14,7 +14,8 @@ class SCCSearch:
 
     With `stop_first`: `path` (the DFS stack from an initial state to the root of the first
     accepting SCC, the root last) and `scc` (the states of that candidate SCC seen so far: all in
-    one SCC that meets every acceptance set) or both None when there is none. Without: `accepting`
+    one SCC that meets every acceptance set) or both None when there is none; `stored` then has
+    every state stored as a key (to shorten the lasso within them, `paths.shortest_lasso`). Without: `accepting`
     maps every state of every accepting SCC to the SCC's number (1, 2, ...). `states` counts the
     states stored, `transitions` the successors generated (drawn from the successor iterables,
     which may be lazy), `depth_counts[d]` the states first reached at DFS depth d.
@@ -22,6 +23,7 @@ class SCCSearch:
 
     path: list | None = None
     scc: set | None = None
+    stored: dict = field(default_factory=dict)
     accepting: dict = field(default_factory=dict)
     states: int = 0
     transitions: int = 0
@@ -127,7 +129,7 @@ def couvreur_search(initial: Iterable[State], succ: Successors, mask_of: Callabl
                             k -= 1
                         path = list(todo_c)
                         start = next(j for j, c in enumerate(path) if H[c] == r)
-                        out.path, out.scc = path[:start + 1], set(active[k:])
+                        out.path, out.scc, out.stored = path[:start + 1], set(active[k:]), H
                         return out
             else:
                 c = todo_c.pop()

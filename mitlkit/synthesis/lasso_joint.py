@@ -13,7 +13,10 @@ Pruning: a state whose agent-i part is not *good* in the cover product (no accep
 there) has no accepting continuation in the joint product either (the projection of an accepting
 joint lasso is an accepting run of the cover product), so it is never entered: the search is
 complete for the accepting lassos of T_p ⊗ A_1 ⊗ … ⊗ A_N. It is Couvreur's on-the-fly SCC search
-(`mitlkit.graphs.couvreur_search`), stopping at the first accepting SCC; each agent's successors are
+(`mitlkit.graphs.couvreur_search`), stopping at the first accepting SCC, whose lasso is then made
+as short as the states the search stored allow (`mitlkit.graphs.shortest_lasso`: fewest steps to
+the SCC's nearest state or its root, then the fewest-steps cycle meeting every acceptance set; the
+plan is re-checked like any other, `lasso_steps.assemble`); each agent's successors are
 tried nearest-to-acceptance first, staying in its cell first among equals (so that agents with
 nothing left to do hold still and cycles close early). Joint moves come lazily, agent by agent,
 and a partial move is dropped as soon as it leads where some agent has no move left
@@ -35,8 +38,8 @@ from ..abstraction.abstraction import Abstraction
 from ..automata.network import Network
 from ..automata.tba import TimedBuchiAutomaton
 from ..budget import MemoryBudget
-from ..errors import SearchBudgetExceeded
-from ..graphs import accepting_cycle, couvreur_search
+from ..errors import InternalCheckError, SearchBudgetExceeded
+from ..graphs import couvreur_search, shortest_lasso
 from ..progress import progress_bar
 from ..systems.run import Run
 from .individual import IndividualProduct
@@ -93,10 +96,11 @@ class JointProduct:
             m |= ind.product.acceptance_mask(c) << off
         return m
 
-    def successors_within(self, js: Joint, region: set) -> list[Joint]:
-        """The successors of `js` that lie in `region` (per-agent filtering first)."""
-        parts = [set(s[i] for s in region) for i in range(len(js))]
-        return [t for t in self.moves.moves(js, within=parts) if t in region]
+    def successors_in(self, region: set) -> Callable[[Any], list[Joint]]:
+        """The successors that lie in `region` (per-agent filtering first, the agents' parts of
+        `region` gathered once)."""
+        parts = [set(s[i] for s in region) for i in range(len(self.individual))]
+        return lambda js: [t for t in self.moves.moves(js, within=parts) if t in region]
 
 
 def joint_search(ab: Abstraction, individual: Sequence[IndividualProduct], max_states: int | None = None,
@@ -116,17 +120,16 @@ def joint_search(ab: Abstraction, individual: Sequence[IndividualProduct], max_s
     if separation:
         constraints = list(constraints) + separation_constraints(ab)
     jp = JointProduct(ab, individual, constraints)
-    initial: Iterable[Any] = jp.initial()
+    initial: list[Any] = list(jp.initial())
     succ: Callable[[Any], Iterable[Any]] = jp.successors
     if depth is not None:
-        initial = list(initial)
         region = _within(jp, initial, depth, max_states)
         succ = lambda js: [t for t in jp.successors(js) if t in region]  # noqa: E731
     tp = None
     mask: Callable[[Any], int] = jp.mask
     full = jp.full
     if team is not None:
-        tp = TeamProduct(JointTS(ab, list(initial), succ, lambda js: [jp.moves.cell(i, c) for i, c in enumerate(js)]),
+        tp = TeamProduct(JointTS(ab, initial, succ, lambda js: [jp.moves.cell(i, c) for i, c in enumerate(js)]),
                          team, jp.mask, jp.full)
         initial, succ, mask, full = tp.initial(), tp.successors, tp.mask, tp.full
     bar = progress_bar("Step 4: joint lasso search", unit="states") if progress else None
@@ -147,14 +150,13 @@ def joint_search(ab: Abstraction, individual: Sequence[IndividualProduct], max_s
             bar.close()
     if found.path is None:
         return JointSearch(None, found.states, found.transitions, time.perf_counter() - t0)
-    path = found.path
     scc: set[Any] = found.scc or set()
-    team_succ = None if tp is None else tp.successors
-
-    def inside(x: Any) -> Iterable[Any]:
-        return jp.successors_within(x, scc) if team_succ is None else [t for t in team_succ(x) if t in scc]
-
-    cycle = accepting_cycle(path[-1], scc.__contains__, lambda x: [(t, 1) for t in inside(x)], mask, full, False)
+    # the first accepting lasso the DFS meets, made as short as the states it stored allow
+    short = shortest_lasso(initial, succ, found.stored.__contains__, scc.__contains__, [found.path[-1]], mask, full,
+                           inside_succ=jp.successors_in(scc) if tp is None else None)
+    if short is None:
+        raise InternalCheckError("Step 4: the accepting SCC found has no lasso through its root")
+    path, cycle = short
     states = path[:-1] + cycle
     m = len(path) - 1
     team_run = None

@@ -14,7 +14,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from mitlkit.abstraction.abstraction import Abstraction
-from mitlkit.graphs import accepting_cycle, couvreur_search
+from mitlkit.graphs import accepting_cycle, couvreur_search, shortest_lasso
 from mitlkit.scenario import load_scenario, scenario_from_dict
 from mitlkit.synthesis import joint, lasso_joint
 from mitlkit.synthesis.automata import agent_automaton
@@ -73,8 +73,9 @@ def brute_successors(ab, inds, js, key=None):
     return list(itertools.product(*options))
 
 
-def brute_lasso(ab, inds):
-    """The old lasso Step 4: Couvreur over the enumerated product; the joint lasso's states or None."""
+def brute_lasso(ab, inds, shorten=True):
+    """The old lasso Step 4: Couvreur over the enumerated product, its lasso shortened within the
+    states stored (`shortest_lasso`) unless not `shorten`; the joint lasso's states and loop start, or None."""
     key = lambda ind, t, here: (ind.distance(t), ind.cell(t) != here)  # noqa: E731
     jp = lasso_joint.JointProduct(ab, inds)
     initial = list(itertools.product(*[sorted((c for c in ind.initial if c in ind.good), key=ind.distance)
@@ -83,10 +84,54 @@ def brute_lasso(ab, inds):
     if found.path is None:
         return None
     scc = found.scc
+    if shorten:
+        path, cycle = shortest_lasso(initial, lambda js: brute_successors(ab, inds, js, key), found.stored.__contains__,
+                                     scc.__contains__, [found.path[-1]], jp.mask, jp.full)
+        return path[:-1] + cycle, len(path) - 1
     cycle = accepting_cycle(found.path[-1], scc.__contains__,
                             lambda js: [(t, 1) for t in brute_successors(ab, inds, js, key) if t in scc],
                             jp.mask, jp.full, False)
     return found.path[:-1] + cycle, len(found.path) - 1
+
+
+def brute_shortest_lasso_length(ab, inds):
+    """The fewest positions (prefix + cycle) of any accepting lasso of the enumerated product: the
+    least d(x) + c(x) over its states x, d the fewest steps from an initial state, c the shortest
+    closed walk through x meeting every acceptance set, which visits one state of each set in some
+    order, so c(x) = the least sum of pairwise distances over the orders of the sets and a state of
+    each (networkx all-pairs breadth-first distances); None without one."""
+    import networkx as nx
+    jp = lasso_joint.JointProduct(ab, inds)
+    initial = list(itertools.product(*[[c for c in ind.initial if c in ind.good] for ind in inds]))
+    g = nx.DiGraph()
+    g.add_nodes_from(initial)
+    todo, seen = list(initial), set(initial)
+    while todo:
+        js = todo.pop()
+        for t in brute_successors(ab, inds, js):
+            g.add_edge(js, t)
+            if t not in seen:
+                seen.add(t)
+                todo.append(t)
+    dist = dict(nx.all_pairs_shortest_path_length(g))
+    step = {x: min((1 + dist[t][x] for t in g.successors(x) if x in dist[t]), default=None) for x in g}  # ≥ 1 step
+    sets = [[x for x in g if jp.mask(x) >> j & 1] for j in range(jp.full.bit_length())]
+    prefix = {x: min((dist[s][x] for s in initial if x in dist[s]), default=None) for x in g}
+    best = None
+    for x in g:
+        if prefix[x] is None:
+            continue
+        for order in itertools.permutations(range(len(sets))):
+            for ys in itertools.product(*[sets[j] for j in order]):
+                walk = [x, *ys, x]
+                if any(b not in dist[a] for a, b in zip(walk, walk[1:])):
+                    continue
+                c = sum(dist[a][b] for a, b in zip(walk, walk[1:]))
+                if c == 0:
+                    c = step[x]   # x alone meets every set: its shortest cycle
+                if c is not None and (best is None or prefix[x] + c < best):
+                    best = prefix[x] + c
+    return best
 
 
 def brute_horizon(ab, inds, H):
@@ -149,6 +194,28 @@ def test_lazy_lasso_search_finds_the_enumerations_lasso(formulas, well_posedness
         states, k0 = expected
         assert [x.codes for x in got.lassos] == [tuple(js[i] for js in states) for i in range(sc.N)]
         assert all(x.loop_start == k0 for x in got.lassos)
+
+
+@pytest.mark.parametrize("formulas", LASSO_CASES[:5])   # the brute force grows with the acceptance sets
+def test_step4_lasso_is_shortened_to_the_brute_force_shortest(formulas):
+    """Step 4's lasso, shortened within the states its search stored, is never longer than the
+    first one the depth-first search meets, is re-checked by the plan's checks, and on these small
+    products it is as short as any accepting lasso of the whole product (brute force)."""
+    sc = scenario_from_dict(small_dict(formulas, SMALL_REGIONS, "joint"), source="small.toml")
+    ab, inds = lasso_products(sc)
+    if not all(ind.has_run for ind in inds):
+        pytest.skip("an agent fails alone: Step 4 is not reached")
+    got = lasso_joint.joint_search(ab, inds)
+    shortest = brute_shortest_lasso_length(ab, inds)
+    assert (got.lassos is None) == (shortest is None)
+    if got.lassos is None:
+        return
+    first, _ = brute_lasso(ab, inds, shorten=False)
+    positions = len(got.lassos[0].codes)
+    assert shortest <= positions <= len(first)
+    assert positions == shortest
+    for x in got.lassos:
+        x.run()   # each automaton replays and accepts its agent's lasso (build_run re-checks)
 
 
 @pytest.mark.parametrize("boxes", [

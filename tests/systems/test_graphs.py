@@ -8,7 +8,8 @@ import pytest
 
 from mitlkit.errors import InternalCheckError, SearchBudgetExceeded
 from mitlkit.graphs import (accepting_components, accepting_cycle, closure, couvreur_search, scipy_components,
-                            shortest_path, strongly_connected_components, tarjan_components)
+                            shortest_accepting_cycle, shortest_lasso, shortest_path, strongly_connected_components,
+                            tarjan_components)
 
 
 def _random_graph(rng: random.Random, n: int | None = None):
@@ -148,3 +149,60 @@ def test_live_states_are_those_reaching_a_cycle(seed):
               if len(c) > 1 or g.has_edge(next(iter(c)), next(iter(c)))}
     want = [any(t in cyclic for t in nx.descendants(g, v) | {v}) for v in range(len(adj))]
     assert live_states(adj) == want
+
+
+def _reference_cycle_length(g: nx.DiGraph, masks, full, x) -> int | None:
+    """Fewest steps of a closed walk through `x` meeting every set: it visits a state of each set in
+    some order, so the least sum of networkx distances over the orders and a state per set."""
+    import itertools
+    dist = dict(nx.all_pairs_shortest_path_length(g))
+    sets = [[v for v in g if masks[v] >> j & 1] for j in range(full.bit_length())]
+    best = None
+    for order in itertools.permutations(range(len(sets))):
+        for ys in itertools.product(*[sets[j] for j in order]):
+            walk = [x, *ys, x]
+            if any(b not in dist[a] for a, b in zip(walk, walk[1:])):
+                continue
+            c = sum(dist[a][b] for a, b in zip(walk, walk[1:]))
+            if c == 0:   # x meets every set itself: its shortest cycle
+                c = min((1 + dist[t][x] for t in g.successors(x) if x in dist[t]), default=None)
+            if c is not None and (best is None or c < best):
+                best = c
+    return best
+
+
+@pytest.mark.parametrize("seed", range(60))
+def test_shortest_lasso_matches_the_reference(seed):
+    """`shortest_lasso` with every SCC state as an entry: the fewest prefix + cycle steps (networkx
+    distances and closed walks), a real lasso of the graph meeting every set, never longer than
+    Couvreur's path with `accepting_cycle` through the root."""
+    rng = random.Random(seed)
+    n = rng.randint(2, 9)
+    adj = [sorted({rng.randrange(n) for _ in range(rng.randint(1, 3))}) for _ in range(n)]
+    masks = [rng.getrandbits(2) if rng.random() < 0.5 else 0 for _ in range(n)]
+    full = 3
+    found = couvreur_search([0], adj.__getitem__, masks.__getitem__, full, stop_first=True)
+    if found.path is None:
+        return
+    scc = found.scc
+    got = shortest_lasso([0], adj.__getitem__, found.stored.__contains__, scc.__contains__, sorted(scc),
+                         masks.__getitem__, full)
+    assert got is not None
+    prefix, cycle = got
+    assert prefix[0] == 0 and prefix[-1] == cycle[0]
+    walk = prefix + cycle[1:] + [cycle[0]]
+    assert all(t in adj[v] for v, t in zip(walk, walk[1:]))
+    m = 0
+    for v in cycle:
+        m |= masks[v]
+    assert m & full == full
+    g = _nx(adj)
+    sub = g.subgraph(scc)
+    d0 = nx.single_source_shortest_path_length(g.subgraph(found.stored), 0)
+    best = min(d0[x] + _reference_cycle_length(sub, masks, full, x) for x in scc
+               if x in d0 and _reference_cycle_length(sub, masks, full, x) is not None)
+    assert len(prefix) - 1 + len(cycle) == best
+    first = accepting_cycle(found.path[-1], scc.__contains__, lambda v: [(t, 1) for t in adj[v]],
+                            masks.__getitem__, full, False)
+    assert len(prefix) - 1 + len(cycle) <= len(found.path) - 1 + len(first)
+    assert shortest_accepting_cycle(cycle[0], scc.__contains__, adj.__getitem__, masks.__getitem__, full) == cycle
