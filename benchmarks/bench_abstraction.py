@@ -41,7 +41,7 @@ def run(name: str, steps: int) -> dict:
     key = paper_key(ab)
     paper = PAPER_TABLES.get(key, ())
     print(f"\n{name}: N = {sc.N}, λ = {sc.lam}, d_max = {sc.d_max}, v_max = {sc.v_max}, "
-          f"{len(ab.cells)} cells, ball radius {ab.ball_radius:.4g}")
+          f"{len(ab.cells)} cells, ball radius {max(ab.ball_radii):.4g}")
     print(f"{'step':>4} {'states':>10} {'paper':>10} {'cumulative':>11} {'seconds':>9} {'joint ill-posed':>16}")
     for s in r.steps:
         pp = paper[s.step - 1] if s.step <= len(paper) else ""

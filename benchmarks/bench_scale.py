@@ -146,7 +146,7 @@ def enumerate_moves(ab, horizon: int, limit: float):
     """The replaced method: per agent and step, every neighbour configuration from R_j(k), one ball each."""
     cells = [[{ab.initial_cell(i)} for i in range(ab.N)]]
     centres, dt = ab.cells.centres, float(ab.dt)
-    radius = ab.ball_radius * (1 + 1e-9) + 1e-12
+    radius = max(ab.ball_radii) * (1 + 1e-9) + 1e-12
     for k in range(horizon):
         nxt = []
         for i in range(ab.N):

@@ -26,6 +26,7 @@ File format (all keys are checked; unknown keys are errors)::
     position = [-4, 4]
     services = ["green"]
     formula = "F[0.2,1.0] green"
+    v_max = 1.0                    # optional: this agent's own ||v_i|| <= v_max_i (default: the scenario's)
 
     [services.green]               # one axis-aligned box per service
     lower = [-3.5, 3.5]
@@ -87,7 +88,7 @@ MAX_HORIZON = 100_000
 _TOP_KEYS = {"name", "dimension", "v_max", "lambda", "d_max", "dt", "horizon", "R_selec", "R_bar",
              "well_posedness", "workspace", "agents", "services", "graph", "description", "obstacles", "team"}
 _TEAM_KEYS = {"separation", "formula", "agents"}
-_AGENT_KEYS = {"name", "position", "services", "formula"}
+_AGENT_KEYS = {"name", "position", "services", "formula", "v_max"}
 _BOX_KEYS = {"lower", "upper"}
 
 
@@ -131,13 +132,19 @@ def start_box(position: Sequence[float], regions: Sequence[Region], lower: Seque
 
 @dataclass(frozen=True)
 class Agent:
-    """Agent i: initial position x_i(0), its services Σ_i and its formula φ_i over Σ_i."""
+    """Agent i: initial position x_i(0), its services Σ_i, its formula φ_i over Σ_i and its own input
+    bound v_max_i (None: the scenario's v_max; `Scenario.speeds` resolves it)."""
 
     name: str
     position: tuple[float, ...]
     services: tuple[str, ...]
     formula_text: str
     formula: Formula
+    v_max: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.v_max is not None and not (math.isfinite(self.v_max) and self.v_max > 0):
+            raise InputError(f"agents.{self.name}.v_max", f"must be a finite positive number, got {self.v_max!r}")
 
 
 @dataclass(frozen=True)
@@ -188,6 +195,16 @@ class Scenario:
     def N(self) -> int:
         """Number of agents."""
         return len(self.agents)
+
+    def with_v_max(self, v_max: float, own: Sequence[float | None]) -> "Scenario":
+        """This scenario with v_max and the agents' own v_max replaced (`own[i]` None: the default)."""
+        from dataclasses import replace
+        return replace(self, v_max=v_max, agents=tuple(replace(a, v_max=o) for a, o in zip(self.agents, own)))
+
+    @property
+    def speeds(self) -> tuple[float, ...]:
+        """v_max_i per agent: its own `v_max`, else the scenario's (docs/abstraction.md, heterogeneous speeds)."""
+        return tuple(self.v_max if a.v_max is None else a.v_max for a in self.agents)
 
     def neighbours(self, i: int) -> tuple[int, ...]:
         """N(i), sorted by agent index (the order of `l_J` in a configuration)."""
@@ -380,7 +397,8 @@ def _build(obj: Any, source: str, default_name: str) -> Scenario:
         if extra:
             raise InputError(f"{where}.formula", f"proposition {extra[0]!r} is not a service of agent {aname!r}")
         _check_start(pos, [r for r in regions if r.name in svc], ws_lo, ws_hi, f"{where}.position")
-        agents.append(Agent(aname, pos, tuple(dict.fromkeys(svc)), text, formula))
+        speed = _positive(a["v_max"], f"{where}.v_max") if "v_max" in a else None
+        agents.append(Agent(aname, pos, tuple(dict.fromkeys(svc)), text, formula, speed))
 
     obstacles = _obstacles(obj.get("obstacles", {}), n, region_names, agents)
     team = _team(obj["team"], agents, region_names) if "team" in obj else None

@@ -22,9 +22,9 @@ Public interface (stable; the planner builds on it)::
     ab.neighbour_moves(i, cells, neighbour_cell_sets) -> {cell: [(configuration, target), ...]}
 
 Transition (Def. indiv_WTS): from configuration (l_i, l_J) with reference points c (cell centres),
-`l_i → l'` iff int(S_l') meets B(c_i + δt f_i(c_i, c_J), λ v_max δt), duration δt. The feedback
-v_i = f_i(c_i,c_J) − f_i(x_i,x_J) + (c_i − x_i(0))/δt + λ v_max w makes ẋ_i constant, so x_i(δt) =
-y = c_i + δt f_i(c) + δt λ v_max w for every start point in the cell and any neighbour motion.
+`l_i → l'` iff int(S_l') meets B(c_i + δt f_i(c_i, c_J), λ v_max_i δt), duration δt. The feedback
+v_i = f_i(c_i,c_J) − f_i(x_i,x_J) + (c_i − x_i(0))/δt + λ v_max_i w makes ẋ_i constant, so x_i(δt) =
+y = c_i + δt f_i(c) + δt λ v_max_i w for every start point in the cell and any neighbour motion.
 With obstacles, a transition whose tube (tubes.py: every trajectory of the law over [0, δt]) meets
 an obstacle's interior is removed from every successor query below.
 Whether ||v_i|| ≤ v_max also holds is checked per configuration (docs/abstraction.md):
@@ -91,8 +91,10 @@ class Abstraction:
         self.dt_float = float(scenario.dt)
         self.graph = GraphConstants(self.N, scenario.edges)
         x0 = np.array([a.position for a in scenario.agents], dtype=float)
-        self.conditions = conditions(self.graph, scenario.v_max, scenario.lam, scenario.d_max, self.dt_float,
-                                     x0, scenario.R_bar)
+        #: v_max_i per agent; the paper's constants take v̄ = max_i v_max_i and the budget min_i v_max_i
+        self.speeds = np.asarray(scenario.speeds, dtype=float)
+        self.conditions = conditions(self.graph, float(self.speeds.max()), scenario.lam, scenario.d_max, self.dt_float,
+                                     x0, scenario.R_bar, v_min=float(self.speeds.min()))
         try:
             self.cells = GridDecomposition.build(scenario.workspace_lower, scenario.workspace_upper, scenario.d_max,
                                                  [(r.name, r.lower, r.upper)
@@ -104,7 +106,11 @@ class Abstraction:
         self._init = tuple(self.cells.locate_in(x0[i], *scenario.start_box(i)) for i in range(self.N))
         self.v_max = scenario.v_max
         self.lam = scenario.lam
-        self.ball_radius = scenario.lam * scenario.v_max * self.dt_float
+        #: λ v_max_i δt per agent: the radius of agent i's successor balls
+        self.ball_radii = tuple(float(scenario.lam * v * self.dt_float) for v in self.speeds)
+        # agents with equal own speed and equal neighbours' speed sum have equal successor sets per configuration
+        self._speed_class = tuple((float(self.speeds[i]), float(self.speeds[list(self._nbrs[i])].sum()))
+                                  for i in range(self.N))
         self._succ: dict[tuple, tuple[int, ...]] = {}
         self._adjacency = -self.graph.laplacian.copy()
         np.fill_diagonal(self._adjacency, 0.0)
@@ -145,13 +151,13 @@ class Abstraction:
             return np.zeros(self.cells.dimension)
         return np.sum(c[list(neighbour_cells)] - c[cell], axis=0)
 
-    def ball(self, cell: int, neighbour_cells: Sequence[int]) -> tuple[np.ndarray, float]:
-        """B(c_i + δt f_i(c_i, c_J), λ v_max δt): the points agent i can be steered to at δt."""
-        return self.cells.centres[cell] + self.dt_float * self.drift(cell, neighbour_cells), self.ball_radius
+    def ball(self, i: int, cell: int, neighbour_cells: Sequence[int]) -> tuple[np.ndarray, float]:
+        """B(c_i + δt f_i(c_i, c_J), λ v_max_i δt): the points agent i can be steered to at δt."""
+        return self.cells.centres[cell] + self.dt_float * self.drift(cell, neighbour_cells), self.ball_radii[i]
 
-    def geometric_successors(self, cell: int, neighbour_cells: Sequence[int]) -> tuple[int, ...]:
-        """Cells whose interior meets the ball (no input-bound check)."""
-        p, r = self.ball(cell, neighbour_cells)
+    def geometric_successors(self, i: int, cell: int, neighbour_cells: Sequence[int]) -> tuple[int, ...]:
+        """Cells whose interior meets agent i's ball (no input-bound check)."""
+        p, r = self.ball(i, cell, neighbour_cells)
         return tuple(int(c) for c in self.cells.cells_meeting_ball(p, r))
 
     def blocked(self, cell: int, targets: Sequence[int]) -> np.ndarray:
@@ -208,44 +214,41 @@ class Abstraction:
         """Post_i(l_i, (l_i, l_J)): agent i's successor cells given its neighbours' cells (cached)."""
         if len(neighbour_cells) != len(self._nbrs[i]):
             raise ArgumentError("neighbour_cells", f"agent {i} has {len(self._nbrs[i])} neighbours, got {len(neighbour_cells)} cells")
-        key = _key(cell, neighbour_cells)
+        key = (self._speed_class[i], *_key(cell, neighbour_cells))
         out = self._succ.get(key)
         if out is None:
             if self.well_posedness == "agent" and self.input_bound_margin(i, cell, neighbour_cells) < 0:
                 out = ()
             else:
-                out = self._clear(cell, self.geometric_successors(cell, neighbour_cells))
+                out = self._clear(cell, self.geometric_successors(i, cell, neighbour_cells))
             self._succ[key] = out
         return out
 
     def input_bound_margin(self, i: int, cell: int, neighbour_cells: Sequence[int]) -> float:
-        """v − lhs of the agent check (docs/abstraction.md); ≥ 0 means ||v_i|| ≤ v_max is guaranteed."""
-        rho = self.cells.radii
-        v, lv, dt = self.v_max, self.lam * self.v_max, self.dt_float
-        f = self.drift(cell, neighbour_cells)
-        n_i = len(neighbour_cells)
-        lhs = (n_i * max(rho[cell], dt * (float(np.linalg.norm(f)) + lv))
-               + sum(rho[j] + dt * (self.conditions.M + v) for j in neighbour_cells)
-               + rho[cell] / dt + lv)
-        return float(v - lhs)
+        """v_i − lhs of the agent check (docs/abstraction.md, v = v_max_i and the neighbours' own
+        v_max_j); ≥ 0 means ||v_i|| ≤ v_max_i is guaranteed."""
+        return float(self.input_bound_margins(i, np.asarray([[cell, *neighbour_cells]], dtype=np.int64))[0])
 
-    def input_bound_margins(self, confs: np.ndarray) -> np.ndarray:
-        """`input_bound_margin` for an array of configurations (u, 1 + N_i) at once."""
+    def input_bound_margins(self, i: int, confs: np.ndarray) -> np.ndarray:
+        """`input_bound_margin` of agent i for an array of its configurations (u, 1 + N_i) at once."""
         confs = np.asarray(confs, dtype=np.int64)
         c, rho = self.cells.centres, self.cells.radii
-        v, lv, dt = self.v_max, self.lam * self.v_max, self.dt_float
+        v, dt = float(self.speeds[i]), self.dt_float
+        lv = self.lam * v
         n_i = confs.shape[1] - 1
+        v_nbrs = float(self.speeds[list(self._nbrs[i])].sum())    # Σ_{j∈N(i)} v_max_j
         f = np.sum(c[confs[:, 1:]], axis=1) - n_i * c[confs[:, 0]]
         lhs = (n_i * np.maximum(rho[confs[:, 0]], dt * (np.linalg.norm(f, axis=1) + lv))
-               + np.sum(rho[confs[:, 1:]], axis=1) + n_i * dt * (self.conditions.M + v)
+               + np.sum(rho[confs[:, 1:]], axis=1) + dt * (n_i * self.conditions.M + v_nbrs)
                + rho[confs[:, 0]] / dt + lv)
         return v - lhs
 
-    def successors_batch(self, confs: np.ndarray) -> list[tuple[int, ...]]:
-        """`successors_under` for an array of configurations (u, 1 + N_i) of one agent degree."""
+    def successors_batch(self, i: int, confs: np.ndarray) -> list[tuple[int, ...]]:
+        """`successors_under` of agent i for an array of its configurations (u, 1 + N_i)."""
         confs = np.asarray(confs, dtype=np.int64)
         rows = confs.tolist()
-        keys = [(r[0], tuple(sorted(r[1:]))) for r in rows]
+        cls = self._speed_class[i]
+        keys = [(cls, r[0], tuple(sorted(r[1:]))) for r in rows]
         cache = self._succ
         missing = [k for k, key in enumerate(keys) if key not in cache]
         if missing:
@@ -253,16 +256,16 @@ class Abstraction:
             c = self.cells.centres
             n_i = sub.shape[1] - 1
             p = c[sub[:, 0]] + self.dt_float * (np.sum(c[np.sort(sub[:, 1:], axis=1)], axis=1) - n_i * c[sub[:, 0]])
-            flat, counts = self.cells.cells_meeting_balls(p, self.ball_radius)
+            flat, counts = self.cells.cells_meeting_balls(p, self.ball_radii[i])
             if self.well_posedness == "agent":
                 counts = counts.copy()
-                bad = self.input_bound_margins(sub) < 0
+                bad = self.input_bound_margins(i, sub) < 0
                 flat = flat[np.repeat(~bad, counts)]
                 counts[bad] = 0
             flat_l = flat.tolist()
             pos = 0
             for k, cnt in zip(missing, counts.tolist()):
-                cache[keys[k]] = self._clear(keys[k][0], flat_l[pos:pos + cnt])
+                cache[keys[k]] = self._clear(keys[k][1], flat_l[pos:pos + cnt])
                 pos += cnt
         return [cache[key] for key in keys]
 
@@ -280,18 +283,21 @@ class Abstraction:
         F = coupling(lap, C)                            # f_k(c) for every agent
         G = lap @ F                                     # N_i F_i − Σ_j F_j
         deg = np.asarray(self.graph.degrees, dtype=float)
-        dt, lv = self.dt_float, self.lam * self.v_max
+        dt, v = self.dt_float, self.speeds
+        lv = self.lam * v                               # λ v_max_k per agent
         # einsum, not `@`: a matmul with a tiny inner dimension is ten times slower here
         b0 = rho * abs(1 / dt - deg) + np.einsum("mj,ij->mi", rho, self._adjacency)
-        b1 = rho / dt + dt * np.sqrt(np.einsum("mik,mik->mi", G, G)) + 2 * dt * deg * lv
-        m = self.v_max - (np.maximum(b0, b1) + lv)
+        # at t = δt the neighbours' λ v_max_j w_j enter: δt (N_i λ v_i + Σ_{j∈N(i)} λ v_j)
+        b1 = rho / dt + dt * np.sqrt(np.einsum("mik,mik->mi", G, G)) + dt * (deg * lv + self._adjacency @ lv)
+        m = v - (np.maximum(b0, b1) + lv)
         return m[0] if single else m
 
     def joint_vmax_needed(self, joint) -> float:
-        """The least v_max for which the joint check holds at `joint` (λ, δt and cells fixed).
+        """The least scenario v_max for which the joint check holds at `joint` (λ, δt and cells fixed;
+        per-agent v_max_i scaled with it: v_i = κ u_i, u_i = v_max_i / v_max).
 
-        Both bounds are affine in v: B0 = a0 + λv, B1 = a1 + λ(1 + 2δt N_i)v, so v ≥ a/(1 − slope);
-        inf when a slope reaches 1.
+        Both bounds are affine in κ: B0 = a0 + κλu_i, B1 = a1 + κλ(u_i + δt(N_i u_i + Σ_{j∈N(i)} u_j)),
+        so κ ≥ a/(u_i − slope); inf when no κ makes a slope smaller than u_i.
         """
         S = np.asarray(joint, dtype=np.int64)
         C = self.cells.centres[S][None]
@@ -300,11 +306,13 @@ class Abstraction:
         G = (lap @ coupling(lap, C))[0]
         deg = np.asarray(self.graph.degrees, dtype=float)
         dt, lam = self.dt_float, self.lam
+        u = self.speeds / self.v_max
         a0 = rho * abs(1 / dt - deg) + self._adjacency @ rho
         a1 = rho / dt + dt * np.linalg.norm(G, axis=1)
-        s0, s1 = lam, lam * (1 + 2 * dt * deg)
-        need0 = a0 / (1 - s0)
-        need1 = np.where(s1 < 1, a1 / np.maximum(1 - s1, 1e-300), np.inf)
+        room0 = u * (1 - lam)
+        room1 = u - lam * (u + dt * (deg * u + self._adjacency @ u))
+        need0 = a0 / room0
+        need1 = np.where(room1 > 0, a1 / np.maximum(room1, 1e-300), np.inf)
         return float(np.max(np.maximum(need0, need1)))
 
     def transition_law(self, i: int, cell: int, neighbour_cells: Sequence[int], target: int) -> TransitionLaw:

@@ -191,8 +191,9 @@ class SuccessorCover:
             out.append((ids, lat.coords[ids]))
         return out
 
-    def _radius(self, extra: float = 0.0) -> float:
-        return self.ab.ball_radius * (1 + _REL) + extra + 1e-12
+    def _radius(self, i: int, extra: float = 0.0) -> float:
+        """Agent i's ball radius λ v_max_i δt, enlarged by `extra` and the relative rounding."""
+        return self.ab.ball_radii[i] * (1 + _REL) + extra + 1e-12
 
     def _cells_of_balls(self, P: np.ndarray, radius: float) -> np.ndarray:
         found = [np.zeros(0, np.int64)]
@@ -215,16 +216,16 @@ class SuccessorCover:
         if len(own) == 0 or any(len(s) == 0 for s in neighbour_cell_sets):
             return np.zeros(0, np.int64)
         if method == "hull":
-            return self._hull_cover(own, neighbour_cell_sets)
+            return self._hull_cover(i, own, neighbour_cell_sets)
         if n_i == 0:
-            return self._cells_of_balls(ab.cells.centres[own], self._radius())
+            return self._cells_of_balls(ab.cells.centres[own], self._radius(i))
         lat = self.lattice
         dim = lat.coords.shape[1]
         sums = self.exact_sums(neighbour_cell_sets, limit=MAX_POINTS)
         if sums is not None and len(own) * len(sums.values) <= MAX_POINTS:
             C = ab.cells.centres
             P = (C[own][:, None, :] * (1 - self.dt * n_i) + self.dt * sums.values[None]).reshape(-1, dim)
-            return self._cells_of_balls(P, self._radius(self.dt * sums.tolerance))
+            return self._cells_of_balls(P, self._radius(i, self.dt * sums.tolerance))
         # fold the own cells in as one more factor, on the finer lattice g = δt q:
         # (1 − δt N_i) c = (1 − δt N_i) o + g·κ m_c + (1 − δt N_i) e_c with κ = (1 − δt N_i)/δt
         kappa = (1 - self.dt * n_i) / self.dt
@@ -233,7 +234,7 @@ class SuccessorCover:
         g = self.dt * lat.spacing
         err = (abs(1 - self.dt * n_i) + self.dt * n_i) * lat.error + g * np.max(np.abs(scaled - rounded), axis=0)
         total = minkowski([(own, rounded), *self._factors(neighbour_cell_sets, lat)], dim)
-        return self._cells_near(total.mask, total.offset, g, self._radius(float(np.linalg.norm(err))), lat)
+        return self._cells_near(total.mask, total.offset, g, self._radius(i, float(np.linalg.norm(err))), lat)
 
     def _cells_near(self, mask: np.ndarray, offset: np.ndarray, g: np.ndarray, radius: float,
                     lat: CentreLattice) -> np.ndarray:
@@ -282,7 +283,7 @@ class SuccessorCover:
             D = np.stack(slabs, axis=k)
         return np.flatnonzero(D.ravel() < limit).astype(np.int64)
 
-    def _hull_cover(self, own: np.ndarray, sets: Sequence[Sequence[int]]) -> np.ndarray:
+    def _hull_cover(self, i: int, own: np.ndarray, sets: Sequence[Sequence[int]]) -> np.ndarray:
         cells, dt = self.ab.cells, self.dt
         C = cells.centres
         a = 1 - dt * len(sets)
@@ -294,7 +295,7 @@ class SuccessorCover:
             lo = lo + dt * cs.min(axis=0)
             hi = hi + dt * cs.max(axis=0)
         gap = np.maximum(np.maximum(cells.lower - hi, lo - cells.upper), 0.0)
-        r = self._radius()
+        r = self._radius(i)
         return np.flatnonzero(np.sum(gap * gap, axis=1) < r * r).astype(np.int64)
 
     def exact_sums(self, sets: Sequence[Sequence[int]], limit: float = float("inf")) -> "ExactSums | None":
@@ -332,7 +333,7 @@ class SuccessorCover:
         omitted). The ball centres are (1 − δt N_i) c + δt s over the distinct exact sums s
         (`exact_sums`, or boxes of them searched exactly when they are many: `moves.py`), so every target some
         configuration from the sets produces is listed, and each listed configuration (the sum's
-        decomposition) has `target` among `ab.geometric_successors(cell, l_J)`, re-checked with
+        decomposition) has `target` among `ab.geometric_successors(i, cell, l_J)`, re-checked with
         the exact strict ball test.
         """
         ab = self.ab
@@ -341,7 +342,7 @@ class SuccessorCover:
         out: dict[int, list[tuple[tuple[int, ...], int]]] = {}
         if n_i == 0:
             for cell in own:
-                succ = ab.geometric_successors(cell, ())
+                succ = ab.geometric_successors(i, cell, ())
                 if succ:
                     out[cell] = [((cell,), t) for t in succ]
             return out

@@ -112,14 +112,14 @@ def build_table(ab: "Abstraction", i: int) -> AgentTable:
     for lo in range(0, total, _BLOCK):
         idx = np.arange(lo, min(total, lo + _BLOCK), dtype=np.int64)
         confs = ((idx[:, None] // n ** np.arange(len(scope), dtype=np.int64)) % n)[:, list(order)]
-        bad[lo:lo + len(idx)] = ab.input_bound_margins(confs) < 0
+        bad[lo:lo + len(idx)] = ab.input_bound_margins(i, confs) < 0
         keys[lo:lo + len(idx)] = _encode_rows(np.concatenate([confs[:, :1], np.sort(confs[:, 1:], axis=1)], axis=1), n)
     canon, conf_of = np.unique(keys, return_inverse=True)
     confs = ((canon[:, None] // n ** np.arange(len(scope), dtype=np.int64)) % n)
     c = ab.cells.centres
     own, others = confs[:, 0], confs[:, 1:]
     P = c[own] + ab.dt_float * (np.sum(c[others], axis=1) - len(nbrs) * c[own])
-    sets, set_of_conf = _ball_sets(ab.cells, P, ab.ball_radius)
+    sets, set_of_conf = _ball_sets(ab.cells, P, ab.ball_radii[i])
     sigma = set_of_conf[conf_of.reshape(-1)].astype(np.int32)
     if ab.well_posedness == "agent" and bad.any():
         empty = np.flatnonzero(sets.sum(axis=1) == 0)

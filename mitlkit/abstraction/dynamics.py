@@ -162,8 +162,15 @@ def dt_interval(d_max: float, v_max: float, lam: float, ML: float) -> tuple[floa
 
 
 def conditions(g: GraphConstants, v_max: float, lam: float, d_max: float, dt: float,
-               x0: np.ndarray, R_bar: float | None = None) -> Conditions:
-    """Evaluate Theorem 1 and (dmax)/(deltat) at (d_max, δt) and compute admissible alternatives."""
+               x0: np.ndarray, R_bar: float | None = None, v_min: float | None = None) -> Conditions:
+    """Evaluate Theorem 1 and (dmax)/(deltat) at (d_max, δt) and compute admissible alternatives.
+
+    Heterogeneous speeds (docs/abstraction.md): `v_max` is v̄ = max_i v_max_i (R̄ > K2 v̄, hence M),
+    `v_min` = min_i v_max_i (default v̄) the input budget (1−λ) v of (dmax)/(deltat), which every
+    agent must meet; the "any v_max"/"smallest v_max" figures scale all speeds together (v̄ reported).
+    """
+    v_lo = v_max if v_min is None else v_min
+    ratio = v_lo / v_max                # ≤ 1: the slowest agent's share of v̄
     k2v = g.K2 * v_max
     xt0 = relative_norm(g.edges, x0)
     rb = R_bar if R_bar is not None else max(k2v, xt0)
@@ -175,23 +182,24 @@ def conditions(g: GraphConstants, v_max: float, lam: float, d_max: float, dt: fl
     tol = 1e-12
 
     def dmax_bound(m: float) -> float:
-        return math.inf if m * L == 0 else (1 - lam) ** 2 * v_max ** 2 / (4 * m * L)
+        return math.inf if m * L == 0 else (1 - lam) ** 2 * v_lo ** 2 / (4 * m * L)
 
-    rng = dt_interval(d_max, v_max, lam, M * L)
-    rng_p = dt_interval(d_max, v_max, lam, rb * L)
+    rng = dt_interval(d_max, v_lo, lam, M * L)
+    rng_p = dt_interval(d_max, v_lo, lam, rb * L)
     dmax_max = dmax_bound(M)
     dt_ok = rng is not None and rng[0] * (1 - tol) <= dt <= rng[1] * (1 + tol)
-    # no v_max makes a larger δt admissible: M ≥ √(max N_i) K2 v_max ⇒ M L δt ≤ (1−λ) v_max needs this
+    # no v_max makes a larger δt admissible: M ≥ √(max N_i) K2 v̄ ⇒ M L δt ≤ (1−λ) v_min = (1−λ) ratio v̄
+    # needs this
     c = sq * g.K2 * L
-    dt_cap = math.inf if c == 0 else (1 - lam) / c
-    largest_dmax_dt = dt * ((1 - lam) * v_max - M * L * dt)
-    # smallest v_max with the default R̄ = max(K2 v_max, ||x̃(0)||), so M ≥ √(max N_i) K2 v_max and
-    # M ≥ √(max N_i) ||x̃(0)||: d/δt + M L δt ≤ (1−λ) v needs both
-    #   v ≥ d / (δt ((1−λ) − c δt))   and   v ≥ (d/δt + √(max N_i) ||x̃(0)|| L δt) / (1−λ)
-    denom = dt * ((1 - lam) - c * dt)
+    dt_cap = math.inf if c == 0 else (1 - lam) * ratio / c
+    largest_dmax_dt = dt * ((1 - lam) * v_lo - M * L * dt)
+    # smallest v̄ (speeds scaled together) with the default R̄ = max(K2 v̄, ||x̃(0)||), so M ≥ √(max N_i)
+    # K2 v̄ and M ≥ √(max N_i) ||x̃(0)||: d/δt + M L δt ≤ (1−λ) ratio v̄ needs both
+    #   v̄ ≥ d / (δt ((1−λ) ratio − c δt))   and   v̄ ≥ (d/δt + √(max N_i) ||x̃(0)|| L δt) / ((1−λ) ratio)
+    denom = dt * ((1 - lam) * ratio - c * dt)
     vmin = None
     if denom > 0:
-        vmin = max(d_max / denom, (d_max / dt + sq * xt0 * L * dt) / (1 - lam))
+        vmin = max(d_max / denom, (d_max / dt + sq * xt0 * L * dt) / ((1 - lam) * ratio))
     return Conditions(
         R_bar_min=k2v, R_bar=rb, x_tilde0=xt0, R_bar_ok=rb_ok, M=M, M_paper=rb,
         dmax_max=dmax_max, dt_range=rng, dmax_ok=d_max <= dmax_max * (1 + tol), dt_ok=dt_ok,

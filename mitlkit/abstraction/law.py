@@ -6,11 +6,11 @@ bound exactly this law's ||v_i||) and the controllers lifted from plans (`mitlki
 For agent i in configuration (l_i, l_J) with reference points c (cell centres), applied on one
 step of length δt from the start point x_i(0),
 
-    v_i(t) = f_i(c_i, c_J) − f_i(x_i(t), x_J(t)) + (c_i − x_i(0))/δt + λ v_max w,   ||w|| ≤ 1,
+    v_i(t) = f_i(c_i, c_J) − f_i(x_i(t), x_J(t)) + (c_i − x_i(0))/δt + λ v_max_i w,   ||w|| ≤ 1,
 
 with f_i(x_i, x_J) = −Σ_{j∈N(i)} (x_i − x_j) at the *actual* states. Then ẋ_i = f_i(c) + (c_i −
-x_i(0))/δt + λ v_max w is constant on the step whatever the neighbours do, and x_i(δt) = y := c_i +
-δt f_i(c) + δt λ v_max w for every start point. y ranges over the ball B(c_i + δt f_i(c), λ v_max δt);
+x_i(0))/δt + λ v_max_i w is constant on the step whatever the neighbours do, and x_i(δt) = y := c_i +
+δt f_i(c) + δt λ v_max_i w for every start point. y ranges over the ball B(c_i + δt f_i(c), λ v_max_i δt);
 `best_target` picks the point of the ball deepest inside the target cell (largest distance to the
 cell's boundary), so sampled positions stay robustly inside the planned cell.
 
@@ -137,11 +137,11 @@ def transition_law(ab, i: int, cell: int, neighbour_cells: Sequence[int], target
     """
     dt = float(ab.dt)
     f_c = ab.drift(cell, neighbour_cells)
-    p, r = ab.ball(cell, neighbour_cells)
+    p, r = ab.ball(i, cell, neighbour_cells)
     lo, hi = ab.cells.box(target)
     y, margin, ok = best_target(p, r, lo, hi)
     lam_w = (y - p) / dt
-    lam_v = ab.lam * ab.v_max
+    lam_v = ab.lam * float(ab.speeds[i])
     w_norm = float(np.linalg.norm(lam_w) / lam_v) if lam_v > 0 else 0.0
     if w_norm > 1.0:                      # rounding only: y was chosen in the closed ball
         lam_w = lam_w / w_norm

@@ -9,7 +9,7 @@ passes the strict ball test of `cells_meeting_ball` (`meets_interior`) on its ow
 
 On grids refined by region cuts the sums rarely coincide, so there are about Π_j |S_j| of them
 and querying one ball per (own cell, sum) costs as much as enumerating. Instead the points
-q = δt s are **binned**: bins of half-diagonal ≈ r/BIN_FRACTION (r = λ v_max δt), each with a
+q = δt s are **binned**: bins of half-diagonal ≈ r/BIN_FRACTION (r = λ v_max_i δt), each with a
 centre z and the largest distance h of a member from it (computed from the members). Per own cell
 and bin one ball query with the radius enlarged by h gives candidate targets (sound: a member
 reaching t lies within h of z, so z is within r + h of t); a target whose box is within r − h of
@@ -125,11 +125,11 @@ def neighbour_moves(cover: "SuccessorCover", i: int, own: Sequence[int], sets: S
     n_i = len(sets)
     sums = cover.exact_sums(sets, limit=EXACT_PAIRS)
     if sums is None:
-        return _boxed_moves(cover, own, sets)
+        return _boxed_moves(cover, i, own, sets)
     wit = sums.witnesses()                                   # (k, n_i) one configuration per sum
     wsum = C[wit].sum(axis=1)                                # each decomposition's own sum
     Q = dt * wsum
-    r, reach, eps = _tolerances(ab)
+    r, reach, eps = _tolerances(ab, i)
     levels = _hierarchy(Q, r, C.shape[1])
     top = levels[0]
     radius = (reach + float(top.spread.max()) + 2 * eps) / (1 - TANGENT_MARGIN)
@@ -169,9 +169,9 @@ def neighbour_moves(cover: "SuccessorCover", i: int, own: Sequence[int], sets: S
     return _moves(own_arr, ncell, keys, wit[sidx[first]])
 
 
-def _tolerances(ab) -> tuple[float, float, float]:
-    """(ball radius r, reach of `meets_interior`: d < reach, rounding of the centres' arithmetic)."""
-    cells, r = ab.cells, ab.ball_radius
+def _tolerances(ab, i: int) -> tuple[float, float, float]:
+    """(agent i's ball radius r, reach of `meets_interior`: d < reach, rounding of the centres' arithmetic)."""
+    cells, r = ab.cells, ab.ball_radii[i]
     extent = float(np.max(cells.upper.max(axis=0) - cells.lower.min(axis=0))) or 1.0
     return r, r * (1 - TANGENT_MARGIN), 1e-9 * max(extent, r)
 
@@ -238,7 +238,7 @@ class _Exact:
         return uk, s_all[first]
 
 
-def _boxed_moves(cover: "SuccessorCover", own: Sequence[int], sets: Sequence[Sequence[int]]
+def _boxed_moves(cover: "SuccessorCover", i: int, own: Sequence[int], sets: Sequence[Sequence[int]]
                  ) -> dict[int, list[tuple[tuple[int, ...], int]]]:
     """`neighbour_moves` over the box levels of the sums (`sumboxes.binned_sums`): candidates from
     each box's ball (sound), the box's witness tested exactly, the rest decided by `sumboxes.search`."""
@@ -248,7 +248,7 @@ def _boxed_moves(cover: "SuccessorCover", own: Sequence[int], sets: Sequence[Seq
     dt = cover.dt
     n_i = len(sets)
     dim = C.shape[1]
-    r, reach, eps = _tolerances(ab)
+    r, reach, eps = _tolerances(ab, i)
     side = 2 * r / BIN_FRACTION / np.sqrt(dim) / dt              # a top box's side (sum space) at most
     factors = [np.unique(np.asarray(list(s), dtype=np.int64)) for s in sets]
     levels = binned_sums(C, factors, [side / n_i] * n_i, cover.reserve)

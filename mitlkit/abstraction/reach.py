@@ -140,7 +140,7 @@ class Layers:
             else:
                 uniq, inv = np.unique(confs, axis=0, return_inverse=True)
             inv = inv.reshape(-1)
-            succs = ab.successors_batch(uniq)
+            succs = ab.successors_batch(i, uniq)
             obs = self.observed[i]
             fresh = [u for u, row in enumerate(uniq.tolist()) if (row[0], tuple(row[1:])) not in obs]
             if fresh:
@@ -148,7 +148,7 @@ class Layers:
                     row = uniq[u].tolist()
                     obs[(row[0], tuple(row[1:]))] = succs[u]
                 nconf += len(fresh)
-                am = ab.input_bound_margins(uniq[fresh])
+                am = ab.input_bound_margins(i, uniq[fresh])
                 bad = np.flatnonzero(am < 0)
                 nbad += len(bad)
                 for b in bad[:max(0, 5 - sum(e["check"] == "agent" for e in self.examples))]:

@@ -142,7 +142,7 @@ class TableEngine:
             if room > 0 and len(bad):
                 confs = t.configurations(bad)
                 confs = confs[np.argsort(encode(confs, st.ncell), kind="stable")[:room]]
-                for conf, m in zip(confs.tolist(), ab.input_bound_margins(confs).tolist()):
+                for conf, m in zip(confs.tolist(), ab.input_bound_margins(i, confs).tolist()):
                     st.examples.append({"check": "agent", "step": k - 1, "agent": ab.scenario.agents[i].name,
                                         "configuration": conf, "margin": float(m)})
         return sig, nconf, nbad

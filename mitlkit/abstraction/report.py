@@ -38,7 +38,7 @@ def constants_report(ab: Abstraction) -> dict[str, Any]:
         "scenario": sc.name,
         "N": ab.N,
         "dimension": sc.dimension,
-        "v_max": sc.v_max, "lambda": sc.lam, "d_max": sc.d_max, "dt": float(sc.dt), "horizon": sc.horizon,
+        "v_max": sc.v_max, "agent_v_max": list(sc.speeds), "lambda": sc.lam, "d_max": sc.d_max, "dt": float(sc.dt), "horizon": sc.horizon,
         "degrees": list(g.degrees),
         "laplacian_eigenvalues": [float(x) for x in g.eigenvalues],
         "laplacian_eigenvalues_exact": g.exact_spectrum(),
@@ -73,7 +73,7 @@ def constants_report(ab: Abstraction) -> dict[str, Any]:
         },
         "cells": len(ab.cells),
         "cell_diameter": ab.cells.diameter,
-        "ball_radius": ab.ball_radius,
+        "ball_radius": list(ab.ball_radii),
         "initial_configuration": list(init),
         "initial_agent_check_margins": agent_margins,
         "initial_joint_check_margins": [float(x) for x in joint],
@@ -127,13 +127,17 @@ def _dt_range_text(dt_range) -> str:
 
 def format_constants(rep: dict[str, Any]) -> str:
     """The constants report as text, saying plainly whether the paper's conditions hold."""
+    speeds = rep["agent_v_max"]
+    own = "" if len(set(speeds)) == 1 else (f" (per agent {', '.join(_f(v) for v in speeds)}: v̄ = {_f(max(speeds))}, "
+                                            f"v̲ = {_f(min(speeds))})")
+    radii = rep["ball_radius"]
     lines = [
-        f"scenario {rep['scenario']}: N = {rep['N']}, n = {rep['dimension']}, v_max = {_f(rep['v_max'])}, "
+        f"scenario {rep['scenario']}: N = {rep['N']}, n = {rep['dimension']}, v_max = {_f(rep['v_max'])}{own}, "
         f"λ = {_f(rep['lambda'])}, d_max = {_f(rep['d_max'])}, δt = {_f(rep['dt'])}",
         f"  Laplacian spectrum: {', '.join(rep['laplacian_eigenvalues_exact'])}",
         f"  λ2 = {_f(rep['lambda2'])}, λmax = {_f(rep['lambda_max'])}, ||Dᵀ|| = {_f(rep['norm_Dt'])}, "
         f"K2 = {_f(rep['K2'])}",
-        f"  Theorem 1: R̄ > K2 v_max = {_f(rep['R_bar_min'])}; using R̄ = {_f(rep['R_bar'])} "
+        f"  Theorem 1: R̄ > K2 {'v_max' if not own else 'v̄'} = {_f(rep['R_bar_min'])}; using R̄ = {_f(rep['R_bar'])} "
         f"(||x̃(0)|| = {_f(rep['x_tilde0'])}); ok: {_f(rep['R_bar_ok'])}",
         f"  M = √(max N_i) R̄ = {_f(rep['M'])}  (the paper's (C1) says M = R̄ = {_f(rep['M_paper'])}, "
         "which is not a bound of ||f_i||)",
@@ -152,12 +156,13 @@ def format_constants(rep: dict[str, Any]) -> str:
                      if s["largest_dt_for_this_dmax"] is not None else
                      f"    no δt works for d_max = {_f(rep['d_max'])}; (dmax) needs d_max ≤ {_f(rep['dmax_max'])}")
         lines.append(f"    largest d_max for this δt: {_f(s['largest_dmax_for_this_dt'])}")
-        lines.append(f"    smallest v_max for this d_max and δt: {_f(s['smallest_vmax_for_this_dmax_and_dt'])}"
+        lines.append(f"    smallest {'v_max' if not own else 'v̄ (speeds scaled together)'} for this d_max and δt: {_f(s['smallest_vmax_for_this_dmax_and_dt'])}"
                      + ("" if s["smallest_vmax_for_this_dmax_and_dt"] is not None else
                         f" (no v_max: (deltat) forces δt < (1−λ)/(√(max N_i) K2 L) = "
                         f"{_f(s['dt_bound_for_any_vmax'])})"))
+    radius = _f(radii[0]) if len(set(radii)) == 1 else "[" + ", ".join(_f(r) for r in radii) + "]"
     lines.append(f"  cells: {rep['cells']} (diameter {_f(rep['cell_diameter'])}); ball radius λ v_max δt = "
-                 f"{_f(rep['ball_radius'])}; well_posedness = {rep['well_posedness']}")
+                 f"{radius}; well_posedness = {rep['well_posedness']}")
     am = ", ".join(_f(x) for x in rep["initial_agent_check_margins"])
     jm = ", ".join(_f(x) for x in rep["initial_joint_check_margins"])
     lines.append(f"  input-bound margins at the initial configuration (≥ 0 holds): agent check [{am}], "

@@ -7,7 +7,8 @@ positions, and R̄ at its default max(K2 v_max, ||x̃(0)||):
   d_max/δt + M L δt ≤ (1−λ) v_max is easiest at δt = half that cap, where M L δt = (1−λ) v_max / 2
   for R̄ = K2 v_max, so the candidates are δt = the scenario's own δt if it is below the cap, and
   the largest two-significant-digit decimals at most 0.9 and 0.5 times the cap;
-* for each δt and v_max (from the scenario's v_max up by factors of 5/4), d_max is the largest
+* for each δt and v_max (from the scenario's v_max up by factors of 5/4; agents' own v_max scaled
+  alike), d_max is the largest
   value (dmax) and (deltat) allow (`Conditions.largest_dmax_for_dt`, capped by (dmax)), rounded
   down to two significant digits and never above the scenario's d_max;
 * a candidate is kept when its grid has at most `SUGGEST_MAX_CELLS` cells and it is *verified*: the
@@ -50,9 +51,10 @@ class Suggestion:
     joint_vmax_needed: float      # at the initial configuration (≤ v_max)
     first_layer_states: int       # reachable joint states after one step (> 0)
     candidates_tried: int
+    agent_v_max: tuple[float | None, ...] = ()   # the agents' own v_max, scaled with v_max (None: default)
 
     def to_json(self) -> dict:
-        return {"v_max": self.v_max, "lambda": self.lam, "d_max": self.d_max, "dt": str(self.dt),
+        return {"v_max": self.v_max, "agent_v_max": list(self.agent_v_max), "lambda": self.lam, "d_max": self.d_max, "dt": str(self.dt),
                 "horizon": self.horizon, "cells": self.cells, "verified": {
                     "paper_conditions_hold": True, "initial_joint_check_vmax": self.joint_vmax_needed,
                     "first_layer_states": self.first_layer_states}, "candidates_tried": self.candidates_tried}
@@ -63,7 +65,8 @@ class Suggestion:
                 f"the start for v_max >= {self.joint_vmax_needed:.4g}, {self.first_layer_states} joint states after "
                 f"one step; {self.cells} cells; {self.candidates_tried} candidate(s) tried):\n"
                 f"v_max = {self.v_max:g}\nlambda = {self.lam:g}\nd_max = {self.d_max:g}\ndt = {float(self.dt):g}\n"
-                f"horizon = {self.horizon}")
+                f"horizon = {self.horizon}"
+                + "".join(f"\n# agents[{k}]: v_max = {v:g}" for k, v in enumerate(self.agent_v_max) if v is not None))
 
 
 def round_down(x: float, digits: int = 2) -> float:
@@ -109,14 +112,18 @@ def suggest(sc: Scenario) -> Suggestion | None:
     g = GraphConstants(sc.N, sc.edges)
     x0 = np.array([a.position for a in sc.agents], dtype=float)
     lam = sc.lam
-    cap = conditions(g, sc.v_max, lam, sc.d_max, float(sc.dt), x0).dt_max_any_vmax
+    speeds = sc.speeds
+    cap = conditions(g, max(speeds), lam, sc.d_max, float(sc.dt), x0, v_min=min(speeds)).dt_max_any_vmax
     dts = dt_candidates(sc, cap) if math.isfinite(cap) else [sc.dt]
     span = sc.horizon * sc.dt
     tried = 0
     v = sc.v_max
     for _ in range(VMAX_TRIES):
+        # agents with their own v_max keep their ratio to the scenario's (docs/abstraction.md)
+        own = tuple(None if a.v_max is None else round_down(a.v_max * v / sc.v_max, 3) for a in sc.agents)
+        scaled = sc.with_v_max(v, own)
         for dt in dts:
-            c = conditions(g, v, lam, sc.d_max, float(dt), x0)
+            c = conditions(g, max(scaled.speeds), lam, sc.d_max, float(dt), x0, v_min=min(scaled.speeds))
             largest = c.largest_dmax_for_dt
             if largest is None:
                 continue
@@ -125,10 +132,10 @@ def suggest(sc: Scenario) -> Suggestion | None:
                 continue
             tried += 1
             horizon = min(MAX_HORIZON, max(1, math.ceil(span / dt)))
-            cand = replace(sc, v_max=v, d_max=d_max, dt=dt, horizon=horizon, R_bar=None)
+            cand = replace(scaled, d_max=d_max, dt=dt, horizon=horizon, R_bar=None)
             found = verify(Abstraction(cand))
             if found is not None:
-                return Suggestion(v, lam, d_max, dt, horizon, found[0], found[1], found[2], tried)
+                return Suggestion(v, lam, d_max, dt, horizon, found[0], found[1], found[2], tried, own)
         v = float(round_down(v * VMAX_FACTOR, 3)) if v * VMAX_FACTOR > v else v * 2
     return None
 

@@ -268,7 +268,12 @@ def plot_simulation(scenario: Scenario, report, path, *, abstraction=None, reach
         for s in range(1, min(S, max_samples + 1)):
             ax2.plot(report.t, report.v_norm[s, :, i], "-", color=col, linewidth=0.5, alpha=0.45)
         ax2.plot(report.t, report.v_norm[0, :, i], "-", color=col, linewidth=1.6, label=f"||v_{name}(t)||")
-    ax2.axhline(report.v_max, color="k", linestyle="--", linewidth=1.2, label="v_max")
+    if len(set(report.v_max)) == 1:
+        ax2.axhline(report.v_max[0], color="k", linestyle="--", linewidth=1.2, label="v_max")
+    else:   # heterogeneous speeds: each agent's own bound in its colour
+        for i, name in enumerate(report.agents):
+            ax2.axhline(report.v_max[i], color=AGENT_COLOURS[i % len(AGENT_COLOURS)], linestyle="--",
+                        linewidth=1.2, label=f"v_max of {name}")
     if cycle:
         dt = float(report.dt)
         for m in range(report.periods):
@@ -280,7 +285,7 @@ def plot_simulation(scenario: Scenario, report, path, *, abstraction=None, reach
         ax2.axvline(k * float(report.dt), color="0.85", linewidth=0.6, zorder=0)
     ax2.set_xlabel("t")
     ax2.set_ylabel("input norm")
-    ax2.set_ylim(0, 1.1 * max(report.v_max, float(report.v_norm.max()) if report.v_norm.size else 0))
+    ax2.set_ylim(0, 1.1 * max(max(report.v_max), float(report.v_norm.max()) if report.v_norm.size else 0))
     ax2.set_title(input_panel_title(report))
     ax2.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=4, fontsize=7, framealpha=0.85)
     fig.tight_layout()

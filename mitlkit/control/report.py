@@ -62,7 +62,7 @@ class SimulationReport:
 
     scenario: str
     agents: tuple[str, ...]
-    v_max: float
+    v_max: tuple[float, ...]          # per agent: its own bound v_max_i
     dt: Fraction
     plan: Plan
     controller: PlanController
@@ -124,6 +124,7 @@ class SimulationReport:
                 "target_error": self._target_error(i),
                 "input_slack": self.worst("input", a),
                 "max_input": float(self.v_norm[:, :, i].max()) if self.v_norm.size else 0.0,
+                "v_max": self.v_max[i],
                 "formula": all(c.ok for c in cs if c.check == "formula"),
                 "failures": sum(not c.ok for c in cs),
             })
@@ -150,7 +151,7 @@ class SimulationReport:
                      f"{'slack':>9} {'formula':>8}")
         for row in self.agent_summary():
             lines.append(f"{row['agent']:<8} {_f(row['cell_margin']):>12} {_f(row['target_error']):>11} "
-                         f"{row['max_input']:>10.4g} {self.v_max:>7.4g} {_f(row['input_slack']):>9} "
+                         f"{row['max_input']:>10.4g} {row['v_max']:>7.4g} {_f(row['input_slack']):>9} "
                          f"{'yes' if row['formula'] else 'NO':>8}")
         if self.min_separation is not None or self.min_obstacle_clearance is not None:
             parts = []
@@ -183,7 +184,7 @@ class SimulationReport:
             "loop": {"kind": lp.kind, "start": lp.start, "length": lp.length,
                      "period": fraction_to_json(lp.period(self.dt)), "periods": self.periods},
             "dt": fraction_to_json(self.dt),
-            "v_max": self.v_max,
+            "v_max": list(self.v_max),
             "samples": list(self.labels),
             "checks": len(self.checks),
             "seconds": round(self.seconds, 4),

@@ -67,8 +67,8 @@ def transition_error(ab, plan: Plan, k: int, k_next: int, source: str = "plan") 
         cell, nbs = ab.configuration(i, joint)
         succ = ab.successors_under(i, cell, nbs)
         if nxt[i] not in succ:
-            p, r = ab.ball(cell, nbs)
-            why = (f"its tube from cell {cell} meets an obstacle" if nxt[i] in ab.geometric_successors(cell, nbs) else
+            p, r = ab.ball(i, cell, nbs)
+            why = (f"its tube from cell {cell} meets an obstacle" if nxt[i] in ab.geometric_successors(i, cell, nbs) else
                    f"it does not meet the reachable ball B({np.round(p, 6).tolist()}, {r:.6g})")
             return InputError(f"{source}: agents[{i}].cells[{k_next}]",
                               f"cell {nxt[i]} is not a successor of agent {agent.name!r} in configuration "

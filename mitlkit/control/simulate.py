@@ -40,7 +40,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -134,8 +134,9 @@ def integrate(ctrl: PlanController, X0: np.ndarray, laplacian: np.ndarray, dt: f
 
 
 # -- check -------------------------------------------------------------------------------------
-def check_steps(ab, plan: Plan, ctrl: PlanController, traj: Trajectories, v_max: float) -> list[Check]:
-    """At every kδt of every sample and agent: planned cell, the law's end point, and ||v_i|| ≤ v_max."""
+def check_steps(ab, plan: Plan, ctrl: PlanController, traj: Trajectories, speeds: Sequence[float]) -> list[Check]:
+    """At every kδt of every sample and agent: planned cell, the law's end point, and ||v_i|| ≤ v_max_i
+    (`speeds[i]`, the agent's own bound)."""
     checks: list[Check] = []
     dt = float(plan.dt)
     tol_cell = 1e-9 * max(1.0, float(np.max(np.abs(ab.cells.upper))))
@@ -158,7 +159,7 @@ def check_steps(ab, plan: Plan, ctrl: PlanController, traj: Trajectories, v_max:
                 checks.append(Check(s, a, k, "target", ok, -err, "" if ok else
                                     f"x = {np.round(p, 9).tolist()} misses the law's end point "
                                     f"y = {np.round(law.y, 9).tolist()} by {err:.3g}"))
-                peak = float(traj.input_max[k - 1, s, i])
+                peak, v_max = float(traj.input_max[k - 1, s, i]), float(speeds[i])
                 ok = v_max - peak >= -1e-9 * v_max
                 checks.append(Check(s, a, k - 1, "input", ok, v_max - peak, "" if ok else
                                     f"max ||v|| = {peak:.6g} exceeds v_max = {v_max:g} on "
@@ -279,14 +280,14 @@ def simulate_plan(scenario: Scenario, plan: Any, samples: int = 0, *, periods: i
     ctrl = lift_plan(ab, plan, steps)
     X0, labels = initial_points(ab, scenario, samples, seed)
     traj = integrate(ctrl, X0, ab.graph.laplacian, float(scenario.dt), grid, rtol, atol)
-    checks = check_steps(ab, plan, ctrl, traj, scenario.v_max) + check_periodic(plan, traj)
+    checks = check_steps(ab, plan, ctrl, traj, scenario.speeds) + check_periodic(plan, traj)
     words = [sampled_words(scenario, plan, traj, s) for s in range(len(labels))]
     checks += check_formulas(plan, words)
     names = tuple(a.name for a in plan.agents)
     team_checks, min_sep, min_clear, closest, team_words = check_team(
         scenario, names, traj.t, traj.x, traj.x_k, lambda xk: sampled_team_word(scenario, plan, xk))
     checks += team_checks
-    return SimulationReport(scenario.name, names, scenario.v_max, scenario.dt, plan,
+    return SimulationReport(scenario.name, names, scenario.speeds, scenario.dt, plan,
                             ctrl, labels, traj.t, traj.x, traj.v_norm, traj.x_k, tuple(words), tuple(checks),
                             time.perf_counter() - t_start, periods if loop.real else 0,
                             _notes(plan, periods),

@@ -32,12 +32,12 @@ def ab(tiny):
     return Abstraction(tiny)
 
 
-def brute_successors(ab, cell, nbs):
-    """Geometric definition, cell by cell in plain Python: int(S_l) ∩ B(c + δt f(c), λ v δt) ≠ ∅."""
+def brute_successors(ab, i, cell, nbs):
+    """Geometric definition, cell by cell in plain Python: int(S_l) ∩ B(c + δt f(c), λ v_i δt) ≠ ∅."""
     c = ab.cells.centres
     f = [sum(c[j][k] - c[cell][k] for j in nbs) for k in range(ab.cells.dimension)]
     p = [c[cell][k] + float(ab.dt) * f[k] for k in range(len(f))]
-    r = ab.scenario.lam * ab.scenario.v_max * float(ab.dt)
+    r = ab.scenario.lam * ab.scenario.speeds[i] * float(ab.dt)
     out = []
     for l in range(len(ab.cells)):
         lo, hi = ab.cells.lower[l], ab.cells.upper[l]
@@ -67,8 +67,8 @@ def test_successors_match_brute_force_on_random_configurations(ab):
         cell = int(rng.integers(ncell))
         nbs = tuple(int(x) for x in rng.integers(ncell, size=len(ab.neighbours(i))))
         got = ab.successors_under(i, cell, nbs)
-        assert got == brute_successors(ab, cell, nbs)
-        assert ab.successors_batch(np.array([[cell, *nbs]]))[0] == got
+        assert got == brute_successors(ab, i, cell, nbs)
+        assert ab.successors_batch(i, np.array([[cell, *nbs]]))[0] == got
         # the successors depend on the neighbours' cells, not their order
         assert ab.successors_under(i, cell, nbs[::-1]) == got
     with pytest.raises(ValueError):
@@ -129,7 +129,7 @@ def test_agent_mode_drops_transitions_failing_the_agent_check(tiny):
     init = ab.initial_configuration()
     assert ab.input_bound_margin(0, *ab.configuration(0, init)) < 0
     assert ab.successors_under(0, *ab.configuration(0, init)) == ()
-    assert ab.geometric_successors(*ab.configuration(0, init))
+    assert ab.geometric_successors(0, *ab.configuration(0, init))
 
 
 def _tiny_dict(**changes):
@@ -373,7 +373,7 @@ def test_single_agent_and_other_dimensions(n):
     ab = Abstraction(scenario_from_dict(d))
     init = ab.initial_cell(0)
     succ = ab.successors_under(0, init, ())
-    assert succ == brute_successors(ab, init, ()) and init in succ
+    assert succ == brute_successors(ab, 0, init, ()) and init in succ
     r = ab.reachable_by_step(2)
     assert r.steps[0].states == len(succ)
     assert ab.conditions.paper_conditions_hold == (ab.conditions.dt_range[0] <= 0.1)

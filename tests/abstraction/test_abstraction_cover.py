@@ -34,7 +34,7 @@ def enumerate_successors(ab, i, own, sets):
     out = set()
     for cell in own:
         for combo in itertools.product(*[sorted(s) for s in sets]):
-            out.update(ab.geometric_successors(cell, combo))
+            out.update(ab.geometric_successors(i, cell, combo))
     return out
 
 
@@ -46,7 +46,7 @@ def assert_moves_exact(ab, i, own, sets):
         assert [t for _, t in moves.get(cell, [])] == sorted(enumerate_successors(ab, i, {cell}, sets))
         for conf, t in moves.get(cell, []):
             assert conf[0] == cell and all(c in s for c, s in zip(conf[1:], sets))
-            assert t in ab.geometric_successors(cell, conf[1:])
+            assert t in ab.geometric_successors(i, cell, conf[1:])
 
 
 def cell_sets(ab, k):
@@ -69,7 +69,7 @@ def test_cover_contains_every_enumerated_successor(sc, data):
         # exact on a lattice grid: nothing beyond balls enlarged by the 1e-9 rounding slack
         wide = set()
         for combo in itertools.product(*[sorted(s) for s in sets]):
-            p, r = ab.ball(next(iter(own)), combo)
+            p, r = ab.ball(i, next(iter(own)), combo)
             wide.update(ab.cells.cells_meeting_ball(p, r * (1 + 1e-6)).tolist())
         assert exact <= wide
 
@@ -99,7 +99,7 @@ def test_folded_cover_of_many_own_cells_is_sound():
     brute = set()
     for cell in own:
         for combo in sample:
-            brute.update(ab.geometric_successors(cell, combo))
+            brute.update(ab.geometric_successors(1, cell, combo))
     assert brute <= got
 
 
@@ -139,7 +139,7 @@ def test_neighbour_moves_are_real_and_complete(sc):
         assert got == enumerate_successors(ab, 1, {cell}, sets)
         for conf, t in moves.get(cell, []):
             assert conf[0] == cell and all(c in s for c, s in zip(conf[1:], sets))
-            assert t in ab.geometric_successors(cell, conf[1:])
+            assert t in ab.geometric_successors(1, cell, conf[1:])
 
 
 @pytest.mark.parametrize("sc, i, size, binned", [(UNEVEN, 1, 14, True), (STAR, 0, 4, False)], ids=["uneven", "star"])
@@ -154,7 +154,7 @@ def test_binned_neighbour_moves_match_enumeration(sc, i, size, binned):
     sets = [set(rng.choice(len(ab.cells), size, replace=False).tolist()) for _ in ab.neighbours(i)]
     own = set(rng.choice(len(ab.cells), 5, replace=False).tolist()) | {ab.initial_cell(i)}
     Q = ab.cover.dt * ab.cells.centres[ab.cover.exact_sums(sets).witnesses()].sum(axis=1)
-    width = 2 * ab.ball_radius / BIN_FRACTION / np.sqrt(2)
+    width = 2 * ab.ball_radii[i] / BIN_FRACTION / np.sqrt(2)
     assert (2 * len(_bins(Q, width)[2]) <= len(Q)) == binned          # which path is taken
     assert_moves_exact(ab, i, own, sets)
 

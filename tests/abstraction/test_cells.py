@@ -122,7 +122,7 @@ def test_a_ball_that_only_touches_a_cell_is_no_transition():
     ab = Abstraction(scenario_from_dict(d))
     start = ab.initial_configuration()
     target = int(ab.cells.locate(np.array([0.375, 0.375]))[0])
-    p, r = ab.ball(*ab.configuration(0, start))
+    p, r = ab.ball(0, *ab.configuration(0, start))
     lo, hi = ab.cells.box(target)
     assert abs(float(np.linalg.norm(p - np.clip(p, lo, hi))) - r) < 1e-12          # tangent, up to rounding
     successors = ab.successors_under(0, *ab.configuration(0, start))

@@ -142,9 +142,9 @@ def test_successor_tables_hold_the_successors_of_every_configuration():
             idx = rng.integers(0, len(t.sigma), 400)
             confs = t.configurations(idx)
             members = t.members()
-            assert [members[s] for s in t.sigma[idx]] == [tuple(x) for x in ab.successors_batch(confs)]
+            assert [members[s] for s in t.sigma[idx]] == [tuple(x) for x in ab.successors_batch(i, confs)]
             assert list(t.sizes[t.sigma[idx]]) == [len(ab.successors_under(i, c[0], c[1:])) for c in confs.tolist()]
-            assert np.array_equal(t.agent_bad[idx], ab.input_bound_margins(confs) < 0)
+            assert np.array_equal(t.agent_bad[idx], ab.input_bound_margins(i, confs) < 0)
 
 
 def test_dense_steps_write_no_rows_so_the_row_budget_does_not_stop_them():

@@ -116,7 +116,7 @@ def planner_plan(tiny):
 
 def far_cell(ab, i, cell, nbs):
     """A cell whose interior misses agent i's reachable ball (the tampered jump)."""
-    p, r = ab.ball(cell, nbs)
+    p, r = ab.ball(i, cell, nbs)
     d = np.linalg.norm(ab.cells.centres - p, axis=1) - ab.cells.radii
     return int(np.flatnonzero(d > 2 * r)[0])
 

@@ -68,7 +68,7 @@ def test_failed_check_exits_1_naming_agent_step_and_check(tmp_path, plan_file, c
     ab = Abstraction(sc)
     k = 2
     joint = tuple(a["cells"][k - 1] for a in plan["agents"])
-    p, r = ab.ball(*ab.configuration(2, joint))
+    p, r = ab.ball(2, *ab.configuration(2, joint))
     far = int(np.flatnonzero(np.linalg.norm(ab.cells.centres - p, axis=1) - ab.cells.radii > 2 * r)[0])
     set_cell(plan, 2, k, far)
     bad = _write(tmp_path, plan)

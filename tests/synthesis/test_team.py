@@ -55,9 +55,9 @@ class ExplicitJointTS:
     def weights(self):
         return (self.dt,)
 
-    def _moves(self, cell, nbrs):
+    def _moves(self, i, cell, nbrs):
         out = []
-        for t in self.ab.geometric_successors(cell, nbrs):
+        for t in self.ab.geometric_successors(i, cell, nbrs):
             if not any(tubes_meet_box(self.lo[[cell]], self.hi[[cell]], self.lo[[t]], self.hi[[t]], o.lower, o.upper)[0]
                        for o in self.ab.scenario.obstacles):
                 out.append(t)
@@ -65,7 +65,7 @@ class ExplicitJointTS:
 
     def successors(self, joint):
         lo, hi = self.lo, self.hi
-        per = [self._moves(joint[i], [joint[j] for j in self.ab.neighbours(i)]) for i in range(self.ab.N)]
+        per = [self._moves(i, joint[i], [joint[j] for j in self.ab.neighbours(i)]) for i in range(self.ab.N)]
         combos = np.array(list(itertools.product(*per)), dtype=np.int64).reshape(-1, self.ab.N)
         ok = np.ones(len(combos), dtype=bool)
         for i, j in itertools.combinations(range(self.ab.N), 2):   # all combinations at once per pair
