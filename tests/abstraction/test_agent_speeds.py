@@ -129,3 +129,21 @@ def test_a_plan_needing_the_fast_agents_speed_exists_only_when_it_is_fast():
 
     assert found() and found(a2=8.0)
     assert not found(a2=2.0)
+
+
+def test_paper_conditions_take_the_fastest_for_the_drift_and_the_slowest_for_the_budget():
+    """R̄, M from v̄ = max v_i; (dmax) with v̲ = min v_i: a quarter of the all-v̄ bound at v̲ = v̄/2; the
+    δt cap halves; the smallest v̄ (speeds scaled together) is the threshold of the conditions."""
+    from mitlkit.abstraction.dynamics import GraphConstants, conditions
+
+    g = GraphConstants(3, ((0, 1), (1, 2)))
+    x0 = np.array([[0, 0], [0.1, 0], [0.2, 0]], dtype=float)
+    one, het = conditions(g, 2.0, 0.14, 0.25, 0.1, x0), conditions(g, 2.0, 0.14, 0.25, 0.1, x0, v_min=1.0)
+    assert (het.R_bar, het.M) == (one.R_bar, one.M)
+    assert het.dmax_max == pytest.approx(one.dmax_max / 4)
+    assert het.dt_max_any_vmax == pytest.approx(one.dt_max_any_vmax / 2)
+    v = conditions(g, 1.0, 0.2, 1e-5, 1e-3, x0, v_min=0.5).smallest_vmax_for_dmax_dt
+    assert v is not None
+    assert conditions(g, v * (1 + 1e-9), 0.2, 1e-5, 1e-3, x0, v_min=v * (1 + 1e-9) / 2).paper_conditions_hold
+    assert not conditions(g, v * 0.99, 0.2, 1e-5, 1e-3, x0, v_min=v * 0.99 / 2).paper_conditions_hold
+    assert v > conditions(g, 1.0, 0.2, 1e-5, 1e-3, x0).smallest_vmax_for_dmax_dt
