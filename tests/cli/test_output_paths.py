@@ -255,8 +255,14 @@ def test_a_real_signal_mid_run_exits_with_one_line_and_no_partial_file(tmp_path,
         "abstract": ["abstract", str(EXAMPLES / "example2_lambda021.toml"), "--to", "json", "-o", str(out),
                      "--jobs", "1", "--executor", "serial", "--max-memory", "2G"],
     }[command]
+    def default_signals() -> None:
+        """The child gets the signal dispositions of a user's shell, even when pytest runs with SIGINT
+        ignored (a background job of a non-interactive shell), so the test tests mitlkit's handling."""
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
     child = subprocess.Popen([sys.executable, "-m", "mitlkit.cli", *argv], stdout=subprocess.PIPE,
-                             stderr=subprocess.PIPE, text=True)
+                             stderr=subprocess.PIPE, text=True, preexec_fn=default_signals)
     try:
         deadline = time.monotonic() + 120
         while _cpu_seconds(child.pid) < 1.0 and child.poll() is None and time.monotonic() < deadline:
