@@ -22,6 +22,7 @@ from mitlkit.synthesis.cover import CoverAgentTS, reachable_cover
 from mitlkit.synthesis.horizon import LayeredAgentTS, neighbour_reachable_cells
 from mitlkit.synthesis.individual import IndividualProduct
 from mitlkit.synthesis.joint_moves import JointMoves, MoveConstraint, schedule
+from tests.support.graphs import reference_cycle_length
 from tests.support.paths import EXAMPLES
 from tests.synthesis.test_planner import SMALL_REGIONS, pull_scenario, small_dict
 
@@ -114,24 +115,11 @@ def brute_shortest_lasso_length(ab, inds):
                 seen.add(t)
                 todo.append(t)
     dist = dict(nx.all_pairs_shortest_path_length(g))
-    step = {x: min((1 + dist[t][x] for t in g.successors(x) if x in dist[t]), default=None) for x in g}  # ≥ 1 step
-    sets = [[x for x in g if jp.mask(x) >> j & 1] for j in range(jp.full.bit_length())]
+    masks = {x: jp.mask(x) for x in g}
     prefix = {x: min((dist[s][x] for s in initial if x in dist[s]), default=None) for x in g}
-    best = None
-    for x in g:
-        if prefix[x] is None:
-            continue
-        for order in itertools.permutations(range(len(sets))):
-            for ys in itertools.product(*[sets[j] for j in order]):
-                walk = [x, *ys, x]
-                if any(b not in dist[a] for a, b in zip(walk, walk[1:])):
-                    continue
-                c = sum(dist[a][b] for a, b in zip(walk, walk[1:]))
-                if c == 0:
-                    c = step[x]   # x alone meets every set: its shortest cycle
-                if c is not None and (best is None or prefix[x] + c < best):
-                    best = prefix[x] + c
-    return best
+    lengths = [prefix[x] + c for x in g if prefix[x] is not None
+               for c in [reference_cycle_length(g, masks, jp.full, x, dist)] if c is not None]
+    return min(lengths, default=None)
 
 
 def brute_horizon(ab, inds, H):

@@ -10,6 +10,7 @@ from mitlkit.errors import InternalCheckError, SearchBudgetExceeded
 from mitlkit.graphs import (accepting_components, accepting_cycle, closure, couvreur_search, scipy_components,
                             shortest_accepting_cycle, shortest_lasso, shortest_path, strongly_connected_components,
                             tarjan_components)
+from tests.support.graphs import reference_cycle_length
 
 
 def _random_graph(rng: random.Random, n: int | None = None):
@@ -151,26 +152,6 @@ def test_live_states_are_those_reaching_a_cycle(seed):
     assert live_states(adj) == want
 
 
-def _reference_cycle_length(g: nx.DiGraph, masks, full, x) -> int | None:
-    """Fewest steps of a closed walk through `x` meeting every set: it visits a state of each set in
-    some order, so the least sum of networkx distances over the orders and a state per set."""
-    import itertools
-    dist = dict(nx.all_pairs_shortest_path_length(g))
-    sets = [[v for v in g if masks[v] >> j & 1] for j in range(full.bit_length())]
-    best = None
-    for order in itertools.permutations(range(len(sets))):
-        for ys in itertools.product(*[sets[j] for j in order]):
-            walk = [x, *ys, x]
-            if any(b not in dist[a] for a, b in zip(walk, walk[1:])):
-                continue
-            c = sum(dist[a][b] for a, b in zip(walk, walk[1:]))
-            if c == 0:   # x meets every set itself: its shortest cycle
-                c = min((1 + dist[t][x] for t in g.successors(x) if x in dist[t]), default=None)
-            if c is not None and (best is None or c < best):
-                best = c
-    return best
-
-
 @pytest.mark.parametrize("seed", range(60))
 def test_shortest_lasso_matches_the_reference(seed):
     """`shortest_lasso` with every SCC state as an entry: the fewest prefix + cycle steps (networkx
@@ -199,8 +180,8 @@ def test_shortest_lasso_matches_the_reference(seed):
     g = _nx(adj)
     sub = g.subgraph(scc)
     d0 = nx.single_source_shortest_path_length(g.subgraph(found.stored), 0)
-    best = min(d0[x] + _reference_cycle_length(sub, masks, full, x) for x in scc
-               if x in d0 and _reference_cycle_length(sub, masks, full, x) is not None)
+    best = min(d0[x] + reference_cycle_length(sub, masks, full, x) for x in scc
+               if x in d0 and reference_cycle_length(sub, masks, full, x) is not None)
     assert len(prefix) - 1 + len(cycle) == best
     first = accepting_cycle(found.path[-1], scc.__contains__, lambda v: [(t, 1) for t in adj[v]],
                             masks.__getitem__, full, False)
