@@ -519,15 +519,24 @@ def _check_start(pos: tuple[float, ...], regions: list[Region], ws_lo: tuple[flo
                      "it is in all of them, and no cell is); move it off the boundary")
 
 
-def _check_time_scale(dt: Fraction, agents: list[Agent], team: Team | None = None) -> None:
-    """Refuse a time scale (ticks per time unit) beyond `MAX_TIME_SCALE`, naming the formula that
-    pushes it there (dt's own denominator is bounded when it is read, by `check_bounds`)."""
+def time_scales(dt: Fraction, agents: Sequence[Agent], team: Team | None = None) -> list[tuple[str, int]]:
+    """(key, ticks per time unit) after each formula in turn, the agents' then the team's: the running
+    common denominator of dt and the interval ends read so far (the last one is the scenario's)."""
     scale = dt.denominator
     formulas = [(f"agents[{k}].formula", a.formula) for k, a in enumerate(agents)]
     if team is not None and team.formula is not None:
         formulas.append(("team.formula", team.formula))
+    out = []
     for where, formula in formulas:
         scale = math.lcm(scale, formula.denominator_lcm())
+        out.append((where, scale))
+    return out
+
+
+def _check_time_scale(dt: Fraction, agents: list[Agent], team: Team | None = None) -> None:
+    """Refuse a time scale (ticks per time unit) beyond `MAX_TIME_SCALE`, naming the formula that
+    pushes it there (dt's own denominator is bounded when it is read, by `check_bounds`)."""
+    for where, scale in time_scales(dt, agents, team):
         if scale > MAX_TIME_SCALE:
             raise SizeBudgetExceeded(where, f"with dt = {float(dt):g} its interval ends need "
                                      f"{count_text(scale)} clock ticks per time unit (the common denominator); at most "

@@ -27,7 +27,7 @@ from fractions import Fraction
 import numpy as np
 
 from ..errors import InputError
-from ..scenario import MAX_HORIZON, MAX_TIME_SCALE, Scenario
+from ..scenario import MAX_HORIZON, MAX_TIME_SCALE, Scenario, time_scales
 from .cells import GridDecomposition
 from .dynamics import GraphConstants, conditions
 
@@ -80,10 +80,8 @@ def round_down(x: float, digits: int = 2) -> float:
 
 
 def _time_scale_ok(sc: Scenario, dt: Fraction) -> bool:
-    scale = dt.denominator
-    for a in sc.agents:
-        scale = math.lcm(scale, a.formula.denominator_lcm())
-    return scale <= MAX_TIME_SCALE
+    """Whether the scenario's formulas, the team's included, keep `dt`'s time scale within the loader's bound."""
+    return all(scale <= MAX_TIME_SCALE for _, scale in time_scales(dt, sc.agents, sc.team))
 
 
 def _cell_count(sc: Scenario, d_max: float) -> float:
