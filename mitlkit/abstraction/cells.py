@@ -39,9 +39,27 @@ def meets_interior(d2, radius: float):
 MAX_CELLS = 10**7  # beyond this the arrays per cell (and the reachability tables) do not fit in memory
 
 
+#: breakpoints of one axis closer than this (relative to the axis' largest magnitude, at least 1) are
+#: one: region bounds that agree up to rounding (cos(2π/8) and sin(2π/8) differ in the last bit) would
+#: otherwise cut a sliver cell of width ~1e-16, with no interior a feedback can aim into
+SAME_CUT = 1e-12
+
+
+def _axis_base(lo: float, hi: float, cuts: Sequence[float]) -> list[float]:
+    """The workspace bounds and the region cuts inside (lo, hi), increasing, with cuts within
+    `SAME_CUT` of a kept breakpoint dropped (the bounds always kept)."""
+    tol = SAME_CUT * max(1.0, abs(lo), abs(hi))
+    out = [lo]
+    for c in sorted(c for c in set(cuts) if lo + tol < c < hi - tol):
+        if c - out[-1] > tol:
+            out.append(c)
+    out.append(hi)
+    return out
+
+
 def _axis_pieces(lo: float, hi: float, cuts: Sequence[float], h: float) -> float:
     """How many intervals `_axis_breaks` makes on one axis (inf when it overflows)."""
-    base = sorted({lo, hi, *[c for c in cuts if lo < c < hi]})
+    base = _axis_base(lo, hi, cuts)
     total = 0.0
     for a, b in zip(base, base[1:]):
         r = (b - a) / h
@@ -53,7 +71,7 @@ def _axis_pieces(lo: float, hi: float, cuts: Sequence[float], h: float) -> float
 
 def _axis_breaks(lo: float, hi: float, cuts: Sequence[float], h: float) -> np.ndarray:
     """Breakpoints of one axis: the region cuts inside (lo, hi), each slab split into ≤ h pieces."""
-    base = sorted({lo, hi, *[c for c in cuts if lo < c < hi]})
+    base = _axis_base(lo, hi, cuts)
     out = [base[0]]
     for a, b in zip(base, base[1:]):
         k = max(1, math.ceil((b - a) / h - 1e-9))

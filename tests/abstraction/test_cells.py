@@ -130,3 +130,19 @@ def test_a_ball_that_only_touches_a_cell_is_no_transition():
     # a ball reaching a little further into the cell does meet it
     deeper = ab.cells.cells_meeting_ball(p, r * (1 + 1e-4))
     assert target in deeper.tolist()
+
+
+def test_region_bounds_equal_up_to_rounding_cut_one_breakpoint():
+    """0.1 + 0.2 and 0.3 are one cut: two cuts a rounding apart made a sliver cell ~5e-17 wide, whose
+    interior no feedback can aim into (plans landed on its faces and failed their service words)."""
+    regions = [("a", (0.1 + 0.2, 0.0), (1.0, 1.0)), ("b", (-1.0, 0.0), (0.3, 0.5))]
+    g = GridDecomposition.build((-2.0, -2.0), (2.0, 2.0), 0.5, regions)
+    widths = np.diff(g.breaks[0])
+    assert widths.min() > 0.1
+    assert np.sum(np.isclose(g.breaks[0], 0.3, rtol=0, atol=1e-9)) == 1
+    assert len(g) == int(np.prod([len(b) - 1 for b in g.breaks]))
+    # both regions' labels stay constant on their cells (the merged cut lies within a rounding of both)
+    for name, rlo, rhi in regions:
+        for cell in g.cells_of(name).tolist():
+            lo, hi = g.box(cell)
+            assert np.all(lo >= np.asarray(rlo) - 1e-12) and np.all(hi <= np.asarray(rhi) + 1e-12)

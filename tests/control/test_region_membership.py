@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import copy
 import itertools
+import math
 
 import numpy as np
 import pytest
@@ -99,3 +100,28 @@ def test_initial_cell_label_is_the_start_points_membership(x, y):
 def test_in_region_is_closed_and_vectorized():
     pts = np.array([[1.0, 2.0], [2.0, 3.0], [0.999, 2.5], [1.5, 3.0001]])
     assert in_region(pts, FORBIDDEN["lower"], FORBIDDEN["upper"]).tolist() == [True, True, False, False]
+
+
+def test_a_star_whose_service_bounds_agree_up_to_rounding_plans_and_passes():
+    """Star of 6 (hub + 5 leaves on a ring of radius 1/3, services of half-width 0.35/3 around the
+    starts): sin/cos of the ring make region bounds that agree up to the last bit, which cut sliver
+    cells ~1e-16 wide; the plan's law aimed into one, landed on a face outside the leaf's service and
+    the sampled word failed F[0.2,1.2] s3. With rounding-equal cuts merged it passes."""
+    scale = 1 / 3
+    half = 0.35 * scale
+    pos = [(0.0, 0.0)] + [(scale * math.cos(2 * math.pi * k / 5), scale * math.sin(2 * math.pi * k / 5)) for k in range(5)]
+    d = {"name": "star6", "dimension": 2, "v_max": 8.0, "lambda": 0.5, "d_max": 0.4, "dt": 0.1, "horizon": 12,
+         "workspace": {"lower": [-1.0, -1.0], "upper": [1.0, 1.0]},
+         "agents": [{"name": f"a{k}", "position": list(p), "services": [f"s{k}"], "formula": f"F[0.2,1.2] s{k}"}
+                    for k, p in enumerate(pos)],
+         "services": {f"s{k}": {"lower": [x - half, y - half], "upper": [x + half, y + half]}
+                      for k, (x, y) in enumerate(pos)},
+         "graph": {"edges": [["a0", f"a{k}"] for k in range(1, 6)]}}
+    sc = scenario_from_dict(d)
+    result = plan(sc)
+    assert result.found
+    report = simulate_plan(sc, result)
+    assert report.ok, [c.describe(report.labels) for c in report.checks if not c.ok]
+    # every cell has an interior: no two breakpoints of an axis a rounding apart
+    ab = Abstraction(sc)
+    assert min(float(np.diff(b).min()) for b in ab.cells.breaks) > 1e-6
