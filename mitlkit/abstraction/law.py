@@ -128,18 +128,25 @@ class TransitionLaw:
         return v_i
 
 
-def transition_law(ab, i: int, cell: int, neighbour_cells: Sequence[int], target: int) -> TransitionLaw:
+def transition_law(ab, i: int, cell: int, neighbour_cells: Sequence[int], target: int,
+                   y=None) -> TransitionLaw:
     """The law of agent i's step `cell → target` under `neighbour_cells`, on abstraction `ab`.
 
-    The target point is `best_target` in the target cell within the reachable ball; when the ball
-    misses the cell (not a transition) the law is still built, with `reachable = False`, so that a
-    plan's bad step can be simulated and shown failing.
+    The target point is `y` when given (a point of the reachable ball inside the target cell, chosen
+    by the caller), else `best_target` in the target cell within the ball; when the ball misses the
+    cell (not a transition) the law is still built, with `reachable = False`, so that a plan's bad
+    step can be simulated and shown failing.
     """
     dt = float(ab.dt)
     f_c = ab.drift(cell, neighbour_cells)
     p, r = ab.ball(i, cell, neighbour_cells)
     lo, hi = ab.cells.box(target)
-    y, margin, ok = best_target(p, r, lo, hi)
+    if y is None:
+        y, margin, ok = best_target(p, r, lo, hi)
+    else:
+        y = np.asarray(y, dtype=float)
+        margin = box_margin(y, lo, hi)
+        ok = margin > 0 and float(np.linalg.norm(y - p)) <= r
     lam_w = (y - p) / dt
     lam_v = ab.lam * float(ab.speeds[i])
     w_norm = float(np.linalg.norm(lam_w) / lam_v) if lam_v > 0 else 0.0

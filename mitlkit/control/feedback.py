@@ -20,8 +20,10 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ..abstraction.law import TransitionLaw, transition_law
+from ..errors import ArgumentError
 from ..logic.words import fraction_to_json
 from ..synthesis.result import Plan
+from .targets import fit_targets
 
 
 @dataclass(frozen=True, eq=False)
@@ -64,21 +66,25 @@ def lift_plan(ab, plan: Plan, steps: int | None = None) -> PlanController:
     """One `TransitionLaw` per agent and step k = 0..steps−1 (Step 5 of the synthesis procedure).
 
     `steps` defaults to the moves along the listed positions (k0 + c − 1); a real cycle can be
-    lifted beyond them (`Plan.cells_at` unrolls the lasso). Laws of repeated moves are built once.
+    lifted beyond them (`Plan.cells_at` unrolls the lasso). Laws of repeated moves are built once,
+    with end points fitted to the agents' input bounds along the prefix and two periods of a real
+    cycle (every state a recurring move starts from; `mitlkit.control.targets`), so the laws do not
+    depend on `steps`.
     """
     loop = plan.loop
+    if loop is None:
+        raise ArgumentError("plan", "a plan that was not found has no moves to lift")
     K = loop.positions - 1 if steps is None else steps
+    fit = loop.start + 2 * loop.length if loop.real else loop.positions - 1
+    keys = [(loop.canonical(k), loop.canonical(k + 1)) for k in range(max(K, fit))]
     made: dict[tuple[int, int], tuple[TransitionLaw, ...]] = {}
-    laws = []
-    for k in range(K):
-        key = (loop.canonical(k), loop.canonical(k + 1))
-        row = made.get(key)
-        if row is None:
+    for k, key in enumerate(keys):
+        if key not in made:
             joint, nxt = plan.cells_at(k), plan.cells_at(k + 1)
-            row = tuple(transition_law(ab, i, *ab.configuration(i, joint), nxt[i]) for i in range(len(joint)))
-            made[key] = row
-        laws.append(row)
-    return PlanController(tuple(laws), ab.graph.laplacian.copy(), float(ab.dt))
+            made[key] = tuple(transition_law(ab, i, *ab.configuration(i, joint), nxt[i]) for i in range(len(joint)))
+    x0 = np.array([a.position for a in ab.scenario.agents], dtype=float)
+    made = fit_targets(ab, made, keys[:fit], x0)
+    return PlanController(tuple(made[key] for key in keys[:K]), ab.graph.laplacian.copy(), float(ab.dt))
 
 
 def waypoints(ab, plan: Plan) -> list[list[dict]]:

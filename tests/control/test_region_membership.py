@@ -125,3 +125,35 @@ def test_a_star_whose_service_bounds_agree_up_to_rounding_plans_and_passes():
     # every cell has an interior: no two breakpoints of an axis a rounding apart
     ab = Abstraction(sc)
     assert min(float(np.diff(b).min()) for b in ab.cells.breaks) > 1e-6
+
+
+def test_a_star_hub_inputs_stay_within_v_max():
+    """Star of 16 at v_max = 6, λ = 0.26, δt = 0.1 (hub at the centre, leaves on a ring of radius 1,
+    services 0.35 around the starts; the smallest star of the bench's family that showed it): the hub's
+    input pays for its 15 neighbours' displacements, and at the laws' deepest end points it reached
+    ||v|| = 6.19 > v_max on step 3. Step 5 re-chooses those end points within the balls and cells
+    (control/targets.py), and the simulation passes; the fitted inputs are computed exactly."""
+    from mitlkit.control.feedback import lift_plan
+
+    pos = [(0.0, 0.0)] + [(math.cos(2 * math.pi * k / 15), math.sin(2 * math.pi * k / 15)) for k in range(15)]
+    d = {"name": "star16", "dimension": 2, "v_max": 6.0, "lambda": 0.26, "d_max": 0.25, "dt": 0.1, "horizon": 12,
+         "workspace": {"lower": [-3.0, -3.0], "upper": [3.0, 3.0]},
+         "agents": [{"name": f"a{k}", "position": list(p), "services": [f"s{k}"], "formula": f"F[0.2,1.2] s{k}"}
+                    for k, p in enumerate(pos)],
+         "services": {f"s{k}": {"lower": [x - 0.35, y - 0.35], "upper": [x + 0.35, y + 0.35]}
+                      for k, (x, y) in enumerate(pos)},
+         "graph": {"edges": [["a0", f"a{k}"] for k in range(1, 16)]}}
+    sc = scenario_from_dict(d)
+    result = plan(sc)
+    assert result.found
+    ab = Abstraction(sc)
+    ctrl = lift_plan(ab, result)
+    x = np.array(pos)
+    for k in range(ctrl.steps):
+        y = np.stack([ctrl.law(i, k).y for i in range(ab.N)])
+        vel, lap = (y - x) / 0.1, ab.graph.laplacian      # v_i = ẋ_i − f_i(x), affine in t: peaks at the ends
+        assert np.all(np.linalg.norm(vel + lap @ x, axis=1) <= 6.0) and np.all(np.linalg.norm(vel + lap @ y, axis=1) <= 6.0)
+        assert all(ctrl.law(i, k).reachable for i in range(ab.N))
+        x = y
+    report = simulate_plan(sc, result, abstraction=ab)
+    assert report.ok, [c.describe(report.labels) for c in report.checks if not c.ok]
