@@ -25,8 +25,8 @@ Transition (Def. indiv_WTS): from configuration (l_i, l_J) with reference points
 `l_i → l'` iff int(S_l') meets B(c_i + δt f_i(c_i, c_J), λ v_max_i δt), duration δt. The feedback
 v_i = f_i(c_i,c_J) − f_i(x_i,x_J) + (c_i − x_i(0))/δt + λ v_max_i w makes ẋ_i constant, so x_i(δt) =
 y = c_i + δt f_i(c) + δt λ v_max_i w for every start point in the cell and any neighbour motion.
-With obstacles, a transition whose tube (tubes.py: every trajectory of the law over [0, δt]) meets
-an obstacle's interior is removed from every successor query below.
+With obstacles (closed boxes), a transition whose tube (tubes.py: where every trajectory of the law
+is over [0, δt]) meets one is removed from every successor query below.
 Whether ||v_i|| ≤ v_max also holds is checked per configuration (docs/abstraction.md):
 
 * agent check (docs/abstraction.md, neighbours arbitrary with ||v_j|| ≤ v_max inside 𝒳):
@@ -161,7 +161,7 @@ class Abstraction:
         return tuple(int(c) for c in self.cells.cells_meeting_ball(p, r))
 
     def blocked(self, cell: int, targets: Sequence[int]) -> np.ndarray:
-        """Per target, whether the tube of `cell → target` meets an obstacle's interior (tubes.py; cached)."""
+        """Per target, whether the tube of `cell → target` meets a closed obstacle (tubes.py; cached)."""
         out = np.zeros(len(targets), dtype=bool)
         if not self.scenario.obstacles or not len(targets):
             return out

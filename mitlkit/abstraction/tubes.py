@@ -12,9 +12,17 @@ tube of the transition l → l' is the union of T(s) over s ∈ [0, 1] (the conv
 cells). It depends on the two cells only, so decentralized (per-agent) and joint searches see the
 same tubes.
 
-* Obstacles: the transition is removed iff some T(s) meets the obstacle's interior. Per axis k the
-  conditions (1 − s)lo_k + s lo'_k < O.hi_k and (1 − s)hi_k + s hi'_k > O.lo_k are linear in s, so
-  the set of such s is an interval, computed exactly (`tubes_meet_box`).
+* Obstacles are closed boxes, like every region (`mitlkit.scenario.in_region`), and no trajectory
+  may touch one. The law's trajectories lie in the *interior* of T(s) for s > 0: a step starts at
+  the agent's start position (outside every closed obstacle, checked at load) or at the previous
+  step's end point, which the law puts strictly inside its cell (`law.best_target`), and ends at a
+  point strictly inside the target cell. So the transition is removed iff the interior of some
+  T(s) meets the closed obstacle: per axis k the conditions (1 − s)lo_k + s lo'_k < O.hi_k and
+  (1 − s)hi_k + s hi'_k > O.lo_k, linear in s, whose solutions form an open interval
+  (`tubes_meet_box`). Constant conditions (a face parallel to the motion) are exact comparisons of
+  grid coordinates; where the interval's ends come from divisions, an interval shorter than
+  `TOUCH_TOLERANCE` counts as meeting, so rounding can only remove transitions. A cell that shares
+  a face with an obstacle keeps its moves along the face (its trajectories stay strictly off it).
 * Separation: both agents move on the same clock s, so x_i − x_j ∈ (1 − s)(S_l ⊖ S_m) + s(S_l' ⊖ S_m')
   (⊖: the box of differences), again a moving box D(s). The smallest distance between the two
   agents over the step is min_s dist(0, D(s)); dist(0, D(s))² = Σ_k e_k(s)², e_k = max(0, lo_k(s),
@@ -28,16 +36,23 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["tubes_meet_box", "tube_distances"]
+__all__ = ["TOUCH_TOLERANCE", "tubes_meet_box", "tube_distances"]
+
+#: an interval of instants s shorter than this, where a moving box's interior would meet an obstacle
+#: only by rounding (a corner grazing the obstacle's), counts as meeting: rounding removes, never keeps
+TOUCH_TOLERANCE = 1e-9
 
 
 def tubes_meet_box(src_lo, src_hi, dst_lo, dst_hi, box_lo, box_hi) -> np.ndarray:
-    """Whether T(s) meets the open box (box_lo, box_hi) for some s ∈ [0, 1]; arrays (m, n) → (m,).
+    """Whether the interior of T(s) meets the closed box [box_lo, box_hi] for some s ∈ [0, 1]
+    (module docstring); arrays (m, n) → (m,).
 
     >>> bool(tubes_meet_box([[0, 0]], [[1, 1]], [[2, 2]], [[3, 3]], [1.2, -5], [1.8, 1.1])[0])
     True
-    >>> bool(tubes_meet_box([[0, 0]], [[1, 1]], [[0, 1]], [[1, 2]], [1, 0], [2, 2])[0])  # touching only
+    >>> bool(tubes_meet_box([[0, 0]], [[1, 1]], [[0, 1]], [[1, 2]], [1, 0], [2, 2])[0])  # along a face: off it
     False
+    >>> bool(tubes_meet_box([[0, 0]], [[1, 1]], [[1, 1]], [[2, 2]], [1, -1], [2, 0])[0])  # past a corner: rounding
+    True
     """
     a_lo, a_hi = np.atleast_2d(np.asarray(src_lo, float)), np.atleast_2d(np.asarray(src_hi, float))
     b_lo, b_hi = np.atleast_2d(np.asarray(dst_lo, float)), np.atleast_2d(np.asarray(dst_hi, float))
@@ -50,7 +65,7 @@ def tubes_meet_box(src_lo, src_hi, dst_lo, dst_hi, box_lo, box_hi) -> np.ndarray
     lower = np.where(beta < 0, root, -np.inf).max(axis=1)
     upper = np.where(beta > 0, root, np.inf).min(axis=1)
     constant_ok = np.all((beta != 0) | (alpha < 0), axis=1)
-    return constant_ok & (np.maximum(lower, 0.0) < np.minimum(upper, 1.0))
+    return constant_ok & (np.maximum(lower, 0.0) < np.minimum(upper, 1.0) + TOUCH_TOLERANCE)
 
 
 def tube_distances(i_src, i_dst, j_src, j_dst) -> np.ndarray:

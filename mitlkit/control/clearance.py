@@ -4,14 +4,14 @@ Between two points of the dense integration grid every agent moves on a straight
 velocity is constant on a step, docs/control.md §1), so the distances are exact on the whole
 trajectory, not only at the grid points: the smallest distance between two agents moving along
 their segments on the same clock, and between an agent's segment and an obstacle box, are the
-moving-box distances of `abstraction/tubes.py` with degenerate boxes (points); whether a segment
-enters an obstacle's interior is `tubes_meet_box`.
+moving-box distances of `abstraction/tubes.py` with degenerate boxes (points).
 
 * `separation` (per sample and pair): the smallest pairwise distance ≥ the team's separation D
   (relative tolerance 1e-9).
-* `obstacle` (per sample, agent and obstacle): no segment meets the obstacle's interior. The
-  clearance is the distance to the closed box (0: touching), negative (the depth at the deepest
-  grid point) inside.
+* `obstacle` (per sample, agent and obstacle): obstacles are closed boxes, so the trajectory must
+  stay strictly off it: the clearance, the smallest distance of a segment to the box, must be > 0
+  (touching, clearance 0, fails); inside, the clearance is minus the depth of the deepest grid point
+  in the box (`mitlkit.scenario.in_region`, the one membership test).
 * `team-formula` (per sample): the sampled team word (`a.r` where agent a's state at kδt lies in
   region r) satisfies φ_team, by the reference semantics.
 """
@@ -22,10 +22,10 @@ from typing import Callable
 
 import numpy as np
 
-from ..abstraction.tubes import tube_distances, tubes_meet_box
+from ..abstraction.tubes import tube_distances
 from ..logic.semantics import evaluate
 from ..logic.words import LassoWord
-from ..scenario import Scenario
+from ..scenario import Scenario, in_region
 from .report import Check
 
 
@@ -54,16 +54,17 @@ def _min_pair(xi: np.ndarray, xj: np.ndarray) -> tuple[float, int]:
     return float(d[k]), k
 
 
-def _clearance(x: np.ndarray, lo, hi) -> tuple[float, bool]:
-    """(clearance, enters the interior) of one agent's dense trajectory x (T, n) and one box."""
+def _clearance(x: np.ndarray, lo, hi) -> float:
+    """The clearance of one agent's dense trajectory x (T, n) from one closed box (module docstring)."""
     a0, a1 = _segments(x)
     lo_a, hi_a = np.asarray(lo, float), np.asarray(hi, float)
-    inside = bool(np.any(tubes_meet_box(a0, a0, a1, a1, lo_a, hi_a)))
-    if inside:
-        depth = np.minimum(x - lo_a, hi_a - x).min(axis=1)
-        return -max(float(depth.max()), 0.0), True
     box = (lo_a[None], hi_a[None])
-    return float(tube_distances((a0, a0), (a1, a1), box, box).min()), False
+    d = float(tube_distances((a0, a0), (a1, a1), box, box).min())
+    if d > 0:
+        return d
+    inside = in_region(x, lo_a, hi_a)
+    depth = np.minimum(x - lo_a, hi_a - x).min(axis=1)
+    return -float(depth[inside].max()) if inside.any() else 0.0
 
 
 def check_team(scenario: Scenario, names: tuple[str, ...], t: np.ndarray, x: np.ndarray, x_k: np.ndarray,
@@ -94,10 +95,12 @@ def check_team(scenario: Scenario, names: tuple[str, ...], t: np.ndarray, x: np.
     for ob in scenario.obstacles:
         for s in range(S):
             for i in range(N):
-                c, inside = _clearance(x[s, :, i], ob.lower, ob.upper)
+                c = _clearance(x[s, :, i], ob.lower, ob.upper)
                 min_clear = c if min_clear is None else min(min_clear, c)
-                checks.append(Check(s, names[i], 0, "obstacle", not inside, c, "" if not inside else
-                                    f"the trajectory enters obstacle {ob.name!r}"))
+                checks.append(Check(s, names[i], 0, "obstacle", c > 0, c, "" if c > 0 else
+                                    (f"the trajectory enters obstacle {ob.name!r} (depth {-c:.3g})" if c < 0 else
+                                     f"the trajectory meets obstacle {ob.name!r} (clearance 0: obstacles are "
+                                     "closed boxes, touching is not allowed)")))
     words: tuple[LassoWord, ...] = ()
     if team is not None and team.formula is not None and team_word is not None:
         words = tuple(team_word(x_k[s]) for s in range(S))

@@ -91,7 +91,7 @@ def _random_move(ab, rng):
 def test_no_simulated_trajectory_leaves_its_tube(seed):
     """Random moves, random start points in the cells, random neighbour motions (not even inside
     their cells): every agent's state at 201 instants of the step lies in its moving box T(s), every
-    pair is at least the tube distance apart, and an obstacle missed by the tube is never entered."""
+    pair is at least the tube distance apart, and a (closed) obstacle missed by the tube is never met."""
     rng = np.random.default_rng(seed)
     ab = Abstraction(mitlkit.load_scenario("examples/tiny.toml"))
     lo, hi = ab.cells.lower, ab.cells.upper
@@ -115,7 +115,68 @@ def test_no_simulated_trajectory_leaves_its_tube(seed):
         ob_lo = rng.uniform(0.5, 3.0, 2)
         ob_hi = ob_lo + rng.uniform(0.1, 0.8, 2)
         meets = bool(tubes_meet_box(lo[[joint[i]]], hi[[joint[i]]], lo[[targets[i]]], hi[[targets[i]]], ob_lo, ob_hi)[0])
-        inside = bool(np.any(np.all((x[:, i] > ob_lo) & (x[:, i] < ob_hi), axis=1)))
+        inside = bool(np.any(mitlkit.scenario.in_region(x[:, i], ob_lo, ob_hi)))   # closed: touching counts
         assert meets or not inside
         missed += not meets
     assert missed > 0
+
+
+# -- obstacles are closed boxes: never touched ----------------------------------------------------------------
+def _shelf_scenario(position=(0.3, 0.3)):
+    """Two coupled agents in a 2 × 1 room whose obstacle is the top right quarter [1, 2] × [0.5, 1]."""
+    from mitlkit.scenario import scenario_from_dict
+
+    return scenario_from_dict({
+        "name": "shelf", "dimension": 2, "v_max": 20.0, "lambda": 0.2, "d_max": 0.5, "dt": 0.1, "horizon": 4,
+        "workspace": {"lower": [0.0, 0.0], "upper": [2.0, 1.0]},
+        "agents": [{"name": "a", "position": list(position), "services": ["p"], "formula": "F p"},
+                   {"name": "b", "position": [0.2, 0.9], "services": ["q"], "formula": "F q"}],
+        "services": {"p": {"lower": [1.5, 0.0], "upper": [2.0, 0.25]}, "q": {"lower": [0.0, 0.5], "upper": [0.5, 1.0]}},
+        "obstacles": {"shelf": {"lower": [1.0, 0.5], "upper": [2.0, 1.0]}},
+        "graph": {"edges": [["a", "b"]]}}, source="shelf.toml")
+
+
+def test_a_move_along_an_obstacle_face_is_kept_and_its_trajectories_stay_strictly_off_it():
+    """Cells below the shelf share its face y = 0.5: their moves along the face stay (the law's
+    trajectories lie in the tube's interior), and simulated from start points 1e-7 below the face,
+    towards the law's end point, every trajectory keeps a positive clearance; a move into the shelf
+    is removed."""
+    ab = Abstraction(_shelf_scenario())
+    lo, hi = ab.cells.lower, ab.cells.upper
+    below = [c for c in range(len(lo)) if hi[c][1] == 0.5 and lo[c][0] >= 1.0]
+    inside = {c for c in range(len(lo)) if lo[c][1] >= 0.5 and lo[c][0] >= 1.0}
+    assert below and inside
+    rng = np.random.default_rng(3)
+    nb = ab.initial_cell(1)
+    kept = 0
+    for c in below:
+        geo = ab.geometric_successors(0, c, [nb])
+        succ = ab.successors_under(0, c, [nb])
+        assert not set(succ) & inside and set(geo) & inside          # moves into the shelf are removed
+        for t in [t for t in succ if hi[t][1] == 0.5 and t != c]:    # along the face
+            kept += 1
+            starts = np.array([[rng.uniform(lo[c][0], hi[c][0]), 0.5 - 1e-7], lo[nb] + 0.01])
+            x = _simulate(ab, [c, nb], [t, nb], starts, set(), rng)[:, 0]
+            assert np.all(x[:, 1] < 0.5) and not np.any(mitlkit.scenario.in_region(x, [1.0, 0.5], [2.0, 1.0]))
+    assert kept > 0
+
+
+def test_a_tube_grazing_an_obstacle_corner_only_by_rounding_is_removed_and_a_point_tube_is_in_region():
+    """The rounding allowance removes a diagonal move whose closure only touches a corner; for a
+    point (a degenerate tube) the test is the closed-box membership `in_region` up to the allowance."""
+    from mitlkit.scenario import in_region
+
+    assert tubes_meet_box([[0, 0]], [[1, 1]], [[1, 1]], [[2, 2]], [1, -1], [2, 0])[0]
+    assert not tubes_meet_box([[0, 0]], [[1, 1]], [[1, 1]], [[2, 2]], [1 + 1e-6, -1], [2, -1e-6])[0]
+    rng = np.random.default_rng(4)
+    box_lo, box_hi = np.array([0.0, 0.0]), np.array([1.0, 1.0])
+    pts = np.round(rng.uniform(-0.5, 1.5, (400, 2)) * 4) / 4      # many on faces and corners
+    eps = 1e-12
+    strictly = np.all((pts > box_lo + eps) & (pts < box_hi - eps), axis=1)
+    got = tubes_meet_box(pts - eps, pts + eps, pts - eps, pts + eps, box_lo, box_hi)
+    assert np.array_equal(got, in_region(pts, box_lo, box_hi)) and (got & ~strictly).any()
+
+
+def test_a_start_on_an_obstacle_face_is_refused():
+    with pytest.raises(mitlkit.errors.InputError, match="in obstacle 'shelf'"):
+        _shelf_scenario(position=(1.5, 0.5))
