@@ -29,7 +29,7 @@ from ..outputs import check_output_dir, make_output_dir, write_atomic
 from .options import EXTENSIONS, FORMATS, add_executor_options, add_plot_options, check_plot_file, input_file
 from .simulate import MAX_PERIODS
 
-#: the steps `--stop-after` accepts (mitlkit.synthesis.planner.STOP_AFTER, kept here so that building
+#: the steps `--stop-after` accepts (mitlkit.synthesis.planning.STOP_AFTER, kept here so that building
 #: the parser imports no numpy)
 STOP_AFTER = ("2", "3", "3b")
 

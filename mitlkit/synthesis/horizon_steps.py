@@ -27,7 +27,7 @@ from .horizon import FixedNeighboursTS, HorizonTS, LayeredAgentTS, neighbour_rea
 from .individual import IndividualProduct
 from .joint import joint_search
 from .lasso import REPLAN_STATES
-from .planner import Planning, no_model_reason
+from .planning import Planning, no_model_reason
 from .result import AgentPlan, Loop, Plan, Position, StepReport
 from .team import team_active
 

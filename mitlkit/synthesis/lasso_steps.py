@@ -26,7 +26,7 @@ from .cover import CoverAgentTS, ReachableCover, reachable_cover
 from .individual import IndividualProduct
 from .lasso import AgentLasso, joint_cells, replan as replan_lassos, replan_in_turn, select
 from .lasso_joint import JointSearch, joint_search
-from .planner import Planning, no_model_reason
+from .planning import Planning, no_model_reason
 from .result import AgentPlan, Loop, Plan, Position, StepReport, TeamPlan
 from .team import team_active, team_word
 
