@@ -7,7 +7,8 @@ of the compiler's pruning and of the planner share one implementation each:
 - on the fly (the graph is generated while it is searched, states are any hashable values):
   `BreadthFirst` (states numbered in breadth-first order under a state budget: the one
   exploration loop of the compiler, the acceptance check, the product's explicit graph and the
-  reachable-state count),
+  reachable-state count), `depth_first_path` (a path to a first target, successors drawn lazily: the
+  horizon planner's joint search),
   `couvreur_search` (Couvreur's iterative generalized-Büchi SCC search, stopping at the first
   accepting SCC or listing all of them), `shortest_path` (breadth-first or Dijkstra inside a
   predicate), `accepting_cycle` (legs through every acceptance set and back),
@@ -20,7 +21,7 @@ of the compiler's pruning and of the planner share one implementation each:
 - sparse matrices (the batch engine's numpy graphs): `csr_accepting_sccs` (scipy's SCCs),
   `csr_bfs_path`, `csr_accepting_cycle`, `unwind_predecessors`.
 
-Modules: `explore` (breadth-first numbering with a budget), `search` (Couvreur), `paths` (paths, cycles, closures, live states), `components`
+Modules: `explore` (breadth-first numbering and depth-first paths, with a budget), `search` (Couvreur), `paths` (paths, cycles, closures, live states), `components`
 (explicit SCCs), `sparse` (scipy matrices), `types` (the successor-function shapes).
 
 Why not networkx/scipy everywhere: `benchmarks/bench_emptiness.py --graphs` measures them on
@@ -50,12 +51,12 @@ Examples:
 """
 from .components import (SCIPY_FROM, accepting_components, scipy_components, strongly_connected_components,
                          tarjan_components)
-from .explore import BreadthFirst
+from .explore import BreadthFirst, PathSearch, depth_first_path
 from .paths import accepting_cycle, closure, live_states, shortest_accepting_cycle, shortest_lasso, shortest_path
 from .search import SCCSearch, couvreur_search
 from .sparse import csr_accepting_cycle, csr_accepting_sccs, csr_bfs_path, unwind_predecessors
 
-__all__ = ["BreadthFirst", "SCCSearch", "couvreur_search", "shortest_path", "accepting_cycle", "closure", "live_states",
+__all__ = ["BreadthFirst", "PathSearch", "depth_first_path", "SCCSearch", "couvreur_search", "shortest_path", "accepting_cycle", "closure", "live_states",
            "shortest_accepting_cycle", "shortest_lasso",
            "strongly_connected_components", "tarjan_components", "scipy_components", "accepting_components",
            "SCIPY_FROM", "csr_accepting_sccs", "csr_bfs_path", "csr_accepting_cycle", "unwind_predecessors"]

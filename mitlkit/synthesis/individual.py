@@ -1,9 +1,10 @@
 """Step 2's value: one agent's Büchi WTS T_i ⊗ A_i explored completely, with its good states.
 
-`IndividualProduct(ts, tba, formula, cell_of)` explores the product of an agent transition system
-(the horizon-indexed `horizon.LayeredAgentTS`, or the time-invariant `cover.CoverAgentTS`) with
-the agent's automaton (its network of components, composed on the fly, or a TBA), finds its accepting SCCs (non-trivial, meeting every acceptance set) and the
-*good* states, those from which an accepting lasso exists. Because the agent systems
+`IndividualProduct(ts, tba, formula, cell_of)` explores breadth-first (`mitlkit.graphs.BreadthFirst`)
+the product of an agent transition system (the horizon-indexed `horizon.LayeredAgentTS`, or the
+time-invariant `cover.CoverAgentTS`) with the agent's automaton (its network of components,
+composed on the fly, or a TBA), finds its accepting SCCs (non-trivial, meeting every acceptance
+set) and the *good* states, those from which an accepting lasso exists. Because the agent systems
 over-approximate agent i's projection of the product WTS T_p, a state of T_p ⊗ A_1 ⊗ … ⊗ A_N whose
 agent-i part is not good has no accepting continuation: the joint searches never enter it.
 
@@ -26,12 +27,11 @@ import time
 from collections import deque
 from typing import Callable, Hashable, Sequence
 
-
 from ..automata.network import Network
 from ..automata.tba import TimedBuchiAutomaton
 from ..errors import InternalCheckError, SearchBudgetExceeded
 from ..logic.ast import Formula
-from ..graphs import accepting_components, accepting_cycle, closure, shortest_path
+from ..graphs import BreadthFirst, accepting_components, accepting_cycle, closure, shortest_path
 from ..systems.emptiness import build_run
 from ..systems.product import BuchiWTS
 from ..systems.run import Run, SearchStats
@@ -58,25 +58,18 @@ class IndividualProduct:
         p = self.product
         self.initial: tuple[int, ...] = tuple(p.initial_codes())
         self.succ: dict[int, tuple[int, ...]] = {}
-        queue = deque(self.initial)
-        seen = set(self.initial)
         transitions = 0
-        while queue:
-            c = queue.popleft()
+        bfs = BreadthFirst(self.initial, max_states=max_states, exceeded=lambda n: SearchBudgetExceeded(
+            f"Step 2, {p.name}: more than {max_states} product states (raise --max-states); no verdict",
+            SearchStats(n, transitions), limit=max_states))
+        for _, c in bfs:
             out = tuple(dict.fromkeys(p.successor_codes(c)))
             self.succ[c] = out
             transitions += len(out)
             for t in out:
-                if t not in seen:
-                    seen.add(t)
-                    if max_states is not None and len(seen) > max_states:
-                        raise SearchBudgetExceeded(f"Step 2, {p.name}: more than {max_states} product states "
-                                                   "(raise --max-states); no verdict",
-                                                   SearchStats(len(seen), transitions), limit=max_states)
-                    queue.append(t)
+                bfs.id(t)
         self.transitions = transitions
-        order = list(self.succ)
-        index = {c: k for k, c in enumerate(order)}
+        order, index = bfs.states, bfs.ids
         adj = [[index[t] for t in self.succ[c]] for c in order]
         mask = p.acceptance_mask
         self.members: list[frozenset[int]] = [frozenset(order[v] for v in comp)

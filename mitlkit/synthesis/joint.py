@@ -5,8 +5,8 @@ is a state of its individual product T_i ⊗ A_i of Step 2 (`individual.Individu
 layered T_i over-approximates agent i's projection of T_p; so every accepting product run projects
 onto accepting runs of the individual products, and a product state is only worth visiting if each
 agent's part is *good* there (can still reach acceptance). The search is therefore a depth-first
-search over tuples (c_1, …, c_N) of good individual states at a common step k, where a joint step
-chooses for every agent a good individual successor whose target cell is a real successor under
+search (`mitlkit.graphs.depth_first_path`) over tuples (c_1, …, c_N) of good individual states at a
+common step k, where a joint step chooses for every agent a good individual successor whose target cell is a real successor under
 its neighbours' cells at step k (Def. product_TS; and the joint check in "joint" mode). Joint
 moves are generated lazily, agent by agent, dropping partial moves that already lead where some
 agent has no move left (`joint_moves`); the targets at step H end the search and are not pruned.
@@ -20,11 +20,12 @@ it only skips states from which some agent's acceptance is impossible.
 from __future__ import annotations
 
 import time
-from typing import Sequence
+from typing import Sequence, cast
 
 from ..abstraction.abstraction import Abstraction
 from ..budget import MemoryBudget
 from ..errors import SearchBudgetExceeded
+from ..graphs import PathSearch, depth_first_path
 from ..progress import progress_bar
 from .individual import IndividualProduct
 from .joint_moves import JointMoveGenerator, MoveConstraint
@@ -44,46 +45,32 @@ def joint_search(ab: Abstraction, individual: Sequence[IndividualProduct], horiz
         MemoryBudgetExceeded: the process outgrew `ab.memory` (default: `MemoryBudget.default()`).
     """
     t0 = time.perf_counter()
-    N = ab.N
-    step_of = individual[0].product.wts_state
+    wts_state = individual[0].product.wts_state
+
+    def step(js: tuple[int, ...]) -> int:
+        """The common step k of a joint state (the horizon-indexed WTS states are (k, cell))."""
+        return cast(tuple[int, int], wts_state(js[0]))[0]
+
     gen = JointMoveGenerator(ab, individual, extra=constraints)
     bar = progress_bar("Step 4: joint search", unit="states") if progress else None
     memory = ab.memory or MemoryBudget.default()   # the user's --max-memory, carried by the abstraction
 
     def successors(js: tuple[int, ...]):
-        return iter(gen.moves(js, final=step_of(js[0])[0] + 1 >= horizon))
+        return gen.moves(js, final=step(js) + 1 >= horizon)
 
-    visited: set[tuple[int, ...]] = set()
-    transitions = 0
+    def tick(found: PathSearch) -> None:
+        memory.check("Step 4: the joint product T_p ⊗ A_1 ⊗ … ⊗ A_N within the horizon", found.counts())
+        if bar is not None:
+            bar.update(found.states - bar.n)
+
     try:
-        for js0 in gen.initial():
-            if js0 in visited:
-                continue
-            visited.add(js0)
-            stack = [(js0, successors(js0))]
-            while stack:
-                js, it = stack[-1]
-                if step_of(js[0])[0] >= horizon:
-                    paths = [[s[i] for s, _ in stack] for i in range(N)]
-                    return paths, len(visited), transitions, time.perf_counter() - t0
-                nxt = next(it, None)
-                if nxt is None:
-                    stack.pop()
-                    continue
-                transitions += 1
-                if nxt in visited:
-                    continue
-                visited.add(nxt)
-                if max_states is not None and len(visited) > max_states:
-                    raise SearchBudgetExceeded(f"Step 4: more than {max_states} joint product states "
-                                               f"(raise --max-states); no verdict")
-                if not len(visited) % 4096:
-                    memory.check("Step 4: the joint product T_p ⊗ A_1 ⊗ … ⊗ A_N within the horizon",
-                                 {"states": len(visited), "transitions": transitions})
-                    if bar is not None:
-                        bar.update(4096)
-                stack.append((nxt, successors(nxt)))
+        found = depth_first_path(gen.initial(), successors, lambda js: step(js) >= horizon,
+                                 max_states=max_states, on_progress=tick)
+    except SearchBudgetExceeded as e:
+        raise SearchBudgetExceeded(f"Step 4: more than {max_states} joint product states (raise --max-states); "
+                                   "no verdict", e.stats, limit=max_states) from None
     finally:
         if bar is not None:
             bar.close()
-    return None, len(visited), transitions, time.perf_counter() - t0
+    paths = None if found.path is None else [[js[i] for js in found.path] for i in range(ab.N)]
+    return paths, found.states, found.transitions, time.perf_counter() - t0

@@ -14,6 +14,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from mitlkit.abstraction.abstraction import Abstraction
+from mitlkit.errors import SearchBudgetExceeded
 from mitlkit.graphs import accepting_cycle, couvreur_search, shortest_lasso
 from mitlkit.scenario import load_scenario, scenario_from_dict
 from mitlkit.synthesis import joint, lasso_joint
@@ -224,6 +225,14 @@ def test_lazy_horizon_search_on_the_tiny_example():
     sc = load_scenario(EXAMPLES / "tiny.toml")
     ab, inds = horizon_products(sc)
     assert joint.joint_search(ab, inds, sc.horizon)[0] == brute_horizon(ab, inds, sc.horizon)
+
+
+def test_the_horizon_search_stops_at_its_state_budget():
+    sc = load_scenario(EXAMPLES / "tiny.toml")
+    ab, inds = horizon_products(sc)
+    with pytest.raises(SearchBudgetExceeded, match=r"Step 4: more than 2 joint product states") as e:
+        joint.joint_search(ab, inds, sc.horizon, max_states=2)
+    assert e.value.stats["states"] == 2 and e.value.limit == 2
 
 
 def test_an_extra_constraint_only_removes_joint_moves():

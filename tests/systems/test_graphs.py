@@ -7,9 +7,9 @@ import networkx as nx
 import pytest
 
 from mitlkit.errors import InternalCheckError, SearchBudgetExceeded
-from mitlkit.graphs import (accepting_components, accepting_cycle, closure, couvreur_search, scipy_components,
-                            shortest_accepting_cycle, shortest_lasso, shortest_path, strongly_connected_components,
-                            tarjan_components)
+from mitlkit.graphs import (accepting_components, accepting_cycle, closure, couvreur_search, depth_first_path,
+                            scipy_components, shortest_accepting_cycle, shortest_lasso, shortest_path,
+                            strongly_connected_components, tarjan_components)
 from tests.support.graphs import reference_cycle_length
 
 
@@ -121,6 +121,36 @@ def test_closure_is_descendants(seed):
     start = {rng.randrange(len(adj)) for _ in range(2)}
     want = set(start).union(*(nx.descendants(_nx(adj), s) for s in start))
     assert closure(start, adj.__getitem__) == want
+
+
+@pytest.mark.parametrize("seed", range(60))
+def test_depth_first_path_reaches_a_target_iff_networkx_does(seed):
+    """A path exactly when a target is reachable (networkx), along edges of the graph, ending at its
+    first target; without one, every reachable state stored and every edge from them drawn once."""
+    rng = random.Random(seed)
+    adj, _ = _random_graph(rng)
+    start = sorted({rng.randrange(len(adj)) for _ in range(2)})
+    targets = {rng.randrange(len(adj)) for _ in range(rng.randint(0, 2))}
+    reach = set(start).union(*(nx.descendants(_nx(adj), s) for s in start))
+    found = depth_first_path(start, adj.__getitem__, targets.__contains__)
+    if reach & targets:
+        path = found.path
+        assert path is not None and path[0] in start and path[-1] in targets
+        assert not targets & set(path[:-1]) and len(set(path)) == len(path)
+        assert all(b in adj[a] for a, b in zip(path, path[1:]))
+    else:
+        assert found.path is None and found.states == len(reach)
+        assert found.transitions == sum(len(adj[v]) for v in reach)
+
+
+def test_depth_first_path_budget_and_progress():
+    seen = []
+    with pytest.raises(SearchBudgetExceeded) as e:
+        depth_first_path([0], lambda v: [v + 1], lambda v: False, max_states=10,
+                         on_progress=lambda r: seen.append(r.states), every=4)
+    assert e.value.stats["states"] == 10 and e.value.limit == 10
+    assert seen == [4, 8]
+    assert depth_first_path([0], lambda v: [v + 1], lambda v: v == 10, max_states=11).path == list(range(11))
 
 
 def test_couvreur_budget_and_progress():
