@@ -14,8 +14,9 @@ horizon closure), so that every state has a successor.
 
 `plan_certificate(plan)` is the plan itself as a checkable object: its lasso (per agent the cells,
 their services as the letters and the step times) read by each agent's formula network
-(`mitlkit.exporters.certificate`); TChecker's check of its export answers whether the plan's
-words satisfy the formulas.
+(`mitlkit.exporters.certificate`), and with a team formula the team's word (the propositions
+`a.r` at each step) read by φ_team's network; TChecker's check of its export answers whether the
+plan's words satisfy the formulas, the team's included.
 """
 from __future__ import annotations
 
@@ -56,5 +57,11 @@ def plan_certificate(plan: Plan):
         raise InputError("plan", "no plan was found: there is nothing to certify")
     readers = [Reader(a.name, compile_network(a.formula, name=a.name), a.word, tuple(cell_name(c) for c in a.cells))
                for a in plan.agents]
-    # a team formula (over every agent's services) is one more reader of the joint word, appended here
+    if plan.team is not None and plan.team.formula is not None:   # φ_team's network reads the team's word
+        name = "team"
+        while name in {a.name for a in plan.agents}:
+            name += "_"
+        joint = tuple("(" + ",".join(cell_name(a.cells[j]) for a in plan.agents) + ")"
+                      for j in range(len(plan.agents[0].cells)))
+        readers.append(Reader(name, compile_network(plan.team.formula, name=name), plan.team.word, joint))
     return Certificate(f"{plan.scenario}_certificate", tuple(readers))

@@ -69,3 +69,28 @@ def test_plan_command_writes_the_certificates(tmp_path, checks):
     assert interpreter_cycle(checks, text) and tchecker_cycle(text) in (True, None)
     checks.check_uppaal((out / "certificate.xml").read_text())
     assert (out / "plan.json").is_file()
+
+
+def test_team_formula_is_read_by_the_certificate_and_a_tampered_team_word_fails(checks):
+    """With a team formula the certificate has one more reader, φ_team's network on the team's
+    word: the real one verifies (TChecker too), and flipping `a.left` at a position of the plan's
+    loop, which breaks the recurring meeting, makes it fail; the reference semantics agrees."""
+    from mitlkit.synthesis.export import plan_certificate
+    from tests.synthesis.test_team import corridor
+
+    sc = corridor(1.0, 0.3, team="G F[0,1] (a.left && b.left)")
+    p = plan(sc)
+    assert p.found and p.team is not None
+    cert = plan_certificate(p)
+    assert [r.name for r in cert.readers] == ["a", "b", "team"]
+    text = check_plan_certificate(checks, p)
+    assert tchecker_cycle(text) in (True, None)
+    f = parse(p.team.formula)
+    k0 = p.loop.start
+    met = [j for j in range(k0, len(p.agents[0].cells)) if "a.left" in p.team.word.letter(j)]
+    assert met
+    for j in met:
+        assert not evaluate(f, retimed(p.team.word, j, "a.left"))
+        tampered = flip_letter(text, j, "team_a_left")
+        assert not interpreter_cycle(checks, tampered)
+        assert tchecker_cycle(tampered) in (False, None)
