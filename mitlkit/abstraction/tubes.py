@@ -19,10 +19,10 @@ same tubes.
   point strictly inside the target cell. So the transition is removed iff the interior of some
   T(s) meets the closed obstacle: per axis k the conditions (1 − s)lo_k + s lo'_k < O.hi_k and
   (1 − s)hi_k + s hi'_k > O.lo_k, linear in s, whose solutions form an open interval
-  (`tubes_meet_box`). Constant conditions (a face parallel to the motion) are exact comparisons of
-  grid coordinates; where the interval's ends come from divisions, an interval shorter than
-  `TOUCH_TOLERANCE` counts as meeting, so rounding can only remove transitions. A cell that shares
-  a face with an obstacle keeps its moves along the face (its trajectories stay strictly off it).
+  (`tubes_meet_box`). The test is exact: the interval's ends come from divisions, and where the
+  floating-point ends are within `NEAR` of each other (a corner grazing the obstacle's) the
+  decision is recomputed in rational arithmetic on the same coordinates. A cell that shares a face
+  or a corner with an obstacle keeps the moves whose trajectories stay strictly off it.
 * Separation: both agents move on the same clock s, so x_i − x_j ∈ (1 − s)(S_l ⊖ S_m) + s(S_l' ⊖ S_m')
   (⊖: the box of differences), again a moving box D(s). The smallest distance between the two
   agents over the step is min_s dist(0, D(s)); dist(0, D(s))² = Σ_k e_k(s)², e_k = max(0, lo_k(s),
@@ -34,13 +34,14 @@ boxes: tests compare them with dense samples of simulated trajectories.
 """
 from __future__ import annotations
 
+from fractions import Fraction
+
 import numpy as np
 
-__all__ = ["TOUCH_TOLERANCE", "tubes_meet_box", "tube_distances"]
+__all__ = ["NEAR", "tubes_meet_box", "tube_distances"]
 
-#: an interval of instants s shorter than this, where a moving box's interior would meet an obstacle
-#: only by rounding (a corner grazing the obstacle's), counts as meeting: rounding removes, never keeps
-TOUCH_TOLERANCE = 1e-9
+#: floating-point interval ends of instants s this close are decided again in exact arithmetic
+NEAR = 1e-9
 
 
 def tubes_meet_box(src_lo, src_hi, dst_lo, dst_hi, box_lo, box_hi) -> np.ndarray:
@@ -51,12 +52,17 @@ def tubes_meet_box(src_lo, src_hi, dst_lo, dst_hi, box_lo, box_hi) -> np.ndarray
     True
     >>> bool(tubes_meet_box([[0, 0]], [[1, 1]], [[0, 1]], [[1, 2]], [1, 0], [2, 2])[0])  # along a face: off it
     False
-    >>> bool(tubes_meet_box([[0, 0]], [[1, 1]], [[1, 1]], [[2, 2]], [1, -1], [2, 0])[0])  # past a corner: rounding
-    True
+    >>> bool(tubes_meet_box([[0, 0]], [[1, 1]], [[1, 1]], [[2, 2]], [1, -1], [2, 0])[0])  # away from a corner
+    False
+    >>> graze = lambda top: bool(tubes_meet_box([[0, 0.125]], [[0.25, 0.375]], [[0.5, 0.625]], [[0.75, 0.875]],
+    ...                                         [0.375, -1], [1, top])[0])
+    >>> graze(0.25), graze(0.25 + 2**-40)   # corners pass through each other at s = 1/4; or overlap a little
+    (False, True)
     """
     a_lo, a_hi = np.atleast_2d(np.asarray(src_lo, float)), np.atleast_2d(np.asarray(src_hi, float))
     b_lo, b_hi = np.atleast_2d(np.asarray(dst_lo, float)), np.atleast_2d(np.asarray(dst_hi, float))
     o_lo, o_hi = np.asarray(box_lo, float), np.asarray(box_hi, float)
+    a_lo, a_hi, b_lo, b_hi = np.broadcast_arrays(a_lo, a_hi, b_lo, b_hi)
     # constraints alpha + beta s < 0: lower ends below o_hi, upper ends above o_lo
     alpha = np.concatenate([a_lo - o_hi, o_lo - a_hi], axis=1)
     beta = np.concatenate([b_lo - a_lo, a_hi - b_hi], axis=1)
@@ -65,7 +71,25 @@ def tubes_meet_box(src_lo, src_hi, dst_lo, dst_hi, box_lo, box_hi) -> np.ndarray
     lower = np.where(beta < 0, root, -np.inf).max(axis=1)
     upper = np.where(beta > 0, root, np.inf).min(axis=1)
     constant_ok = np.all((beta != 0) | (alpha < 0), axis=1)
-    return constant_ok & (np.maximum(lower, 0.0) < np.minimum(upper, 1.0) + TOUCH_TOLERANCE)
+    first, last = np.maximum(lower, 0.0), np.minimum(upper, 1.0)
+    out = constant_ok & (first < last)
+    for k in np.flatnonzero(constant_ok & (np.abs(first - last) <= NEAR)):
+        out[k] = _meets_exactly([a_lo[k], o_lo, a_hi[k], o_hi], [b_lo[k], b_hi[k]])
+    return out
+
+
+def _meets_exactly(ends, targets) -> bool:
+    """One row of `tubes_meet_box` in rational arithmetic: the floats (source lo, obstacle lo,
+    source hi, obstacle hi) and (target lo, target hi) are exact rationals, so is the decision."""
+    a_lo, o_lo, a_hi, o_hi = ([Fraction(v) for v in np.asarray(x, float).tolist()] for x in ends)
+    b_lo, b_hi = ([Fraction(v) for v in np.asarray(x, float).tolist()] for x in targets)
+    lower, upper = Fraction(0), Fraction(1)
+    for alpha, beta in [(p - q, r - p) for p, q, r in zip(a_lo, o_hi, b_lo)] + \
+                       [(q - p, p - r) for p, q, r in zip(a_hi, o_lo, b_hi)]:
+        if beta != 0:   # constant conditions were decided exactly already
+            root = -alpha / beta
+            lower, upper = (max(lower, root), upper) if beta < 0 else (lower, min(upper, root))
+    return lower < upper
 
 
 def tube_distances(i_src, i_dst, j_src, j_dst) -> np.ndarray:

@@ -161,13 +161,22 @@ def test_a_move_along_an_obstacle_face_is_kept_and_its_trajectories_stay_strictl
     assert kept > 0
 
 
-def test_a_tube_grazing_an_obstacle_corner_only_by_rounding_is_removed_and_a_point_tube_is_in_region():
-    """The rounding allowance removes a diagonal move whose closure only touches a corner; for a
-    point (a degenerate tube) the test is the closed-box membership `in_region` up to the allowance."""
+def test_corner_grazes_are_decided_exactly_and_a_point_tube_is_in_region():
+    """A moving box whose corner passes through the obstacle's corner at s = k/8 keeps the move
+    (its interior stays off); raised by 2^-40 the obstacle overlaps it and the move is removed,
+    both decided exactly (rational arithmetic); for a point (a degenerate tube) the test is the
+    closed-box membership `in_region`."""
     from mitlkit.scenario import in_region
 
-    assert tubes_meet_box([[0, 0]], [[1, 1]], [[1, 1]], [[2, 2]], [1, -1], [2, 0])[0]
-    assert not tubes_meet_box([[0, 0]], [[1, 1]], [[1, 1]], [[2, 2]], [1 + 1e-6, -1], [2, -1e-6])[0]
+    for k in range(1, 8):
+        s = k / 8                       # the box [0, 1/4] × [c, c + 1/4] moves by (1/2, 1/2)
+        c = 0.375 - 0.5 * s - 0.25      # its lower right corner reaches (3/8 + ..., top) at s
+        src_lo, src_hi = [0.0, c], [0.25, c + 0.25]
+        dst_lo, dst_hi = [0.5, c + 0.5], [0.75, c + 0.75]
+        x_corner = 0.25 + 0.5 * s       # the obstacle's upper left corner is where that corner is at s
+        top = c + 0.5 * s
+        assert not tubes_meet_box([src_lo], [src_hi], [dst_lo], [dst_hi], [x_corner, -5.0], [5.0, top])[0]
+        assert tubes_meet_box([src_lo], [src_hi], [dst_lo], [dst_hi], [x_corner, -5.0], [5.0, top + 2**-40])[0]
     rng = np.random.default_rng(4)
     box_lo, box_hi = np.array([0.0, 0.0]), np.array([1.0, 1.0])
     pts = np.round(rng.uniform(-0.5, 1.5, (400, 2)) * 4) / 4      # many on faces and corners
