@@ -1,10 +1,14 @@
 """The five-step multi-agent synthesis procedure (docs/synthesis.md): `planner.plan(scenario) -> Plan`.
 
-Modules: planner (the five steps, `plan`), planning (`Planning`, one call of `plan` as it runs),
-automata (Step 1), individual (Step 2's explored
-T_i ⊗ A_i), horizon (horizon-indexed WTSs) and horizon_steps (the horizon procedure, Steps 2-4),
-cover, lasso and lasso_steps (lasso plans over the time-invariant T_p), consistency (Def.
-consistent_runs), joint_moves, joint and lasso_joint (Step 4's pruned searches), team
-(separation and the team formula in the joint search), result (Plan, JSON, summary), export
-(--to).
+Modules:
+- planner: `plan`, Step 1 and the choice of mode ("auto": horizon, then lasso);
+- planning: `Planning`, one call of `plan` as it runs (the steps reported, how it ends);
+- driver: `drive`, Steps 2–4 in order for any `Mode`;
+- horizon_steps and lasso_steps: the two modes (`HorizonMode`, `LassoMode`), one function per step;
+- automata (Step 1's A_i), individual (Step 2's explored T_i ⊗ A_i), horizon (horizon-indexed
+  WTSs, R_i(k)), cover (the time-invariant reachable cover R_i);
+- consistency (Def. consistent_runs), lasso (Steps 3/3b for lassos);
+- joint_moves, joint and lasso_joint (Step 4's pruned joint searches), team (separation and the
+  team formula in the joint search);
+- result (Plan, JSON, summary), export (--to).
 """

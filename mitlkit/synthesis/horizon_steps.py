@@ -1,4 +1,4 @@
-"""The paper's horizon-bounded procedure, Steps 2–4, one function per step (`plan_horizon`).
+"""The paper's horizon-bounded procedure, Steps 2–4, one function per step (`HorizonMode`, run by `driver.drive`).
 
 Every system here is horizon-indexed (`synthesis.horizon`): states (k, s) with k ∈ 0..H and the
 horizon closure at step H. Step 2 explores each agent's layered WTS with its TBA (neighbours at
@@ -12,10 +12,11 @@ from __future__ import annotations
 import itertools
 import random
 import time
+from dataclasses import dataclass
 from fractions import Fraction
 from typing import Sequence
 
-from ..errors import BudgetExceeded, InternalCheckError, SearchBudgetExceeded
+from ..errors import InternalCheckError, SearchBudgetExceeded
 from ..logic.ast import Formula
 from ..logic.semantics import evaluate
 from ..logic.words import LassoWord
@@ -25,50 +26,69 @@ from ..systems.run import Run
 from .consistency import Violation, describe_conflicts, stays_put, violations
 from .horizon import FixedNeighboursTS, HorizonTS, LayeredAgentTS, neighbour_reachable_cells
 from .individual import IndividualProduct
+from .driver import Explored
 from .joint import joint_search
 from .lasso import REPLAN_STATES
-from .planning import Planning, no_model_reason
+from .planning import Planning
 from .result import AgentPlan, Loop, Plan, Position, StepReport
-from .team import team_active
 
 Best = tuple[list[Violation], list[list[int]], list[list[int]]]  # (invalid moves, cells, paths)
+Runs = tuple[list[tuple[Run, int]], list[list[int]], bool]   # a candidate: (run, index) per agent, cells, joint?
 
 
-def plan_horizon(ctx: Planning, H: int, *, replan: bool, decentralized: bool, centralized: str) -> Plan:
-    """Steps 2–4 within H steps; the first step that yields consistent runs makes the plan."""
-    if decentralized and replan and ctx.stop_after not in ("2", "3") and not team_active(ctx.ab):   # a team constrains jointly
-        early = step3b_in_turn(ctx, H)
-        if early is not None:
-            return assemble(ctx, H, "replanning", *early, False)
-    individual, alone, reach_cells = step2(ctx, H)
-    if alone:
-        return _no_plan_alone(ctx, H, alone, reach_cells)
-    if ctx.stops_after("2"):
-        return ctx.stopped("2", "horizon", H)
-    best = None
-    if decentralized:
-        best = step3(ctx, individual, H)
-        if best is not None and not best[0]:
-            runs = [_complete(ind, path) for ind, path in zip(individual, best[2])]
-            return assemble(ctx, H, "selection", runs, best[1], False)
-        if ctx.stops_after("3"):
-            return ctx.stopped("3", "horizon", H)
-        if replan and best is not None:
-            done = step3b(ctx, individual, best, H)
-            if done is not None:
-                return assemble(ctx, H, "replanning", *done, False)
-        if ctx.stops_after("3b"):
-            return ctx.stopped("3b", "horizon", H)
-    try:
-        found = step4(ctx, individual, H, centralized)
-    except BudgetExceeded as e:
-        raise ctx.centralized_budget(e) from None
-    if found is None:
-        return ctx.finish(False, "horizon", H, reason=(
-            "every agent's formula can be met alone, but not all together: the product WTS has no run meeting "
-            f"{' and '.join(a.formula_text for a in ctx.scenario.agents)} within the horizon of {H} steps"))
-    runs, cells, joint = found
-    return assemble(ctx, H, "centralized", runs, cells, joint)
+@dataclass(frozen=True)
+class HorizonMode:
+    """Horizon mode for `driver.drive` (`driver.Mode`): Steps 2–4 within `H` steps, Step 4 on the
+    `centralized` engine ("pruned" or "product"); a candidate is (runs, cells, joint?)."""
+
+    H: int
+    centralized: str = "pruned"
+    name = "horizon"
+
+    @property
+    def bound(self) -> int:
+        return self.H
+
+    def in_turn(self, ctx: Planning) -> Runs | None:
+        done = step3b_in_turn(ctx, self.H)
+        return None if done is None else (*done, False)
+
+    def step2(self, ctx: Planning) -> Explored:
+        individual, alone, reach_cells = step2(ctx, self.H)
+        return Explored(individual, alone, reach_cells)
+
+    def alone_reasons(self, ctx: Planning, explored: Explored) -> list[str]:
+        H, reach_cells = self.H, explored.reach
+
+        def stuck(i: int) -> str:
+            k = next((k for k in range(1, H + 1) if not reach_cells[k][i]), None)
+            return "" if k is None else (f" (the abstraction gives it no transition at step {k - 1}; "
+                                         f"well_posedness = {ctx.ab.well_posedness!r})")
+
+        return [f" within the horizon of {H} steps{stuck(ctx.names.index(n))}" for n in explored.alone]
+
+    def step3(self, ctx: Planning, individual: Sequence[IndividualProduct]) -> tuple[Runs | None, Best | None]:
+        best = step3(ctx, individual, self.H)
+        if best is None or best[0]:
+            return None, best
+        return ([_complete(ind, path) for ind, path in zip(individual, best[2])], best[1], False), best
+
+    def step3b(self, ctx: Planning, individual: Sequence[IndividualProduct], best: Best) -> Runs | None:
+        done = step3b(ctx, individual, best, self.H)
+        return None if done is None else (*done, False)
+
+    def step4(self, ctx: Planning, individual: Sequence[IndividualProduct]) -> Runs | None:
+        return step4(ctx, individual, self.H, self.centralized)
+
+    def not_together(self, ctx: Planning, individual: Sequence[IndividualProduct]) -> str:
+        return ("every agent's formula can be met alone, but not all together: the product WTS has no run meeting "
+                f"{' and '.join(a.formula_text for a in ctx.scenario.agents)} within the horizon of {self.H} steps")
+
+    def accepts(self, ctx: Planning, candidate: Runs) -> bool:
+        return True   # horizon mode plans no team constraints (the planner refuses them)
+
+    def assemble(self, ctx: Planning, producer: str, candidate: Runs) -> Plan:
+        return assemble(ctx, self.H, producer, *candidate)
 
 
 # -- Step 2 ---------------------------------------------------------------------------------------------
@@ -87,20 +107,6 @@ def step2(ctx: Planning, H: int) -> tuple[list[IndividualProduct], list[str], li
                           "accepting runs for every agent" if not alone else f"no accepting run for {', '.join(alone)}",
                           {"states_per_agent": {n: x.states for n, x in zip(ctx.names, individual)}}))
     return individual, alone, reach_cells
-
-
-def _no_plan_alone(ctx: Planning, H: int, alone: list[str], reach_cells: list[list[set[int]]]) -> Plan:
-    ab, names = ctx.ab, ctx.names
-
-    def stuck(i: int) -> str:
-        k = next((k for k in range(1, H + 1) if not reach_cells[k][i]), None)
-        return "" if k is None else (f" (the abstraction gives it no transition at step {k - 1}; "
-                                     f"well_posedness = {ab.well_posedness!r})")
-
-    reason = "; ".join(no_model_reason(ctx, n) or
-                       f"agent {n}'s formula {ctx.scenario.agents[names.index(n)].formula_text} cannot be met "
-                       f"even alone within the horizon of {H} steps{stuck(names.index(n))}" for n in alone)
-    return ctx.finish(False, "horizon", H, reason=reason, unmet_alone=tuple(alone))
 
 
 # -- Step 3 ---------------------------------------------------------------------------------------------

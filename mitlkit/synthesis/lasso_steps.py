@@ -1,4 +1,5 @@
-"""Lasso plans over the time-invariant product WTS T_p, Steps 2–4, one function per step (`plan_lasso`).
+"""Lasso plans over the time-invariant product WTS T_p, Steps 2–4, one function per step (`LassoMode`,
+run by `driver.drive`).
 
 Step 2 computes the reachable cover R_i (`cover.reachable_cover`) and explores each agent's cover
 Büchi WTS `CoverAgentTS ⊗ A_i` completely, marking its good states. Step 3 selects individual
@@ -15,57 +16,75 @@ bounded; without it, it is exact.
 from __future__ import annotations
 
 import time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import Sequence
 
 from ..abstraction.abstraction import Abstraction
 from ..errors import BudgetExceeded, InternalCheckError
 from ..logic.semantics import evaluate
 from .consistency import describe_conflicts, lasso_violations
+from .driver import Explored
 from .cover import CoverAgentTS, ReachableCover, reachable_cover
 from .individual import IndividualProduct
 from .lasso import AgentLasso, joint_cells, replan as replan_lassos, replan_in_turn, select
 from .lasso_joint import JointSearch, joint_search
-from .planning import Planning, no_model_reason
+from .planning import Planning
 from .result import AgentPlan, Loop, Plan, Position, StepReport, TeamPlan
 from .team import team_active, team_word
 
 
-def plan_lasso(ctx: Planning, K: int | None, *, replan: bool, decentralized: bool) -> Plan:
-    """Steps 2–4 of the lasso search; `K` bounds prefix + cycle (None: complete)."""
-    if decentralized and replan and ctx.stop_after not in ("2", "3") and not team_active(ctx.ab):   # a team constrains jointly
-        lassos = step3b_in_turn(ctx, K)
-        if lassos is not None and team_holds(ctx, lassos):   # separated moves: lasso_violations checks them
-            return assemble(ctx, K, "replanning", lassos)
-    cover, individual, alone = step2(ctx, K)
-    if alone:
-        return _no_plan_alone(ctx, K, cover, alone)
-    if ctx.stops_after("2"):
-        return ctx.stopped("2", "lasso", K)
-    if decentralized:   # with a team: a decentralized lasso is kept only if it meets the team formula too
-        best = step3(ctx, individual, K)
-        if best is not None and not best[0] and team_holds(ctx, best[1]):
-            return assemble(ctx, K, "selection", best[1])
-        if ctx.stops_after("3"):
-            return ctx.stopped("3", "lasso", K)
-        if replan and best is not None:
-            lassos = step3b(ctx, best, K)
-            if lassos is not None and team_holds(ctx, lassos):
-                return assemble(ctx, K, "replanning", lassos)
-        if ctx.stops_after("3b"):
-            return ctx.stopped("3b", "lasso", K)
-    try:
-        res = step4(ctx, individual, K)
-    except BudgetExceeded as e:
-        raise ctx.centralized_budget(e) from None
-    if res.lassos is None:
+@dataclass(frozen=True)
+class LassoMode:
+    """Lasso mode for `driver.drive` (`driver.Mode`): Steps 2–4 over the time-invariant T_p, `K`
+    bounding prefix + cycle (None: complete); a candidate is one `AgentLasso` per agent."""
+
+    K: int | None = None
+    name = "lasso"
+
+    @property
+    def bound(self) -> int | None:
+        return self.K
+
+    def in_turn(self, ctx: Planning) -> list[AgentLasso] | None:
+        return step3b_in_turn(ctx, self.K)
+
+    def step2(self, ctx: Planning) -> Explored:
+        cover, individual, alone = step2(ctx, self.K)
+        return Explored(individual, alone, cover)
+
+    def alone_reasons(self, ctx: Planning, explored: Explored) -> list[str]:
+        cover: ReachableCover = explored.reach
+        where = (f"within the cells it can reach in {cover.rounds} steps" if cover.bounded else
+                 "on the cells it can ever reach, with its neighbours anywhere they can ever be")
+        blocked = _blocked_by_obstacles(ctx, self.K, [ctx.names.index(n) for n in explored.alone])
+        return [f": no infinite run of its WTS {where} satisfies it"
+                + (" (bounded by --horizon)" if cover.bounded else "")
+                + (": the obstacles block it (without them it can be met alone)" if n in blocked else "")
+                for n in explored.alone]
+
+    def step3(self, ctx: Planning, individual: Sequence[IndividualProduct]):
+        best = step3(ctx, individual, self.K)
+        return (best[1] if best is not None and not best[0] else None), best
+
+    def step3b(self, ctx: Planning, individual: Sequence[IndividualProduct], best) -> list[AgentLasso] | None:
+        return step3b(ctx, best, self.K)
+
+    def step4(self, ctx: Planning, individual: Sequence[IndividualProduct]) -> list[AgentLasso] | None:
+        return step4(ctx, individual, self.K).lassos
+
+    def not_together(self, ctx: Planning, individual: Sequence[IndividualProduct]) -> str:
+        K = self.K
         within = "" if K is None else f" with prefix + cycle ≤ {K} steps (bounded by --horizon; raise it or drop it)"
         if team_active(ctx.ab):
-            return ctx.finish(False, "lasso", K, reason=blocking_team_constraint(ctx, individual, K) + within)
-        return ctx.finish(False, "lasso", K, reason=(
-            "every agent's formula can be met alone, but not all together: the product WTS T_p ⊗ A_1 ⊗ … ⊗ A_N has "
-            f"no accepting lasso{within} meeting {' and '.join(a.formula_text for a in ctx.scenario.agents)}"))
-    return assemble(ctx, K, "centralized", res.lassos)
+            return blocking_team_constraint(ctx, individual, K) + within
+        return ("every agent's formula can be met alone, but not all together: the product WTS T_p ⊗ A_1 ⊗ … ⊗ A_N has "
+                f"no accepting lasso{within} meeting {' and '.join(a.formula_text for a in ctx.scenario.agents)}")
+
+    def accepts(self, ctx: Planning, candidate: list[AgentLasso]) -> bool:
+        return team_holds(ctx, candidate)   # separated moves: lasso_violations checks them in `assemble`
+
+    def assemble(self, ctx: Planning, producer: str, candidate: list[AgentLasso]) -> Plan:
+        return assemble(ctx, self.K, producer, candidate)
 
 
 # -- Step 2 ---------------------------------------------------------------------------------------------
@@ -86,20 +105,6 @@ def step2(ctx: Planning, K: int | None) -> tuple[ReachableCover, list[Individual
          "reachable_cells": dict(zip(ctx.names, cover.sizes)), "cover_steps": cover.rounds,
          "cover_seconds": round(cover.seconds, 6), "cover_bounded": cover.bounded}))
     return cover, individual, alone
-
-
-def _no_plan_alone(ctx: Planning, K: int | None, cover: ReachableCover, alone: list[str]) -> Plan:
-    names = ctx.names
-    where = ("within the cells it can reach in " + f"{K - 1} steps" if cover.bounded else
-             "on the cells it can ever reach, with its neighbours anywhere they can ever be")
-    blocked = _blocked_by_obstacles(ctx, K, [names.index(n) for n in alone])
-    reason = "; ".join(no_model_reason(ctx, n) or
-                       f"agent {n}'s formula {ctx.scenario.agents[names.index(n)].formula_text} cannot be met even "
-                       f"alone: no infinite run of its WTS {where} satisfies it"
-                       + (" (bounded by --horizon)" if cover.bounded else "")
-                       + (": the obstacles block it (without them it can be met alone)" if n in blocked else "")
-                       for n in alone)
-    return ctx.finish(False, "lasso", K, reason=reason, unmet_alone=tuple(alone))
 
 
 def _blocked_by_obstacles(ctx: Planning, K: int | None, agents: list[int]) -> set[str]:

@@ -37,6 +37,9 @@ from ..logic.ast import Formula, Temporal
 from ..progress import progress_bar
 from ..scenario import Scenario
 from .automata import agent_automaton
+from .driver import drive
+from .horizon_steps import HorizonMode
+from .lasso_steps import LassoMode
 from .planning import STOP_AFTER, Planning
 from .result import Loop, Plan, StepReport
 from .team import team_active
@@ -77,8 +80,6 @@ def plan(scenario: Scenario, *, mode: str = "auto", horizon: int | None = None, 
         >>> p.found, p.loop.kind in ("wts-self-loop", "horizon-closure", "wts-cycle")
         (True, True)
     """
-    from . import horizon_steps, lasso_steps
-
     if mode not in MODES:
         raise ArgumentError("mode", f"unknown planning mode {mode!r} (one of {', '.join(MODES)})")
     if centralized not in ("pruned", "product"):
@@ -102,10 +103,10 @@ def plan(scenario: Scenario, *, mode: str = "auto", horizon: int | None = None, 
         if mode == "horizon":
             raise ArgumentError("mode", "a scenario with a [team] separation or formula is planned in lasso mode "
                                 "(--mode lasso or auto)")
-        return lasso_steps.plan_lasso(ctx, horizon, **options)
+        return drive(ctx, LassoMode(horizon), **options)
     if mode == "lasso" or (mode == "auto" and not all(bounded(a.formula) for a in scenario.agents)):
-        return lasso_steps.plan_lasso(ctx, horizon, **options)
-    result = horizon_steps.plan_horizon(ctx, H, centralized=centralized, **options)
+        return drive(ctx, LassoMode(horizon), **options)
+    result = drive(ctx, HorizonMode(H, centralized), **options)
     if mode == "horizon" or result.found:
         return result
     if stop_after is not None and not result.unmet_alone:   # stopped before Step 4: no verdict to extend
@@ -116,7 +117,7 @@ def plan(scenario: Scenario, *, mode: str = "auto", horizon: int | None = None, 
     ctx.report(StepReport("-", "horizon mode", outcome=f"no plan within the horizon ({result.reason}); "
                                 "searching lasso plans over the product WTS"))
     try:
-        lasso = lasso_steps.plan_lasso(ctx, horizon, **options)
+        lasso = drive(ctx, LassoMode(horizon), **options)
     except SearchBudgetExceeded as e:  # the horizon verdict stands; the lasso search gave none
         return replace(result, reason=f"{result.reason}; the lasso search gave no verdict ({e})")
     if lasso.found:
