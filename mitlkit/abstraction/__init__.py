@@ -1,13 +1,14 @@
 """Decentralized abstraction of coupled multi-agent dynamics into per-agent WTSs (paper Sec. 4.1-4.2).
 
-Modules: `dynamics` (graph constants and the paper's bounds), `cells` (cell decompositions),
-`abstraction` (`Abstraction`: per-agent WTSs, product WTS, reachability), `law` (the feedback law
-of one transition), `cover` (successor covers over sets of neighbour cells), `sumboxes` (binned
-Minkowski sums with witnesses), `moves` (the planner's per-agent moves), `reach` (exact reachable
-layers in bounded memory), `dense` and `reach_tables` (successor tables and dense-array layers),
-`report` (constants, conditions and per-step reachability), `suggest` (parameters that satisfy
-the conditions, `abstract --suggest`), `tubes` (where an agent can be during a step, and the team
-tests on them).
+Layered bottom-up: geometry (`dynamics`: graph constants and the paper's bounds; `cells`: cell
+decompositions; `law`: the feedback law of one transition; `tubes`: where an agent can be during
+a step, and the team tests on them); `model` (`Model`: cells, centres, neighbours, δt, budgets;
+`Queries`: what reachability asks of an abstraction); the algorithm sub-packages on the model,
+`successors` (sums, covers and the planner's moves over sets of neighbour cells) and `reach`
+(exact reachable layers in bounded memory: codes, state, enumeration, dense, tables, layers);
+the front `abstraction` (`Abstraction`: per-agent WTSs, product WTS, reachability); and beside it
+`report` (constants, conditions and per-step reachability) and `suggest` (parameters that
+satisfy the conditions, `abstract --suggest`).
 """
 from .abstraction import Abstraction, AgentWTS, ProductWTS, cell_name
 

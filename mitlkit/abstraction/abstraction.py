@@ -58,13 +58,15 @@ from ..executor import AgentExecutor, run_per_agent
 from ..scenario import WELL_POSEDNESS_MODES, Scenario
 from ..systems.wts import WTS, Transition
 from .cells import GridDecomposition
+from .model import Model
+from .successors.moves import neighbour_moves
 from .reach import Reachability, StepStats, reachable_layers
 from .dynamics import GraphConstants, conditions, coupling
 from .law import TransitionLaw, transition_law
 from .tubes import tube_distances, tubes_meet_box
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .cover import SuccessorCover
+    from .successors.cover import SuccessorCover
 
 HORIZON_ACTION = "horizon"
 
@@ -82,48 +84,78 @@ class Abstraction:
     def __init__(self, scenario: Scenario, *, well_posedness: str | None = None, memory: MemoryBudget | None = None):
         t0 = time.perf_counter()
         self.scenario = scenario
-        self.memory = memory          # checked by the explorations (reachable layers, covers)
-        self.well_posedness = well_posedness or scenario.well_posedness
-        if self.well_posedness not in WELL_POSEDNESS_MODES:
-            raise InputError("well_posedness", f"unknown mode {self.well_posedness!r}")
-        self.N = scenario.N
-        self.dt: Fraction = scenario.dt
-        self.dt_float = float(scenario.dt)
-        self.graph = GraphConstants(self.N, scenario.edges)
+        mode = well_posedness or scenario.well_posedness
+        if mode not in WELL_POSEDNESS_MODES:
+            raise InputError("well_posedness", f"unknown mode {mode!r}")
+        N = scenario.N
+        self.graph = GraphConstants(N, scenario.edges)
         x0 = np.array([a.position for a in scenario.agents], dtype=float)
         #: v_max_i per agent; the paper's constants take v̄ = max_i v_max_i and the budget min_i v_max_i
-        self.speeds = np.asarray(scenario.speeds, dtype=float)
-        self.conditions = conditions(self.graph, float(self.speeds.max()), scenario.lam, scenario.d_max, self.dt_float,
-                                     x0, scenario.R_bar, v_min=float(self.speeds.min()))
+        speeds = np.asarray(scenario.speeds, dtype=float)
+        dt = float(scenario.dt)
+        self.conditions = conditions(self.graph, float(speeds.max()), scenario.lam, scenario.d_max, dt,
+                                     x0, scenario.R_bar, v_min=float(speeds.min()))
         try:
-            self.cells = GridDecomposition.build(scenario.workspace_lower, scenario.workspace_upper, scenario.d_max,
-                                                 [(r.name, r.lower, r.upper)
-                                                  for r in scenario.regions + scenario.obstacles])
+            cells = GridDecomposition.build(scenario.workspace_lower, scenario.workspace_upper, scenario.d_max,
+                                            [(r.name, r.lower, r.upper) for r in scenario.regions + scenario.obstacles])
         except InputError as e:
             raise InputError(f"{scenario.source}: {e.where}", e.message) from None
-        self._nbrs = tuple(scenario.neighbours(i) for i in range(self.N))
+        nbrs = tuple(scenario.neighbours(i) for i in range(N))
+        self.model = Model(cells, nbrs, scenario.dt, speeds, tuple(float(scenario.lam * v * dt) for v in speeds),
+                           tuple(cells.locate_in(x0[i], *scenario.start_box(i)) for i in range(N)),
+                           tuple(a.name for a in scenario.agents), mode, memory, bool(scenario.obstacles))
         self._services = tuple(a.services for a in scenario.agents)
-        self._init = tuple(self.cells.locate_in(x0[i], *scenario.start_box(i)) for i in range(self.N))
         self.v_max = scenario.v_max
         self.lam = scenario.lam
-        #: λ v_max_i δt per agent: the radius of agent i's successor balls
-        self.ball_radii = tuple(float(scenario.lam * v * self.dt_float) for v in self.speeds)
         # agents with equal own speed and equal neighbours' speed sum have equal successor sets per configuration
-        self._speed_class = tuple((float(self.speeds[i]), float(self.speeds[list(self._nbrs[i])].sum()))
-                                  for i in range(self.N))
+        self._speed_class = tuple((float(speeds[i]), float(speeds[list(nbrs[i])].sum())) for i in range(N))
         self._succ: dict[tuple, tuple[int, ...]] = {}
         self._adjacency = -self.graph.laplacian.copy()
         np.fill_diagonal(self._adjacency, 0.0)
-        self._observed: Mapping[int, dict[tuple, tuple[int, ...]]] | None = None   # per agent (reach.py)
+        self._observed: Mapping[int, dict[tuple, tuple[int, ...]]] | None = None   # per agent (reach/)
         self._observed_horizon: int | None = None
         self._cover: SuccessorCover | None = None
         self._fixpoint: tuple[frozenset[int], ...] | None = None
         self._blocked: dict[tuple[int, int], bool] = {}
         self.build_seconds = time.perf_counter() - t0
 
+    # -- the model (model.py) ----------------------------------------------------------------------
+    @property
+    def cells(self) -> GridDecomposition:
+        return self.model.cells
+
+    @property
+    def N(self) -> int:
+        return self.model.N
+
+    @property
+    def dt(self) -> Fraction:
+        return self.model.dt
+
+    @property
+    def dt_float(self) -> float:
+        return self.model.dt_float
+
+    @property
+    def speeds(self) -> np.ndarray:
+        return self.model.speeds
+
+    @property
+    def ball_radii(self) -> tuple[float, ...]:
+        """λ v_max_i δt per agent: the radius of agent i's successor balls."""
+        return self.model.ball_radii
+
+    @property
+    def memory(self) -> MemoryBudget | None:
+        return self.model.memory
+
+    @property
+    def well_posedness(self) -> str:
+        return self.model.well_posedness
+
     # -- basic accessors ---------------------------------------------------------------------------
     def neighbours(self, i: int) -> tuple[int, ...]:
-        return self._nbrs[i]
+        return self.model.neighbours_of[i]
 
     @property
     def cell_centres(self) -> np.ndarray:
@@ -131,17 +163,17 @@ class Abstraction:
         return self.cells.centres
 
     def initial_cell(self, i: int) -> int:
-        return self._init[i]
+        return self.model.initial[i]
 
     def initial_configuration(self) -> tuple[int, ...]:
-        return self._init
+        return self.model.initial
 
     def label(self, i: int, cell: int) -> frozenset[str]:
         return self.cells.labels(int(cell), self._services[i])
 
     def configuration(self, i: int, joint: Sequence[int]) -> tuple[int, tuple[int, ...]]:
         """pr_i(l): agent i's cell and its neighbours' cells (in `neighbours(i)` order)."""
-        return int(joint[i]), tuple(int(joint[j]) for j in self._nbrs[i])
+        return int(joint[i]), tuple(int(joint[j]) for j in self.model.neighbours_of[i])
 
     # -- geometry of one transition --------------------------------------------------------------
     def drift(self, cell: int, neighbour_cells: Sequence[int]) -> np.ndarray:
@@ -212,8 +244,8 @@ class Abstraction:
 
     def successors_under(self, i: int, cell: int, neighbour_cells: Sequence[int]) -> tuple[int, ...]:
         """Post_i(l_i, (l_i, l_J)): agent i's successor cells given its neighbours' cells (cached)."""
-        if len(neighbour_cells) != len(self._nbrs[i]):
-            raise ArgumentError("neighbour_cells", f"agent {i} has {len(self._nbrs[i])} neighbours, got {len(neighbour_cells)} cells")
+        if len(neighbour_cells) != len(self.model.neighbours_of[i]):
+            raise ArgumentError("neighbour_cells", f"agent {i} has {len(self.model.neighbours_of[i])} neighbours, got {len(neighbour_cells)} cells")
         key = (self._speed_class[i], *_key(cell, neighbour_cells))
         out = self._succ.get(key)
         if out is None:
@@ -236,7 +268,7 @@ class Abstraction:
         v, dt = float(self.speeds[i]), self.dt_float
         lv = self.lam * v
         n_i = confs.shape[1] - 1
-        v_nbrs = float(self.speeds[list(self._nbrs[i])].sum())    # Σ_{j∈N(i)} v_max_j
+        v_nbrs = float(self.speeds[list(self.model.neighbours_of[i])].sum())    # Σ_{j∈N(i)} v_max_j
         f = np.sum(c[confs[:, 1:]], axis=1) - n_i * c[confs[:, 0]]
         lhs = (n_i * np.maximum(rho[confs[:, 0]], dt * (np.linalg.norm(f, axis=1) + lv))
                + np.sum(rho[confs[:, 1:]], axis=1) + dt * (n_i * self.conditions.M + v_nbrs)
@@ -322,14 +354,14 @@ class Abstraction:
             raise ArgumentError("target", f"cell {target} is not a successor of configuration {(cell, tuple(neighbour_cells))}")
         return law
 
-    # -- successor covers over sets of neighbour cells (cover.py) ------------------------------------
+    # -- successor covers over sets of neighbour cells (successors/) ---------------------------------
     @property
     def cover(self) -> SuccessorCover:
         """The Minkowski-sum machinery behind `successor_cover` (built on first use)."""
         if self._cover is None:
-            from .cover import SuccessorCover  # scipy's signal module takes ~0.5 s to import; only covers need it
+            from .successors.cover import SuccessorCover  # scipy's signal module takes ~0.5 s to import; only covers need it
 
-            self._cover = SuccessorCover(self)
+            self._cover = SuccessorCover(self.model)
         return self._cover
 
     def successor_cover(self, i: int, cells: int | Iterable[int], neighbour_cell_sets: Sequence[Iterable[int]],
@@ -340,7 +372,7 @@ class Abstraction:
         `cells` and l_j in `neighbour_cell_sets[j]` (in `neighbours(i)` order), without enumerating
         those configurations. method "exact" (Minkowski sum of the neighbours' centre sets by mask
         convolution; exact on grids whose cell centres lie on a lattice, else larger by the rounding
-        bound) or "hull" (interval hull of the sum; coarser, O(cells)). See `cover.py`.
+        bound) or "hull" (interval hull of the sum; coarser, O(cells)). See `successors/cover.py`.
 
         Raises:
             ArgumentError: wrong number of neighbour sets or unknown method.
@@ -362,7 +394,7 @@ class Abstraction:
     def neighbour_moves(self, i: int, cells: Iterable[int], neighbour_cell_sets: Sequence[Iterable[int]]
                         ) -> dict[int, list[tuple[tuple[int, ...], int]]]:
         """Per own cell, each successor over the sets (tube clear of obstacles) once with a configuration producing it."""
-        moves = self.cover.neighbour_moves(i, list(cells), [list(s) for s in neighbour_cell_sets])
+        moves = neighbour_moves(self.model, i, list(cells), [list(s) for s in neighbour_cell_sets])
         if self.scenario.obstacles:
             for c, row in moves.items():
                 hit = self.blocked(int(c), [t for _, t in row]).tolist()
@@ -377,10 +409,10 @@ class Abstraction:
         joint state reachable in k steps has l_i ∈ R_i(k). Cost per step polynomial in the set sizes.
         The agents of a step are independent tasks on `executor` (`mitlkit.executor`; default in-process).
         """
-        layers = [tuple(frozenset({c}) for c in self._init)]
+        layers = [tuple(frozenset({c}) for c in self.model.initial)]
         for k in range(horizon):
             cur = layers[-1]
-            tasks = [(i, cur[i], [cur[j] for j in self._nbrs[i]], method) for i in range(self.N)]
+            tasks = [(i, cur[i], [cur[j] for j in self.model.neighbours_of[i]], method) for i in range(self.N)]
             layers.append(tuple(frozenset(c) for c in run_per_agent(executor, cover_task, self, tasks)))
             self.check_memory(f"abstraction: reachable cells, step {k + 1}")
             if progress is not None:
@@ -398,14 +430,14 @@ class Abstraction:
         """
         if method == "exact" and self._fixpoint is not None:
             return self._fixpoint
-        X = [frozenset({c}) for c in self._init]
+        X = [frozenset({c}) for c in self.model.initial]
         changed = set(range(self.N))
         rounds = 0
         while changed:
-            todo = sorted({i for i in range(self.N) if i in changed or any(j in changed for j in self._nbrs[i])})
+            todo = sorted({i for i in range(self.N) if i in changed or any(j in changed for j in self.model.neighbours_of[i])})
             changed = set()
             new = list(X)
-            covers = run_per_agent(executor, cover_task, self, [(i, X[i], [X[j] for j in self._nbrs[i]], method)
+            covers = run_per_agent(executor, cover_task, self, [(i, X[i], [X[j] for j in self.model.neighbours_of[i]], method)
                                                                  for i in todo])
             for i, cov in zip(todo, covers):
                 grown = X[i].union(cov)
@@ -424,8 +456,7 @@ class Abstraction:
 
     def check_memory(self, where: str) -> None:
         """Stop (`MemoryBudgetExceeded`) when the process is past the memory budget."""
-        if self.memory is not None:
-            self.memory.check(where)
+        self.model.check_memory(where)
 
     def __getstate__(self) -> dict:
         """Pickled without its caches (they are rebuilt on demand): what executor tasks receive."""
@@ -448,7 +479,7 @@ class Abstraction:
     def agent_wts_transitions(self, i: int, horizon: int | None = None) -> int:
         """How many transitions `agent_wts(i, horizon).to_wts()` has, without building it (an upper bound:
         the observed ones plus one closing self-loop per cell)."""
-        from .reach_tables import ObservedFromTables
+        from .reach.tables import ObservedFromTables
 
         h = horizon if horizon is not None else self.scenario.horizon
         if self._observed is None or self._observed_horizon != h:

@@ -6,7 +6,7 @@ the steps of a run, every joint configuration reachable in the product WTS T_p h
 every i, so R_i over-approximates where agent i can ever be. The ball centre c_i + δt Σ_j (c_j − c_i)
 is linear in the centres, so the successors over *all* neighbour configurations drawn from sets
 come from the Minkowski sum of the neighbours' centre sets, never from an enumeration of
-configurations (`Abstraction.reachable_cover` and `Abstraction.successor_cover`, abstraction/cover.py;
+configurations (`Abstraction.reachable_cover` and `Abstraction.successor_cover`, abstraction/successors/cover.py;
 the sums may over-approximate by a rounding bound, so the sets may be larger than the least family).
 
 `CoverAgentTS(ab, i, cover)` is agent i's WTS over the cells of R_i (no step index): cell → t for

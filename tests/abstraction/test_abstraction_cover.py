@@ -1,4 +1,4 @@
-"""Successor covers over sets of neighbour cells (mitlkit/abstraction/cover.py) against brute-force enumeration."""
+"""Successor covers over sets of neighbour cells (mitlkit/abstraction/successors/cover.py) against brute-force enumeration."""
 from __future__ import annotations
 
 import itertools
@@ -8,7 +8,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 from mitlkit.abstraction import Abstraction
-from mitlkit.abstraction.cover import minkowski
+from mitlkit.abstraction.successors.cover import minkowski
+from mitlkit.abstraction.successors.sums import exact_sums
 from mitlkit.scenario import scenario_from_dict
 
 
@@ -118,7 +119,7 @@ def test_exact_sums_and_their_decompositions(sc):
     rng = np.random.default_rng(5)
     i = 1 if sc is UNEVEN else 0
     sets = [set(rng.choice(len(ab.cells), 4, replace=False).tolist()) for _ in ab.neighbours(i)]
-    sums = ab.cover.exact_sums(sets)
+    sums = exact_sums(ab.cells.centres, sets)
     C = ab.cells.centres
     brute = {tuple(np.round(C[list(c)].sum(axis=0), 9)) for c in itertools.product(*[sorted(s) for s in sets])}
     assert {tuple(np.round(v, 9)) for v in sums.values} == brute
@@ -147,15 +148,15 @@ def test_binned_neighbour_moves_match_enumeration(sc, i, size, binned):
     """On the uneven grid the sets are large enough that the sums are binned (fewer bins than sums;
     on the star's lattice grid they coincide and are not): the moves per own cell are exactly the
     enumerated successors, each with a configuration from the sets that produces it."""
-    from mitlkit.abstraction.moves import BIN_FRACTION, _bins
+    from mitlkit.abstraction.successors.moves import BIN_FRACTION, bins
 
     ab = Abstraction(sc)
     rng = np.random.default_rng(7)
     sets = [set(rng.choice(len(ab.cells), size, replace=False).tolist()) for _ in ab.neighbours(i)]
     own = set(rng.choice(len(ab.cells), 5, replace=False).tolist()) | {ab.initial_cell(i)}
-    Q = ab.cover.dt * ab.cells.centres[ab.cover.exact_sums(sets).witnesses()].sum(axis=1)
+    Q = ab.dt_float * ab.cells.centres[exact_sums(ab.cells.centres, sets).witnesses()].sum(axis=1)
     width = 2 * ab.ball_radii[i] / BIN_FRACTION / np.sqrt(2)
-    assert (2 * len(_bins(Q, width)[2]) <= len(Q)) == binned          # which path is taken
+    assert (2 * len(bins(Q, width)[2]) <= len(Q)) == binned          # which path is taken
     assert_moves_exact(ab, i, own, sets)
 
 
@@ -236,10 +237,10 @@ def test_reachability_budgets_stop_with_the_steps_completed():
 
 
 def test_reachability_in_small_pieces_gives_the_same_layers(monkeypatch):
-    from mitlkit.abstraction import reach
+    from mitlkit.abstraction.reach import enumeration
 
     full = Abstraction(SMALL).reachable_by_step(3)
-    monkeypatch.setattr(reach, "ROW_LIMIT", 7)
+    monkeypatch.setattr(enumeration, "ROW_LIMIT", 7)
     pieces = Abstraction(SMALL).reachable_by_step(3, chunk=5)
     assert [(s.states, s.cumulative, s.transitions) for s in pieces.steps] == \
         [(s.states, s.cumulative, s.transitions) for s in full.steps]
@@ -282,14 +283,14 @@ def test_boxed_neighbour_moves_match_enumeration(sc, leaves, size, fraction, mon
     """The sums built as boxes (forced: no exact sums) with branch-and-bound for the band give
     exactly the enumerated successors, each with a configuration from the sets producing it. With
     coarse boxes (wider than the ball) most targets are decided by the search, not the witnesses."""
-    from mitlkit.abstraction import moves
+    from mitlkit.abstraction.successors import moves
 
     monkeypatch.setattr(moves, "EXACT_PAIRS", 0)
     monkeypatch.setattr(moves, "BIN_FRACTION", fraction)
     ab = Abstraction(sc)
     assert len(ab.neighbours(0 if leaves > 2 else 1)) == leaves
     i = 0 if leaves > 2 else 1
-    assert ab.cover.exact_sums([[0]] * leaves, limit=moves.EXACT_PAIRS) is None  # the boxed path
+    assert exact_sums(ab.cells.centres, [[0]] * leaves, moves.EXACT_PAIRS) is None  # the boxed path
     rng = np.random.default_rng(11)
     near = np.flatnonzero(np.linalg.norm(ab.cells.centres - ab.cells.centres[ab.initial_cell(i)], axis=1) < 0.6)
     sets = [set(rng.choice(near, min(size, len(near)), replace=False).tolist()) for _ in range(leaves)]
@@ -301,7 +302,7 @@ def test_box_search_proves_unreachable_and_finds_deep_witnesses():
     """Two factors at x ∈ {0, 1}: the sums {0, 1, 2} fall in one box [0, 2] whose witness is 0+0.
     A target around 1.5 (reach 0.3) meets the box but no sum: the search must prove it unreachable;
     a target around 1 is reached only by 0+1 or 1+0, below the witness: the search must find it."""
-    from mitlkit.abstraction.sumboxes import binned_sums, search
+    from mitlkit.abstraction.successors.sums import binned_sums, search
 
     C = np.array([[0.0, 0.0], [1.0, 0.0]])
     levels = binned_sums(C, [np.array([0, 1]), np.array([0, 1])], [10.0, 10.0], lambda nbytes: None)

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from mitlkit.abstraction import Abstraction
-from mitlkit.abstraction.dense import build_table
+from mitlkit.abstraction.reach.dense import build_table
 from mitlkit.errors import InputError
 from mitlkit.scenario import scenario_from_dict
 from tests.support.paths import EXAMPLES

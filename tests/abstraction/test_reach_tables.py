@@ -1,4 +1,4 @@
-"""Reachable layers from successor tables (dense.py, reach_tables.py) against the enumeration of every successor row."""
+"""Reachable layers from successor tables (abstraction/reach/dense.py, tables.py) against the enumeration of every successor row."""
 from __future__ import annotations
 
 from importlib import resources
@@ -8,8 +8,8 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings, strategies as st
 
 from mitlkit.abstraction import Abstraction
-from mitlkit.abstraction import dense
-from mitlkit.abstraction.dense import build_table
+from mitlkit.abstraction.reach import dense
+from mitlkit.abstraction.reach.dense import build_table
 from mitlkit.budget import MemoryBudget
 from mitlkit.cli import main
 from mitlkit.datafiles import tomllib
@@ -182,7 +182,7 @@ def test_cli_abstract_jobs_and_executor(tmp_path, capsys):
 
 def test_without_room_for_the_tables_the_layers_are_enumerated(monkeypatch):
     """No room under the memory budget, or a joint cell space too large: no tables, the same layers."""
-    from mitlkit.abstraction import reach, reach_tables
+    from mitlkit.abstraction.reach import state, tables as reach_tables
 
     ref = _rows(Abstraction(UNEVEN).reachable_by_step(3, method="enumerate"))
     real = reach_tables.TableEngine.build.__func__
@@ -194,13 +194,13 @@ def test_without_room_for_the_tables_the_layers_are_enumerated(monkeypatch):
 
     monkeypatch.setattr(reach_tables.TableEngine, "build", classmethod(spy))
     with monkeypatch.context() as m:
-        m.setattr(reach.Layers, "headroom", lambda self: 1 << 10)       # 1 KiB left under the budget
+        m.setattr(state.Layers, "headroom", lambda self: 1 << 10)       # 1 KiB left under the budget
         assert _rows(Abstraction(UNEVEN, memory=MemoryBudget(1 << 40)).reachable_by_step(3, method="dense")) == ref
     with monkeypatch.context() as m:
         m.setattr(reach_tables, "DENSE_MAX_STATES", 10)
         assert _rows(Abstraction(UNEVEN).reachable_by_step(3, method="dense")) == ref
     assert built == [None, None]
-    assert isinstance(real(reach_tables.TableEngine, reach.Layers(Abstraction(UNEVEN), None, None), "dense", None),
+    assert isinstance(real(reach_tables.TableEngine, state.Layers(Abstraction(UNEVEN), None, None), "dense", None),
                       reach_tables.TableEngine)
 
 

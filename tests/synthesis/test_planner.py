@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import random
+from dataclasses import replace
 from mitlkit.datafiles import tomllib
 from fractions import Fraction
 
@@ -572,6 +573,6 @@ def test_lasso_joint_search_checks_the_users_memory_budget(tiny, monkeypatch):
     individual = [IndividualProduct(CoverAgentTS(ab, i, cover), automata[i], a.formula)
                   for i, a in enumerate(tiny.agents)]
     assert lasso_joint.joint_search(ab, individual) is not None      # the default budget: no stop
-    ab.memory = MemoryBudget(1)
+    monkeypatch.setattr(ab, "model", replace(ab.model, memory=MemoryBudget(1)))
     with pytest.raises(MemoryBudgetExceeded, match="Step 4"):
         lasso_joint.joint_search(ab, individual)

@@ -20,22 +20,20 @@ and uniting them needs far less:
   holds the state), unfixed cells with equal leaf sets summed first.
 
 Exact in every well-posedness mode ("joint" mode drops the source states failing the joint check
-before expansion, `reach.py`). Feasible when cells^N and each agent's cells^(1+N_i) are moderate;
-`reach.py` falls back to enumeration otherwise.
+before expansion, `layers`). Feasible when cells^N and each agent's cells^(1+N_i) are moderate;
+`layers` falls back to enumeration otherwise.
 """
 from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..errors import ArgumentError
-from .cells import meets_interior
-
-if TYPE_CHECKING:  # pragma: no cover
-    from .abstraction import Abstraction
+from ...errors import ArgumentError
+from ..cells import meets_interior
+from ..model import Queries
+from .codes import encode
 
 __all__ = ["AgentTable", "build_table", "table_task", "slicing", "next_layer", "bitwise_shape", "TABLE_MAX_CONFIGURATIONS",
            "DENSE_MAX_STATES"]
@@ -94,7 +92,7 @@ class AgentTable:
         return [tuple(c) for c in np.split(cols, cuts)]
 
 
-def build_table(ab: "Abstraction", i: int) -> AgentTable:
+def build_table(ab: Queries, i: int) -> AgentTable:
     """Agent i's `AgentTable`: one ball centre per configuration (neighbour multiset), one test per distinct centre.
 
     The centre is computed as in `Abstraction.successors_batch` (neighbour cells summed in sorted
@@ -102,8 +100,9 @@ def build_table(ab: "Abstraction", i: int) -> AgentTable:
     `GridDecomposition.cells_meeting_balls`, but over the whole grid (cells outside the ball's
     bounding box fail the test there too), so the sets are the same ones.
     """
-    n = len(ab.cells)
-    nbrs = ab.neighbours(i)
+    model = ab.model
+    n = len(model.cells)
+    nbrs = model.neighbours(i)
     scope = tuple(sorted((i, *nbrs)))
     order = tuple(scope.index(a) for a in (i, *nbrs))
     total = n ** len(scope)
@@ -113,15 +112,15 @@ def build_table(ab: "Abstraction", i: int) -> AgentTable:
         idx = np.arange(lo, min(total, lo + _BLOCK), dtype=np.int64)
         confs = ((idx[:, None] // n ** np.arange(len(scope), dtype=np.int64)) % n)[:, list(order)]
         bad[lo:lo + len(idx)] = ab.input_bound_margins(i, confs) < 0
-        keys[lo:lo + len(idx)] = _encode_rows(np.concatenate([confs[:, :1], np.sort(confs[:, 1:], axis=1)], axis=1), n)
+        keys[lo:lo + len(idx)] = encode(np.concatenate([confs[:, :1], np.sort(confs[:, 1:], axis=1)], axis=1), n)
     canon, conf_of = np.unique(keys, return_inverse=True)
     confs = ((canon[:, None] // n ** np.arange(len(scope), dtype=np.int64)) % n)
-    c = ab.cells.centres
+    c = model.centres
     own, others = confs[:, 0], confs[:, 1:]
-    P = c[own] + ab.dt_float * (np.sum(c[others], axis=1) - len(nbrs) * c[own])
-    sets, set_of_conf = _ball_sets(ab.cells, P, ab.ball_radii[i])
+    P = c[own] + model.dt_float * (np.sum(c[others], axis=1) - len(nbrs) * c[own])
+    sets, set_of_conf = _ball_sets(model.cells, P, model.ball_radii[i])
     sigma = set_of_conf[conf_of.reshape(-1)].astype(np.int32)
-    if ab.well_posedness == "agent" and bad.any():
+    if model.well_posedness == "agent" and bad.any():
         empty = np.flatnonzero(sets.sum(axis=1) == 0)
         if len(empty) == 0:
             sets = np.vstack([sets, np.zeros((1, n), dtype=sets.dtype)])
@@ -191,15 +190,7 @@ def _ball_sets(cells, P: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndar
     return rows, set_of_used.reshape(-1)[point]
 
 
-def _encode_rows(rows: np.ndarray, base: int) -> np.ndarray:
-    """Σ_j rows[:, j] · base^j as int64."""
-    code = np.zeros(len(rows), dtype=np.int64)
-    for j in range(rows.shape[1] - 1, -1, -1):
-        code = code * base + rows[:, j]
-    return code
-
-
-def table_task(ab: "Abstraction", i: int) -> AgentTable:
+def table_task(ab: Queries, i: int) -> AgentTable:
     """`build_table` as an executor task (`mitlkit.executor.run_per_agent`)."""
     return build_table(ab, i)
 
@@ -233,7 +224,7 @@ def slicing(scopes: list[tuple[int, ...]], cells: int, max_elements: int) -> tup
 
 
 def next_layer(src: np.ndarray, tables: list[AgentTable], slice_agents: tuple[int, ...]) -> np.ndarray:
-    """The joint states ∪_{l ∈ src} Π_i sets_i[σ_i(l)] as sorted codes Σ_j m_j · cells^j (`reach.py`'s encoding).
+    """The joint states ∪_{l ∈ src} Π_i sets_i[σ_i(l)] as sorted codes Σ_j m_j · cells^j (`codes.encode`).
 
     `src`: sorted codes of the source states. Per slice (the cells of `slice_agents` fixed, see
     `slicing`): X = R_slice · Π_{wide i} A_i (np.einsum), each unfixed cell grouped by the successor

@@ -29,27 +29,25 @@ them, both sound (they never miss a successor of a configuration drawn from the 
   boxes, so p lies in a box R, and the result is every cell within distance r of R. O(cells); it
   **over-approximates** (the box contains sums that no configuration attains).
 
-`neighbour_moves` (the planner's per-agent moves, one configuration per successor) needs witnesses
-and completeness, so it uses `exact_sums` instead: the distinct sums of the neighbours' actual
+`moves.neighbour_moves` (the planner's per-agent moves, one configuration per successor) needs
+witnesses and completeness, so it uses `sums.exact_sums` instead: the distinct sums of the neighbours' actual
 centres, deduplicated after each factor (within 1e-9 of the workspace's extent), each with one
 decomposition, or, when those would be many, boxes of them with one witness each and an exact
-branch-and-bound search for the targets a box only partly reaches (`sumboxes.py`); every listed
+branch-and-bound search for the targets a box only partly reaches (`sums`); every listed
 move is re-checked with the exact ball test.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Sequence
+from functools import partial
+from typing import Sequence
 
 import numpy as np
 from scipy import ndimage, signal
 
-from ..errors import ArgumentError, MemoryBudgetExceeded
-from .moves import neighbour_moves
-from .sumboxes import unique_rows
-
-if TYPE_CHECKING:  # pragma: no cover
-    from .abstraction import Abstraction
+from ...errors import ArgumentError, MemoryBudgetExceeded
+from ..model import Model
+from .sums import exact_sums
 
 __all__ = ["CentreLattice", "MinkowskiSum", "SuccessorCover", "minkowski", "MAX_MASK_ENTRIES", "MAX_POINTS",
            "MAX_EDT_ENTRIES"]
@@ -117,27 +115,6 @@ class MinkowskiSum:
         return np.argwhere(self.mask).astype(np.int64) + self.offset
 
 
-@dataclass(frozen=True, eq=False)
-class ExactSums:
-    """Distinct sums Σ_j c_j (`values`, (k, n)), with `back[j]` = (index into the sums of factors < j,
-    cell of factor j) of one decomposition of each; sums within `tolerance` of each other were merged."""
-
-    values: np.ndarray
-    back: tuple[tuple[np.ndarray, np.ndarray], ...]
-    tolerance: float
-
-    def witnesses(self) -> np.ndarray:
-        """(k, m): one cell per factor for every sum, in `values` order."""
-        k, m = len(self.values), len(self.back)
-        out = np.zeros((k, m), dtype=np.int64)
-        row = np.arange(k)
-        for j in range(m - 1, -1, -1):
-            prev, cell = self.back[j]
-            out[:, j] = cell[row]
-            row = prev[row]
-        return out
-
-
 def minkowski(factors: Sequence[tuple[np.ndarray, np.ndarray]], n: int) -> MinkowskiSum | None:
     """C_1 ⊕ … ⊕ C_m of integer point sets by convolving occupancy masks (thresholded after each factor).
 
@@ -175,12 +152,13 @@ def minkowski(factors: Sequence[tuple[np.ndarray, np.ndarray]], n: int) -> Minko
 
 
 class SuccessorCover:
-    """Successor covers of one abstraction (see the module docstring); `Abstraction` delegates here."""
+    """Successor covers of one abstraction model (see the module docstring); `Abstraction` delegates here."""
 
-    def __init__(self, ab: "Abstraction"):
-        self.ab = ab
-        self.lattice = CentreLattice.of(ab.cells.breaks, ab.cells.shape)
-        self.dt = float(ab.dt)
+    def __init__(self, model: Model):
+        self.model = model
+        self.lattice = CentreLattice.of(model.cells.breaks, model.cells.shape)
+        self.dt = model.dt_float
+        self.reserve = partial(model.reserve, "successor cover")
 
     def _factors(self, sets: Sequence[Sequence[int]], lat: CentreLattice | None = None
                  ) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -193,12 +171,12 @@ class SuccessorCover:
 
     def _radius(self, i: int, extra: float = 0.0) -> float:
         """Agent i's ball radius λ v_max_i δt, enlarged by `extra` and the relative rounding."""
-        return self.ab.ball_radii[i] * (1 + _REL) + extra + 1e-12
+        return self.model.ball_radii[i] * (1 + _REL) + extra + 1e-12
 
     def _cells_of_balls(self, P: np.ndarray, radius: float) -> np.ndarray:
         found = [np.zeros(0, np.int64)]
         for s0 in range(0, len(P), _POINT_CHUNK):
-            ids, _ = self.ab.cells.cells_meeting_balls(P[s0:s0 + _POINT_CHUNK], radius)
+            ids, _ = self.model.cells.cells_meeting_balls(P[s0:s0 + _POINT_CHUNK], radius)
             found.append(np.unique(ids))
         return np.unique(np.concatenate(found))
 
@@ -206,8 +184,8 @@ class SuccessorCover:
     def successor_cover(self, i: int, own_cells: Sequence[int], neighbour_cell_sets: Sequence[Sequence[int]],
                         method: str = "exact") -> np.ndarray:
         """Sorted cells agent i can reach from any own cell over every configuration from the sets."""
-        ab = self.ab
-        n_i = len(ab.neighbours(i))
+        m = self.model
+        n_i = len(m.neighbours(i))
         if len(neighbour_cell_sets) != n_i:
             raise ArgumentError("neighbour_cell_sets", f"agent {i} has {n_i} neighbours, got {len(neighbour_cell_sets)} cell sets")
         if method not in ("exact", "hull"):
@@ -218,12 +196,12 @@ class SuccessorCover:
         if method == "hull":
             return self._hull_cover(i, own, neighbour_cell_sets)
         if n_i == 0:
-            return self._cells_of_balls(ab.cells.centres[own], self._radius(i))
+            return self._cells_of_balls(m.centres[own], self._radius(i))
         lat = self.lattice
         dim = lat.coords.shape[1]
-        sums = self.exact_sums(neighbour_cell_sets, limit=MAX_POINTS)
+        sums = exact_sums(m.centres, neighbour_cell_sets, MAX_POINTS, self.reserve)
         if sums is not None and len(own) * len(sums.values) <= MAX_POINTS:
-            C = ab.cells.centres
+            C = m.centres
             P = (C[own][:, None, :] * (1 - self.dt * n_i) + self.dt * sums.values[None]).reshape(-1, dim)
             return self._cells_of_balls(P, self._radius(i, self.dt * sums.tolerance))
         # fold the own cells in as one more factor, on the finer lattice g = δt q:
@@ -246,7 +224,7 @@ class SuccessorCover:
         ‖g‖/2 of x, whose distance is < r + ‖g‖/2. The mask is first merged in blocks (block-OR,
         the block's spread added to the radius) while it has more than MAX_EDT_ENTRIES entries.
         """
-        cells = self.ab.cells
+        cells = self.model.cells
         f = 1
         while True:
             pad_nodes = np.ceil((radius + float(np.linalg.norm(g * f))) / (g * f)).astype(np.int64) + 1
@@ -284,7 +262,7 @@ class SuccessorCover:
         return np.flatnonzero(D.ravel() < limit).astype(np.int64)
 
     def _hull_cover(self, i: int, own: np.ndarray, sets: Sequence[Sequence[int]]) -> np.ndarray:
-        cells, dt = self.ab.cells, self.dt
+        cells, dt = self.model.cells, self.dt
         C = cells.centres
         a = 1 - dt * len(sets)
         co = C[own]
@@ -297,55 +275,3 @@ class SuccessorCover:
         gap = np.maximum(np.maximum(cells.lower - hi, lo - cells.upper), 0.0)
         r = self._radius(i)
         return np.flatnonzero(np.sum(gap * gap, axis=1) < r * r).astype(np.int64)
-
-    def exact_sums(self, sets: Sequence[Sequence[int]], limit: float = float("inf")) -> "ExactSums | None":
-        """Σ_j c_j over l_j ∈ S_j as distinct points, by pairwise sums deduplicated after each factor.
-
-        Exact up to `tolerance` (sums closer than 1e-9 of the workspace's extent are merged), with
-        one decomposition per point. The number of distinct sums stays polynomial when the cell
-        widths take few values; None when an intermediate product would exceed `limit` pairs.
-        """
-        C = self.ab.cells.centres
-        extent = float(np.max(C.max(axis=0) - C.min(axis=0))) or 1.0
-        tol = 1e-9 * extent
-        values = np.zeros((1, C.shape[1]))
-        back = []
-        for ids, _ in self._factors(sets):
-            if len(values) * len(ids) > limit:
-                return None
-            self.reserve(len(values) * len(ids) * C.shape[1] * 24)
-            pairs = (values[:, None, :] + C[ids][None, :, :]).reshape(-1, C.shape[1])
-            first = unique_rows(np.rint(pairs / tol).astype(np.int64))[0]
-            values = pairs[first]
-            back.append((first // len(ids), ids[first % len(ids)]))
-        return ExactSums(values, tuple(back), tol * len(back))
-
-    def reserve(self, nbytes: int) -> None:
-        """Refuse an allocation of `nbytes` that would take the process past the memory budget."""
-        if self.ab.memory is not None:
-            self.ab.memory.reserve("successor cover", nbytes)
-
-    def neighbour_moves(self, i: int, own_cells: Sequence[int], neighbour_cell_sets: Sequence[Sequence[int]]
-                        ) -> dict[int, list[tuple[tuple[int, ...], int]]]:
-        """For every own cell, each geometric successor over the sets once, with a configuration producing it.
-
-        Returns {cell: [((cell, l_j1, …), target), …]} (targets increasing; cells without successors
-        omitted). The ball centres are (1 − δt N_i) c + δt s over the distinct exact sums s
-        (`exact_sums`, or boxes of them searched exactly when they are many: `moves.py`), so every target some
-        configuration from the sets produces is listed, and each listed configuration (the sum's
-        decomposition) has `target` among `ab.geometric_successors(i, cell, l_J)`, re-checked with
-        the exact strict ball test.
-        """
-        ab = self.ab
-        n_i = len(ab.neighbours(i))
-        own = np.unique(np.asarray(list(own_cells), dtype=np.int64)).tolist()
-        out: dict[int, list[tuple[tuple[int, ...], int]]] = {}
-        if n_i == 0:
-            for cell in own:
-                succ = ab.geometric_successors(i, cell, ())
-                if succ:
-                    out[cell] = [((cell,), t) for t in succ]
-            return out
-        if any(len(s) == 0 for s in neighbour_cell_sets):
-            return out
-        return neighbour_moves(self, i, own, neighbour_cell_sets)

@@ -1,9 +1,9 @@
 """The planner's per-agent moves over sets of neighbour cells, each with a configuration producing it.
 
-`neighbour_moves(cover, i, own, sets)` answers, for every own cell c and every cell t, whether
+`neighbour_moves(model, i, own, sets)` answers, for every own cell c and every cell t, whether
 some configuration (c, l_J) with l_j ∈ S_j has t among its geometric successors, and names one.
 The ball centres are p = c + δt (s − N_i c) over the distinct exact neighbour-centre sums s
-(`SuccessorCover.exact_sums`, one decomposition each), so the answer is **exact** (up to sums
+(`sums.exact_sums`, one decomposition each), so the answer is **exact** (up to sums
 merged within 1e-9 of the workspace's extent, as in `exact_sums`), and every listed configuration
 passes the strict ball test of `cells_meeting_ball` (`meets_interior`) on its own sum.
 
@@ -19,39 +19,38 @@ listed move is then re-checked with the exact test. When binning would not reduc
 (few sums), each sum is its own bin (h = 0) and this is a plain ball query per sum.
 
 When the distinct sums would be many (a factor adds more than `EXACT_PAIRS` (sum, cell) pairs)
-they are not built: `sumboxes.binned_sums` gives boxes (bounding boxes of the exact sums in them,
+they are not built: `sums.binned_sums` gives boxes (bounding boxes of the exact sums in them,
 side ≤ 2r/BIN_FRACTION/√n/δt in sum space, each with one real decomposition as witness). Per own
 cell and box the candidates are the cells within r of c' + δt·box (**over-approximates**, soundly);
 a target the farthest point of that box reaches takes the box's witness; the others (a thin band)
-are decided **exactly** by `sumboxes.search`, a branch-and-bound descent that proves a target
+are decided **exactly** by `sums.search`, a branch-and-bound descent that proves a target
 unreachable or returns a configuration. In both paths only the exact strict ball test accepts a
 configuration, so the result is the same set of (own cell, target) pairs.
 """
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Sequence
+from functools import partial
+from typing import Callable, Sequence
 
 import numpy as np
 
-from .cells import TANGENT_MARGIN
-from .sumboxes import binned_sums, search
+from ..cells import TANGENT_MARGIN
+from ..model import Model
+from .sums import binned_sums, exact_sums, search
 
-if TYPE_CHECKING:  # pragma: no cover
-    from .cover import SuccessorCover
-
-__all__ = ["neighbour_moves", "BIN_FRACTION", "EXACT_PAIRS"]
+__all__ = ["neighbour_moves", "bins", "BIN_FRACTION", "EXACT_PAIRS"]
 
 #: bins have a half-diagonal of about (ball radius) / BIN_FRACTION: the thinner the band of
 #: uncertain targets, the more bins
 BIN_FRACTION = 16
 #: the distinct exact sums are built while a factor adds at most this many (sum, cell) pairs;
-#: past it the sums are built as boxes (`sumboxes.py`)
+#: past it the sums are built as boxes (`sums.binned_sums`)
 EXACT_PAIRS = 1 << 20
 #: entries of the (point, candidate cell) arrays handled at once
 _CHUNK = 1 << 21
 
 
-def _bins(Q: np.ndarray, width: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def bins(Q: np.ndarray, width: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Points Q grouped in cubes of side `width`: (order, starts, centres, spread).
 
     The members of bin b are Q[order[starts[b]:starts[b + 1]]]; `centres[b]` is the midpoint of
@@ -96,10 +95,10 @@ def _hierarchy(Q: np.ndarray, r: float, dim: int) -> list[_Level]:
     those; a level that would not reduce its points by half is left out."""
     levels: list[_Level] = []
     width = 2 * r / BIN_FRACTION / np.sqrt(dim)
-    order, starts, Z, spread = _bins(Q, width)
+    order, starts, Z, spread = bins(Q, width)
     if 2 * len(Z) <= len(Q):
         levels.append(_Level(Z, spread, order, starts, order[starts[:-1]]))
-        corder, cstarts, Zc, _ = _bins(Z, 4 * width)
+        corder, cstarts, Zc, _ = bins(Z, 4 * width)
         if 2 * len(Zc) <= len(Z):
             child = corder
             far = np.linalg.norm(Z[child] - np.repeat(Zc, np.diff(cstarts), axis=0), axis=1) + spread[child]
@@ -111,25 +110,37 @@ def _hierarchy(Q: np.ndarray, r: float, dim: int) -> list[_Level]:
     return levels
 
 
-def neighbour_moves(cover: "SuccessorCover", i: int, own: Sequence[int], sets: Sequence[Sequence[int]]
+def neighbour_moves(model: Model, i: int, own_cells: Sequence[int], sets: Sequence[Sequence[int]]
                     ) -> dict[int, list[tuple[tuple[int, ...], int]]]:
-    """{cell: [((cell, l_j1, …), target), …]} over the own cells, targets increasing (module docstring).
+    """For every own cell, each geometric successor over the sets once, with a configuration producing it.
 
-    Cells without successors are omitted; `sets` are the neighbours' cell sets in `neighbours(i)`
-    order, none empty.
+    Returns {cell: [((cell, l_j1, …), target), …]} (targets increasing; cells without successors
+    omitted); `sets` are the neighbours' cell sets in `neighbours(i)` order. Every target some
+    configuration from the sets produces is listed, and each listed configuration has `target`
+    among its geometric successors (module docstring).
     """
-    ab = cover.ab
-    cells = ab.cells
+    own = np.unique(np.asarray(list(own_cells), dtype=np.int64)).tolist()
+    if not sets:
+        out: dict[int, list[tuple[tuple[int, ...], int]]] = {}
+        for cell in own:    # no neighbour: the ball B(c, r) itself
+            succ = model.cells.cells_meeting_ball(model.centres[cell], model.ball_radii[i])
+            if len(succ):
+                out[cell] = [((cell,), int(t)) for t in succ]
+        return out
+    if any(len(s) == 0 for s in sets):
+        return {}
+    cells = model.cells
     C = cells.centres
-    dt = cover.dt
+    dt = model.dt_float
     n_i = len(sets)
-    sums = cover.exact_sums(sets, limit=EXACT_PAIRS)
+    reserve = partial(model.reserve, "successor cover")
+    sums = exact_sums(C, sets, EXACT_PAIRS, reserve)
     if sums is None:
-        return _boxed_moves(cover, i, own, sets)
+        return _boxed_moves(model, i, own, sets, reserve)
     wit = sums.witnesses()                                   # (k, n_i) one configuration per sum
     wsum = C[wit].sum(axis=1)                                # each decomposition's own sum
     Q = dt * wsum
-    r, reach, eps = _tolerances(ab, i)
+    r, reach, eps = _tolerances(model, i)
     levels = _hierarchy(Q, r, C.shape[1])
     top = levels[0]
     radius = (reach + float(top.spread.max()) + 2 * eps) / (1 - TANGENT_MARGIN)
@@ -162,16 +173,16 @@ def neighbour_moves(cover: "SuccessorCover", i: int, own: Sequence[int], sets: S
         k_last, s_last = exact.first_reaching(key, node)      # candidate sums, tested one by one
         found_keys += [k + g0 * ncell for k in (*done_k, k_last)]
         found_sums += [*done_s, s_last]
-        ab.check_memory("abstraction: agents' moves")
+        model.check_memory("abstraction: agents' moves")
     keys = np.concatenate(found_keys)
     sidx = np.concatenate(found_sums)
     keys, first = np.unique(keys, return_index=True)
     return _moves(own_arr, ncell, keys, wit[sidx[first]])
 
 
-def _tolerances(ab, i: int) -> tuple[float, float, float]:
+def _tolerances(model: Model, i: int) -> tuple[float, float, float]:
     """(agent i's ball radius r, reach of `meets_interior`: d < reach, rounding of the centres' arithmetic)."""
-    cells, r = ab.cells, ab.ball_radii[i]
+    cells, r = model.cells, model.ball_radii[i]
     extent = float(np.max(cells.upper.max(axis=0) - cells.lower.min(axis=0))) or 1.0
     return r, r * (1 - TANGENT_MARGIN), 1e-9 * max(extent, r)
 
@@ -238,20 +249,19 @@ class _Exact:
         return uk, s_all[first]
 
 
-def _boxed_moves(cover: "SuccessorCover", i: int, own: Sequence[int], sets: Sequence[Sequence[int]]
-                 ) -> dict[int, list[tuple[tuple[int, ...], int]]]:
-    """`neighbour_moves` over the box levels of the sums (`sumboxes.binned_sums`): candidates from
-    each box's ball (sound), the box's witness tested exactly, the rest decided by `sumboxes.search`."""
-    ab = cover.ab
-    cells = ab.cells
+def _boxed_moves(model: Model, i: int, own: Sequence[int], sets: Sequence[Sequence[int]],
+                 reserve: Callable[[int], None]) -> dict[int, list[tuple[tuple[int, ...], int]]]:
+    """`neighbour_moves` over the box levels of the sums (`sums.binned_sums`): candidates from
+    each box's ball (sound), the box's witness tested exactly, the rest decided by `sums.search`."""
+    cells = model.cells
     C = cells.centres
-    dt = cover.dt
+    dt = model.dt_float
     n_i = len(sets)
     dim = C.shape[1]
-    r, reach, eps = _tolerances(ab, i)
+    r, reach, eps = _tolerances(model, i)
     side = 2 * r / BIN_FRACTION / np.sqrt(dim) / dt              # a top box's side (sum space) at most
     factors = [np.unique(np.asarray(list(s), dtype=np.int64)) for s in sets]
-    levels = binned_sums(C, factors, [side / n_i] * n_i, cover.reserve)
+    levels = binned_sums(C, factors, [side / n_i] * n_i, reserve)
     top = levels[-1]
     Z = (top.lo + top.hi) / 2
     half = np.linalg.norm(top.hi - top.lo, axis=1) / 2
@@ -287,7 +297,7 @@ def _boxed_moves(cover: "SuccessorCover", i: int, own: Sequence[int], sets: Sequ
                              reach, eps, lambda q, cf: exact.reaches_conf(uk[q], cf))
         found_keys.append(uk[hits] + g0 * ncell)
         found_conf.append(confs)
-        ab.check_memory("abstraction: agents' moves")
+        model.check_memory("abstraction: agents' moves")
     keys = np.concatenate(found_keys)
     confs = np.concatenate(found_conf)
     keys, first = np.unique(keys, return_index=True)

@@ -1,9 +1,9 @@
-"""Reachable layers of T_p from per-agent successor tables (`dense.py`), for `reach.reachable_layers`.
+"""Reachable layers of T_p from per-agent successor tables (`dense`), for `layers.reachable_layers`.
 
 Once the tables are built, every statistic of a step is computed from the source states' table
 indices (no successor list is materialized): the configurations first met and those failing the
 agent check, and the transitions Σ_l Π_i |S_i(l)|. The next layer is the union of the product sets,
-written out row by row (`Layers.expand`, when that is cheap) or on a dense array (`dense.next_layer`).
+written out row by row (`enumeration.expand`, when that is cheap) or on a dense array (`dense.next_layer`).
 
 Layers that grow are expanded incrementally: successors distribute over unions, so when the
 source states of step k contain those of step k − 1, layer k + 1 = layer k ∪ Post(new sources),
@@ -16,13 +16,15 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..executor import run_per_agent
+from ...executor import run_per_agent
+from .codes import decode, encode, union_sorted
 from .dense import (DENSE_MAX_STATES, TABLE_MAX_CONFIGURATIONS, AgentTable, bitwise_shape, next_layer,
                     slicing, table_task)
-from .reach import ROW_LIMIT, Collector, decode, encode, joint_bad, Layers, union_sorted
+from .enumeration import ROW_LIMIT, Collector, expand
+from .state import Layers, joint_bad
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..executor import AgentExecutor
+    from ...executor import AgentExecutor
 
 __all__ = ["TableEngine", "ObservedFromTables"]
 
@@ -44,31 +46,31 @@ class TableEngine:
         self.st, self.method, self.tables, self.slice_agents = st, method, tables, slice_agents
         self.dense_work = dense_work          # array entries one dense step touches (`dense.slicing`)
         self.row_work = ROW_WORK_BITS if bitwise_shape(tables, slice_agents) is not None else ROW_WORK
-        ab = st.ab
+        model = st.model
         self.obs = [np.zeros(len(t.sigma), dtype=bool) for t in tables]
         for i, t in enumerate(tables):   # configurations the enumerated steps met already
             keys = list(st.observed[i])
             if keys:
                 confs = np.array([(c, *nbs) for c, nbs in keys], dtype=np.int64)
-                digits = np.zeros((len(confs), ab.N), dtype=np.int64)
-                digits[:, [i, *ab.neighbours(i)]] = confs
+                digits = np.zeros((len(confs), model.N), dtype=np.int64)
+                digits[:, [i, *model.neighbours(i)]] = confs
                 self.obs[i][t.index(digits)] = True
 
     @classmethod
     def build(cls, st: Layers, method: str, executor: "AgentExecutor | None") -> "TableEngine | None":
         """The engine, or None when the tables or the dense array would not fit (the caller enumerates)."""
-        ab, n, N = st.ab, st.ncell, st.ab.N
-        sizes = [n ** (1 + len(ab.neighbours(i))) for i in range(N)]
+        model, n, N = st.model, st.ncell, st.model.N
+        sizes = [n ** (1 + len(model.neighbours(i))) for i in range(N)]
         if n ** N > DENSE_MAX_STATES or max(sizes) > TABLE_MAX_CONFIGURATIONS:
             return None
         need = 40 * sum(sizes) + 16 * n ** N          # sort keys and indices while a table is built
-        if ab.memory is not None and st.headroom() < need:
+        if model.memory is not None and st.headroom() < need:
             return None
-        plan = slicing([tuple(sorted((i, *ab.neighbours(i)))) for i in range(N)], n,
-                       max(0, st.headroom() - need) // 8 if ab.memory is not None else 1 << 28)
+        plan = slicing([tuple(sorted((i, *model.neighbours(i)))) for i in range(N)], n,
+                       max(0, st.headroom() - need) // 8 if model.memory is not None else 1 << 28)
         if plan is None:
             return None
-        tables = run_per_agent(executor, table_task, ab, list(range(N)))
+        tables = run_per_agent(executor, table_task, st.ab, list(range(N)))
         st.check_memory("abstraction: successor tables")
         return cls(st, method, tables, *plan)
 
@@ -93,7 +95,7 @@ class TableEngine:
         rows = 0
         sigs = []
         for lo in range(0, len(todo), _CHUNK):
-            digits = decode(todo[lo:lo + _CHUNK], st.ncell, st.ab.N)
+            digits = decode(todo[lo:lo + _CHUNK], st.ncell, st.model.N)
             sig, c, b = self._statistics(digits, k)
             nconf, nbad = nconf + c, nbad + b
             prod = np.ones(len(digits), dtype=np.int64)
@@ -116,7 +118,7 @@ class TableEngine:
                     per_agent.append((np.nonzero(t.sets[u])[1].astype(np.int64),
                                       np.concatenate([[0], np.cumsum(lens)[:-1]]).astype(np.int64), lens,
                                       inv.reshape(-1)))
-                st.expand(per_agent, np.arange(len(sig[0])), [], 0, out.emit)
+                expand(st, per_agent, np.arange(len(sig[0])), [], 0, out.emit)
             image = out.result()
         else:
             st.reserve(self._dense_bytes(), f"abstraction: reachable T_p, step {k} (dense)")
@@ -143,12 +145,12 @@ class TableEngine:
                 confs = t.configurations(bad)
                 confs = confs[np.argsort(encode(confs, st.ncell), kind="stable")[:room]]
                 for conf, m in zip(confs.tolist(), ab.input_bound_margins(i, confs).tolist()):
-                    st.examples.append({"check": "agent", "step": k - 1, "agent": ab.scenario.agents[i].name,
+                    st.examples.append({"check": "agent", "step": k - 1, "agent": st.model.agent_names[i],
                                         "configuration": conf, "margin": float(m)})
         return sig, nconf, nbad
 
     def _dense_bytes(self) -> int:
-        n, N = self.st.ncell, self.st.ab.N
+        n, N = self.st.ncell, self.st.model.N
         free = [[a for a in t.scope if a not in self.slice_agents] for t in self.tables]
         wide = [f for f in free if len(f) >= 2]
         x = n ** (N - len(self.slice_agents) + len(wide)) + sum(n ** (len(f) + 1) for f in wide)
@@ -158,7 +160,7 @@ class TableEngine:
         """Which states of layer `new` fail the joint check, evaluating only those not in layer `old`."""
         ab = self.st.ab
         if old is None or len(old) == 0:
-            return joint_bad(ab, decode(new, self.st.ncell, ab.N), k, self.st.examples)
+            return joint_bad(ab, decode(new, self.st.ncell, self.st.model.N), k, self.st.examples)
         known = np.searchsorted(old, new)
         known = np.minimum(known, len(old) - 1)
         was = old[known] == new
@@ -167,7 +169,7 @@ class TableEngine:
         fresh = np.flatnonzero(~was)
         for lo in range(0, len(fresh), _CHUNK):
             part = fresh[lo:lo + _CHUNK]
-            bad[part] = joint_bad(ab, decode(new[part], self.st.ncell, ab.N), k, self.st.examples)
+            bad[part] = joint_bad(ab, decode(new[part], self.st.ncell, self.st.model.N), k, self.st.examples)
         return bad
 
     def observed(self) -> "ObservedFromTables":

@@ -1,5 +1,7 @@
-"""Binned Minkowski sums of neighbour-centre sets, with witnesses, and an exact search down them.
+"""Minkowski sums of neighbour-centre sets with witnesses: exact distinct sums, or boxes of them and an exact search down them.
 
+`exact_sums` gives the distinct sums Σ_j c_j (l_j ∈ S_j) themselves, each with one decomposition,
+deduplicated after every factor; when they would be too many, `binned_sums` gives boxes of them:
 The sums Σ_j c_j (l_j ∈ S_j, one factor per neighbour) are built factor by factor as **boxes**:
 after adding factor j every box of the previous level is translated by each centre of S_j, and the
 translates whose midpoints share a cube of side `widths[j]` are merged into one box. A box is the
@@ -9,7 +11,7 @@ real decomposition (l_0, …, l_j) whose sum lies in it. The number of boxes sta
 of cubes the sum covers, whatever Π_j |S_j|; a box's side is at most Σ_j widths[j].
 
 `search` decides exactly whether some configuration's sum reaches a target (the strict ball test
-of `moves.py`) by a branch-and-bound descent from a top-level box through the members: a node
+of `moves`) by a branch-and-bound descent from a top-level box through the members: a node
 (box b of level j, offset o = the centres chosen for the factors after j) stands for the sums
 b + o, and is pruned when the box a + δt (b + o) of its ball centres is farther than the ball's
 reach (plus a rounding margin) from the target. Every configuration's sum lies below exactly one
@@ -23,7 +25,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-__all__ = ["BoxLevel", "binned_sums", "search"]
+__all__ = ["ExactSums", "exact_sums", "BoxLevel", "binned_sums", "search", "unique_rows"]
 
 #: frontier entries handled at once by the search
 _BATCH = 1 << 18
@@ -62,6 +64,53 @@ def unique_rows(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     else:
         _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
     return first, inverse.reshape(-1)
+
+
+@dataclass(frozen=True, eq=False)
+class ExactSums:
+    """Distinct sums Σ_j c_j (`values`, (k, n)), with `back[j]` = (index into the sums of factors < j,
+    cell of factor j) of one decomposition of each; sums within `tolerance` of each other were merged."""
+
+    values: np.ndarray
+    back: tuple[tuple[np.ndarray, np.ndarray], ...]
+    tolerance: float
+
+    def witnesses(self) -> np.ndarray:
+        """(k, m): one cell per factor for every sum, in `values` order."""
+        k, m = len(self.values), len(self.back)
+        out = np.zeros((k, m), dtype=np.int64)
+        row = np.arange(k)
+        for j in range(m - 1, -1, -1):
+            prev, cell = self.back[j]
+            out[:, j] = cell[row]
+            row = prev[row]
+        return out
+
+
+def exact_sums(C: np.ndarray, sets: Sequence[Sequence[int]], limit: float = float("inf"),
+               reserve: Callable[[int], None] | None = None) -> ExactSums | None:
+    """Σ_j c_j over l_j ∈ S_j (C: the cell centres) as distinct points, by pairwise sums deduplicated after each factor.
+
+    Exact up to `tolerance` (sums closer than 1e-9 of the workspace's extent are merged), with
+    one decomposition per point. The number of distinct sums stays polynomial when the cell
+    widths take few values; None when an intermediate product would exceed `limit` pairs.
+    `reserve(nbytes)` is called before each factor's pairs are built (it raises past the memory budget).
+    """
+    extent = float(np.max(C.max(axis=0) - C.min(axis=0))) or 1.0
+    tol = 1e-9 * extent
+    values = np.zeros((1, C.shape[1]))
+    back = []
+    for s in sets:
+        ids = np.unique(np.asarray(list(s), dtype=np.int64))
+        if len(values) * len(ids) > limit:
+            return None
+        if reserve is not None:
+            reserve(len(values) * len(ids) * C.shape[1] * 24)
+        pairs = (values[:, None, :] + C[ids][None, :, :]).reshape(-1, C.shape[1])
+        first = unique_rows(np.rint(pairs / tol).astype(np.int64))[0]
+        values = pairs[first]
+        back.append((first // len(ids), ids[first % len(ids)]))
+    return ExactSums(values, tuple(back), tol * len(back))
 
 
 def binned_sums(C: np.ndarray, factors: Sequence[np.ndarray], widths: Sequence[float],

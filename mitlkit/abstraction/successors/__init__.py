@@ -1,0 +1,8 @@
+"""Agent i's successor cells over *sets* of neighbour cells, never enumerating the configurations (on `model.Model`).
+
+Modules: `sums` (the neighbours' centre sums Σ_j c_j: exact distinct sums with a decomposition
+each, or boxes of them with witnesses and an exact search), `cover` (`SuccessorCover`: sound
+successor covers by lattice Minkowski sums or interval hulls), `moves` (`neighbour_moves`: the
+planner's per-agent moves, each successor with a configuration producing it).
+No import here: `cover` needs scipy's signal module (about 0.5 s), which only covers use.
+"""
