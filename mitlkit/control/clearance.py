@@ -62,7 +62,7 @@ def _clearance(x: np.ndarray, lo, hi) -> float:
     d = float(tube_distances((a0, a0), (a1, a1), box, box).min())
     if d > 0:
         return d
-    inside = in_region(x, lo_a, hi_a)
+    inside = in_region(x, lo, hi)
     depth = np.minimum(x - lo_a, hi_a - x).min(axis=1)
     return -float(depth[inside].max()) if inside.any() else 0.0
 
