@@ -1,4 +1,4 @@
-"""Negation normal form and sound simplification.
+"""Negation normal form and sound simplification (`simplify`, the one simplifier of formulas).
 
 NNF is over `true, false, p, !p, &&, ||, X_I, U_I, R_I` (R the dual of U): `F_I φ = true U_I φ`,
 `G_I φ = false R_I φ`. Negated next uses that successive timestamps differ by a positive amount:
@@ -6,6 +6,7 @@ NNF is over `true, false, p, !p, &&, ||, X_I, U_I, R_I` (R the dual of U): `F_I 
 """
 from __future__ import annotations
 
+import functools
 from fractions import Fraction
 
 from .ast import (
@@ -109,18 +110,38 @@ def to_nnf(f: Formula, negate: bool = False) -> Formula:
 
 def _always_some_position(interval: Interval) -> bool:
     """Whether every position has a later-or-equal position at a distance in `interval`."""
-    return (interval.lo == 0 and interval.lo_closed) or interval.hi is None
+    return interval.contains(0) or interval.hi is None
+
+
+#: `φ && !φ = false` (and `φ || !φ = true`) is recognized for φ of at most this many nodes (the test
+#: builds the NNF of !φ: unbounded, it would make long conjunctions quadratic)
+COMPLEMENT_SIZE = 200
 
 
 def simplify(f: Formula) -> Formula:
-    """Sound local rewrites, bottom-up: constant folding, double negation, `F_I true`, `G_I false`."""
+    """Sound local rewrites, bottom-up (the one simplifier: before and after `to_nnf`).
+
+    Constants folded, double negation removed, `φ && φ` and `φ && !φ` merged, and the temporal
+    rules of docs/compiler.md §3 (`φ U_I false = false`, `false U_I φ = φ` if 0 ∈ I else `false`,
+    `F_I true = true` when every position has one at a distance in I, their duals, `X_I false =
+    false`). No rule introduces an operator absent from its input, so an NNF formula stays in NNF.
+    Truth is preserved at every position.
+    """
     memo: dict[Formula, Formula] = {}
+    size: dict[Formula, int] = {}
     for g in f.subformulas():
-        memo[g] = _simplify_node(g, memo)
+        size[g] = 1 + sum(size[c] for c in g.children())
+        memo[g] = _simplify_node(g, memo, size[g] <= 2 * COMPLEMENT_SIZE + 1)
     return memo[f]
 
 
-def _simplify_node(g: Formula, memo: dict[Formula, Formula]) -> Formula:
+@functools.lru_cache(maxsize=4096)
+def _negated(f: Formula) -> Formula:
+    """The simplified NNF of `!f` (for recognizing φ && !φ and φ || !φ)."""
+    return simplify(to_nnf(f, True))
+
+
+def _simplify_node(g: Formula, memo: dict[Formula, Formula], small: bool = False) -> Formula:
     if isinstance(g, (Const, Atom)):
         return g
     if isinstance(g, Not):
@@ -131,10 +152,14 @@ def _simplify_node(g: Formula, memo: dict[Formula, Formula]) -> Formula:
             return a.arg
         return Not(a)
     if isinstance(g, (And, Or, Implies, Iff)):
-        return simplify_boolean(type(g), memo[g.left], memo[g.right])
+        a, b = memo[g.left], memo[g.right]
+        out = simplify_boolean(type(g), a, b)
+        if small and isinstance(g, (And, Or)) and type(out) is type(g) and b == _negated(a):
+            return FALSE if isinstance(g, And) else TRUE      # φ && !φ = false, φ || !φ = true
+        return out
     if isinstance(g, (Next, Eventually, Always)):
         a = memo[g.arg]
-        if isinstance(g, Eventually) and a == FALSE or isinstance(g, Next) and a == FALSE:
+        if isinstance(g, (Eventually, Next)) and a == FALSE:
             return FALSE
         if isinstance(g, Always) and a == TRUE:
             return TRUE
@@ -146,19 +171,23 @@ def _simplify_node(g: Formula, memo: dict[Formula, Formula]) -> Formula:
             return TRUE
         return type(g)(a, g.interval)
     if isinstance(g, Until):
-        left, right = memo[g.left], memo[g.right]
-        if right == FALSE:
+        a, b = memo[g.left], memo[g.right]
+        if b == FALSE:
             return FALSE
-        if left == TRUE:
-            return _simplify_node(Eventually(right, g.interval), {right: right})
-        return Until(left, right, g.interval)
+        if a == TRUE and b == TRUE and _always_some_position(g.interval):
+            return TRUE          # some position lies at a distance in I: this one, or one far enough
+        if a == FALSE:           # the witness must be the position itself
+            return b if g.interval.contains(0) else FALSE
+        return Until(a, b, g.interval)
     if isinstance(g, Release):
-        left, right = memo[g.left], memo[g.right]
-        if right == TRUE:
+        a, b = memo[g.left], memo[g.right]
+        if b == TRUE:
             return TRUE
-        if left == FALSE:
-            return _simplify_node(Always(right, g.interval), {right: right})
-        return Release(left, right, g.interval)
+        if a == FALSE and b == FALSE and _always_some_position(g.interval):
+            return FALSE         # the dual of `true U_I true`
+        if a == TRUE:            # released at once: only the position itself can be constrained
+            return b if g.interval.contains(0) else TRUE
+        return Release(a, b, g.interval)
     raise TypeError(f"unknown formula node {type(g).__name__}")
 
 

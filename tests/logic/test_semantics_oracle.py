@@ -56,6 +56,7 @@ from mitlkit.logic.ast import (
     FALSE, TRUE, Always, And, Atom, Const, Eventually, Formula, Iff, Implies, Interval, Next, Not, Or,
     Release, Until,
 )
+from mitlkit.automata.compile.normal import prepare
 from mitlkit.logic.normal import complement_pieces, simplify, to_nnf
 from tests.support.generate import case_seed, random_case, random_formula, random_lasso_word
 from mitlkit.logic.semantics import evaluate
@@ -435,15 +436,18 @@ def _compare_rewrites(f: Formula, w: LassoWord, positions) -> None:
     nnf, neg, simp = to_nnf(f), to_nnf(f, negate=True), simplify(f)
     _assert_nnf(nnf)
     _assert_nnf(neg)
-    compiled = to_nnf(simp)  # what mitlkit.automata.compile feeds the construction
+    compiled = prepare(f)  # what mitlkit.automata.compile feeds the construction: simplify, to_nnf, simplify
     _assert_nnf(compiled)
+    nnf_simp = simplify(nnf)  # the one simplifier keeps NNF
+    _assert_nnf(nnf_simp)
     orc = Oracle(w)
     for i in positions:
         v = orc.holds(f, i)
         assert orc.holds(nnf, i) == v, f"to_nnf changed the truth of {f} at {i} on {w.to_json()}: {nnf}"
         assert orc.holds(neg, i) == (not v), f"to_nnf(negate) is not the negation of {f} at {i} on {w.to_json()}: {neg}"
         assert orc.holds(simp, i) == v, f"simplify changed the truth of {f} at {i} on {w.to_json()}: {simp}"
-        assert orc.holds(compiled, i) == v, f"to_nnf(simplify) changed {f} at {i} on {w.to_json()}: {compiled}"
+        assert orc.holds(compiled, i) == v, f"prepare changed {f} at {i} on {w.to_json()}: {compiled}"
+        assert orc.holds(nnf_simp, i) == v, f"simplify(to_nnf) changed {f} at {i} on {w.to_json()}: {nnf_simp}"
         COUNTS["rewrites"] += 1
 
 
@@ -460,6 +464,27 @@ def test_nnf_and_simplify_preserve_truth_seeded(seed):
         f = random_formula(rng, depth=rng.randint(1, 5), p_const=0.25, max_temporal=3)
         w = random_lasso_word(rng)
         _compare_rewrites(f, w, positions_of(w))
+
+
+@pytest.mark.parametrize("text", ["p U[1,2] q", "G[0,3] (p || F[1,2] q)", "X[1,2] p && (q R(0,1] r)", "!(p U q) -> r"])
+def test_simplify_recognizes_complements(text):
+    """φ && !φ and φ || !φ become false and true after `to_nnf`, where !φ is the dual of φ."""
+    from mitlkit.logic.parser import parse
+
+    g = parse(text)
+    assert prepare(And(g, Not(g))) == FALSE and prepare(Or(g, Not(g))) == TRUE
+
+
+@pytest.mark.parametrize("seed", range(2))
+def test_simplify_stays_sound_on_complements(seed):
+    """The rewrites keep every position's truth on formulas that mix subformulas with their negations."""
+    rng = random.Random(92_000 + seed)
+    for _ in range(25):
+        g = random_formula(rng, depth=rng.randint(1, 4), p_const=0.1, max_temporal=2)
+        h = random_formula(rng, depth=rng.randint(1, 3), p_const=0.1, max_temporal=2)
+        w = random_lasso_word(rng)
+        _compare_rewrites(Or(And(g, h), And(Not(g), Until(h, g, Interval()))), w, positions_of(w))
+        _compare_rewrites(And(Or(g, Not(g)), Release(Not(h), h, Interval())), w, positions_of(w))
 
 
 GRID = sorted({F(n, dnm) for dnm in (1, 2, 3, 4) for n in range(1, 10 * dnm)})
@@ -516,7 +541,7 @@ SPARSE = W([(0, [])], [(5, ["p"])], 5)  # gaps 5
     (Not(Not(Eventually(TRUE, iv(1, 2)))), False),
 ])
 def test_simplify_constants_on_a_sparse_word(f, expected):
-    for g in (f, simplify(f), to_nnf(simplify(f)), to_nnf(f)):
+    for g in (f, simplify(f), prepare(f), to_nnf(f)):
         assert oracle(g, SPARSE, 0) == expected, f"{g}"
         assert evaluate(g, SPARSE, 0) == expected, f"{g}"
 
