@@ -136,6 +136,15 @@ class SizeBudgetExceeded(BudgetExceeded):
         super().__init__(f"{where}: {message}", stats, limit=limit)
 
 
+class ExecutorError(MitlkitError):
+    """The workers running per-agent tasks failed (a worker process died, the Dask scheduler went away):
+    no result, nothing written (exit 2); `executor` names where the tasks ran ("processes", "dask://...")."""
+
+    def __init__(self, executor: str, message: str):
+        self.executor = executor
+        super().__init__(f"--executor {executor}: {message}")
+
+
 class ExportFailed(MitlkitError):
     """A found plan was written but an export of it failed (exit 3, not 2: the plan is not lost).
 

@@ -20,9 +20,12 @@ def input_file(text: str) -> str:
 def add_executor_options(p: argparse.ArgumentParser) -> None:
     """`--jobs N` and `--executor WHERE`: where a command's per-agent tasks run (`mitlkit.executor.make_executor`)."""
     p.add_argument("--jobs", type=int, metavar="N", default=None,
-                   help="worker processes for the per-agent tasks (default: the machine's cores)")
+                   help="worker processes for the per-agent tasks with processes or dask://local "
+                        "(default: the machine's cores)")
     p.add_argument("--executor", metavar="WHERE", default=None,
-                   help="processes (default), serial, or dask://HOST:PORT (a Dask scheduler; extra mitlkit[dask])")
+                   help="processes (default), serial, dask://local (a local Dask cluster of --jobs workers) "
+                        "or dask://HOST:PORT (a running Dask scheduler and its workers); Dask needs the "
+                        "extra mitlkit[dask]")
 
 
 def add_plot_options(p: argparse.ArgumentParser, when: str = "") -> None:
