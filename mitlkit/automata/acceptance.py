@@ -212,7 +212,8 @@ def _prepared(tba: TimedBuchiAutomaton, word_denominators: list[int]) -> _Prepar
         used = {c.clock for e in tba.edges for c in e.constraints}
         used |= {c.clock for _, inv in tba.invariants for c in inv}
         names = tuple(x for x in tba.clocks if x in used)
-        cache = tba.__dict__["_acceptance_cache"] = (tba.denominator_lcm(), names, caps, live_clocks(tba), {})
+        by_scale: dict[int, _Prepared] = {}
+        cache = tba.__dict__["_acceptance_cache"] = (tba.denominator_lcm(), names, caps, live_clocks(tba), by_scale)
     base, names, caps, live, by_scale = cache
     scale = math.lcm(base, *word_denominators)
     prep = by_scale.get(scale)

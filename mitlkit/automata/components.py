@@ -55,6 +55,12 @@ class Ends:
             return False
         return self.hi is None or d < self.hi or (d == self.hi and self.hi_closed)
 
+    @property
+    def finite_hi(self) -> int:
+        """`hi`, where a construction only meets bounded intervals (u < ∞)."""
+        assert self.hi is not None, "a bounded interval"
+        return self.hi
+
 
 @dataclass(frozen=True)
 class Option:
@@ -124,11 +130,11 @@ def _lt_lo(clock: str, iv: Ends) -> Constraint:
 
 
 def _le_hi(clock: str, iv: Ends) -> Constraint:
-    return (clock, "<=" if iv.hi_closed else "<", iv.hi)
+    return (clock, "<=" if iv.hi_closed else "<", iv.finite_hi)
 
 
 def _gt_hi(clock: str, iv: Ends) -> Constraint:
-    return (clock, ">" if iv.hi_closed else ">=", iv.hi)
+    return (clock, ">" if iv.hi_closed else ">=", iv.finite_hi)
 
 
 # -- X_I -------------------------------------------------------------------------------------------------
@@ -339,7 +345,7 @@ class UntilComponent(_SlotComponent):
             cons: tuple[Constraint, ...] = ()
             if self.need_first:  # the group's span must stay within u − l
                 both = iv.lo_closed and iv.hi_closed
-                cons = ((self.f(young), "<=" if both else "<", iv.hi - iv.lo),)
+                cons = ((self.f(young), "<=" if both else "<", iv.finite_hi - iv.lo),)
             resets = frozenset({self.l(young)}) if self.need_last else frozenset()
             out.append((cons, resets, len(rest)))
         if len(rest) < K:
@@ -348,7 +354,7 @@ class UntilComponent(_SlotComponent):
             if self.need_first and self.need_last and len(rest) >= 2:
                 # canonical runs: first members two groups apart are more than u − l apart
                 both_open = not iv.lo_closed and not iv.hi_closed
-                cons = ((self.f(rest[-2]), ">=" if both_open else ">", iv.hi - iv.lo),)
+                cons = ((self.f(rest[-2]), ">=" if both_open else ">", iv.finite_hi - iv.lo),)
             out.append((cons, self._open_resets(slot), len(rest) + 1))
         return out
 
@@ -458,7 +464,7 @@ class ReleaseComponent(_SlotComponent):
         young = rest[-1]
         if not self.need_last:  # u = ∞: all windows [τ+l, ∞) of pending obligations touch
             return [((), frozenset(), len(rest))]
-        d = iv.hi - iv.lo
+        d = iv.finite_hi - iv.lo
         touch_op = "<=" if (iv.hi_closed or iv.lo_closed) else "<"
         apart_op = ">" if touch_op == "<=" else ">="
         out = [(((self.l(young), touch_op, d),), frozenset({self.l(young)}), len(rest))]
