@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import heapq
 from collections import deque
-from typing import Callable, Iterable, Sequence, cast
+from typing import Callable, Iterable, Sequence
 
 from ..errors import InternalCheckError
-from .types import State, Successors, WeightedSuccessors
+from .types import S, Successors, WeightedSuccessors
 
 
-def shortest_path(start: State, is_target: Callable[[State], bool], wsucc: WeightedSuccessors,
-                  allowed: Callable[[State], bool], weighted: bool, min_one: bool) -> list | None:
+def shortest_path(start: S, is_target: Callable[[S], bool], wsucc: WeightedSuccessors[S],
+                  allowed: Callable[[S], bool], weighted: bool, min_one: bool) -> list[S] | None:
     """A shortest path `start … target` through states with `allowed(state)`, or None.
 
     Fewest steps (breadth-first) or, if `weighted`, least total weight (Dijkstra on the integer
@@ -66,7 +66,7 @@ def shortest_path(start: State, is_target: Callable[[State], bool], wsucc: Weigh
     return None
 
 
-def _unwind(c: State, parent: dict, first: State | None) -> list:
+def _unwind(c: S, parent: dict, first: S | None) -> list[S]:
     out = [c]
     while parent[c] is not None:
         c = parent[c]
@@ -77,8 +77,8 @@ def _unwind(c: State, parent: dict, first: State | None) -> list:
     return out
 
 
-def accepting_cycle(x: State, inside: Callable[[State], bool], wsucc: WeightedSuccessors,
-                    mask_of: Callable[[State], int], full: int, weighted: bool) -> list:
+def accepting_cycle(x: S, inside: Callable[[S], bool], wsucc: WeightedSuccessors[S],
+                    mask_of: Callable[[S], int], full: int, weighted: bool) -> list[S]:
     """A cycle from `x` back to `x` inside one SCC meeting every acceptance set (states, `x` first,
     `x` not repeated at the end): shortest legs to the nearest state of a set not yet met, then
     the shortest way back (at least one step).
@@ -104,8 +104,8 @@ def accepting_cycle(x: State, inside: Callable[[State], bool], wsucc: WeightedSu
     return path
 
 
-def shortest_accepting_cycle(x: State, inside: Callable[[State], bool], succ: Successors,
-                             mask_of: Callable[[State], int], full: int) -> list | None:
+def shortest_accepting_cycle(x: S, inside: Callable[[S], bool], succ: Successors[S],
+                             mask_of: Callable[[S], int], full: int) -> list[S] | None:
     """A cycle from `x` back to `x` through states with `inside(state)` meeting every acceptance
     set with the fewest steps (states, `x` first, `x` not repeated at the end), or None: breadth-first
     over (state, sets met so far), so at most 2^k times the states for k sets (`accepting_cycle`'s
@@ -118,10 +118,10 @@ def shortest_accepting_cycle(x: State, inside: Callable[[State], bool], succ: Su
         >>> shortest_accepting_cycle(1, succ.__contains__, succ.__getitem__, lambda s: 1 if s == 3 else 0, 1)
         [1, 0, 2, 3, 0]
     """
-    memo: dict[State, list[tuple[State, int]]] = {}   # successors inside with their masks, once per state
+    memo: dict[S, list[tuple[S, int]]] = {}   # successors inside with their masks, once per state
 
-    def lifted(sm: State) -> list[tuple[State, int]]:
-        s, m = cast(tuple[State, int], sm)
+    def lifted(sm: tuple[S, int]) -> list[tuple[tuple[S, int], int]]:
+        s, m = sm
         got = memo.get(s)
         if got is None:
             got = memo[s] = [(t, mask_of(t) & full) for t in succ(s) if inside(t)]
@@ -129,12 +129,12 @@ def shortest_accepting_cycle(x: State, inside: Callable[[State], bool], succ: Su
 
     path = shortest_path((x, mask_of(x) & full), lambda sm: sm == (x, full), lifted,
                          lambda sm: True, weighted=False, min_one=True)
-    return None if path is None else [cast(tuple[State, int], sm)[0] for sm in path[:-1]]
+    return None if path is None else [sm[0] for sm in path[:-1]]
 
 
-def shortest_lasso(initial: Iterable[State], succ: Successors, allowed: Callable[[State], bool],
-                   inside: Callable[[State], bool], entries: Iterable[State], mask_of: Callable[[State], int],
-                   full: int, inside_succ: Successors | None = None) -> tuple[list, list] | None:
+def shortest_lasso(initial: Iterable[S], succ: Successors[S], allowed: Callable[[S], bool],
+                   inside: Callable[[S], bool], entries: Iterable[S], mask_of: Callable[[S], int],
+                   full: int, inside_succ: Successors[S] | None = None) -> tuple[list[S], list[S]] | None:
     """The shortest (prefix, cycle) among the lassos entering one accepting SCC (`inside`) at its
     state nearest to an initial state or at one of `entries`: a fewest-steps path through `allowed`
     states from an initial state to the entry (the entry last), then `shortest_accepting_cycle`
@@ -147,26 +147,31 @@ def shortest_lasso(initial: Iterable[State], succ: Successors, allowed: Callable
         ...                lambda s: 1 if s == 2 else 0, 1)
         ([0, 4, 3], [3, 2])
     """
-    source = object()   # one virtual source before every initial state
     first = list(initial)
 
-    def wsucc(s: State) -> list[tuple[State, int]]:
-        return [(t, 1) for t in (first if s is source else succ(s))]
+    def wsucc(s: S | None) -> list[tuple[S | None, int]]:   # None: one virtual source before every initial state
+        return [(t, 1) for t in (first if s is None else succ(s))]
 
-    best: tuple[list, list] | None = None
-    nearest = shortest_path(source, inside, wsucc, allowed, weighted=False, min_one=True)
+    def from_source(target: Callable[[S], bool]) -> list[S] | None:
+        """A fewest-steps path through allowed states from an initial state to a target (the target last)."""
+        got = shortest_path(None, lambda s: s is not None and target(s), wsucc,
+                            lambda s: s is not None and allowed(s), weighted=False, min_one=True)
+        return None if got is None else [s for s in got if s is not None]
+
+    best: tuple[list[S], list[S]] | None = None
+    nearest = from_source(inside)
     if nearest is None:
         return None
     paths = {nearest[-1]: nearest}
     for x in entries:
         if x not in paths:
-            got = shortest_path(source, lambda s: s == x, wsucc, allowed, weighted=False, min_one=True)
+            got = from_source(lambda s: s == x)
             if got is not None:
                 paths[x] = got
     for x, path in paths.items():
         cycle = shortest_accepting_cycle(x, inside, inside_succ or succ, mask_of, full)
-        if cycle is not None and (best is None or len(path) - 2 + len(cycle) < len(best[0]) - 1 + len(best[1])):
-            best = (path[1:], cycle)
+        if cycle is not None and (best is None or len(path) - 1 + len(cycle) < len(best[0]) - 1 + len(best[1])):
+            best = (path, cycle)
     return best
 
 
@@ -196,7 +201,7 @@ def live_states(adj: Sequence[Sequence[int]]) -> list[bool]:
     return live
 
 
-def closure(start: Iterable[State], succ: Successors) -> set:
+def closure(start: Iterable[S], succ: Successors[S]) -> set[S]:
     """Every state reachable from `start` (including it); pass predecessors to get the states that
     reach `start`."""
     seen = set(start)

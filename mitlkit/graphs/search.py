@@ -5,7 +5,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Iterable
 
 from ..errors import SearchBudgetExceeded
-from .types import State, Successors
+from .types import S, Successors
 
 
 @dataclass
@@ -34,7 +34,7 @@ class SCCSearch:
         return {"states": self.states, "transitions": self.transitions, "depth_counts": list(self.depth_counts)}
 
 
-def couvreur_search(initial: Iterable[State], succ: Successors, mask_of: Callable[[State], int], full: int, *,
+def couvreur_search(initial: Iterable[S], succ: Successors[S], mask_of: Callable[[S], int], full: int, *,
                     stop_first: bool, max_states: int | None = None,
                     on_progress: Callable[[SCCSearch], None] | None = None, every: int = 4096) -> SCCSearch:
     """Couvreur's (1999) iterative on-the-fly generalized-Büchi SCC search.
