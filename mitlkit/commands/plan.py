@@ -114,16 +114,17 @@ def run(args: argparse.Namespace) -> int:
     import json
 
     from ..abstraction.abstraction import Abstraction
+    from ..progress import lines_when_not_a_terminal
     from ..synthesis.planner import plan as make_plan
 
-    progress = not args.no_progress and sys.stderr.isatty()
+    progress = not args.no_progress       # bars on a terminal, else one line per phase of ≥ 1 s
 
     def note(text: str) -> None:
         if not args.no_progress:
             sys.stderr.write(f"mitlkit: {text}\n")
             sys.stderr.flush()
 
-    with make_executor(args.executor, args.jobs) as executor:
+    with make_executor(args.executor, args.jobs) as executor, lines_when_not_a_terminal(progress):
         result = make_plan(scenario, mode=args.mode, horizon=args.horizon, abstraction=Abstraction(scenario, memory=memory),
                            max_states=args.max_states, progress=progress, seed=args.seed, executor=executor,
                            flat=args.flat, on_step=lambda step: note(f"step {step.line()}"),

@@ -24,7 +24,6 @@ from __future__ import annotations
 from typing import Hashable, Sequence, TypeVar
 
 import numpy as np
-from scipy.optimize import minimize
 
 from ..abstraction.law import TransitionLaw, transition_law
 
@@ -74,6 +73,8 @@ def _fit_move(ab, laws: tuple[TransitionLaw, ...], starts: list[np.ndarray], lap
               v: np.ndarray) -> tuple[TransitionLaw, ...] | None:
     """The move's laws with end points nearest the deepest ones keeping every input within bound from
     every state in `starts`, or None when SLSQP finds none (checked exactly, not trusted)."""
+    from scipy.optimize import minimize     # imported when a move needs fitting: it takes ~1 s
+
     N = len(laws)
     y0 = np.stack([law.y for law in laws])
     n = y0.shape[1]

@@ -20,6 +20,7 @@ from ..errors import InternalCheckError, SearchBudgetExceeded
 from ..logic.ast import Formula
 from ..logic.semantics import evaluate
 from ..logic.words import LassoWord
+from ..progress import progress_bar
 from ..systems.emptiness import search
 from ..systems.product import BuchiWTS
 from ..systems.run import Run
@@ -97,7 +98,13 @@ def step2(ctx: Planning, H: int) -> tuple[list[IndividualProduct], list[str], li
     accepting run, the cell sets R_i(k) per step)."""
     ts = time.perf_counter()
     ab = ctx.ab
-    allowed, reach_cells = neighbour_reachable_cells(ab, H, executor=ctx.executor)
+    bar = progress_bar("Step 2: neighbour moves R_i(k)", total=H, unit="step") if ctx.progress else None
+    try:
+        allowed, reach_cells = neighbour_reachable_cells(ab, H, progress=(lambda k: bar.update(1)) if bar else None,
+                                                         executor=ctx.executor)
+    finally:
+        if bar is not None:
+            bar.close()
     individual = [IndividualProduct(LayeredAgentTS(ab, i, allowed[i], H), ctx.automata[i], a.formula,
                                     cell_of=_second, max_states=ctx.max_states)
                   for i, a in enumerate(ctx.scenario.agents)]

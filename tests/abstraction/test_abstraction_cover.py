@@ -272,6 +272,34 @@ def test_progress_helper(capsys):
     assert "phase name" in err and "/3" in err and "step" in err  # name and counts
 
 
+def test_progress_lines_when_stderr_is_not_a_terminal(capsys, monkeypatch):
+    """Under `lines_when_not_a_terminal` (mitlkit plan) a phase of ≥ 1 s logged to a file prints one
+    line with its counts at its end and one per HEARTBEAT while it runs; a quick phase prints nothing;
+    outside it (library calls) nothing is printed."""
+    from mitlkit import progress
+
+    clock = [100.0]
+    monkeypatch.setattr(progress.time, "monotonic", lambda: clock[0])
+    with progress.lines_when_not_a_terminal():
+        with progress.progress_bar("Step 4: joint search", unit="states") as bar:
+            bar.update(10)
+        assert capsys.readouterr().err == ""                         # quick: silent
+        with progress.progress_bar("Step 2: moves", total=12, unit="step") as bar:
+            clock[0] += 0.5
+            bar.update(3)
+            clock[0] += progress.HEARTBEAT
+            bar.update(3)                                             # a running line
+            clock[0] += 1.0
+            bar.update(6)
+        lines = capsys.readouterr().err.splitlines()
+    assert lines == ["mitlkit: Step 2: moves: 6/12 step in 30.5 s, 0.197 step/s (running)",
+                     "mitlkit: Step 2: moves: 12/12 step in 31.5 s, 0.381 step/s"]
+    with progress.progress_bar("phase", unit="states") as bar:
+        clock[0] += 5
+        bar.update(1)
+    assert capsys.readouterr().err == ""
+
+
 REFINED_STAR = scenario([(0, k) for k in range(1, 6)], 6, v_max=4.0, lam=0.4, d_max=0.36,
                         cuts=[((0.0, 0.35), (0.55, 0.85)), ((0.85, 0.05), (1.15, 0.4)), ((0.3, 0.62), (0.7, 1.1))])
 
