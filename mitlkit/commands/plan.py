@@ -114,6 +114,7 @@ def run(args: argparse.Namespace) -> int:
     import json
 
     from ..abstraction.abstraction import Abstraction
+    from ..synthesis.plan_summary import plan_summary
     from ..synthesis.planner import plan as make_plan
 
     progress = not args.no_progress and sys.stderr.isatty()
@@ -129,7 +130,7 @@ def run(args: argparse.Namespace) -> int:
                            flat=args.flat, on_step=lambda step: note(f"step {step.line()}"),
                            stop_after=args.stop_after)
     obj = result.to_json()
-    summary = result.summary()
+    summary = plan_summary(result)
     if result.found and result.source:
         from ..control.feedback import waypoints, waypoints_text
 

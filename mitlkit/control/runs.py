@@ -23,12 +23,13 @@ import numpy as np
 from ..datafiles import read_data
 from ..errors import InputError
 from ..scenario import Scenario
+from ..synthesis.plan_json import read_plan
 from ..synthesis.result import Plan
 from ..synthesis.team import separation_pairs
 
 
 def load_plan(scenario: Scenario, plan: Any, ab, source: str = "plan") -> Plan:
-    """The plan (a path to plan.json, its JSON object, or a `Plan`) read by `Plan.from_json` and
+    """The plan (a path to plan.json, its JSON object, or a `Plan`) read by `read_plan` and
     matched against the scenario: its agents, formulas and δt, cells in range, the initial cells.
 
     Raises
@@ -40,7 +41,7 @@ def load_plan(scenario: Scenario, plan: Any, ab, source: str = "plan") -> Plan:
         plan, source = read_data(plan), str(plan)
     elif isinstance(plan, Plan):
         plan = plan.to_json()
-    return Plan.from_json(plan, source, scenario=scenario, ncell=len(ab.cells),
+    return read_plan(plan, source, scenario=scenario, ncell=len(ab.cells),
                           initial_cells=ab.initial_configuration())
 
 

@@ -5,7 +5,7 @@ Public interface (stable; `mitlkit plan --simulate` calls it)::
     report = simulate_plan(scenario, plan, samples=0, periods=3)   # -> SimulationReport (never raises on a failed check)
 
 `plan` is the plan JSON written by `mitlkit plan` (a dict, or a path to the file) or the planner's
-`Plan`, read by `Plan.from_json`. Keyword options: `periods` (cycle periods
+`Plan`, read by `synthesis.plan_json.read_plan`. Keyword options: `periods` (cycle periods
 simulated after a cycle plan's prefix), `seed` (random initial points), `abstraction` (reuse
 one), `validate` (reject plans whose moves are not product-WTS transitions with an InputError;
 False simulates them anyway so the checks show what goes wrong), `grid` (input-check points per

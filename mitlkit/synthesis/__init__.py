@@ -10,5 +10,6 @@ Modules:
 - consistency (Def. consistent_runs), lasso (Steps 3/3b for lassos);
 - joint_moves, joint and lasso_joint (Step 4's pruned joint searches), team (separation and the
   team formula in the joint search);
-- result (Plan, JSON, summary), export (--to).
+- result (the plan values: `Plan`, `Loop`, `AgentPlan`, `StepReport`, each with its `to_json`),
+  plan_json (`read_plan`, plan.json's one reader), plan_summary (the human summary), export (--to).
 """

@@ -40,6 +40,7 @@ from .automata import agent_automaton
 from .driver import drive
 from .horizon_steps import HorizonMode
 from .lasso_steps import LassoMode
+from .plan_summary import counted
 from .planning import STOP_AFTER, Planning
 from .result import Loop, Plan, StepReport
 from .team import team_active
@@ -174,9 +175,9 @@ def step1_automata(ctx: Planning) -> tuple[Network | TimedBuchiAutomaton, ...]:
 def _size(automaton: Network | TimedBuchiAutomaton) -> str:
     if isinstance(automaton, Network):
         st = automaton.stats()
-        return (f"{_count(st['locations'], 'location')}, {_count(st['clocks'], 'clock')}, "
-                f"{_count(st['components'], 'component')}")
-    return f"{_count(len(automaton.locations), 'location')}, {_count(len(automaton.clocks), 'clock')}"
+        return (f"{counted(st['locations'], 'location')}, {counted(st['clocks'], 'clock')}, "
+                f"{counted(st['components'], 'component')}")
+    return f"{counted(len(automaton.locations), 'location')}, {counted(len(automaton.clocks), 'clock')}"
 
 
 def _reachable_layers(ab: Abstraction, H: int, max_states: int | None, progress: bool) -> tuple[tuple[int, int, int], ...]:
@@ -191,10 +192,6 @@ def _reachable_layers(ab: Abstraction, H: int, max_states: int | None, progress:
         raise SearchBudgetExceeded(f"abstraction: more than {max_states} reachable product-WTS states at step "
                                    f"{len(reach.steps)} (raise --max-states)", reach, limit=max_states)
     return tuple((s.step, s.states, s.cumulative) for s in reach.steps)
-
-
-def _count(k: int, noun: str) -> str:
-    return f"{k} {noun}" + ("" if k == 1 else "s")
 
 
 __all__ = ["plan", "Loop", "MODES"]

@@ -16,6 +16,7 @@ from mitlkit.datafiles import loads_json, loads_toml, read_data, tomllib
 from mitlkit.errors import MitlkitError
 from mitlkit.logic.words import LassoWord
 from mitlkit.scenario import load_scenario, scenario_from_dict
+from mitlkit.synthesis.plan_json import read_plan
 from mitlkit.synthesis.result import Plan
 from mitlkit.systems.wts import WTS
 from tests.support.paths import EXAMPLES
@@ -113,7 +114,7 @@ def test_scenario_loader(doc):
 def test_plan_loader(tiny_plan, data):
     scenario, base = tiny_plan
     doc = data.draw(st.one_of(json_values, mutated(base)))
-    plan = loaded_or_mitlkit_error(lambda d: Plan.from_json(d, "plan.json", scenario=scenario), doc)
+    plan = loaded_or_mitlkit_error(lambda d: read_plan(d, "plan.json", scenario=scenario), doc)
     assert plan is None or isinstance(plan, Plan)
 
 

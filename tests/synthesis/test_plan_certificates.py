@@ -12,6 +12,7 @@ from mitlkit.logic.semantics import evaluate
 from mitlkit.logic.words import LassoWord
 from mitlkit.scenario import load_scenario
 from mitlkit.synthesis.planner import plan
+from mitlkit.synthesis.plan_json import read_plan
 from mitlkit.synthesis.result import Plan
 from tests.support.certificates import check_plan_certificate, flip_letter, interpreter_cycle, scale_gaps, tchecker_cycle
 from tests.support.paths import EXAMPLES
@@ -55,7 +56,7 @@ def test_loaded_plan_gives_the_same_certificate(tiny_plan):
     from mitlkit.exporters.certificate import export
     from mitlkit.synthesis.export import plan_certificate
 
-    loaded = Plan.from_json(tiny_plan.to_json())
+    loaded = read_plan(tiny_plan.to_json())
     assert export(plan_certificate(loaded), "tchecker") == export(plan_certificate(tiny_plan), "tchecker")
 
 

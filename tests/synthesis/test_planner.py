@@ -22,6 +22,8 @@ from mitlkit.synthesis.consistency import violations
 from mitlkit.synthesis.horizon import LayeredAgentTS, neighbour_reachable_cells
 from mitlkit.synthesis.individual import IndividualProduct
 from mitlkit.synthesis.planner import decided_by, plan
+from mitlkit.synthesis.plan_json import read_plan
+from mitlkit.synthesis.plan_summary import plan_summary
 from mitlkit.synthesis.result import Plan
 from tests.support.certificates import check_plan_certificate
 from tests.support.paths import EXAMPLES
@@ -153,7 +155,7 @@ def test_unreachable_region_reports_the_agent():
     assert p.unmet_alone == ("a1",)
     assert "a1" in p.reason and "alone" in p.reason
     assert p.to_json()["found"] is False
-    assert "NO PLAN" in p.summary()
+    assert "NO PLAN" in plan_summary(p)
 
 
 def test_no_transition_at_all_is_named():
@@ -229,7 +231,7 @@ def test_closure_dependence_is_reported(tiny):
     p = plan(sc)
     assert p.found
     a1 = p.agent("a1")
-    assert not a1.continuation_independent and "depends on the letters after the horizon" in p.summary()
+    assert not a1.continuation_independent and "depends on the letters after the horizon" in plan_summary(p)
     assert "p" in a1.word.letter(sc.horizon)
     assert all(a.continuation_independent for a in plan(tiny).agents)
 
@@ -292,7 +294,7 @@ def test_plan_json_round_trip(tiny):
 
     p = plan(tiny)
     obj = json.loads(json.dumps(p.to_json()))
-    q = Plan.from_json(obj, "plan.json", scenario=tiny, ncell=len(p.source[0].cells),
+    q = read_plan(obj, "plan.json", scenario=tiny, ncell=len(p.source[0].cells),
                        initial_cells=p.source[0].initial_configuration())
     assert q.joint_cells == p.joint_cells and q.agents == p.agents and q.loop == p.loop
     assert [(s.step, s.states, s.outcome) for s in q.steps] == [(s.step, s.states, s.outcome) for s in p.steps]
@@ -323,15 +325,15 @@ def test_plan_from_json_names_the_bad_key(tiny, edit, where):
     obj = json.loads(json.dumps(plan(tiny).to_json()))
     edit(obj)
     with pytest.raises(mitlkit.errors.InputError) as e:
-        Plan.from_json(copy.deepcopy(obj), "plan.json", scenario=tiny)
+        read_plan(copy.deepcopy(obj), "plan.json", scenario=tiny)
     assert str(e.value).startswith(where + ":"), str(e.value)
 
 
 def test_plan_from_json_reads_no_plan():
-    p = Plan.from_json({"scenario": "s", "found": False, "dt": "1/10", "reason": "no run"})
+    p = read_plan({"scenario": "s", "found": False, "dt": "1/10", "reason": "no run"})
     assert not p.found and p.reason == "no run" and p.loop is None
     with pytest.raises(mitlkit.errors.InputError, match="plan: found: the plan file records that no plan exists"):
-        Plan.from_json({"scenario": "s", "found": False, "dt": "1/10"}, ncell=3)
+        read_plan({"scenario": "s", "found": False, "dt": "1/10"}, ncell=3)
 
 
 # -- lasso plans over the time-invariant product WTS --------------------------------------------------

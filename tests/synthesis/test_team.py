@@ -13,6 +13,7 @@ from mitlkit.abstraction import Abstraction
 from mitlkit.abstraction.tubes import tube_distances, tubes_meet_box
 from mitlkit.automata.compile import compile_tba
 from mitlkit.scenario import scenario_from_dict
+from mitlkit.synthesis.plan_json import read_plan
 from mitlkit.systems.emptiness import search
 from mitlkit.systems.product import BuchiWTS
 
@@ -154,12 +155,12 @@ def test_separation_forces_a_detour():
 def test_plan_json_round_trips_the_team_entry():
     sc = corridor(1.0, 0.3, team="G F[0,1] (a.left && b.left)")
     p = mitlkit.plan(sc)
-    q = mitlkit.synthesis.result.Plan.from_json(p.to_json(), "plan.json", scenario=sc)
+    q = read_plan(p.to_json(), "plan.json", scenario=sc)
     assert q.team == p.team and q.team.formula == "G F[0,1] (a.left && b.left)"
     doc = p.to_json()
     doc["team"]["formula"] = "F (a.left && b.right)"
     with pytest.raises(mitlkit.errors.InputError, match="plan.json: team.formula"):
-        mitlkit.synthesis.result.Plan.from_json(doc, "plan.json", scenario=sc)
+        read_plan(doc, "plan.json", scenario=sc)
 
 
 def test_tampered_plan_is_rejected_by_simulation_for_separation():
