@@ -60,11 +60,13 @@ def batch_search(product: BuchiWTS, strategy: str, horizon_steps: int | None,
         x = int(cand[np.argmin(dist[cand])])
         prefix = unwind_predecessors(pred, x)
     else:  # breadth-first: the first good state in BFS order is a nearest one
-        prefix = None
+        nearest: list[int] | None = None
         for s0 in range(ex.n_initial):
             p = csr_bfs_path(g, s0, good)
-            if p is not None and (prefix is None or len(p) < len(prefix)):
-                prefix = p
+            if p is not None and (nearest is None or len(p) < len(nearest)):
+                nearest = p
+        assert nearest is not None, "every explored state, so some good one, is reachable from an initial state"
+        prefix = nearest
         x = prefix[-1]
     # paths between states of one SCC stay inside it: the legs run on the whole graph
     inside = labels == labels[x]

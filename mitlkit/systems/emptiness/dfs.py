@@ -43,6 +43,7 @@ def dfs_search(product: BuchiWTS, strategy: str, initial: list[int], succ: Calla
         if found.path is None:
             return None, True
         root = found.path[-1]
+        assert found.scc is not None, "a path to an accepting SCC comes with the SCC"
         cyc = accepting_cycle(root, found.scc.__contains__, wsucc, mask_of, full, weighted=False)
         return (found.path[:-1], cyc), False
     acc = found.accepting

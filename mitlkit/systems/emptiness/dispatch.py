@@ -63,14 +63,16 @@ def search(product: BuchiWTS, *, strategy: str = "first", horizon_steps: int | N
         raise InputError("horizon_time", "give a time horizon or a step horizon, not both")
     if engine == "hybrid" and horizon_time is None and product.batch_ok():
         small = HYBRID_DFS_STATES if max_states is None else min(max_states, HYBRID_DFS_STATES)
-        common = dict(strategy=strategy, horizon_steps=horizon_steps, memory=memory, progress=progress,
-                      formulas=formulas, check=check)
+        def run(on: str, budget: int | None) -> SearchResult:
+            return search(product, max_states=budget, engine=on, strategy=strategy, horizon_steps=horizon_steps,
+                          memory=memory, progress=progress, formulas=formulas, check=check)
+
         try:
-            return search(product, max_states=small, engine="dfs", **common)
+            return run("dfs", small)
         except SearchBudgetExceeded:
             if small == max_states:
                 raise
-        return search(product, max_states=max_states, engine="batch", **common)
+        return run("batch", max_states)
     if engine in ("auto", "hybrid"):
         engine = "dfs" if strategy == "first" or horizon_time is not None or not product.batch_ok() else "batch"
     if engine == "batch" and horizon_time is not None:
@@ -81,7 +83,7 @@ def search(product: BuchiWTS, *, strategy: str = "first", horizon_steps: int | N
     else:
         initial = product.initial_codes()
         succ = product.successor_function()
-        wsucc = product.weighted_successors
+        wsucc: Callable[[int], list[tuple[int, int]]] = product.weighted_successors
         allowed: Callable[[int], bool] = lambda c: True  # noqa: E731
         if horizon_steps is not None or horizon_time is not None:
             region = horizon_region(product, initial, horizon_steps, horizon_time, rec)

@@ -32,6 +32,7 @@ def horizon_region(product: BuchiWTS, initial: list[int], steps: int | None, tim
             rec.tick(n)
 
     if time_limit is None:
+        assert steps is not None, "a step horizon or a time horizon"
         frontier = list(dict.fromkeys(initial))
         for c in frontier:
             add(c)

@@ -7,6 +7,7 @@ states) and the optional progress bar (`mitlkit.progress`).
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping
 
 from ...budget import MemoryBudget
 from ...errors import MemoryBudgetExceeded, SearchBudgetExceeded
@@ -41,8 +42,10 @@ class SearchRecorder:
         return SearchStats(self.states, self.transitions, tuple(self.depths), time.perf_counter() - self.t0,
                            self.strategy, complete)
 
-    def take(self, counts: dict) -> None:
-        """Adopt the counts of a lower-level exploration (a budget exception's `stats` mapping)."""
+    def take(self, counts: object) -> None:
+        """Adopt the counts of a lower-level exploration (a budget exception's `stats`: a mapping of counts)."""
+        if not isinstance(counts, Mapping):
+            raise TypeError(f"expected a mapping of counts, got {type(counts).__name__}")
         self.states = int(counts.get("states", self.states))
         self.transitions = int(counts.get("transitions", self.transitions))
         if "depth_counts" in counts:

@@ -124,11 +124,12 @@ def _replay(tba: TimedBuchiAutomaton, word: LassoWord, locations, valuations, m:
     k = n - m
     clocks = tba.clocks
     val = {c: Fraction(0) for c in clocks}
-    prev = None
+    prev: str | None = None
     for pos in range(m + 2 * k):
         j = pos if pos < m else m + (pos - m) % k
         letter = word.letter(pos)
         if pos:
+            assert prev is not None, "set at position pos - 1"
             dt = word.time(pos) - word.time(pos - 1)
             val = {c: v + dt for c, v in val.items()}
             if not all(c.holds(val[c.clock]) for c in tba.invariant(prev)):
@@ -166,7 +167,7 @@ def _replay_network(net: Network, word: LassoWord, locations, m: int) -> None:
     meets every acceptance set of every component (the clocks and bits are re-checked by
     `Network.accepts` on the word, independently of the product's tables)."""
     comps = net.components
-    tuples = [loc.split(LOCATION_SEPARATOR) if comps else [] for loc in locations]
+    tuples: list[list[str]] = [loc.split(LOCATION_SEPARATOR) if comps else [] for loc in locations]
     for j, locs in enumerate(tuples):
         if len(locs) != len(comps) or any(q not in c.locations for q, c in zip(locs, comps)):
             raise InternalCheckError(f"network {net.name}: position {j} of the witness names no configuration")

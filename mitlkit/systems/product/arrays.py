@@ -14,6 +14,8 @@ from ...errors import InputError, SearchBudgetExceeded
 from .discrete import DiscreteTBA
 
 if TYPE_CHECKING:
+    import numpy as np
+
     from ...budget import MemoryBudget
     from .buchi_wts import BuchiWTS
 
@@ -164,10 +166,10 @@ class ExploredArrays:
     (int32 ids; parallel WTS transitions may repeat an edge), scaled weights `w`, the first `n_initial` ids are the initial states, states first reached per
     depth, and whether exploration ran to exhaustion (no depth cut)."""
 
-    codes: object
-    src: object
-    dst: object
-    w: object
+    codes: np.ndarray
+    src: np.ndarray
+    dst: np.ndarray
+    w: np.ndarray
     n_initial: int
     depth_counts: tuple[int, ...]
     complete: bool
