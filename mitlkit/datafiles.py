@@ -1,8 +1,10 @@
 """Reading JSON and TOML data files: any content gives a parsed document or an `InputError` that
 names the file (and the line or key, where known), never another exception.
 
-Every loader (lasso words, WTSs, scenarios, plans) reads through `read_data`, which enforces
-documented limits so that hostile input cannot exhaust the stack, the CPU or the memory:
+Every loader (lasso words, WTSs, scenarios, plans) reads through `read_data` and validates its
+fields with the readers here (`table`, `require`, `check_keys`, `number`, `positive`, `vector`,
+`names`), keys joined by `key_path`; `in_file` gives every error the one location format of data
+files, `<file>: <key>`. `read_data` enforces documented limits so that hostile input cannot exhaust the stack, the CPU or the memory:
 
 - `MAX_FILE_BYTES` (64 MiB): larger files are refused before they are read;
 - the text must be UTF-8 (a leading byte-order mark is allowed);
@@ -26,8 +28,9 @@ import json
 import math
 import re
 import sys
+from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any, Callable, Iterable, Iterator
 
 from .errors import InputError
 
@@ -37,7 +40,7 @@ else:  # pragma: no cover - exercised on Python 3.10 only
     import tomli as tomllib
 
 __all__ = ["MAX_FILE_BYTES", "MAX_DEPTH", "MAX_INTEGER_DIGITS", "read_data", "loads_json", "loads_toml",
-           "check_keys"]
+           "in_file", "key_path", "table", "require", "check_keys", "number", "positive", "vector", "names"]
 
 MAX_FILE_BYTES = 64 * 2**20
 MAX_DEPTH = 64
@@ -195,6 +198,93 @@ def read_data(path: str | Path) -> Any:
     return loads_json(text, str(p))
 
 
+# -- field readers: one set for every loader -------------------------------------------------------
+@contextmanager
+def in_file(source: str) -> Iterator[None]:
+    """Name the file in every `InputError` raised inside: `<source>: <key>` (errors already naming it pass).
+
+    Examples:
+        >>> with in_file("w.json"):
+        ...     require({}, ("loop",), "")
+        Traceback (most recent call last):
+        ...
+        mitlkit.errors.InputError: w.json: loop: missing
+    """
+    try:
+        yield
+    except InputError as e:
+        if e.where.startswith(source):
+            raise
+        raise InputError(f"{source}: {e.where}", e.message) from None
+
+
+def key_path(where: str, key: str | int) -> str:
+    """`where.key` (`where[k]` for an index), or the key alone at the top level (`where` = "")."""
+    if isinstance(key, int):
+        return f"{where}[{key}]"
+    return f"{where}.{key}" if where else key
+
+
+def table(value: Any, where: str, expected: str) -> dict:
+    """`value` if it is a table (JSON object); else an `InputError` at `where` saying what was `expected`."""
+    if not isinstance(value, dict):
+        raise InputError(where or "(top level)", f"expected {expected}")
+    return value
+
+
+def require(obj: dict, keys: Iterable[str], where: str) -> None:
+    """Refuse the first of `keys` missing from `obj` (at `where.key`)."""
+    for key in keys:
+        if key not in obj:
+            raise InputError(key_path(where, key), "missing")
+
+
+def number(value: Any, where: str, magnitude: float = math.inf,
+           too_large: Callable[[str], str] = lambda shown: f"{shown} is too large") -> float:
+    """A finite number (not a string, not a boolean) of magnitude at most `magnitude`, as a float."""
+    if isinstance(value, str):
+        raise InputError(where, f"expected a number, got the string {value!r} (write it without quotes)")
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise InputError(where, f"expected a number, got {value!r}")
+    try:
+        x = float(value)
+    except OverflowError:
+        x = math.inf
+    if not math.isfinite(x):
+        raise InputError(where, f"expected a finite number, got {value!r}")
+    if abs(x) > magnitude:
+        raise InputError(where, too_large(repr(value)))
+    return x
+
+
+def positive(value: Any, where: str, **bounds: Any) -> float:
+    """A `number` > 0."""
+    x = number(value, where, **bounds)
+    if not x > 0:
+        raise InputError(where, f"must be positive, got {value!r}")
+    return x
+
+
+def vector(value: Any, n: int, where: str, **bounds: Any) -> tuple[float, ...]:
+    """A list of exactly `n` numbers (`where[k]` names a bad entry)."""
+    if not isinstance(value, list) or len(value) != n:
+        raise InputError(where, f"expected a list of {n} numbers (dimension = {n}), got {value!r}")
+    return tuple(number(v, key_path(where, k), **bounds) for k, v in enumerate(value))
+
+
+def names(value: Any, where: str, what: str) -> list[str]:
+    """A list of distinct non-empty strings (`what` names them in errors: "state", "proposition")."""
+    if not isinstance(value, list) or not all(isinstance(x, str) for x in value):
+        raise InputError(where, f"expected a list of {what} names")
+    seen: set[str] = set()
+    for k, x in enumerate(value):
+        if not x:
+            raise InputError(key_path(where, k), f"an empty {what} name")
+        if x in seen:
+            raise InputError(key_path(where, k), f"duplicate {what} {x!r}")
+        seen.add(x)
+    return list(value)
+
 
 def check_keys(obj: dict, allowed: Iterable[str], where: str) -> None:
     """Refuse the first key of `obj` (in file order) that is not in `allowed`; `where` is the key
@@ -212,5 +302,5 @@ def check_keys(obj: dict, allowed: Iterable[str], where: str) -> None:
     allowed = set(allowed)
     for key in obj:
         if key not in allowed:
-            raise InputError(f"{where}.{key}" if where else str(key),
+            raise InputError(key_path(where, str(key)),
                              f"unknown key (allowed: {', '.join(sorted(allowed))})")

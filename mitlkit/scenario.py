@@ -73,7 +73,7 @@ from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
-from .datafiles import check_keys, read_data
+from .datafiles import check_keys, in_file, number, positive, read_data, require, table, vector
 from .errors import InputError, MitlSyntaxError, SizeBudgetExceeded
 from .logic.numbers import MAX_MAGNITUDE, MAX_TIME_SCALE, count_text, too_large_text
 
@@ -240,44 +240,24 @@ def load_scenario(path: str | Path) -> Scenario:
     return scenario_from_dict(read_data(p), source=str(p), default_name=p.stem)
 
 
+#: scenario numbers are bounded as formulas' are (`MAX_MAGNITUDE`)
+_BOUNDS = {"magnitude": MAX_MAGNITUDE, "too_large": too_large_text}
+
+
 def _number(value: Any, where: str) -> float:
-    if isinstance(value, str):
-        raise InputError(where, f"expected a number, got the string {value!r} (write it without quotes)")
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise InputError(where, f"expected a number, got {value!r}")
-    try:
-        x = float(value)
-    except OverflowError:
-        x = math.inf
-    if not math.isfinite(x):
-        raise InputError(where, f"expected a finite number, got {value!r}")
-    if abs(x) > MAX_MAGNITUDE:
-        raise InputError(where, too_large_text(repr(value)))
-    return x
+    return number(value, where, **_BOUNDS)
 
 
 def _positive(value: Any, where: str) -> float:
-    x = _number(value, where)
-    if not x > 0:
-        raise InputError(where, f"must be positive, got {value!r}")
-    return x
-
-
-def _vector(value: Any, n: int, where: str) -> tuple[float, ...]:
-    if not isinstance(value, list) or len(value) != n:
-        raise InputError(where, f"expected a list of {n} numbers (dimension = {n}), got {value!r}")
-    return tuple(_number(v, f"{where}[{k}]") for k, v in enumerate(value))
+    return positive(value, where, **_BOUNDS)
 
 
 def _box(obj: Any, n: int, where: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
-    if not isinstance(obj, dict):
-        raise InputError(where, "expected a table with lower = [...] and upper = [...]")
+    table(obj, where, "a table with lower = [...] and upper = [...]")
     check_keys(obj, _BOX_KEYS, where)
-    for key in ("lower", "upper"):
-        if key not in obj:
-            raise InputError(f"{where}.{key}", "missing")
-    lo = _vector(obj["lower"], n, f"{where}.lower")
-    hi = _vector(obj["upper"], n, f"{where}.upper")
+    require(obj, ("lower", "upper"), where)
+    lo = vector(obj["lower"], n, f"{where}.lower", **_BOUNDS)
+    hi = vector(obj["upper"], n, f"{where}.upper", **_BOUNDS)
     for k in range(n):
         if not lo[k] < hi[k]:
             raise InputError(f"{where}.upper[{k}]", f"upper bound {hi[k]} must exceed lower bound {lo[k]}")
@@ -287,15 +267,9 @@ def _box(obj: Any, n: int, where: str) -> tuple[tuple[float, ...], tuple[float, 
 def scenario_from_dict(obj: Any, source: str = "scenario", default_name: str = "scenario") -> Scenario:
     """Validate a parsed scenario document; every error names `source: key`."""
 
-    def err(key: str, message: str) -> InputError:
-        return InputError(f"{source}: {key}", message)
-
     try:
-        return _build(obj, source, default_name)
-    except InputError as e:
-        if e.where.startswith(f"{source}: "):
-            raise
-        raise err(e.where, e.message) from None
+        with in_file(source):
+            return _build(obj, source, default_name)
     except SizeBudgetExceeded as e:
         raise SizeBudgetExceeded(f"{source}: {e.where}", e.message, e.stats, limit=e.limit, bound=e.budget) from None
 
@@ -304,12 +278,9 @@ def _build(obj: Any, source: str, default_name: str) -> Scenario:
     from .logic.parser import parse
     from .logic.words import to_fraction
 
-    if not isinstance(obj, dict):
-        raise InputError("(top level)", "expected a table of scenario keys")
+    table(obj, "", "a table of scenario keys")
     check_keys(obj, _TOP_KEYS, "")
-    for key in ("dimension", "v_max", "lambda", "d_max", "dt", "horizon", "workspace", "agents", "services", "graph"):
-        if key not in obj:
-            raise InputError(key, "missing")
+    require(obj, ("dimension", "v_max", "lambda", "d_max", "dt", "horizon", "workspace", "agents", "services", "graph"), "")
     name = obj.get("name", default_name)
     if not isinstance(name, str) or not name:
         raise InputError("name", "expected a non-empty string")
@@ -361,18 +332,15 @@ def _build(obj: Any, source: str, default_name: str) -> Scenario:
     owner: dict[str, int] = {}
     for k, a in enumerate(raw_agents):
         where = f"agents[{k}]"
-        if not isinstance(a, dict):
-            raise InputError(where, "expected a table with name, position, services, formula")
+        table(a, where, "a table with name, position, services, formula")
         check_keys(a, _AGENT_KEYS, where)
-        for key in ("name", "position", "services", "formula"):
-            if key not in a:
-                raise InputError(f"{where}.{key}", "missing")
+        require(a, ("name", "position", "services", "formula"), where)
         aname = a["name"]
         if not isinstance(aname, str) or not aname:
             raise InputError(f"{where}.name", "expected a non-empty string")
         if any(b.name == aname for b in agents):
             raise InputError(f"{where}.name", f"duplicate agent name {aname!r}")
-        pos = _vector(a["position"], n, f"{where}.position")
+        pos = vector(a["position"], n, f"{where}.position", **_BOUNDS)
         if not all(ws_lo[d] <= pos[d] <= ws_hi[d] for d in range(n)):
             raise InputError(f"{where}.position", f"initial position {list(pos)} lies outside the workspace")
         svc = a["services"]
@@ -405,11 +373,9 @@ def _build(obj: Any, source: str, default_name: str) -> Scenario:
     _check_time_scale(dt, agents, team)
 
     graph = obj["graph"]
-    if not isinstance(graph, dict):
-        raise InputError("graph", "expected a table with edges = [[a, b], ...]")
+    table(graph, "graph", "a table with edges = [[a, b], ...]")
     check_keys(graph, {"edges"}, "graph")
-    if "edges" not in graph:
-        raise InputError("graph.edges", "missing")
+    require(graph, ("edges",), "graph")
     raw_edges = graph["edges"]
     if not isinstance(raw_edges, list):
         raise InputError("graph.edges", "expected a list of [a, b] pairs")
@@ -440,8 +406,7 @@ def _build(obj: Any, source: str, default_name: str) -> Scenario:
 
 def _obstacles(raw: Any, n: int, region_names: set[str], agents: list[Agent]) -> tuple[Region, ...]:
     """The [obstacles.NAME] boxes; no agent may start in one (closed boxes)."""
-    if not isinstance(raw, dict):
-        raise InputError("obstacles", "expected a table of named boxes, [obstacles.NAME] lower/upper")
+    table(raw, "obstacles", "a table of named boxes, [obstacles.NAME] lower/upper")
     out = []
     for oname, box in raw.items():
         where = f"obstacles.{oname}"
@@ -461,8 +426,7 @@ def _team(raw: Any, agents: list[Agent], region_names: set[str]) -> Team:
     """The [team] table; the team formula's propositions are AGENT.REGION (an unknown one names its column)."""
     from .logic.parser import atom_column, parse
 
-    if not isinstance(raw, dict):
-        raise InputError("team", "expected a table with separation, formula, agents")
+    table(raw, "team", "a table with separation, formula, agents")
     check_keys(raw, _TEAM_KEYS, "team")
     separation = _number(raw["separation"], "team.separation") if "separation" in raw else 0.0
     if separation < 0:

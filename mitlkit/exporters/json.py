@@ -20,6 +20,7 @@ import json  # the standard library: Python 3 imports are absolute, this module 
 from typing import Any
 
 from mitlkit.automata.tba import OPS, ClockConstraint, Edge, TimedBuchiAutomaton
+from mitlkit.datafiles import require, table
 from mitlkit.errors import AutomatonError
 from mitlkit.errors import InputError
 from mitlkit.logic.words import fraction_to_json, to_fraction
@@ -141,11 +142,8 @@ def _names(obj: Any, where: str) -> list[str]:
 
 
 def _load_constraint(obj: Any, where: str) -> ClockConstraint:
-    if not isinstance(obj, dict):
-        raise InputError(where, 'expected an object {"clock", "op", "bound"}')
-    for key in ("clock", "op", "bound"):
-        if key not in obj:
-            raise InputError(f"{where}.{key}", "missing")
+    table(obj, where, 'an object {"clock", "op", "bound"}')
+    require(obj, ("clock", "op", "bound"), where)
     if not isinstance(obj["clock"], str):
         raise InputError(f"{where}.clock", "expected a clock name")
     if obj["op"] not in OPS:
@@ -157,8 +155,7 @@ def _load_constraint(obj: Any, where: str) -> ClockConstraint:
 
 
 def _load_edge(obj: Any, where: str) -> Edge:
-    if not isinstance(obj, dict):
-        raise InputError(where, "expected an edge object {source, target, ...}")
+    table(obj, where, "an edge object {source, target, ...}")
     for key in ("source", "target"):
         if not isinstance(obj.get(key), str):
             raise InputError(f"{where}.{key}", "missing or not a location name")
@@ -176,13 +173,10 @@ def _load_edge(obj: Any, where: str) -> Edge:
 
 def load_tba(obj: Any, where: str = "tba") -> TimedBuchiAutomaton:
     """A validated TBA from a dict written by `dump_tba` (or by hand)."""
-    if not isinstance(obj, dict):
-        raise InputError(where, "expected a TBA object")
+    table(obj, where, "a TBA object")
     if obj.get("kind", "tba") != "tba":
         raise InputError(f"{where}.kind", f"expected 'tba', got {obj.get('kind')!r}")
-    for key in ("locations", "initial", "edges"):
-        if key not in obj:
-            raise InputError(f"{where}.{key}", "missing")
+    require(obj, ("locations", "initial", "edges"), where)
     locations = _names(obj["locations"], f"{where}.locations")
     initial = _names(obj["initial"], f"{where}.initial")
     clocks = _names(obj.get("clocks", []), f"{where}.clocks")

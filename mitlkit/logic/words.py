@@ -10,7 +10,7 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
-from ..datafiles import check_keys, read_data
+from ..datafiles import check_keys, in_file, key_path, read_data, require, table
 from ..errors import InputError
 from .numbers import check_bounds, fraction_text, fraction_to_json, rational_from_text
 
@@ -161,24 +161,22 @@ class LassoWord:
     # -- I/O ---------------------------------------------------------------------------------
     @classmethod
     def from_json(cls, obj: Any, where: str = "word") -> "LassoWord":
-        if not isinstance(obj, dict):
-            raise InputError(where, 'expected an object {"prefix": [...], "loop": [...], "shift": P}')
+        table(obj, where, 'an object {"prefix": [...], "loop": [...], "shift": P}')
         check_keys(obj, ("prefix", "loop", "shift"), where)
-        for key in ("loop", "shift"):
-            if key not in obj:
-                raise InputError(f"{where}.{key}", "missing")
-        prefix = _entries(obj.get("prefix", []), f"{where}.prefix")
-        loop = _entries(obj["loop"], f"{where}.loop")
-        shift = to_fraction(obj["shift"], f"{where}.shift")
+        require(obj, ("loop", "shift"), where)
+        prefix = _entries(obj.get("prefix", []), key_path(where, "prefix"))
+        loop = _entries(obj["loop"], key_path(where, "loop"))
+        shift = to_fraction(obj["shift"], key_path(where, "shift"))
         try:
             return cls(prefix, loop, shift)
         except InputError as e:
-            raise InputError(f"{where}.{e.where}", e.message) from None
+            raise InputError(key_path(where, e.where), e.message) from None
 
     @classmethod
     def load(cls, path: str | Path) -> "LassoWord":
-        obj = read_data(path)
-        return cls.from_json(obj, where=str(path))
+        """The lasso word of a file; errors name the file and the key (`<file>: <key>`)."""
+        with in_file(str(path)):
+            return cls.from_json(read_data(path), where="")
 
     def to_json(self) -> dict:
         enc = lambda es: [[fraction_to_json(t), sorted(a)] for t, a in es]  # noqa: E731

@@ -9,7 +9,7 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any, Hashable, Iterable, Protocol, runtime_checkable
 
-from ..datafiles import check_keys, read_data
+from ..datafiles import check_keys, in_file, key_path, names, read_data, require, table
 from ..errors import InputError, InternalCheckError
 from ..logic.words import fraction_to_json, to_fraction
 
@@ -21,30 +21,13 @@ _TRANSITION_KEYSET = frozenset(_TRANSITION_KEYS)
 
 def _refuse_transition(t: Any, where: str) -> None:
     """Raise the error of a transition entry that is not {source, target, weight[, action]}."""
-    if not isinstance(t, dict):
-        raise InputError(where, "expected an object {source, target, weight[, action]}")
+    table(t, where, "an object {source, target, weight[, action]}")
     check_keys(t, _TRANSITION_KEYS, where)
-    for key in ("source", "target", "weight"):
-        if key not in t:
-            raise InputError(f"{where}.{key}", "missing")
+    require(t, ("source", "target", "weight"), where)
     for key in ("source", "target"):
         if not isinstance(t[key], str):
-            raise InputError(f"{where}.{key}", f"expected a state name, got {t[key]!r:.40}")
+            raise InputError(key_path(where, key), f"expected a state name, got {t[key]!r:.40}")
     raise InternalCheckError(f"{where}: transition entry refused for no reason")  # pragma: no cover
-
-
-def _names(value: Any, where: str, what: str) -> list[str]:
-    """A list of distinct, non-empty names (states or propositions) read from a document."""
-    if not isinstance(value, list) or not all(isinstance(x, str) for x in value):
-        raise InputError(where, f"expected a list of {what} names")
-    seen: set[str] = set()
-    for k, x in enumerate(value):
-        if not x:
-            raise InputError(f"{where}[{k}]", f"an empty {what} name")
-        if x in seen:
-            raise InputError(f"{where}[{k}]", f"duplicate {what} {x!r}")
-        seen.add(x)
-    return value
 
 
 @runtime_checkable
@@ -198,42 +181,40 @@ class WTS:
 
     @classmethod
     def from_json(cls, obj: Any, where: str = "wts") -> "WTS":
-        if not isinstance(obj, dict):
-            raise InputError(where, "expected an object with states, initial, ap, labels, transitions")
+        table(obj, where, "an object with states, initial, ap, labels, transitions")
         if obj.get("kind", "wts") != "wts":
-            raise InputError(f"{where}.kind", f"expected 'wts' (a weighted transition system), got {obj['kind']!r}")
+            raise InputError(key_path(where, "kind"), f"expected 'wts' (a weighted transition system), got {obj['kind']!r}")
         check_keys(obj, _WTS_KEYS, where)
-        for key in ("states", "initial", "labels", "transitions"):
-            if key not in obj:
-                hint = " (use {} when no state is labelled)" if key == "labels" else ""
-                raise InputError(f"{where}.{key}", f"missing{hint}")
-        states = _names(obj["states"], f"{where}.states", "state")
-        initial = _names(obj["initial"], f"{where}.initial", "state")
+        if "labels" not in obj:
+            raise InputError(key_path(where, "labels"), "missing (use {} when no state is labelled)")
+        require(obj, ("states", "initial", "transitions"), where)
+        states = names(obj["states"], key_path(where, "states"), "state")
+        initial = names(obj["initial"], key_path(where, "initial"), "state")
         labels = obj["labels"]
-        if not isinstance(labels, dict):
-            raise InputError(f"{where}.labels", "expected an object {state: [propositions]}")
+        table(labels, key_path(where, "labels"), "an object {state: [propositions]}")
         for s, props in labels.items():
-            _names(props, f"{where}.labels.{s}", "proposition")
+            names(props, key_path(key_path(where, "labels"), s), "proposition")
         ap = obj.get("ap")
         if ap is None:  # optional: the propositions that label some state
             ap = sorted({p for props in labels.values() for p in props})
-        _names(ap, f"{where}.ap", "proposition")
+        names(ap, key_path(where, "ap"), "proposition")
         raw = obj["transitions"]
         if not isinstance(raw, list):
-            raise InputError(f"{where}.transitions", "expected a list of transitions")
+            raise InputError(key_path(where, "transitions"), "expected a list of transitions")
         transitions = []
         seen: dict[tuple, int] = {}  # (source, target, weight as integers, action) -> index
+        at = key_path(where, "transitions")
         for k, t in enumerate(raw):
             if not (isinstance(t, dict) and t.keys() <= _TRANSITION_KEYSET and isinstance(t.get("source"), str)
                     and isinstance(t.get("target"), str) and "weight" in t):
-                _refuse_transition(t, f"{where}.transitions[{k}]")
-            weight = to_fraction(t["weight"], f"{where}.transitions[{k}].weight")
+                _refuse_transition(t, key_path(at, k))
+            weight = to_fraction(t["weight"], key_path(key_path(at, k), "weight"))
             action = t.get("action")
             if action is not None and not isinstance(action, str):
                 action = json.dumps(action)
             key = (t["source"], t["target"], weight.numerator, weight.denominator, action)
             if key in seen:
-                raise InputError(f"{where}.transitions[{k}]", f"duplicate transition (same as transitions[{seen[key]}])")
+                raise InputError(key_path(at, k), f"duplicate transition (same as transitions[{seen[key]}])")
             seen[key] = k
             transitions.append(Transition(t["source"], t["target"], weight, action))
         name = obj.get("name", "T")
@@ -241,8 +222,10 @@ class WTS:
             return cls(tuple(states), frozenset(initial), frozenset(ap),
                        tuple((s, frozenset(p)) for s, p in labels.items()), tuple(transitions), str(name))
         except InputError as e:
-            raise InputError(f"{where}.{e.where}", e.message) from None
+            raise InputError(key_path(where, e.where), e.message) from None
 
     @classmethod
     def load(cls, path: str | Path) -> "WTS":
-        return cls.from_json(read_data(path), where=str(path))
+        """The WTS of a file; errors name the file and the key (`<file>: <key>`)."""
+        with in_file(str(path)):
+            return cls.from_json(read_data(path), where="")

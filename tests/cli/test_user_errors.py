@@ -82,7 +82,7 @@ def test_wts_misspelt_top_level_key_is_an_error(capsys, tmp_path):
     p.write_text(json.dumps(obj))
     code, out, err = run(capsys, "check", "--wts", p, "F[2,5] green")
     assert code == 2 and out == ""
-    assert f"{p}.lables: unknown key" in one_error_line(err)
+    assert f"{p}: lables: unknown key" in one_error_line(err)
 
 
 def test_wts_unknown_transition_key_is_an_error(capsys, tmp_path):
@@ -420,7 +420,7 @@ def test_wts_file_mistakes_are_named(capsys, tmp_path, change, key, says):
     p = tmp_path / "w.json"
     p.write_text(json.dumps(obj))
     code, _, err = run(capsys, "check", "--wts", p, "F green")
-    assert code == 2 and f"{p}.{key}: {says}" in one_error_line(err), err
+    assert code == 2 and f"{p}: {key}: {says}" in one_error_line(err), err
 
 
 def test_wts_with_explicit_empty_labels_and_no_ap_loads(capsys, tmp_path):

@@ -55,7 +55,7 @@ def test_eval_bad_inputs(capsys, words, tmp_path):
     bad = tmp_path / "bad.json"
     bad.write_text('{"loop": [[0, []]], "shift": 0}')
     assert main(["eval", "F p", "--word", str(bad)]) == 2
-    assert "bad.json.shift" in capsys.readouterr().err
+    assert "bad.json: shift" in capsys.readouterr().err
     assert main(["eval", "F p", "--word", words["r1"], "--position", "-1"]) == 2
     with pytest.raises(SystemExit) as info:
         main(["eval", "F p"])

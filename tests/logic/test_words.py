@@ -68,7 +68,7 @@ def test_load_errors_name_the_file(tmp_path):
     bad_shift.write_text(json.dumps({"loop": [[0, []]], "shift": -1}))
     with pytest.raises(InputError) as info:
         LassoWord.load(bad_shift)
-    assert info.value.where == f"{bad_shift}.shift"
+    assert info.value.where == f"{bad_shift}: shift"
 
 
 def test_finite_word_to_lasso():
