@@ -1,18 +1,20 @@
-"""TChecker on the network exports of `mitlkit compile φ --to tchecker`: before and after dominance.
+"""TChecker on the network exports of `mitlkit compile φ --to tchecker`: before and after a change of the encoding.
 
     python3 benchmarks/bench_tchecker.py [--random N] [--timeout S] [--memory GB] [--before COMMIT]
 
 For each formula: the network's components and clocks, and the CPU seconds of the Büchi check
 that the export's header names (`tck-liveness ...`), run on two exports of the same network:
 
-- *before*: the encoding of `mitlkit/exporters/components.py` at `--before` (default fdadf64, the
-  last commit without dominance: every edge of every component exported), loaded from the git
-  history of this checkout (926a0b7 is the one before on-demand bits and the positions' tick);
+- *before*: the encoding of `mitlkit/exporters/components.py` at `--before` (default eab73eb, the
+  last commit with the divergence tick on every export; fdadf64 is the last one without
+  dominance, 926a0b7 the one before on-demand bits and the positions' tick), loaded from the git
+  history of this checkout;
 - *after*: today's encoding (`mitlkit.exporters.components`: components move one at a time in
   the network's order, bits raised on demand, propositions fixed on demand, the X components'
   clocks replaced by the step clock, inactive clocks reset, the divergence tick on the positions
   with a period of twice the largest constant, and the edges the network's dominance rule never
-  takes left out: `without_dominated`).
+  takes left out: `without_dominated`; time divergence by progress labels instead of the tick
+  when `Env` checks at most `PROGRESS_CHECKS` clocks: column `div`, `prog N` with N such clocks).
 
 Formulas: the depth-4 formula of issue 16 (MightyPPL's compositional output: 7.85 s on this
 machine) alone and with `&& G !q` (satisfiable: p at every position, q never, but the search
@@ -120,7 +122,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--random", type=int, default=8, help="random depth-3 formulas")
     ap.add_argument("--timeout", type=float, default=60.0, help="CPU seconds per TChecker check")
     ap.add_argument("--memory", type=float, default=4.0, help="address-space limit of TChecker, GB")
-    ap.add_argument("--before", default="fdadf64", help="commit of the 'before' exporter")
+    ap.add_argument("--before", default="eab73eb", help="commit of the 'before' exporter")
     args = ap.parse_args(argv)
     binary = tchecker_bin()
     old = load_before(args.before)
@@ -129,7 +131,7 @@ def main(argv: list[str] | None = None) -> int:
           f"load average {load:.2f} at start; TChecker: {binary or 'not found (sizes only)'}; "
           f"before: {args.before if old else 'unavailable'}")
     print(f"CPU seconds of the header's tck-liveness check; limits {args.timeout:g} s, {args.memory:g} GB\n")
-    head = f"{'case':<19} {'comp':>4} {'clk b':>5} {'clk a':>5} {'before s':>9} {'after s':>9} {'ratio':>7} " \
+    head = f"{'case':<19} {'comp':>4} {'clk b':>5} {'clk a':>5} {'div':>7} {'before s':>9} {'after s':>9} {'ratio':>7} " \
            f"{'states b':>9} {'states a':>9} {'verdict':>7}  formula"
     print(head)
     print("-" * len(head))
@@ -141,8 +143,10 @@ def main(argv: list[str] | None = None) -> int:
         clk_a = sum(line.startswith("clock:") for line in new_text.splitlines())
         clk_b = sum(line.startswith("clock:") for line in old_text.splitlines()) if old_text else 0
         shown = text if len(text) <= 70 else text[:67] + "..."
+        checked = len(re.findall(r"^location:Env:progress_", new_text, re.M))
+        div = "tick" if "nonzeno" in new_text.splitlines()[2] else f"prog {checked}"
         if binary is None:
-            print(f"{case:<19} {len(net.components):>4} {clk_b:>5} {clk_a:>5} {'-':>9} {'-':>9} {'-':>7} "
+            print(f"{case:<19} {len(net.components):>4} {clk_b:>5} {clk_a:>5} {div:>7} {'-':>9} {'-':>9} {'-':>7} "
                   f"{'-':>9} {'-':>9} {'-':>7}  {shown}")
             continue
         va, ta, sa = run_check(binary, new_text, args.timeout, args.memory)
@@ -156,7 +160,7 @@ def main(argv: list[str] | None = None) -> int:
             f">{tb / max(ta, 1e-3):.0f}x" if va in ("true", "false") and vb.startswith(">") else "-")
         if vb in ("true", "false") and va in ("true", "false") and va != vb:
             bad.append(case)
-        print(f"{case:<19} {len(net.components):>4} {clk_b:>5} {clk_a:>5} {tb_s:>9} {ta_s:>9} {ratio:>7} "
+        print(f"{case:<19} {len(net.components):>4} {clk_b:>5} {clk_a:>5} {div:>7} {tb_s:>9} {ta_s:>9} {ratio:>7} "
               f"{sb:>9} {sa:>9} {va:>7}  {shown}", flush=True)
     print(f"\nload average {os.getloadavg()[0]:.2f} at the end")
     if bad:

@@ -64,8 +64,8 @@ def add_parser(sub) -> None:
     p.add_argument("--max-seconds", type=_positive_float, default=DEFAULT_SECONDS, metavar="S",
                    help=f"stop with exit 2 after S seconds (default {DEFAULT_SECONDS:g})")
     p.add_argument("--non-zeno", action="store_true",
-                   help="with --to tchecker: accepted; a TBA's TChecker export always has the time-divergence "
-                        "gadget")
+                   help="with --to tchecker: accepted; a formula's TChecker export always demands time divergence "
+                        "(the network's progress labels, --flat's gadget)")
     p.set_defaults(run=run)
 
 

@@ -25,11 +25,19 @@ the network's semantics (`Network`'s docstring). Nothing is guessed up front:
   guard reads is dropped. A clock is reset on every edge into a location where it is inactive
   (never read again before a reset), so states differing only in inactive clocks coincide.
 
-Büchi checks get the position marker of `liveness.py` on `Env`'s first turn and a time-divergence
-tick on the positions: after the last component moved, `Env` passes a committed location labelled
-`nonzeno` when its clock `Env_z` has reached a period (`tick_period`) since the last tick, and
-resets it; a run visits it infinitely often iff it has infinitely many positions and diverging
-time. The acceptance labels are those of the Büchi components only (a safety component accepts
+Büchi checks get the position marker of `liveness.py` on `Env`'s first turn and, for time
+divergence, one progress label per component clock instead of a gadget clock
+(`liveness.add_progress`): on the locations of the component whose every exit resets the clock
+(a response's idle location) when that is exact, otherwise on a committed location `Env` passes
+after the last component moved when the clock is 0 (reset at this position) or above its largest
+constant. A run visits every progress label infinitely often iff some run taking the same edges
+has diverging time (Alur and Dill's progressive runs; the re-timing argument is in
+docs/exporters.md). A gadget clock, never reset with the others, made TChecker's zone graph up to
+35 times larger (benchmarks/bench_tchecker.py); but each clock `Env` checks adds committed states
+to every position, so beyond `PROGRESS_CHECKS` such clocks the export keeps the divergence tick:
+after the last component moved, `Env` passes a committed location labelled `nonzeno` when its
+clock `Env_z` has reached a period (`tick_period`) since the last tick, and resets it.
+The acceptance labels are those of the Büchi components only (a safety component accepts
 every infinite run). The header names the exact check. UPPAAL exports use the
 same encoding with binary channels (their clocks are template-local, so X components keep their
 own clock there).
@@ -58,9 +66,9 @@ from mitlkit.logic.numbers import fraction_text as frac_text
 from . import dot as dotfmt
 from . import tchecker as _tchecker
 from . import uppaal as _uppaal
-from .common import CLOCK_CONSTANT_LIMIT
 from .json import dump_tba
-from .liveness import NONZENO, declare_empty_sets, mark_positions
+from .common import CLOCK_CONSTANT_LIMIT
+from .liveness import NONZENO, add_progress, declare_empty_sets, mark_positions, plan_progress
 from .networks import NO_BUCHI, Builder, acceptance_labels, acceptance_set_queries, add_edges
 from .ta import ClockAtom, EdgeTA, IntAtom, IntVar, Location, Process, Query, Reset, SetInt, Sync, TANetwork
 
@@ -71,6 +79,7 @@ FORMATS = ("tchecker", "uppaal", "dot", "json")
 UNREAD = 2  # a proposition's value before an edge of this position reads it
 DOMINANCE_PROPS = 10  # locations whose edges read more propositions keep all their edges (2^n letters)
 FORBIDDEN = 2  # a bit some earlier edge demanded to be not raised
+PROGRESS_CHECKS = 4  # clocks `Env` may check for progress; beyond, the tick (fewer states: bench_tchecker.py)
 
 
 def step_clocks(tba: TimedBuchiAutomaton) -> frozenset[str]:
@@ -209,7 +218,13 @@ def build_components(net: Network, divergence: bool = True, name: str | None = N
     for k, ev in enumerate(reads):
         env.edges.append(EdgeTA(chain[k], chain[k + 1], [], ev))
     settle = [Reset(t)] + [SetInt(v, UNREAD) for v in props.values()]
-    if divergence:  # the gadget, on the positions: `tick` once a period has passed since the last tick
+    env.edges.append(EdgeTA(wait, chain[0], [ClockAtom(t, ">", 0)], None, [], "positions strictly later in time"))
+    b.net.processes.append(env)
+    buchi = add_processes(b, net, shared, env.name, reads, t if share_step_clock else None)
+    progress = plan_progress(b.net, env, [t]) if divergence else None
+    if progress is not None and len(progress.checked) <= PROGRESS_CHECKS:  # no gadget clock
+        add_progress(b.net, env, done, wait, settle, progress, loc)
+    elif progress is not None:  # the gadget, on the positions: `tick` once a period has passed since the last tick
         z = b.clock(env, "z")
         period = tick_period(net)
         if period * b.scale.factor > CLOCK_CONSTANT_LIMIT:  # any positive period is exact: the tools' largest
@@ -224,15 +239,11 @@ def build_components(net: Network, divergence: bool = True, name: str | None = N
         env.edges.append(EdgeTA(done, wait, [ClockAtom(z, "<", unit)], None, settle,
                                 "the next position starts with every proposition unread"))
         env.edges.append(EdgeTA(tick, wait, [], None, list(settle)))
+        b.net.liveness_labels = tuple(b.net.liveness_labels) + (NONZENO,)
     else:
         env.edges.append(EdgeTA(done, wait, [], None, settle, "the next position starts with every proposition unread"))
-    env.edges.append(EdgeTA(wait, chain[0], [ClockAtom(t, ">", 0)], None, [], "positions strictly later in time"))
-    b.net.processes.append(env)
-    buchi = add_processes(b, net, shared, env.name, reads, t if share_step_clock else None)
     declare_empty_sets(b.net, env)
     mark_positions(b.net, env, [chain[0]], reads[0] if reads else None)
-    if divergence:
-        b.net.liveness_labels = tuple(b.net.liveness_labels) + (NONZENO,)
     b.net.notes.append(
         f"Network of {len(net.components)} components for {net.formula}: at each position {env.name} hands the "
         "position to every component in turn (parents before children), each taking one edge; an edge demanding "

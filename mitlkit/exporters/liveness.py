@@ -41,12 +41,14 @@ Examples:
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Iterable
 
 from .ta import ClockAtom, EdgeTA, Location, Process, Reset, TANetwork
 
 POSITION = "position"
 NONZENO = "nonzeno"
+PROGRESS = "progress"
 
 
 def _add_label(net: TANetwork, label: str) -> None:
@@ -106,6 +108,130 @@ def add_divergence_gadget(net: TANetwork, name: str, clock: str, unit: int) -> P
     return proc
 
 
+def clock_bounds(net: TANetwork) -> dict[str, int]:
+    """The largest constant each clock of `net` is compared with (guards and invariants; 0 if none)."""
+    out = {x: 0 for x in net.clocks()}
+    for p in net.processes:
+        atoms = [a for e in p.edges for a in e.guard] + [a for loc in p.locations for a in loc.invariant]
+        for a in atoms:
+            if isinstance(a, ClockAtom):
+                out[a.clock] = max(out.get(a.clock, 0), a.bound)
+    return out
+
+
+def _lower_bounded_only(net: TANetwork) -> set[str]:
+    """Clocks every constraint of which is a lower bound (`>`, `>=`): a run stays enabled when they grow."""
+    atoms = [a for p in net.processes for e in p.edges for a in e.guard if isinstance(a, ClockAtom)]
+    atoms += [a for p in net.processes for loc in p.locations for a in loc.invariant]
+    upper = {a.clock for a in atoms if a.op not in (">", ">=")}
+    return {a.clock for a in atoms} - upper
+
+
+def _resets(e: EdgeTA, clock: str) -> bool:
+    return Reset(clock) in e.updates
+
+
+def progress_locations(proc: Process, clock: str) -> list[str] | None:
+    """Locations of `proc` whose label `progress_<clock>` is visited infinitely often exactly when
+    `clock` is reset infinitely often or ends above its largest constant, for a process that takes
+    one edge per position: those whose every exit resets the clock, provided (a) every edge
+    resetting it starts or ends at one of them and (b) every other location's exits all bound the
+    clock from above (past its largest constant the process is stuck there). None when (a) or (b)
+    fails, or no location qualifies.
+
+    Visiting one infinitely often gives a reset at each visit's next position. Conversely, resets
+    infinitely often visit them by (a); without, the clock ends above every constant, and by (b)
+    the process can only be at one of them, which resets it: a contradiction.
+    """
+    exits: dict[str, list[EdgeTA]] = {loc.name: [] for loc in proc.locations}
+    for e in proc.edges:
+        exits[e.source].append(e)
+    marked = [q for q, out in exits.items() if out and all(_resets(e, clock) for e in out)]
+    if not marked:
+        return None
+    if any(_resets(e, clock) and e.source not in marked and e.target not in marked for e in proc.edges):
+        return None
+    bounded = all(any(isinstance(a, ClockAtom) and a.clock == clock and a.op in ("<", "<=") for a in e.guard)
+                  for q, out in exits.items() if q not in marked for e in out)
+    return marked if bounded else None
+
+
+@dataclass(frozen=True)
+class ProgressPlan:
+    """Where each clock's progress label goes: component locations (`located`) or `Env`'s check (`checked`)."""
+
+    located: tuple[tuple[str, Process, tuple[str, ...]], ...]
+    checked: tuple[str, ...]
+    bounds: dict[str, int]
+
+
+def plan_progress(net: TANetwork, letter: Process, exempt: Iterable[str]) -> ProgressPlan:
+    """The progress labels `net` needs for time divergence: one per clock x (except `exempt`, the
+    clocks reset at every position, those compared only with 0 and those bounded only from below,
+    which a divergent re-timing only lets grow), visited infinitely often iff x is reset infinitely
+    often or ends above its largest constant M_x; on a component's locations where
+    `progress_locations` finds them, otherwise checked by the letter process `letter`."""
+    bounds = clock_bounds(net)
+    skip = set(exempt) | _lower_bounded_only(net)
+    owners: dict[str, list[Process]] = {}
+    for p in net.processes:
+        for e in p.edges:
+            used = {a.clock for a in e.guard if isinstance(a, ClockAtom)} | {u.clock for u in e.updates
+                                                                             if isinstance(u, Reset)}
+            for x in used:
+                if p not in owners.setdefault(x, []):
+                    owners[x].append(p)
+    located, checked = [], []
+    for x in net.clocks():
+        if x in skip or bounds[x] == 0:
+            continue
+        mine = owners.get(x, [])
+        where = progress_locations(mine[0], x) if len(mine) == 1 and mine[0] is not letter else None
+        if where is None:
+            checked.append(x)
+        else:
+            located.append((x, mine[0], tuple(where)))
+    return ProgressPlan(tuple(located), tuple(checked), bounds)
+
+
+def add_progress(net: TANetwork, proc: Process, start: str, end: str, updates: list, plan: ProgressPlan,
+                 new_location) -> None:
+    """Time divergence without a gadget clock, by `plan`'s labels: on the components' locations, and
+    for the clocks `plan.checked` on `proc`'s way from its committed location `start` to `end`
+    (the last edge carries `updates`): through the committed location `progress_<x>` when
+    `x == 0` (reset at this position: positions are strictly later than the previous one) or
+    `x > M_x`, past it otherwise. Every divergent run visits every label infinitely often;
+    conversely a run that does (Alur and Dill's progressive runs) can be re-timed into a divergent
+    one taking the same edges (docs/exporters.md), so the Büchi check with these labels is exact.
+    `new_location(name)` names the letter process's new locations.
+    """
+    bounds = plan.bounds
+    for x, owner, where in plan.located:
+        label = f"{PROGRESS}_{x}"
+        for loc in owner.locations:
+            if loc.name in where:
+                loc.labels.append(label)
+        net.label_meanings[label] = (f"{owner.name} at a location whose every exit resets clock {x} "
+                                     f"(reset infinitely often or above {bounds[x]}, its largest constant)")
+        _add_label(net, label)
+    here = start
+    for x in plan.checked:
+        label = f"{PROGRESS}_{x}"
+        net.label_meanings[label] = f"a position where clock {x} was reset or is above {bounds[x]}, its largest constant"
+        _add_label(net, label)
+        via, after = new_location(label), new_location(f"checked_{x}")
+        proc.add(Location(via, committed=True, labels=[label], comment=f"{x} reset or above its constants"))
+        proc.add(Location(after, committed=True))
+        proc.edges.append(EdgeTA(here, via, [ClockAtom(x, "==", 0)]))
+        proc.edges.append(EdgeTA(here, via, [ClockAtom(x, ">", bounds[x])]))
+        proc.edges.append(EdgeTA(here, after, [ClockAtom(x, ">", 0), ClockAtom(x, "<=", bounds[x])]))
+        proc.edges.append(EdgeTA(via, after))
+        here = after
+    proc.edges.append(EdgeTA(here, end, [], None, list(updates), "the next position starts with every proposition unread"))
+    net.divergence_note = ("time diverges on some run taking the same edges iff every clock is reset or above its "
+                           "largest constant infinitely often (the progress labels)")
+
+
 def check_command(net: TANetwork) -> str:
     """The `tck-liveness` call whose answer is the network's Büchi check (generalized: couvscc)."""
     labels = list(net.liveness_labels)
@@ -123,7 +249,9 @@ def describe(net: TANetwork) -> list[str]:
            "run with infinitely many positions and diverging time is accepted; CYCLE false iff none is"]
     for lab in labels:
         out.append(f"  {lab}: " + meaning.get(lab, "a location of this acceptance set of an automaton"))
-    if POSITION in labels and NONZENO not in labels:
+    if net.divergence_note:
+        out.append("  " + net.divergence_note)
+    elif POSITION in labels and NONZENO not in labels:
         out.append("  time diverges on every run with infinitely many positions: each position comes one positive "
                    "WTS weight after the previous one")
     return out

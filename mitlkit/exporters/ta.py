@@ -143,6 +143,7 @@ class TANetwork:
     liveness_labels: tuple[str, ...] = ()
     tau: str = "tau"
     label_meanings: dict[str, str] = field(default_factory=dict)  # header text of a label, beyond liveness.py's
+    divergence_note: str = ""  # header line: why the listed labels mean diverging time, when not by WTS weights
 
     def events(self) -> list[str]:
         seen: list[str] = []

@@ -51,6 +51,18 @@ def _oneline(text: str) -> str:
     return " ".join(str(text).split())
 
 
+def _shared_clocks(net: TANetwork) -> set[str]:
+    """Clocks some process other than their owner reads or resets."""
+    owner = {c: p.name for p in net.processes for c in p.clocks}
+    out = set()
+    for p in net.processes:
+        atoms = [a for e in p.edges for a in e.guard] + [a for loc in p.locations for a in loc.invariant]
+        used = {a.clock for a in atoms if isinstance(a, ClockAtom)}
+        used |= {u.clock for e in p.edges for u in e.updates if isinstance(u, Reset)}
+        out |= {c for c in used if owner.get(c, p.name) != p.name}
+    return out
+
+
 def render(net: TANetwork) -> str:
     """The network in TChecker's file format."""
     out = [f"# {net.name}: exported by mitlkit", f"# {net.scale_comment}"]
@@ -66,12 +78,14 @@ def render(net: TANetwork) -> str:
             out.append(f"int:1:0:1:{1 if v.init else 0}:{v.name}" + (f"  # {_oneline(v.comment)}" if v.comment else ""))
         elif isinstance(v, IntVar):
             out.append(f"int:1:{v.low}:{v.high}:{v.init}:{v.name}" + (f"  # {_oneline(v.comment)}" if v.comment else ""))
+    shared = _shared_clocks(net)  # declared first: clocks are global, and a process may read another's
+    out += [f"clock:1:{c}  # of {p.name}" for p in net.processes for c in p.clocks if c in shared]
     for p in net.processes:
         out.append("")
         if p.comment:
             out.append(f"# {_oneline(p.comment)}")
         out.append(f"process:{p.name}")
-        out += [f"clock:1:{c}" for c in p.clocks]
+        out += [f"clock:1:{c}" for c in p.clocks if c not in shared]
         for loc in p.locations:
             attrs = []
             if loc.name == p.initial:

@@ -178,8 +178,11 @@ def test_non_zeno_gadget_for_tchecker(tmp_path, capsys):
     plain, gadget = tmp_path / "a.tck", tmp_path / "b.tck"
     assert main(["compile", "G F[0,1] p", "--to", "tchecker", "-o", str(plain)]) == 0
     assert main(["compile", "G F[0,1] p", "--to", "tchecker", "--non-zeno", "-o", str(gadget)]) == 0
-    # a TBA's TChecker export always demands time divergence (its header's check is exact); the flag is kept
-    assert "nonzeno" in gadget.read_text() and plain.read_text() == gadget.read_text()
+    # a formula's TChecker export always demands time divergence (its header's check is exact); the flag is kept
+    assert "progress_U1_c" in gadget.read_text() and plain.read_text() == gadget.read_text()
+    flat = tmp_path / "flat.tck"
+    assert main(["compile", "G F[0,1] p", "--to", "tchecker", "--flat", "-o", str(flat)]) == 0
+    assert "nonzeno" in flat.read_text()
     assert main(["compile", "F p", "--to", "dot", "--non-zeno"]) == 2
     assert "--non-zeno" in capsys.readouterr().err
 

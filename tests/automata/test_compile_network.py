@@ -133,20 +133,22 @@ def test_tchecker_verdicts_on_network_and_flat_exports(tck, text, expected):
 
 def test_every_trap_needs_its_mechanism_in_the_network_export(tck):
     """Without the label or guard that excludes them, the traps' non-words are found: the Zeno
-    traps without `nonzeno`; issue 13's traps (no more positions while time passes in `wait`)
-    when `position` and `nonzeno` give way to a label on `wait` (the divergence tick sits on
-    positions here, so `nonzeno` alone already demands infinitely many: removing `position` alone
-    is not enough); the zero-delay traps without the guard `Env_t>0` that puts each position
-    strictly after the previous one."""
+    traps without the progress labels (time divergence, `liveness.add_progress`); issue 13's traps
+    (no more positions while time passes in `wait`) when `position` and the progress labels (those
+    `Env` checks at positions demand positions too) give way to a label on `wait`; the zero-delay traps
+    without the guard `Env_t>0` that puts each position strictly after the previous one."""
     for text in ZENO_TRAPS:
         export_ = export(compile_network(parse(text)), "tchecker")
-        assert not tck.cycle(export_) and tck.cycle(export_, [x for x in tck.labels(export_) if x != "nonzeno"]), text
+        labels = tck.labels(export_)
+        assert any(x.startswith("progress_") for x in labels), text
+        assert not tck.cycle(export_) and tck.cycle(export_, [x for x in labels if not x.startswith("progress_")]), text
     for text in POSITION_TRAPS:
         export_ = export(compile_network(parse(text)), "tchecker")
         labels = tck.labels(export_)
-        assert not tck.cycle(export_) and not tck.cycle(export_, [x for x in labels if x != "position"]), text
         idle = export_.replace("location:Env:wait{}", "location:Env:wait{labels: idle}")
-        assert idle != export_ and tck.cycle(idle, [x for x in labels if x not in ("position", "nonzeno")] + ["idle"])
+        assert idle != export_ and not tck.cycle(export_), text
+        kept = [x for x in labels if x != "position" and not x.startswith("progress_")]
+        assert tck.cycle(idle, kept + ["idle"]), text
     for text in ZERO_DELAY_TRAPS:
         export_ = export(compile_network(parse(text)), "tchecker")
         loose = export_.replace("{provided: Env_t>0}", "{}")
@@ -221,13 +223,13 @@ def test_interpreters_of_the_network_exports(checks, text, expected):
     """conftest's interpreters (discrete time, steps of 1/2; no external tool) on both network
     exports: the TChecker file's Büchi list and the UPPAAL document's labels give the formula's
     satisfiability (every case has a model at half-integer times; the UPPAAL export has no
-    divergence gadget, which discrete time does not need: each position is a step later)."""
+    progress labels, which discrete time does not need: each position is a step later)."""
     net = compile_network(text)
     tck_text = export(net, "tchecker")
     labels = TChecker.labels(tck_text)
     assert checks.Interpreter(checks.parse_tchecker(tck_text), 2).buchi(labels) == expected
     uppaal = checks.UppaalInterpreter(checks.check_uppaal(export(net, "uppaal")), 2)
-    assert uppaal.buchi([x for x in labels if x != "nonzeno"]) == expected
+    assert uppaal.buchi([x for x in labels if not x.startswith("progress_")]) == expected
 
 
 @pytest.mark.parametrize("forbid", [False, True])
@@ -253,14 +255,23 @@ def test_a_foreign_bit_demanded_unraised_is_forbidden_for_later_components(check
     assert checks.Interpreter(doc, 2).buchi(TChecker.labels(text)) == expected
 
 
-def test_the_divergence_tick_and_its_period_in_the_header(checks):
-    """The tick fires at a position once twice the largest constant (3, scaled by 2) has passed
-    since the last tick, and the header says so; UPPAAL exports have no tick."""
-    net = compile_network("G (p -> F[1/2,3] q)")
+def test_the_progress_labels_in_the_header(checks):
+    """Time divergence by progress labels, no gadget clock: the response's clock U2_c is reset by
+    every exit of its idle location q0, which carries `progress_U2_c`; G[0,3] !q's clock R2_c is
+    not (its pending location keeps it on one exit and has exits above 3), so Env checks it after
+    the last component moved: through `progress_R2_c` when R2_c == 0 or R2_c > 3, past it when
+    0 < R2_c <= 3. UPPAAL exports have no progress labels."""
+    net = compile_network("G (p -> F[0,2] q) && F (p && G[0,3] !q)")
     text = export(net, "tchecker")
-    assert "#   nonzeno: a position 6 model time units or more after the previous visit" in text
-    env = checks.parse_tchecker(text).processes["Env"]
-    ticks = [e for e in env.edges if e.target == "tick"]
-    assert [(e.source, e.guard, e.do) for e in ticks] == [("done", [("Env_z", ">=", 12)], ["Env_z=0"])]
-    assert env.locations["tick"].labels == ["nonzeno"] and env.locations["tick"].committed
-    assert "Env_z" not in export(net, "uppaal")
+    assert "# Büchi check: tck-liveness -a couvscc -l accepting_U1,progress_U2_c,progress_R2_c,position FILE" in text
+    doc = checks.parse_tchecker(text)
+    assert sorted(doc.clocks) == ["Env_t", "R2_c", "U2_c"]
+    u2 = doc.processes["U2"]
+    assert [q for q, loc in u2.locations.items() if "progress_U2_c" in loc.labels] == ["q0_3"]
+    env = doc.processes["Env"]
+    checks_r2 = sorted((e.source, e.target, tuple(e.guard)) for e in env.edges if "R2_c" in str(e.guard))
+    assert checks_r2 == [("done", "checked_R2_c", (("R2_c", ">", 0), ("R2_c", "<=", 3))),
+                         ("done", "progress_R2_c", (("R2_c", "==", 0),)),
+                         ("done", "progress_R2_c", (("R2_c", ">", 3),))]
+    assert env.locations["progress_R2_c"].labels == ["progress_R2_c"] and env.locations["progress_R2_c"].committed
+    assert "progress" not in export(net, "uppaal")

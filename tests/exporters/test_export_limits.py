@@ -39,16 +39,14 @@ def test_exact_formats_keep_large_constants(tmp_path, fmt):
     assert str(10 * LIMIT) in out.read_text(encoding="utf-8")
 
 
-def _tick(text: str) -> int:
-    return int(re.search(r"Env_z>=(\d+)", text).group(1))
-
-
-def test_the_network_tick_is_capped_at_the_limit(tmp_path):
-    big, small = tmp_path / "big.tck", tmp_path / "small.tck"
-    assert main(["compile", f"F[0,{LIMIT}] p", "--to", "tchecker", "-o", str(big)]) == 0
-    assert main(["compile", "F[0,3] p", "--to", "tchecker", "-o", str(small)]) == 0
-    assert _tick(big.read_text(encoding="utf-8")) == LIMIT
-    assert _tick(small.read_text(encoding="utf-8")) == 6  # twice the largest constant below the cap
+def test_the_progress_checks_add_no_constant(tmp_path):
+    """Time divergence needs no constant of its own (the progress labels compare each clock with
+    0 and its own largest constant): an export at the limit stays within it."""
+    out = tmp_path / "big.tck"
+    assert main(["compile", f"G (p -> F[0,{LIMIT}] q) && F (r && G[0,{LIMIT}] !s)", "--to", "tchecker", "-o", str(out)]) == 0
+    text = out.read_text(encoding="utf-8")
+    assert "progress_" in text
+    assert max(int(c) for c in re.findall(r"_c[0-9]*(?:==|>=|<=|<|>)(\d+)", text)) == LIMIT
 
 
 @pytest.mark.skipif(BIN is None, reason="TChecker not found: set MITLKIT_TCHECKER_BIN or put it in ../shared/bin")
