@@ -1,7 +1,10 @@
 """Lasso plans over the time-invariant product WTS T_p, Steps 2–4, one function per step (`plan_lasso`).
 
 Step 2 computes the reachable cover R_i (`cover.reachable_cover`) and explores each agent's cover
-Büchi WTS `CoverAgentTS ⊗ A_i` completely, marking its good states. Step 3 selects individual
+Büchi WTS `CoverAgentTS ⊗ A_i` completely, marking its good states. Before it (the cover can
+take minutes on large workspaces), Step 4 searches T_p ⊗ A_1 ⊗ … ⊗ A_N directly, pruned by each
+automaton alone (`lasso_direct.direct_search`) within `DIRECT_STATES` states: it finds a plan, or
+explores every state and proves there is none; only beyond its budget do Steps 2–4 follow. Step 3 selects individual
 accepting lassos and unifies them into a joint lasso (`lasso.select`); Step 3b plans agents
 against the others' fixed lasso, first agent by agent (`lasso.replan_in_turn`), then from Step 3's
 best joint lasso (`lasso.replan`); Step 4 searches the joint product on the fly, pruned to good
@@ -25,6 +28,7 @@ from .consistency import describe_conflicts, lasso_violations
 from .cover import CoverAgentTS, ReachableCover, reachable_cover
 from .individual import IndividualProduct
 from .lasso import AgentLasso, joint_cells, replan as replan_lassos, replan_in_turn, select
+from .lasso_direct import LetterProduct, direct_search, letter_products
 from .lasso_joint import JointSearch, joint_search
 from .planner import Planning, no_model_reason
 from .result import AgentPlan, Loop, Plan, Position, StepReport, TeamPlan
@@ -37,6 +41,10 @@ def plan_lasso(ctx: Planning, K: int | None, *, replan: bool, decentralized: boo
         lassos = step3b_in_turn(ctx, K)
         if lassos is not None and team_holds(ctx, lassos):   # separated moves: lasso_violations checks them
             return assemble(ctx, K, "replanning", lassos)
+    if K is None and ctx.stop_after is None and not team_active(ctx.ab):
+        direct = step4_direct(ctx)
+        if direct is not None:
+            return direct
     cover, individual, alone = step2(ctx, K)
     if alone:
         return _no_plan_alone(ctx, K, cover, alone)
@@ -66,6 +74,87 @@ def plan_lasso(ctx: Planning, K: int | None, *, replan: bool, decentralized: boo
             "every agent's formula can be met alone, but not all together: the product WTS T_p ⊗ A_1 ⊗ … ⊗ A_N has "
             f"no accepting lasso{within} meeting {' and '.join(a.formula_text for a in ctx.scenario.agents)}"))
     return assemble(ctx, K, "centralized", res.lassos)
+
+
+# -- Step 4 before Step 2 -------------------------------------------------------------------------------
+DIRECT_STATES = 2_000  # joint states of Step 4's direct search before Steps 2-4 take over (about a second)
+
+
+def step4_direct(ctx: Planning, guide: Sequence[Sequence[int]] | None = None) -> Plan | None:
+    """The direct search of T_p ⊗ A_1 ⊗ … ⊗ A_N (`lasso_direct`): the plan, the final "no plan"
+    (every state explored) or None when it ran out of its budget (no verdict)."""
+    ts = time.perf_counter()
+    budget = DIRECT_STATES if ctx.max_states is None else min(ctx.max_states, DIRECT_STATES)
+    formulas = [a.formula for a in ctx.scenario.agents]
+    title = ("centralized product Büchi WTS T_p ⊗ A_1 ⊗ … ⊗ A_N, lasso search on the fly before Step 2 "
+             "(pruned by each automaton alone)" + (", following the horizon plan first" if guide is not None else ""))
+    try:
+        letters = letter_products(ctx.ab, ctx.automata, formulas, ctx.max_states)
+        res = direct_search(ctx.ab, ctx.automata, letters, budget, guide=guide, progress=ctx.progress)
+    except BudgetExceeded as e:
+        ctx.report(StepReport("4", title, seconds=time.perf_counter() - ts,
+                              outcome=f"no verdict within its budget ({e}); Steps 2-4 follow",
+                              detail={"engine": "direct", "budget": budget}))
+        return None
+    ctx.report(StepReport("4", title, res.states, res.transitions, time.perf_counter() - ts,
+                          ("accepting lasso found" if res.lassos is not None else
+                           "no accepting lasso: every reachable state explored") + f" ({res.rate:.0f} joint states/s)",
+                          {"engine": "direct", "budget": budget, "states_per_second": round(res.rate, 1)}))
+    if res.lassos is not None:
+        return assemble(ctx, None, "centralized", res.lassos)
+    reason, alone = direct_no_plan_reason(ctx, letters, budget)
+    return ctx.finish(False, "lasso", None, reason=reason, unmet_alone=alone)
+
+
+def continue_horizon_plan(ctx: Planning, found: Plan) -> Plan:
+    """A horizon plan whose closure is no move of T_p, made a plan that holds forever when one
+    exists: Step 4's direct search, following the horizon plan's cells first, gives a lasso plan of
+    T_p (returned), or proves there is none, or runs out of its budget; then the horizon plan is
+    kept and its steps say which."""
+    guide = [list(a.cells) for a in found.agents]
+    ts = time.perf_counter()
+    lasso = step4_direct(ctx, guide)
+    if lasso is not None and lasso.found:
+        return lasso
+    verdict = (f"no plan holds forever: {lasso.reason}" if lasso is not None else
+               "whether a plan holds forever is undecided (the search's budget ran out)")
+    ctx.report(StepReport("-", "a real cycle after the horizon plan", seconds=time.perf_counter() - ts,
+                          outcome=f"{verdict}; the horizon plan (closure after step H) stands"))
+    return replace(found, steps=tuple(ctx.steps))
+
+
+def direct_no_plan_reason(ctx: Planning, letters: Sequence[LetterProduct], budget: int) -> tuple[str, tuple[str, ...]]:
+    """Why T_p ⊗ A_1 ⊗ … ⊗ A_N has no accepting lasso: an agent whose formula no word of its letters
+    meets, no cycle of T_p at all, agents whose formula no run of T_p meets (the others' formulas
+    ignored), or only all together; (reason, the agents that cannot meet theirs even alone). Each
+    check is the direct search with fewer automata, within `budget` (beyond it: not claimed)."""
+    ab, names, agents = ctx.ab, ctx.names, ctx.scenario.agents
+
+    def exists(keep: set[int]) -> bool | None:
+        try:
+            autos = [a if i in keep else None for i, a in enumerate(ctx.automata)]
+            return direct_search(ab, autos, [lp if i in keep else None for i, lp in enumerate(letters)],
+                                 budget).lassos is not None
+        except BudgetExceeded:
+            return None
+
+    words = [n for n, lp in zip(names, letters) if not lp.initial(ab.initial_cell(names.index(n)))]
+    if words:
+        return "; ".join(no_model_reason(ctx, n) or
+                         f"agent {n}'s formula {agents[names.index(n)].formula_text} cannot be met even alone: no word "
+                         "of the letters its cells carry satisfies it" for n in words), tuple(words)
+    if exists(set()) is False:
+        return ("no joint cell configuration from which the agents can repeat: every run of the product WTS T_p "
+                "reaches a configuration where some agent has no move"
+                + (" or that fails the joint input-bound check" if ab.well_posedness == "joint" else "")
+                + ", so no plan holds forever"), ()
+    alone = tuple(n for i, n in enumerate(names) if exists({i}) is False)
+    if alone:
+        return "; ".join(f"agent {n}'s formula {agents[names.index(n)].formula_text} cannot be met even alone: no "
+                         "infinite run of the product WTS T_p (each move under the neighbours' actual cells, the "
+                         "other agents' formulas ignored) satisfies it" for n in alone), alone
+    return ("every agent's formula can be met alone, but not all together: the product WTS T_p ⊗ A_1 ⊗ … ⊗ A_N has "
+            f"no accepting lasso meeting {' and '.join(a.formula_text for a in agents)}"), ()
 
 
 # -- Step 2 ---------------------------------------------------------------------------------------------

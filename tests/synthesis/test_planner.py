@@ -60,6 +60,9 @@ def accepted(automaton, word) -> bool:
 def check_plan(sc, p: Plan) -> None:
     """Every word satisfies its formula, letters are the cells' services, runs are consistent."""
     assert p.found, p.reason
+    if p.mode == "lasso":   # auto mode continued the horizon plan into a cycle of T_p
+        check_lasso_plan(sc, p)
+        return
     ab = p.source[0]
     H = sc.horizon
     cells = [list(a.cells) for a in p.agents]
@@ -112,6 +115,9 @@ def test_centralized_step_alone_gives_a_consistent_plan(tiny, engine):
 def test_paper_examples_produce_plans(name, checks):
     sc = load_scenario(EXAMPLES / f"{name}.toml")
     p = plan(sc)
+    # the horizon plan is continued into a real cycle of T_p (every example has one), a plan that holds forever
+    assert p.mode == "lasso" and p.loop.kind == "wts-cycle" and [s.step for s in p.steps][-1] == "4"
+    assert p.steps[-1].detail["engine"] == "direct"
     check_plan(sc, p)
     check_plan_certificate(checks, p)  # the plan's certificate verifies (TChecker within 1 s when found)
     # the paper's Example 2 reports satisfaction within 10 δt for every agent
