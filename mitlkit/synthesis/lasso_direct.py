@@ -34,7 +34,7 @@ import itertools
 import math
 import time
 from fractions import Fraction
-from typing import Any, Callable, Iterable, Iterator, Sequence
+from typing import Any, Callable, Hashable, Iterable, Iterator, Sequence, cast
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -121,8 +121,8 @@ class LetterProduct:
         if got is None:
             got = {}
             for t in sorted(self.ind.good_successors(code), key=self.ind.distance):
-                got.setdefault(self.product.wts_state(t), ())
-                got[self.product.wts_state(t)] += (t,)
+                letter = cast(frozenset, self.product.wts_state(t))
+                got[letter] = got.get(letter, ()) + (t,)
             self._by_letter[code] = got
         return got.get(self.letters[int(self.letter_code[cell])], ())
 
@@ -136,7 +136,7 @@ class LetterProduct:
         if got is None:
             best: dict[int, int] = {}
             for t in self.ind.good_successors(code):
-                c = self._letter_id[self.product.wts_state(t)]
+                c = self._letter_id[cast(frozenset, self.product.wts_state(t))]
                 best[c] = min(best.get(c, FAR), self.ind.distance(t))
             low = min(best.values(), default=FAR)
             got = frozenset(c for c, d in best.items() if d == low)
@@ -185,7 +185,7 @@ class DirectProduct:
         if guide is not None:
             for k in range(len(guide[0]) - 1):
                 self.guide.setdefault(tuple(int(g[k]) for g in guide), tuple(int(g[k + 1]) for g in guide))
-        self._options: dict[tuple, tuple[int, ...]] = {}
+        self._options: dict[tuple, tuple[tuple[int, ...], dict[int, tuple[int, ...]]]] = {}
         self._joint_ok: dict[tuple[int, ...], bool] = {}
         self._moves: dict[tuple[int, ...], tuple[tuple[int, ...], ...]] = {}
         self._checks = schedule(self._constraints(), ab.N)
@@ -269,9 +269,8 @@ class DirectProduct:
             ts, cs = self._agent_options(i, o // ncell, cells[i], [cells[j] for j in self.nbrs[i]])
             if not ts:
                 return ()
-            if nxt is not None:   # the guide's target first, keeping the order among the rest
-                ts = sorted(ts, key=lambda t, g=nxt[i]: t != g)
-            targets.append(ts)
+            g = None if nxt is None else nxt[i]   # the guide's target first, keeping the order among the rest
+            targets.append(ts if g is None else sorted(ts, key=lambda t: t != g))
             codes.append(cs)
         if math.prod(len(ts) for ts in targets) > MATERIALIZE:
             return self._expand(JointMoves(targets, self._checks, _same, js, cells), codes)
@@ -314,11 +313,12 @@ class TrackTS:
     def initial_states(self) -> tuple[tuple[int, int], ...]:
         return ((0, self.cells[0]),)
 
-    def label(self, state: tuple[int, int]) -> frozenset[str]:
-        return self.ab.label(self.agent, state[1])
+    def label(self, state: Hashable) -> frozenset[str]:
+        return self.ab.label(self.agent, cast(tuple, state)[1])
 
-    def successors(self, state: tuple[int, int]) -> tuple[tuple[None, tuple[int, int], Fraction], ...]:
-        j = state[0] + 1 if state[0] + 1 < len(self.cells) else self.loop_start
+    def successors(self, state: Hashable) -> tuple[tuple[None, tuple[int, int], Fraction], ...]:
+        k = cast(tuple, state)[0]
+        j = k + 1 if k + 1 < len(self.cells) else self.loop_start
         return ((None, (j, self.cells[j]), self.dt),)
 
     def weights(self) -> tuple[Fraction, ...]:
@@ -351,8 +351,8 @@ def _same(i: int, cell: int) -> int:
     return cell
 
 
-def _cell_of_track(state: tuple[int, int]) -> int:
-    return int(state[1])
+def _cell_of_track(state: Hashable) -> int:
+    return int(cast(tuple, state)[1])
 
 
 def letter_products(ab: Abstraction, automata: Sequence[Network | TimedBuchiAutomaton | None],
@@ -386,7 +386,9 @@ def direct_search(ab: Abstraction, automata: Sequence[Network | TimedBuchiAutoma
             bar.update(found.states - bar.n)
 
     try:
-        found = couvreur_search(initial, dp.successors, dp.mask, dp.full, stop_first=True, max_states=max_states,
+        successors: Callable[[Any], Iterable[Any]] = dp.successors
+        masks: Callable[[Any], int] = dp.mask
+        found = couvreur_search(initial, successors, masks, dp.full, stop_first=True, max_states=max_states,
                                 on_progress=tick, every=1024)
     except SearchBudgetExceeded as e:
         raise SearchBudgetExceeded(f"{what}: more than {max_states} states of T_p ⊗ A_1 ⊗ … ⊗ A_N; no verdict",
@@ -397,8 +399,9 @@ def direct_search(ab: Abstraction, automata: Sequence[Network | TimedBuchiAutoma
     if found.path is None:
         return JointSearch(None, found.states, found.transitions, time.perf_counter() - t0)
     scc: set[Any] = found.scc or set()
-    short = shortest_lasso(initial, lambda js: list(dp.successors(js)), found.stored.__contains__, scc.__contains__,
-                           [found.path[-1]], dp.mask, dp.full)
+    succ: Callable[[Any], list[Joint]] = lambda js: list(dp.successors(js))  # noqa: E731
+    mask: Callable[[Any], int] = dp.mask
+    short = shortest_lasso(initial, succ, found.stored.__contains__, scc.__contains__, [found.path[-1]], mask, dp.full)
     if short is None:
         raise InternalCheckError(f"{what}: the accepting SCC found has no lasso through its root")
     path, cycle = short

@@ -123,7 +123,7 @@ def continue_horizon_plan(ctx: Planning, found: Plan) -> Plan:
     return replace(found, steps=tuple(ctx.steps))
 
 
-def direct_no_plan_reason(ctx: Planning, letters: Sequence[LetterProduct], budget: int) -> tuple[str, tuple[str, ...]]:
+def direct_no_plan_reason(ctx: Planning, letters: Sequence[LetterProduct | None], budget: int) -> tuple[str, tuple[str, ...]]:
     """Why T_p ⊗ A_1 ⊗ … ⊗ A_N has no accepting lasso: an agent whose formula no word of its letters
     meets, no cycle of T_p at all, agents whose formula no run of T_p meets (the others' formulas
     ignored), or only all together; (reason, the agents that cannot meet theirs even alone). Each
@@ -138,7 +138,7 @@ def direct_no_plan_reason(ctx: Planning, letters: Sequence[LetterProduct], budge
         except BudgetExceeded:
             return None
 
-    words = [n for n, lp in zip(names, letters) if not lp.initial(ab.initial_cell(names.index(n)))]
+    words = [n for n, lp in zip(names, letters) if lp is not None and not lp.initial(ab.initial_cell(names.index(n)))]
     if words:
         return "; ".join(no_model_reason(ctx, n) or
                          f"agent {n}'s formula {agents[names.index(n)].formula_text} cannot be met even alone: no word "

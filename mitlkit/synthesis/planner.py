@@ -180,7 +180,7 @@ def plan(scenario: Scenario, *, mode: str = "auto", horizon: int | None = None, 
     if mode == "lasso" or (mode == "auto" and not all(bounded(a.formula) for a in scenario.agents)):
         return lasso_steps.plan_lasso(ctx, horizon, **options)
     result = horizon_steps.plan_horizon(ctx, H, centralized=centralized, **options)
-    if mode == "auto" and result.found and result.loop.kind == "horizon-closure" and stop_after is None:
+    if mode == "auto" and result.loop is not None and result.loop.kind == "horizon-closure" and stop_after is None:
         return lasso_steps.continue_horizon_plan(ctx, result)   # a plan that holds forever, when one exists
     if mode == "horizon" or result.found:
         return result
