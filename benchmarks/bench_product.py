@@ -17,7 +17,7 @@ import sys
 from pathlib import Path
 
 from mitlkit.exporters import export_text
-from mitlkit.exporters.certificate import export as export_certificate
+from mitlkit.exporters import export_certificate
 from mitlkit.scenario import load_scenario
 from mitlkit.synthesis.export import plan_certificate, product_network
 from mitlkit.synthesis.planner import plan

@@ -178,7 +178,7 @@ def run(args: argparse.Namespace) -> int:
 def _exports(result, formats: tuple[str, ...], texts: dict[str, str]) -> tuple[tuple[str, ...], MitlkitError | None]:
     """Add the plan's certificates and the product network's exports to `texts`; the exports that
     failed and why (the plan is kept)."""
-    from ..exporters import certificate, export_text
+    from ..exporters import certificate, export_certificate, export_text
     from ..synthesis.export import plan_certificate, product_network
 
     failed: list[str] = []
@@ -186,7 +186,7 @@ def _exports(result, formats: tuple[str, ...], texts: dict[str, str]) -> tuple[t
     for fmt in formats:
         if fmt in certificate.FORMATS:  # the plan's own lasso read by the formulas: decided in a second
             try:
-                texts[f"certificate{EXTENSIONS[fmt]}"] = certificate.export(plan_certificate(result), fmt)
+                texts[f"certificate{EXTENSIONS[fmt]}"] = export_certificate(plan_certificate(result), fmt)
             except MitlkitError as e:  # the export to fmt failed: its product is not written either
                 failed.append(fmt)
                 cause = cause or e

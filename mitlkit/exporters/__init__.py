@@ -12,16 +12,19 @@
 `EXPORTERS` maps each (kind, format) of `KINDS` × `FORMATS` to its function: every kind exports
 to every format.
 
+`export_certificate(cert, fmt)` writes a plan certificate (`certificate`) for TChecker or UPPAAL.
 `write(obj, fmt, path, **options)` writes the same text atomically: a failed export leaves no file.
 Options: `name=` (system name); `non_zeno=True` (TChecker only: add the time-divergence gadget also
 where time diverges by construction; a TBA's TChecker export always has it). Every TChecker
 export's header gives the `tck-liveness` call that answers exactly "is some infinite,
 time-divergent run with infinitely many positions accepted?" (`mitlkit.exporters.liveness`).
 
-Modules: `model` (the duck-typed values accepted, `AgentNetwork`), `networks` and `components`
-(encodings as tool-neutral timed-automata networks of `ta`), `liveness` (the Büchi conditions of
-the checks), `certificate` (a plan's lasso as a letter process read by formula networks),
-`common` (scaling and identifiers), and one writer per format: `uppaal`, `tchecker`, `dot`, `json`.
+Modules, encoders apart from renderers. Encoders build the export's model and print nothing:
+`model` (the duck-typed values accepted, `AgentNetwork`), `networks` and `components` (encodings
+as tool-neutral timed-automata networks of `ta`), `liveness` (the Büchi conditions of the checks),
+`certificate` (a plan's lasso as a letter process read by formula networks), `common` (scaling
+and identifiers). Renderers print text, one per format, and import encoders only: `uppaal`,
+`tchecker`, `dot`, `json`.
 """
 from __future__ import annotations
 
@@ -90,9 +93,24 @@ def export_text(obj: Any, fmt: str, **options: Any) -> str:
     return str(export(obj, **options))
 
 
+def export_certificate(cert: Any, fmt: str) -> str:
+    """A plan certificate (`certificate.Certificate`) in `fmt` ("tchecker" or "uppaal"); the header gives the check."""
+    from .certificate import FORMATS as CERTIFICATE_FORMATS, build_certificate
+
+    if fmt == "tchecker":
+        from .tchecker import render
+
+        return render(build_certificate(cert))
+    if fmt == "uppaal":
+        from .uppaal import render
+
+        return render(build_certificate(cert, share_step_clock=False))
+    raise InputError("--to", f"certificates are written for {' and '.join(CERTIFICATE_FORMATS)}, not {fmt!r}")
+
+
 def write(obj: Any, fmt: str, path: str | Path, **options: Any) -> Path:
     """Export `obj` to `path` atomically (the text is complete before anything is written)."""
     return write_atomic(path, export_text(obj, fmt, **options))
 
 
-__all__ = ["FORMATS", "EXTENSIONS", "KINDS", "EXPORTERS", "export_text", "write", "kind_of"]
+__all__ = ["FORMATS", "EXTENSIONS", "KINDS", "EXPORTERS", "export_text", "export_certificate", "write", "kind_of"]

@@ -34,7 +34,7 @@ from .liveness import declare_empty_sets, mark_positions
 from .networks import Builder, acceptance_set_queries
 from .ta import ClockAtom, EdgeTA, IntAtom, IntVar, Location, Query, Reset, SetInt, TANetwork
 
-__all__ = ["Reader", "Certificate", "build_certificate", "export"]
+__all__ = ["Reader", "Certificate", "build_certificate"]
 
 FORMATS = ("tchecker", "uppaal")
 
@@ -174,14 +174,3 @@ def _queries(buchi, plan: str, wait: str) -> list[Query]:
                       "process is deterministic and its invariant forces every next position, so a path that never "
                       "deadlocks reads the whole lasso forever; a component that cannot read a position deadlocks.")]
     return acceptance_set_queries(buchi, f" && {plan}.{wait}", "the word is not accepted")
-
-
-def export(cert: Certificate, fmt: str) -> str:
-    """`cert` in `fmt` ("tchecker" or "uppaal") as text; the TChecker header gives the check."""
-    from . import tchecker, uppaal
-
-    if fmt == "tchecker":
-        return tchecker.render(build_certificate(cert))
-    if fmt == "uppaal":
-        return uppaal.render(build_certificate(cert, share_step_clock=False))
-    raise InputError("--to", f"certificates are written for {' and '.join(FORMATS)}, not {fmt!r}")

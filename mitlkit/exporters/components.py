@@ -42,12 +42,12 @@ every infinite run). The header names the exact check. UPPAAL exports use the
 same encoding with binary channels (their clocks are template-local, so X components keep their
 own clock there).
 
-`dot` draws one cluster per component; `json` lists the components (each a TBA document of
-`json.dump_tba`), the bits, their owners and the propositions.
+This module builds the encoding only; the writers render it (`tchecker`, `uppaal`), and draw
+(`dot`: one cluster per component) or list (`json`: the components as TBA documents, the bits,
+their owners and the propositions) the network itself.
 """
 from __future__ import annotations
 
-import json as _json
 from dataclasses import dataclass
 from fractions import Fraction
 
@@ -63,18 +63,13 @@ from mitlkit.automata.network import Network, undominated
 from mitlkit.automata.tba import TimedBuchiAutomaton
 from mitlkit.logic.numbers import fraction_text as frac_text
 
-from . import dot as dotfmt
-from . import tchecker as _tchecker
-from . import uppaal as _uppaal
-from .json import dump_tba
 from .common import CLOCK_CONSTANT_LIMIT
 from .liveness import NONZENO, add_progress, declare_empty_sets, mark_positions, plan_progress
 from .networks import NO_BUCHI, Builder, acceptance_labels, acceptance_set_queries, add_edges
 from .ta import ClockAtom, EdgeTA, IntAtom, IntVar, Location, Process, Query, Reset, SetInt, Sync, TANetwork
 
-__all__ = ["FORMATS", "Shared", "add_processes", "add_variables", "build_components", "constants", "dump", "export", "step_clocks", "tick_period", "without_dominated"]
+__all__ = ["Shared", "add_processes", "add_variables", "build_components", "constants", "step_clocks", "tick_period", "without_dominated"]
 
-FORMATS = ("tchecker", "uppaal", "dot", "json")
 
 UNREAD = 2  # a proposition's value before an edge of this position reads it
 DOMINANCE_PROPS = 10  # locations whose edges read more propositions keep all their edges (2^n letters)
@@ -361,51 +356,3 @@ def _queries(buchi, env: str, wait: str) -> list[Query]:
                       "positions, so no timed word is accepted. Yes: some run reads infinitely many positions, but its "
                       "time may converge (UPPAAL does not demand time divergence). " + NO_BUCHI)]
     return acceptance_set_queries(buchi, f" && {env}.{wait}", "no run reaches the set, so no timed word is accepted")
-
-
-def _dot_text(net: Network) -> str:
-    body = []
-    for comp in net.components:
-        body.append(f"  subgraph {dotfmt.q('cluster_' + comp.name)} {{")
-        body.append(f"  label={dotfmt.q(comp.name + ': ' + dict(comp.meta).get('component', _owned(net, comp.name)))};")
-        body += ["  " + line for line in dotfmt.tba_lines(comp, f"{comp.name}/")]
-        body.append("  }")
-    header = (f"network of {len(net.components)} components for {net.formula}, exported by mitlkit; every component "
-              "takes one edge per position, reading the same letter and obligation bits ("
-              + ", ".join(f"{b}: {t}" for b, t in net.bits) + ")")
-    return dotfmt.digraph(net.name, body, header)
-
-
-def _owned(net: Network, name: str) -> str:
-    for bit, owner in net.owner:
-        if owner == name:
-            return f"checks {dict(net.bits)[bit]} (bit {bit})"
-    return "position 0" if name == "P0" else "checks its subformula from position 0"
-
-
-def dump(net: Network) -> dict:
-    """A JSON-ready document of the network."""
-    return {
-        "kind": "tba_network",
-        "name": net.name,
-        "formula": str(net.formula),
-        "ap": sorted(net.ap),
-        "bits": [{"bit": b, "formula": t, "owner": dict(net.owner)[b]} for b, t in net.bits],
-        "synchronisation": "every component takes one edge per position, all reading the same letter and bits; "
-                           "the bits are existentially chosen per position",
-        "components": [dump_tba(c) for c in net.components],
-    }
-
-
-def export(net: Network, fmt: str, name: str | None = None) -> str:
-    """`net` in `fmt` (one of `FORMATS`) as text; TChecker and UPPAAL headers give the check."""
-    if fmt == "tchecker":
-        return _tchecker.render(build_components(net, divergence=True, name=name))
-    if fmt == "uppaal":
-        return _uppaal.render(build_components(net, divergence=False, name=name, share_step_clock=False))
-    if fmt == "dot":
-        return _dot_text(net)
-    if fmt == "json":
-        return _json.dumps(dump(net), indent=1) + "\n"
-    raise ValueError(f"unknown format {fmt!r}")
-

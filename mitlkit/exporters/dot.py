@@ -105,8 +105,27 @@ def export_agent_network(obj, **options) -> str:
     return digraph(net.name, body, f"network {net.name}: {len(net.agents)} agents, exported by mitlkit")
 
 
+def _components_text(net) -> str:
+    """One cluster per component, labelled with what it checks."""
+    body = []
+    for comp in net.components:
+        body.append(f"  subgraph {q('cluster_' + comp.name)} {{")
+        body.append(f"  label={q(comp.name + ': ' + dict(comp.meta).get('component', _owned(net, comp.name)))};")
+        body += ["  " + line for line in tba_lines(comp, f"{comp.name}/")]
+        body.append("  }")
+    header = (f"network of {len(net.components)} components for {net.formula}, exported by mitlkit; every component "
+              "takes one edge per position, reading the same letter and obligation bits ("
+              + ", ".join(f"{b}: {t}" for b, t in net.bits) + ")")
+    return digraph(net.name, body, header)
+
+
+def _owned(net, name: str) -> str:
+    for bit, owner in net.owner:
+        if owner == name:
+            return f"checks {dict(net.bits)[bit]} (bit {bit})"
+    return "position 0" if name == "P0" else "checks its subformula from position 0"
+
+
 def export_components(net, **options) -> str:
     """A network of compiled components: one cluster per component."""
-    from .components import export  # here: components.py builds on this module
-
-    return export(net, "dot", name=options.get("name"))
+    return _components_text(net)

@@ -90,8 +90,6 @@ def dump(x: Any) -> dict:
 
     kind = kind_of(x)
     if kind == "components":
-        from .components import dump as dump_components  # here: components.py builds on this module
-
         return dump_components(x)
     if kind == "wts":
         from .model import explicit_wts
@@ -127,11 +125,23 @@ def export_agent_network(obj: Any, **options: Any) -> str:
     return dumps(obj)
 
 
-def export_components(net: Any, **options: Any) -> str:
-    """The network of components' document (`components.dump`), as `mitlkit compile --to json` writes it."""
-    from .components import export  # here: components.py builds on this module
+def dump_components(net: Any) -> dict:
+    """A JSON-ready document of the network."""
+    return {
+        "kind": "tba_network",
+        "name": net.name,
+        "formula": str(net.formula),
+        "ap": sorted(net.ap),
+        "bits": [{"bit": b, "formula": t, "owner": dict(net.owner)[b]} for b, t in net.bits],
+        "synchronisation": "every component takes one edge per position, all reading the same letter and bits; "
+                           "the bits are existentially chosen per position",
+        "components": [dump_tba(c) for c in net.components],
+    }
 
-    return export(net, "json")
+
+def export_components(net: Any, **options: Any) -> str:
+    """The network of components' document (`dump_components`), as `mitlkit compile --to json` writes it."""
+    return json.dumps(dump_components(net), indent=1) + "\n"
 
 
 # -- loading ---------------------------------------------------------------------------------

@@ -17,6 +17,7 @@ time-divergence gadget also to WTS-driven exports, where time diverges without i
 """
 from __future__ import annotations
 
+from .components import build_components
 from .liveness import describe
 from .model import as_buchi_graph, as_network
 from .networks import build_buchi, build_network, build_tba, build_wts
@@ -134,6 +135,4 @@ def export_agent_network(obj, non_zeno: bool = False, name: str | None = None) -
 
 def export_components(net, non_zeno: bool = True, name: str | None = None) -> str:
     """A network of compiled components; always with the time-divergence gadget, as a TBA's."""
-    from .components import export  # here: components.py builds on this module
-
-    return export(net, "tchecker", name=name)
+    return render(build_components(net, divergence=True, name=name))

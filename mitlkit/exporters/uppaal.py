@@ -19,6 +19,7 @@ from mitlkit.errors import ArgumentError
 
 from mitlkit.errors import InputError
 
+from .components import build_components
 from .model import as_buchi_graph, as_network
 from .networks import build_buchi, build_network, build_tba, build_wts
 from .ta import BoolAtom, BoolVar, ClockAtom, IntAtom, IntVar, Reset, SetBool, SetInt, TANetwork
@@ -170,8 +171,6 @@ def export_agent_network(obj, non_zeno: bool = False, name: str | None = None) -
 
 def export_components(net, non_zeno: bool = False, name: str | None = None) -> str:
     _no_gadget(non_zeno)
-    from .components import export  # here: components.py builds on this module
-
-    return export(net, "uppaal", name=name)
+    return render(build_components(net, divergence=False, name=name, share_step_clock=False))
 
 __all__ = ["render", "export_tba", "export_wts", "export_buchi", "export_agent_network", "export_components"]

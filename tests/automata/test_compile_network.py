@@ -13,7 +13,7 @@ from mitlkit.automata.network import Network, compile_network
 from mitlkit.automata.network_acceptance import independent_parts
 from mitlkit.cli import main
 from mitlkit.errors import MitlkitError
-from mitlkit.exporters.components import export
+from mitlkit.exporters import export_text as export
 from mitlkit.logic.parser import parse
 from mitlkit.logic.semantics import evaluate
 from tests.support.generate import random_lasso_word

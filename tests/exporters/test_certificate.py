@@ -13,7 +13,8 @@ import pytest
 
 from mitlkit.automata.network import compile_network
 from mitlkit.errors import InputError
-from mitlkit.exporters.certificate import Certificate, Reader, export
+from mitlkit.exporters import export_certificate as export
+from mitlkit.exporters.certificate import Certificate, Reader
 from mitlkit.logic.parser import parse
 from mitlkit.logic.semantics import evaluate
 from mitlkit.logic.words import LassoWord

@@ -77,7 +77,7 @@ def check_plan_certificate(checks, plan) -> str:
     returns its text."""
     import time
 
-    from mitlkit.exporters.certificate import export
+    from mitlkit.exporters import export_certificate as export
     from mitlkit.synthesis.export import plan_certificate
 
     text = export(plan_certificate(plan), "tchecker")

@@ -52,7 +52,7 @@ def test_tiny_plan_certificate_verifies_and_tampering_is_caught(checks, tiny_pla
 
 
 def test_loaded_plan_gives_the_same_certificate(tiny_plan):
-    from mitlkit.exporters.certificate import export
+    from mitlkit.exporters import export_certificate as export
     from mitlkit.synthesis.export import plan_certificate
 
     loaded = Plan.from_json(tiny_plan.to_json())
