@@ -44,6 +44,10 @@ class Mode(Protocol[C]):
     def in_turn(self, ctx: Planning) -> C | None:
         """Step 3b first, before Step 2: the agents planned one after the other; a candidate or None."""
 
+    def step4_first(self, ctx: Planning) -> Plan | None:
+        """Step 4 before Step 2, when the mode has a search needing no Step 2: a plan, a final
+        not-found plan, or None when it gave no verdict (Step 2 follows)."""
+
     def step2(self, ctx: Planning) -> Explored:
         """Step 2: each agent's T_i ⊗ A_i over its reachable cells, explored completely."""
 
@@ -75,13 +79,17 @@ def drive(ctx: Planning, mode: Mode[C], *, replan: bool, decentralized: bool) ->
     """Steps 2–4 in `mode`: the first step that yields a consistent candidate makes the plan.
 
     Planning in turn (Step 3b without Step 2) runs first unless a team constrains the agents
-    jointly; `replan=False` skips Step 3b, `decentralized=False` goes straight to Step 4, and
+    jointly, then the mode's Step 4 that needs no Step 2 (lasso mode's direct search), if any; `replan=False` skips Step 3b, `decentralized=False` goes straight to Step 4, and
     `ctx.stop_after` ends the procedure after Step 2, 3 or 3b with no verdict.
     """
     if decentralized and replan and ctx.stop_after not in ("2", "3") and not team_active(ctx.ab):
         early = mode.in_turn(ctx)
         if early is not None and mode.accepts(ctx, early):
             return mode.assemble(ctx, "replanning", early)
+    if ctx.stop_after is None:
+        first = mode.step4_first(ctx)
+        if first is not None:
+            return first
     explored = mode.step2(ctx)
     if explored.alone:
         return _no_plan_alone(ctx, mode, explored)

@@ -53,6 +53,9 @@ class HorizonMode:
         done = step3b_in_turn(ctx, self.H)
         return None if done is None else (*done, False)
 
+    def step4_first(self, ctx: Planning) -> Plan | None:
+        return None   # horizon mode's Step 4 needs Step 2's layered products
+
     def step2(self, ctx: Planning) -> Explored:
         individual, alone, reach_cells = step2(ctx, self.H)
         return Explored(individual, alone, reach_cells)

@@ -39,7 +39,7 @@ from ..scenario import Scenario
 from .automata import agent_automaton
 from .driver import drive
 from .horizon_steps import HorizonMode
-from .lasso_steps import LassoMode
+from .lasso_steps import LassoMode, continue_horizon_plan
 from .planning import STOP_AFTER, Planning
 from .result import Loop, Plan, StepReport
 from .team import team_active
@@ -107,6 +107,8 @@ def plan(scenario: Scenario, *, mode: str = "auto", horizon: int | None = None, 
     if mode == "lasso" or (mode == "auto" and not all(bounded(a.formula) for a in scenario.agents)):
         return drive(ctx, LassoMode(horizon), **options)
     result = drive(ctx, HorizonMode(H, centralized), **options)
+    if mode == "auto" and result.loop is not None and result.loop.kind == "horizon-closure" and stop_after is None:
+        return continue_horizon_plan(ctx, result)   # a plan that holds forever, when one exists
     if mode == "horizon" or result.found:
         return result
     if stop_after is not None and not result.unmet_alone:   # stopped before Step 4: no verdict to extend
