@@ -20,6 +20,7 @@ import json  # the standard library: Python 3 imports are absolute, this module 
 from typing import Any
 
 from mitlkit.automata.tba import OPS, ClockConstraint, Edge, TimedBuchiAutomaton
+from mitlkit.datafiles import require, table
 from mitlkit.errors import AutomatonError
 from mitlkit.errors import InputError
 from mitlkit.logic.words import fraction_to_json, to_fraction
@@ -89,8 +90,6 @@ def dump(x: Any) -> dict:
 
     kind = kind_of(x)
     if kind == "components":
-        from .components import dump as dump_components  # here: components.py builds on this module
-
         return dump_components(x)
     if kind == "wts":
         from .model import explicit_wts
@@ -126,11 +125,23 @@ def export_agent_network(obj: Any, **options: Any) -> str:
     return dumps(obj)
 
 
-def export_components(net: Any, **options: Any) -> str:
-    """The network of components' document (`components.dump`), as `mitlkit compile --to json` writes it."""
-    from .components import export  # here: components.py builds on this module
+def dump_components(net: Any) -> dict:
+    """A JSON-ready document of the network."""
+    return {
+        "kind": "tba_network",
+        "name": net.name,
+        "formula": str(net.formula),
+        "ap": sorted(net.ap),
+        "bits": [{"bit": b, "formula": t, "owner": dict(net.owner)[b]} for b, t in net.bits],
+        "synchronisation": "every component takes one edge per position, all reading the same letter and bits; "
+                           "the bits are existentially chosen per position",
+        "components": [dump_tba(c) for c in net.components],
+    }
 
-    return export(net, "json")
+
+def export_components(net: Any, **options: Any) -> str:
+    """The network of components' document (`dump_components`), as `mitlkit compile --to json` writes it."""
+    return json.dumps(dump_components(net), indent=1) + "\n"
 
 
 # -- loading ---------------------------------------------------------------------------------
@@ -141,11 +152,8 @@ def _names(obj: Any, where: str) -> list[str]:
 
 
 def _load_constraint(obj: Any, where: str) -> ClockConstraint:
-    if not isinstance(obj, dict):
-        raise InputError(where, 'expected an object {"clock", "op", "bound"}')
-    for key in ("clock", "op", "bound"):
-        if key not in obj:
-            raise InputError(f"{where}.{key}", "missing")
+    table(obj, where, 'an object {"clock", "op", "bound"}')
+    require(obj, ("clock", "op", "bound"), where)
     if not isinstance(obj["clock"], str):
         raise InputError(f"{where}.clock", "expected a clock name")
     if obj["op"] not in OPS:
@@ -157,8 +165,7 @@ def _load_constraint(obj: Any, where: str) -> ClockConstraint:
 
 
 def _load_edge(obj: Any, where: str) -> Edge:
-    if not isinstance(obj, dict):
-        raise InputError(where, "expected an edge object {source, target, ...}")
+    table(obj, where, "an edge object {source, target, ...}")
     for key in ("source", "target"):
         if not isinstance(obj.get(key), str):
             raise InputError(f"{where}.{key}", "missing or not a location name")
@@ -176,13 +183,10 @@ def _load_edge(obj: Any, where: str) -> Edge:
 
 def load_tba(obj: Any, where: str = "tba") -> TimedBuchiAutomaton:
     """A validated TBA from a dict written by `dump_tba` (or by hand)."""
-    if not isinstance(obj, dict):
-        raise InputError(where, "expected a TBA object")
+    table(obj, where, "a TBA object")
     if obj.get("kind", "tba") != "tba":
         raise InputError(f"{where}.kind", f"expected 'tba', got {obj.get('kind')!r}")
-    for key in ("locations", "initial", "edges"):
-        if key not in obj:
-            raise InputError(f"{where}.{key}", "missing")
+    require(obj, ("locations", "initial", "edges"), where)
     locations = _names(obj["locations"], f"{where}.locations")
     initial = _names(obj["initial"], f"{where}.initial")
     clocks = _names(obj.get("clocks", []), f"{where}.clocks")
