@@ -20,9 +20,9 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ..abstraction.law import TransitionLaw, transition_law
-from ..errors import ArgumentError
 from ..logic.words import fraction_to_json
 from ..synthesis.result import Plan
+from .runs import plan_loop
 from .targets import fit_targets
 
 
@@ -71,9 +71,7 @@ def lift_plan(ab, plan: Plan, steps: int | None = None) -> PlanController:
     cycle (every state a recurring move starts from; `mitlkit.control.targets`), so the laws do not
     depend on `steps`.
     """
-    loop = plan.loop
-    if loop is None:
-        raise ArgumentError("plan", "a plan that was not found has no moves to lift")
+    loop = plan_loop(plan)
     K = loop.positions - 1 if steps is None else steps
     fit = loop.start + 2 * loop.length if loop.real else loop.positions - 1
     keys = [(loop.canonical(k), loop.canonical(k + 1)) for k in range(max(K, fit))]
@@ -81,7 +79,8 @@ def lift_plan(ab, plan: Plan, steps: int | None = None) -> PlanController:
     for k, key in enumerate(keys):
         if key not in made:
             joint, nxt = plan.cells_at(k), plan.cells_at(k + 1)
-            made[key] = tuple(transition_law(ab, i, *ab.configuration(i, joint), nxt[i]) for i in range(len(joint)))
+            confs = [ab.configuration(i, joint) for i in range(len(joint))]
+            made[key] = tuple(transition_law(ab, i, cell, nbrs, nxt[i]) for i, (cell, nbrs) in enumerate(confs))
     x0 = np.array([a.position for a in ab.scenario.agents], dtype=float)
     made = fit_targets(ab, made, keys[:fit], x0)
     return PlanController(tuple(made[key] for key in keys[:K]), ab.graph.laplacian.copy(), float(ab.dt))

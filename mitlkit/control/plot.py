@@ -70,7 +70,7 @@ def _regions(ax, scenario: Scenario, alpha: float = 0.45, lo=None, hi=None) -> N
     for k, ((lower, upper), names) in enumerate(region_groups(scenario)):
         col = service_colour(names[0], k)
         text = ", ".join(names)
-        ax.add_patch(Rectangle(lower, upper[0] - lower[0], upper[1] - lower[1], facecolor=col,
+        ax.add_patch(Rectangle((lower[0], lower[1]), upper[0] - lower[0], upper[1] - lower[1], facecolor=col,
                                edgecolor="k", linewidth=0.8, alpha=alpha, zorder=1, label=f"service {text}"))
         c = [(a + b) / 2 for a, b in zip(lower, upper)]
         if lo is not None:
@@ -210,7 +210,7 @@ def plot_simulation(scenario: Scenario, report, path, *, abstraction=None, reach
     for u, v in scenario.edges:
         pu, pv = scenario.agents[u].position, scenario.agents[v].position
         ax0.plot([pu[0], pv[0]], [pu[1], pv[1]], ":", color="0.3", linewidth=0.8, zorder=3)
-    ax0.add_patch(Rectangle(lo, *(hi - lo), fill=False, edgecolor="k", linestyle="--", linewidth=1, zorder=6))
+    ax0.add_patch(Rectangle((float(lo[0]), float(lo[1])), float(hi[0] - lo[0]), float(hi[1] - lo[1]), fill=False, edgecolor="k", linestyle="--", linewidth=1, zorder=6))
     ax0.set_xlim(wl[0], wh[0])
     ax0.set_ylim(wl[1], wh[1])
     ax0.set_aspect("equal")

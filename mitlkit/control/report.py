@@ -16,6 +16,7 @@ import numpy as np
 from ..errors import SimulationCheckFailed
 from ..logic.words import LassoWord, fraction_to_json
 from .feedback import PlanController
+from .runs import plan_loop
 if TYPE_CHECKING:
     from .clearance import Closest
 from ..synthesis.result import Plan
@@ -137,7 +138,7 @@ class SimulationReport:
         return float(np.max(np.linalg.norm(self.x_k[:, 1:, i, :] - ys[None], axis=-1)))
 
     def describe_run(self) -> str:
-        lp = self.plan.loop
+        lp = plan_loop(self.plan)
         if lp.real:
             return (f"prefix of {lp.start} step(s) and {self.periods} period(s) of the {lp.length}-step "
                     f"cycle ({lp.kind}, period {lp.period(self.dt)}) of δt = {self.dt}")
@@ -175,7 +176,7 @@ class SimulationReport:
         return "\n".join(lines)
 
     def to_json(self) -> dict:
-        lp = self.plan.loop
+        lp = plan_loop(self.plan)
         return {
             "scenario": self.scenario,
             "ok": self.ok,
