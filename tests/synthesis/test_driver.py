@@ -36,6 +36,9 @@ class Scripted:
     def in_turn(self, ctx):
         return self._answer("in_turn")
 
+    def step4_first(self, ctx):
+        return self.answers.get("step4_first")
+
     def step2(self, ctx):
         self.calls.append("step2")
         return Explored([], self.answers.get("alone", []), None)
@@ -139,6 +142,7 @@ class ModeSuite:
     """What every planning mode must do; a subclass names the mode and its independent plan check."""
 
     mode = ""
+    step4_alone = ["1", "2", "4"]   # the steps of a plan Step 4 finds without Steps 3/3b
 
     def check(self, sc, p) -> None:
         raise NotImplementedError
@@ -151,7 +155,7 @@ class ModeSuite:
     def test_step4_alone_finds_a_plan(self, tiny):
         p = plan(tiny, mode=self.mode, decentralized=False)
         self.check(tiny, p)
-        assert p.produced_by == "centralized" and [s.step for s in p.steps] == ["1", "2", "4"]
+        assert p.produced_by == "centralized" and [s.step for s in p.steps] == self.step4_alone
 
     def test_without_replanning_no_step3b_runs(self, tiny):
         p = plan(tiny, mode=self.mode, replan=False)
@@ -195,6 +199,7 @@ class TestHorizonMode(ModeSuite):
 
 class TestLassoMode(ModeSuite):
     mode = "lasso"
+    step4_alone = ["1", "4"]   # the direct Step 4 (no Step 2) decides tiny within its budget
 
     def check(self, sc, p) -> None:
         check_lasso_plan(sc, p)
