@@ -55,6 +55,17 @@ class InputError(MitlkitError):
         super().__init__(f"{where}: {message}")
 
 
+class ConstantTooLarge(InputError):
+    """A formula constant too large for an engine's integer arithmetic: `constant` (as written, in
+    time units) exceeds `limit` time units. Commands that have the formula's text point at its
+    column (`mitlkit.logic.parser.constant_column`)."""
+
+    def __init__(self, where: str, message: str, constant, limit):
+        self.constant = constant
+        self.limit = limit
+        super().__init__(where, message)
+
+
 class ArgumentError(InputError, ValueError):
     """A value passed to mitlkit's Python API that it cannot accept (a cell that is no successor, an
     unknown engine, an identifier an export already uses, ...). Also a `ValueError`, so code

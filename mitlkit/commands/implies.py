@@ -34,7 +34,7 @@ def run(args: argparse.Namespace) -> int:
             e.message = f"{name}: {e.message}"
             raise
     a, b = parts
-    result = search(args, And(a, Not(b)))
+    result = search(args, And(a, Not(b)), (("A", args.a), ("B", args.b)))
     verdict = f"{a} {'does not imply' if result.satisfiable else 'implies'} {b}"
     report(args, result, verdict, "counterexample", {"a": str(a), "b": str(b), "implies": not result.satisfiable})
     return 1 if result.satisfiable else 0

@@ -30,12 +30,21 @@ def add_search_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--progress", action="store_true", help="show a progress bar on stderr")
 
 
-def search(args: argparse.Namespace, formula):
-    """`check_sat` on `formula` with the command's budgets."""
-    from ..automata.zones.sat import check_sat
+def search(args: argparse.Namespace, formula, sources: tuple[tuple[str, str], ...]):
+    """`check_sat` on `formula` with the command's budgets; a constant too large for the zones is
+    reported at its column in the first of the `sources` (name, text) that has one."""
+    from ..automata.zones.sat import at_its_column, check_sat
+    from ..errors import ConstantTooLarge
 
     memory = search_budget(args)
-    return check_sat(formula, max_states=args.max_states, memory=memory, progress=True if args.progress else None)
+    try:
+        return check_sat(formula, max_states=args.max_states, memory=memory, progress=True if args.progress else None)
+    except ConstantTooLarge as e:
+        for name, text in sources:
+            pointed = at_its_column(e, text, name)
+            if pointed is not e:
+                raise pointed from None
+        raise
 
 
 def report(args: argparse.Namespace, result, verdict: str, word_name: str, fields: dict) -> None:
@@ -75,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
     from ..logic.parser import parse
 
     formula = parse(args.formula)
-    result = search(args, formula)
+    result = search(args, formula, (("", args.formula),))
     verdict = f"{formula} is {'satisfiable' if result.satisfiable else 'unsatisfiable'}"
     report(args, result, verdict, "witness", {"formula": str(formula), "satisfiable": result.satisfiable})
     return 0 if result.satisfiable else 1

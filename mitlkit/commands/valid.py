@@ -25,7 +25,7 @@ def run(args: argparse.Namespace) -> int:
     from .sat import report, search
 
     formula = parse(args.formula)
-    result = search(args, Not(formula))
+    result = search(args, Not(formula), (("", args.formula),))
     verdict = f"{formula} is {'not valid' if result.satisfiable else 'valid'}"
     report(args, result, verdict, "counterexample", {"formula": str(formula), "valid": not result.satisfiable})
     return 1 if result.satisfiable else 0

@@ -5,7 +5,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Iterable
 
 from ..errors import SearchBudgetExceeded
-from .types import State, Successors
+from .types import State, Subsumption, Successors
 
 
 @dataclass
@@ -18,7 +18,8 @@ class SCCSearch:
     every state stored as a key (to shorten the lasso within them, `paths.shortest_lasso`). Without: `accepting`
     maps every state of every accepting SCC to the SCC's number (1, 2, ...). `states` counts the
     states stored, `transitions` the successors generated (drawn from the successor iterables,
-    which may be lazy), `depth_counts[d]` the states first reached at DFS depth d.
+    which may be lazy), `depth_counts[d]` the states first reached at DFS depth d, `covered` the
+    new states not stored because a `Subsumption` covered them.
     """
 
     path: list | None = None
@@ -28,15 +29,18 @@ class SCCSearch:
     states: int = 0
     transitions: int = 0
     depth_counts: list[int] = field(default_factory=list)
+    covered: int = 0
 
     def counts(self) -> dict:
         """The statistics as a plain mapping (the `stats` of a budget exception)."""
-        return {"states": self.states, "transitions": self.transitions, "depth_counts": list(self.depth_counts)}
+        return {"states": self.states, "transitions": self.transitions, "covered": self.covered,
+                "depth_counts": list(self.depth_counts)}
 
 
 def couvreur_search(initial: Iterable[State], succ: Successors, mask_of: Callable[[State], int], full: int, *,
                     stop_first: bool, max_states: int | None = None,
-                    on_progress: Callable[[SCCSearch], None] | None = None, every: int = 4096) -> SCCSearch:
+                    on_progress: Callable[[SCCSearch], None] | None = None, every: int = 4096,
+                    subsumption: Subsumption | None = None) -> SCCSearch:
     """Couvreur's (1999) iterative on-the-fly generalized-Büchi SCC search.
 
     Each candidate-SCC root carries the union of its states' masks plus a "has a cycle" bit, set
@@ -46,10 +50,19 @@ def couvreur_search(initial: Iterable[State], succ: Successors, mask_of: Callabl
     the states of every accepting SCC. `on_progress(result)` is called every `every` new states
     (progress bars, memory budgets; it may raise to stop the search).
 
+    With a `subsumption` (only with `stop_first`) every state of a completed SCC is retired, and a
+    new state it covers is not stored but treated as a retired one. That keeps the verdict exact:
+    with `stop_first` a completed SCC has no accepting cycle, and by induction on the order of
+    completion no accepting path leaves it either (each leads to a state completed earlier, or
+    covered by one, whose runs are a retired state's), so no accepting run starts at a retired or
+    covered state; cycles are only ever closed through stored states.
+
     Raises:
         SearchBudgetExceeded: more than `max_states` states would be stored (its `stats` is
             `SCCSearch.counts()` at that moment, `limit` is `max_states`).
     """
+    if subsumption is not None and not stop_first:
+        raise ValueError("subsumption by retired states needs stop_first: a completed SCC may reach an accepting one")
     out = SCCSearch()
     cyc = full + 1  # the cycle bit sits above the acceptance bits
     want = full | cyc
@@ -91,6 +104,9 @@ def couvreur_search(initial: Iterable[State], succ: Successors, mask_of: Callabl
                 trans += 1
                 h = H.get(t)
                 if h is None:
+                    if subsumption is not None and subsumption.covered(t):
+                        out.covered += 1
+                        continue
                     count += 1
                     if count == limit + 1:
                         raise over()
@@ -142,6 +158,8 @@ def couvreur_search(initial: Iterable[State], succ: Successors, mask_of: Callabl
                     while True:
                         x = active.pop()
                         H[x] = 0
+                        if subsumption is not None:
+                            subsumption.retire(x)
                         if good:
                             accepting[x] = n_acc
                         if x == c:

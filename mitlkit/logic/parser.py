@@ -39,7 +39,7 @@ from .ast import (
 from .limits import MAX_FORMULA_DEPTH, MAX_FORMULA_LENGTH, MAX_FORMULA_SIZE, depth_error, size_error
 from .numbers import MAX_TIME_SCALE, check_bounds, count_text, rational_from_text
 
-__all__ = ["atom_column", "grammar_text", "parse"]
+__all__ = ["atom_column", "constant_column", "grammar_text", "parse"]
 
 _TERMINAL_NAMES = {
     "LSQB": '"["', "RSQB": '"]"', "LPAR": '"("', "RPAR": '")"', "COMMA": '","',
@@ -260,6 +260,19 @@ def atom_column(text: str, atom: str) -> tuple[int, int]:
         if tok.type == "NAME" and str(tok) == atom:
             return tok.line or 1, tok.column or 1
     return 1, 1
+
+
+def constant_column(text: str, limit) -> tuple[int, int] | None:
+    """1-based line and column of the first interval end in the formula `text` above `limit`
+    (a number), or None if there is none.
+
+    >>> constant_column("F[0,5] p && G[0,1e9] q", 1000)
+    (1, 17)
+    """
+    for tok in _parser().lex(text):
+        if tok.type == "CONST" and rational_from_text(str(tok)) > limit:
+            return tok.line or 1, tok.column or 1
+    return None
 
 
 def _end_position(text: str) -> tuple[int, int]:

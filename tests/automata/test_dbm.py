@@ -39,21 +39,34 @@ def grid(n: int, step: Fraction, top: int = MAXC + 2):
     return itertools.product(axis, repeat=n)
 
 
-def points(d, n, den: int | None = None, top: int | None = None):
-    """The grid points (step 1/den, default 1/(n+1)) of the zone `d`, checked in one vectorized pass."""
+def lattice(n: int, den: int, top: int) -> np.ndarray:
+    """Every grid point of [0, top]^n of step 1/den, as integer coordinates in units of 1/den."""
+    axis = np.arange(top * den + 1, dtype=np.int64)
+    return np.stack(np.meshgrid(*([axis] * n), indexing="ij"), axis=-1).reshape(-1, n)
+
+
+def points(d, n, den: int | None = None, top: int | None = None) -> np.ndarray:
+    """Which grid points (step 1/den, default 1/(n+1); `lattice`) lie in the zone `d` (any DBM):
+    a boolean mask, checked in one vectorized pass (equal masks: equal point sets)."""
     den = den or n + 1
     top = top or (n + 1) * MAXC + 1  # beyond every point a chain of n constraints can force
-    pts = np.array(list(grid(n, Fraction(1, den), top)), dtype=object)
-    ints = np.array([[int(x * den) for x in v] for v in pts], dtype=np.int64).reshape(len(pts), n)
-    vals = np.concatenate([np.zeros((len(pts), 1), dtype=np.int64), ints], axis=1)
-    ok = np.ones(len(pts), dtype=bool)
+    ints = lattice(n, den, top)
+    vals = np.concatenate([np.zeros((len(ints), 1), dtype=np.int64), ints], axis=1)
+    ok = np.ones(len(ints), dtype=bool)
     for i in range(n + 1):
         for j in range(n + 1):
             b = dbm.unpack(int(d[i, j]))
             if b is not None:
                 diff = vals[:, i] - vals[:, j]
                 ok &= diff < b[0] * den if b[1] else diff <= b[0] * den
-    return {tuple(Fraction(int(x), den) for x in row) for row in ints[ok]}
+    return ok
+
+
+def exact(n: int, mask: np.ndarray, den: int | None = None, top: int | None = None) -> list[tuple[Fraction, ...]]:
+    """The grid points a `points` mask selects, as tuples of fractions."""
+    den = den or n + 1
+    top = top or (n + 1) * MAXC + 1
+    return [tuple(Fraction(int(x), den) for x in v) for v in lattice(n, den, top)[mask]]
 
 
 @settings(max_examples=30, deadline=None)
@@ -63,9 +76,9 @@ def test_canonical_keeps_the_points_and_decides_emptiness(z):
     d = raw.copy()
     nonempty = dbm.canonical(d)
     before = points(raw, n)
-    assert nonempty == bool(before)
+    assert nonempty == bool(before.any())
     if nonempty:
-        assert points(d, n) == before
+        assert (points(d, n) == before).all()
         again = d.copy()
         assert dbm.canonical(again) and (again == d).all()  # a fixpoint
         p = dbm.a_point(d)
@@ -119,10 +132,10 @@ def test_constrain_is_the_intersection(z, i, j, c, strict):
     nonempty = dbm.constrain(cut, i, j, dbm.bound(c, strict))
     guard = dbm.universe(n)
     guard[i, j] = dbm.bound(c, strict)
-    expected = {v for v in points(d, n) if dbm.contains(guard, v)}
-    assert nonempty == bool(expected)
+    expected = points(np.minimum(d, guard), n)
+    assert nonempty == bool(expected.any())
     if nonempty:
-        assert points(cut, n) == expected
+        assert (points(cut, n) == expected).all()
         again = cut.copy()
         assert dbm.canonical(again) and (again == cut).all()  # still canonical
 
@@ -134,7 +147,7 @@ def test_inclusion(z1, z2):
     n2, b = canonical_of(z2)
     if a is None or b is None or n1 != n2:
         return
-    assert dbm.includes(a, b) == (points(b, n1) <= points(a, n1))
+    assert dbm.includes(a, b) == (not (points(b, n1) & ~points(a, n1)).any())
 
 
 def simulated(v, w, lower, upper) -> bool:
@@ -156,11 +169,12 @@ def test_extrapolation_is_a_sound_abstraction(z, data):
     e = d.copy()
     assert dbm.extrapolate_lu(e, lower, upper)
     inside = points(d, n)
-    assert inside <= points(e, n)  # it only grows
+    outside = points(e, n)
+    assert not (inside & ~outside).any()  # it only grows
     again = e.copy()
     assert dbm.canonical(again) and (again == e).all()
-    fine = points(d, n, 2 * (n + 1), 3 * MAXC + 3)  # a simulating point may lie far beyond the grid
-    for v in points(e, n) - inside:  # what it adds is simulated by a point of the zone
+    fine = exact(n, points(d, n, 2 * (n + 1), 3 * MAXC + 3), 2 * (n + 1), 3 * MAXC + 3)  # a simulating point may lie far beyond the grid
+    for v in exact(n, outside & ~inside):  # what it adds is simulated by a point of the zone
         assert any(simulated(v, w, lower, upper) for w in fine), (v, d, e, lower, upper)
 
 

@@ -24,7 +24,7 @@ from mitlkit.automata.compile import compile_tba
 from mitlkit.automata.network import compile_network
 from mitlkit.automata.zones.sat import SatResult, check_sat, implies, sat, valid
 from mitlkit.cli import main
-from mitlkit.errors import BudgetExceeded, SearchBudgetExceeded
+from mitlkit.errors import BudgetExceeded, ConstantTooLarge, MitlSyntaxError, SearchBudgetExceeded
 from mitlkit.logic.parser import parse
 from mitlkit.logic.semantics import evaluate
 from mitlkit.logic.words import LassoWord
@@ -54,6 +54,16 @@ def test_large_constants_answer_at_once():
     assert time.perf_counter() - start < 2  # the discrete clocks need 10^9 steps
     w = sat("F[999999999,1000000000] p")
     assert w is not None and evaluate(parse("F[999999999,1000000000] p"), w)
+    # the parser's largest magnitude, 10^12, fits the int64 zones (dbm.max_constant: 2^58 / (clocks + 2))
+    assert sat("F[0,1000000000000] p && G !p") is None
+    w = sat("F[999999999999,1000000000000] p && G[0,1/3] !p")
+    assert w is not None and evaluate(parse("F[999999999999,1000000000000] p && G[0,1/3] !p"), w)
+    # 10^12 time units in 1/999983 would not: one error line at the constant's column
+    with pytest.raises(MitlSyntaxError) as e:
+        check_sat("F[0,1000000000000] p && G[0,1/999983] q")
+    assert e.value.column == 5 and "too large for dense-time zones" in e.value.message
+    with pytest.raises(ConstantTooLarge):
+        check_sat(parse("F[0,1000000000000] p && G[0,1/999983] q"))
 
 
 def test_valid_and_implies():
@@ -77,7 +87,7 @@ def test_hand_computed_witness_and_statistics():
 
 
 def test_budget_stops_with_statistics():
-    f = "G (p0 -> F[0,2] q0) && G (p1 -> F[0,2] q1) && F (p0 && G[0,3] !q0)"
+    f = "G (p0 -> F[0,2] q0) && G (p1 -> F[0,2] q1) && G F p1 && F (p0 && G[0,3] !q0)"
     with pytest.raises(SearchBudgetExceeded) as e:
         check_sat(f, max_states=20)
     assert e.value.stats["states"] == 20 and e.value.limit == 20
@@ -167,6 +177,10 @@ def test_valid_and_implies_commands(capsys):
     (["sat", "p", "--max-states", "0"], "--max-states"),
     (["sat", "G (p0 -> F[0,2] q0) && F (p0 && G[0,3] !q0)", "--max-states", "3"], "statistics: states budget 3"),
     (["sat", "p", "--max-memory", "lots"], "--max-memory"),
+    (["sat", "F[0,5] p && F[0,1000000000000] p && G[0,1/999983] q"],
+     "formula, column 17: the constant 1000000000000 is too large for dense-time zones: at most "),
+    (["implies", "F p", "F[0,1000000000000] p && G[0,1/999983] q"], "column 5: B: the constant 1000000000000"),
+    (["valid", "F[0,1000000000000] p && G[0,1/999983] q"], "formula, column 5: the constant"),
 ])
 def test_bad_input_and_budgets_exit_2(argv, message, capsys):
     assert main(argv) == 2
@@ -209,3 +223,40 @@ def test_abstract_specs(tmp_path, capsys):
     specs = json.loads(capsys.readouterr().out)["specs"]
     assert {n: s["verdict"] for n, s in specs.items()} == {"a1": "unsatisfiable", "a2": "satisfiable",
                                                           "a3": "satisfiable"}
+
+
+# -- the search's reductions -------------------------------------------------------------------
+def test_pruning_by_retired_zones_keeps_every_verdict():
+    """Subsumption by retired states (`RetiredZones`) against the plain search on the same zone
+    graphs: the same verdict on seeded random formulas, satisfiable and not, and fewer zones."""
+    from mitlkit.automata.zones.graph import ZoneGraph
+    from mitlkit.automata.zones.retired import RetiredZones
+    from mitlkit.graphs import couvreur_search
+
+    rng = random.Random(2201)
+    verdicts = {True: 0, False: 0}
+    saved = 0
+    for k in range(30):
+        f = clashing_formula(rng) if k % 2 else random_formula(rng, ("p", "q"), 2, max_temporal=2)
+        g = ZoneGraph(compile_network(f))
+        plain = couvreur_search(g.initial(), g.successors, g.mask, g.full, stop_first=True, max_states=20000)
+        pruned = couvreur_search(g.initial(), g.successors, g.mask, g.full, stop_first=True, max_states=20000,
+                                 subsumption=RetiredZones())
+        assert (plain.scc is None) == (pruned.scc is None), f
+        verdicts[plain.scc is not None] += 1
+        saved += plain.states - pruned.states
+    assert verdicts[True] >= 5 and verdicts[False] >= 5 and saved > 0, (verdicts, saved)
+
+
+def test_propositions_of_one_polarity_are_fixed():
+    """A proposition the network only reads negated (positive) is false (true) everywhere: the k - 1
+    responses other than the violated one add no zone, and the verdict stays exact."""
+    def responses(k: int) -> str:
+        return " && ".join(f"G (p{i} -> F[0,2] q{i})" for i in range(k)) + " && F (p0 && G[0,3] !q0)"
+
+    one, six = check_sat(responses(1)), check_sat(responses(6))
+    assert not one.satisfiable and not six.satisfiable
+    assert six.stats["zones"] == one.stats["zones"]
+    w = sat("G (p -> F[0,2] q) && F p && G !r")  # p mixed (read both ways), q positive, r negative
+    assert w is not None and evaluate(parse("G (p -> F[0,2] q) && F p && G !r"), w)
+    assert all("r" not in letter for _, letter in w.prefix + w.loop)

@@ -33,17 +33,26 @@ from typing import Sequence
 import numpy as np
 
 __all__ = ["INF", "LE_ZERO", "NO_BOUND", "bound", "unpack", "zero", "universe", "canonical", "is_empty", "up",
-           "reset", "constrain", "satisfiable", "add", "includes", "extrapolate_lu", "contains", "a_point", "MAX_CONSTANT"]
+           "reset", "constrain", "satisfiable", "add", "includes", "extrapolate_lu", "contains", "a_point", "max_constant"]
 
-#: the code of "no bound" (x_i − x_j < ∞); a sum at or above `HALF` is no bound either
-INF = 1 << 50
-HALF = 1 << 49
+#: the code of "no bound" (x_i − x_j < ∞); a code at or above `HALF` is no bound either (a sum with INF)
+INF = 1 << 61
+HALF = 1 << 60
 #: the code of (0, ≤)
 LE_ZERO = 1
 #: an L or U bound of a clock that is never compared (−∞)
-NO_BOUND = -(1 << 50)
-#: the largest constant a DBM may hold: sums along simple paths of up to 1000 clocks stay below HALF
-MAX_CONSTANT = 1 << 36
+NO_BOUND = -(1 << 61)
+
+
+def max_constant(clocks: int) -> int:
+    """The largest constant a DBM over `clocks` clocks may hold: every sum along a simple path
+    of its (clocks + 1) nodes then stays within ±HALF/2, so a sum with `INF` stays above `HALF`
+    and no int64 overflows (2·INF < 2^63).
+
+    >>> max_constant(10) > 10**16
+    True
+    """
+    return (HALF >> 2) // (clocks + 2)
 
 
 def bound(c: int, strict: bool) -> int:
@@ -61,13 +70,18 @@ def unpack(b: int) -> tuple[int, bool] | None:
 def add(a, b):
     """Code of the sum of two bounds (element-wise on arrays); a sum with `INF` is `INF`.
 
-    Finite codes stay far below `HALF` (`MAX_CONSTANT`), so a sum at or above it has an `INF` term.
+    Finite codes stay far below `HALF` (`max_constant`), so a sum at or above it has an `INF` term.
     """
-    s = ((a >> 1) + (b >> 1)) * 2 + (a & b & 1)
+    s = _raw_add(a, b)
     if isinstance(s, np.ndarray):
         np.putmask(s, s >= HALF, INF)
         return s
     return INF if s >= HALF else s
+
+
+def _raw_add(a, b):
+    """The sum of two codes without the clamp to `INF`: (2c+e) + (2c'+e') − (e|e') = 2(c+c') + (e&e')."""
+    return a + b - ((a | b) & 1)
 
 
 def zero(n: int) -> np.ndarray:
@@ -88,9 +102,10 @@ def canonical(d: np.ndarray) -> bool:
     cycle is reported as soon as it closes, before its sums can grow."""
     diag = np.diagonal(d)
     for k in range(d.shape[0]):
-        np.minimum(d, add(d[:, k, None], d[None, k, :]), out=d)
+        np.minimum(d, _raw_add(d[:, k, None], d[None, k, :]), out=d)
         if diag.min() < LE_ZERO:
             return False
+    np.putmask(d, d >= HALF, INF)
     return True
 
 
@@ -119,7 +134,8 @@ def constrain(d: np.ndarray, i: int, j: int, b: int) -> bool:
     if not satisfiable(d, i, j, b):
         return False
     d[i, j] = b
-    np.minimum(d, add(add(d[:, i, None], b), d[None, j, :]), out=d)
+    np.minimum(d, _raw_add(_raw_add(d[:, i, None], b), d[None, j, :]), out=d)
+    np.putmask(d, d >= HALF, INF)
     return True
 
 
@@ -144,26 +160,24 @@ def extrapolate_lu(d: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> bool:
     emptiness. Returns False iff empty (never for a non-empty `d`).
     """
     c = d >> 1
-    finite = d < INF
     n = d.shape[0]
-    lower = np.asarray(lower, dtype=np.int64).copy()
-    upper = np.asarray(upper, dtype=np.int64).copy()
-    lower[0] = upper[0] = 0  # the reference clock is compared with 0
-    lo = lower.reshape(n, 1)
-    neg_c0 = -c[0, :]  # the lower bound of every clock
-    over_l = (c > lo) | (neg_c0.reshape(n, 1) > lo)
-    over_u = neg_c0.reshape(1, n) > upper.reshape(1, n)
-    drop = finite & (over_l | over_u)
+    lower = np.asarray(lower, dtype=np.int64)
+    upper = np.asarray(upper, dtype=np.int64)
+    lower0 = lower.copy()
+    lower0[0] = 0  # the reference clock is compared with 0
+    low = -c[0, :]  # the lower bound of every clock
+    over_u = low > np.where(np.arange(n) == 0, 0, upper)  # clock j is above everything it is compared with from above
+    drop = (c > lower0[:, None]) | (low > lower0)[:, None] | over_u[None, :]
+    drop &= d < INF
     drop[0, :] = False
-    drop[np.arange(n), np.arange(n)] = False
-    if not drop.any() and not (finite[0, 1:] & over_u[0, 1:]).any():
-        return True
-    out = np.where(drop, INF, d)
-    row0 = over_u[0, :] & finite[0, :]
+    np.fill_diagonal(drop, False)
+    row0 = over_u & (d[0, :] < INF)
     row0[0] = False
-    u = upper
-    out[0, row0] = np.where(u[row0] <= NO_BOUND, LE_ZERO, np.minimum(2 * -np.maximum(u[row0], NO_BOUND // 4), LE_ZERO))
-    d[...] = out
+    if not drop.any() and not row0.any():
+        return True
+    d[drop] = INF
+    u = upper[row0]
+    d[0, row0] = np.where(u <= NO_BOUND, LE_ZERO, np.minimum(2 * -np.maximum(u, 0), LE_ZERO))
     return canonical(d)
 
 

@@ -35,7 +35,8 @@ from typing import Iterator
 
 import numpy as np
 
-from ...errors import InputError
+from ...errors import ConstantTooLarge
+from ...logic.numbers import fraction_text
 from ..network import Network, choices_in_order
 from ..tba import Edge
 from . import dbm
@@ -74,8 +75,8 @@ class ZoneGraph:
     `steps(state)` (successors with the positions that lead to them), `mask(state)`, `full`.
 
     Raises:
-        InputError: a constant is too large for the integer zones (above `dbm.MAX_CONSTANT` once
-            scaled).
+        ConstantTooLarge: a constant is too large for the int64 zones (above `dbm.max_constant`
+            of the clocks once scaled).
     """
 
     def __init__(self, net: Network):
@@ -88,7 +89,11 @@ class ZoneGraph:
         self.t, self.z = n + 1, n + 2
         self.size = n + 3
         consts = [self._scaled(g.bound) for c in comps for e in c.edges for g in e.constraints]
-        self.period = max(consts, default=0) or self.scale  # P: the largest constant, at least 1
+        # P: the largest constant, at least 1. A smaller P would be as exact, but a clock waiting
+        # for a bound B would then be seen at B/P tick distances: F[0,10^9] p would take 10^9 zones.
+        self.period = max(consts, default=0) or self.scale
+        edges = [e for c in comps for e in c.edges]
+        free = frozenset(net.ap - {p for e in edges for p in e.positive}), frozenset(net.ap - {p for e in edges for p in e.negative})
         self.out: list[list[list[_Out]]] = []
         for c in comps:
             index = {q: i for i, q in enumerate(c.locations)}
@@ -96,7 +101,8 @@ class ZoneGraph:
             for e in c.edges:
                 guards = tuple(g for k in e.constraints for g in self._codes(k.clock, k.op, self._scaled(k.bound)))
                 resets = tuple(sorted(self.clock_index[x] for x in e.resets if x in self.clock_index))
-                rows[index[e.source]].append(_Out(e.positive, e.negative, guards, resets, index[e.target], e))
+                rows[index[e.source]].append(_Out(e.positive - free[1], e.negative - free[0], guards, resets,
+                                                  index[e.target], e))
             self.out.append(rows)
         self.lu = [self._bounds_per_location(c, rows) for c, rows in zip(comps, self.out)]
         own_of = {comp: bit for bit, comp in net.owner}
@@ -113,9 +119,12 @@ class ZoneGraph:
     # -- preparation -------------------------------------------------------------------------------
     def _scaled(self, value: Fraction) -> int:
         v = value * self.scale
-        if v.denominator != 1 or v > dbm.MAX_CONSTANT:
-            raise InputError("formula", f"the constant {value} is too large for dense-time zones "
-                                        f"(at most {dbm.MAX_CONSTANT} time units after scaling)")
+        limit = dbm.max_constant(self.size - 1)
+        if v.denominator != 1 or v > limit:
+            top = Fraction(limit, self.scale)
+            raise ConstantTooLarge("formula", f"the constant {fraction_text(value)} is too large for dense-time "
+                                              f"zones: at most {math.floor(top)} with {self.size - 3} clocks and "
+                                              f"{self.scale} clock ticks per time unit", value, top)
         return int(v)
 
     def _codes(self, clock: str, op: str, c: int) -> tuple[tuple[int, int, int], ...]:
@@ -181,15 +190,15 @@ class ZoneGraph:
     def initial(self) -> list[State]:
         return [s for s, _ in self.initial_steps()]
 
-    def steps(self, state: State) -> list[tuple[State, Step]]:
-        """The successors of `state` (one more position, a positive delay later) with their steps."""
+    def steps(self, state: State) -> Iterator[tuple[State, Step]]:
+        """The successors of `state` (one more position, a positive delay later) with their steps,
+        generated lazily: the search often needs only the first few."""
         d = self.zone(state)
-        if not dbm.constrain(d, 0, self.t, dbm.bound(0, True)):
-            return []
-        return list(self._post(state[0], d))
+        if dbm.constrain(d, 0, self.t, dbm.bound(0, True)):
+            yield from self._post(state[0], d)
 
-    def successors(self, state: State) -> list[State]:
-        return [s for s, _ in self.steps(state)]
+    def successors(self, state: State) -> Iterator[State]:
+        return (s for s, _ in self.steps(state))
 
     def mask(self, state: State) -> int:
         locs = state[0]

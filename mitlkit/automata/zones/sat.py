@@ -11,10 +11,10 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any, Callable, Iterable
 
 from ...budget import MemoryBudget
-from ...errors import InternalCheckError, MitlkitError
+from ...errors import ConstantTooLarge, InternalCheckError, MitlkitError, MitlSyntaxError
 from ...graphs import accepting_cycle, couvreur_search, shortest_path
 from ...logic.ast import And, Formula, Not
 from ...logic.semantics import evaluate
@@ -22,9 +22,10 @@ from ...logic.words import LassoWord
 from ...progress import progress_bar
 from ..network import compile_network
 from .graph import State, Step, ZoneGraph
+from .retired import RetiredZones
 from .witness import lasso_word
 
-__all__ = ["SatResult", "check_sat", "sat", "valid", "implies", "spec_verdict", "SPEC_STATES"]
+__all__ = ["SatResult", "check_sat", "sat", "valid", "implies", "spec_verdict", "SPEC_STATES", "at_its_column"]
 
 #: the zone budget of `spec_verdict` (a side question of the planner and of `abstract --specs`)
 SPEC_STATES = 20_000
@@ -57,6 +58,17 @@ def _formula(f: Formula | str) -> Formula:
     return f
 
 
+def at_its_column(error: ConstantTooLarge, text: str, name: str = "") -> MitlkitError:
+    """`error` pointing at the column of the first interval end of the formula `text` above the
+    limit (prefixed by `name`, as `implies` names A and B), or `error` itself if none is."""
+    from ...logic.parser import constant_column
+
+    where = constant_column(text, error.limit)
+    if where is None:
+        return error
+    return MitlSyntaxError(f"{name + ': ' if name else ''}{error.message}", text, *where)
+
+
 def check_sat(formula: Formula | str, *, witness: bool = True, max_states: int | None = None,
               memory: MemoryBudget | None = None, progress: bool | None = False) -> SatResult:
     """Whether some infinite, time-divergent timed word satisfies `formula` (exact, dense time).
@@ -65,6 +77,8 @@ def check_sat(formula: Formula | str, *, witness: bool = True, max_states: int |
         SearchBudgetExceeded: more than `max_states` zones (with the statistics).
         MemoryBudgetExceeded: the process grew past `memory`.
         CompileBudgetExceeded: a component of the network is too large.
+        ConstantTooLarge: a constant beyond the int64 zones (`dbm.max_constant`); a
+            `MitlSyntaxError` at its column when `formula` is text.
         InternalCheckError: a witness the reference semantics rejects (a bug).
 
     Examples:
@@ -77,7 +91,12 @@ def check_sat(formula: Formula | str, *, witness: bool = True, max_states: int |
     f = _formula(formula)
     start = time.perf_counter()
     net = compile_network(f, memory=memory)
-    graph = ZoneGraph(net)
+    try:
+        graph = ZoneGraph(net)
+    except ConstantTooLarge as e:
+        if isinstance(formula, str):
+            raise at_its_column(e, formula) from None
+        raise
     bar = progress_bar("zones", unit="zone", enabled=progress)
 
     def tick(found) -> None:
@@ -85,14 +104,16 @@ def check_sat(formula: Formula | str, *, witness: bool = True, max_states: int |
         if memory is not None:
             memory.check("sat", found.counts())
 
-    succ: Callable[[Any], list] = graph.successors
+    succ: Callable[[Any], Iterable] = graph.successors
     mask: Callable[[Any], int] = graph.mask
     try:
         found = couvreur_search(graph.initial(), succ, mask, graph.full, stop_first=True,
-                                max_states=max_states, on_progress=tick, every=1024)
+                                max_states=max_states, on_progress=tick, every=1024,
+                                subsumption=RetiredZones())
     finally:
         bar.close()
-    stats = {"zones": found.states, "transitions": found.transitions, "components": len(net.components),
+    stats = {"zones": found.states, "covered": found.covered, "transitions": found.transitions,
+             "components": len(net.components),
              "clocks": len(graph.clock_index), "seconds": round(time.perf_counter() - start, 3)}
     if found.path is None or found.scc is None:
         return SatResult(f, False, None, stats)
@@ -111,7 +132,7 @@ def _witness(graph: ZoneGraph, scc: set) -> LassoWord | None:
     """A lasso word through a fewest-positions path from an initial state to the accepting SCC
     `scc` and an accepting cycle of `scc` from where it enters."""
     initial = graph.initial()
-    succ: Callable[[Any], list] = graph.successors
+    succ: Callable[[Any], Iterable] = graph.successors
     mask: Callable[[Any], int] = graph.mask
     path = shortest_path(None, lambda s: s in scc, lambda s: [(t, 1) for t in (initial if s is None else succ(s))],
                          lambda s: True, False, min_one=True)
@@ -126,7 +147,7 @@ def _witness(graph: ZoneGraph, scc: set) -> LassoWord | None:
     return lasso_word(steps, len(path), graph.scale, graph.net.ap)
 
 
-def _step(options: list[tuple[State, Step]], target: State) -> Step:
+def _step(options: Iterable[tuple[State, Step]], target: State) -> Step:
     for s, step in options:
         if s == target:
             return step
