@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import json
 import random
+import re
 import time
 from fractions import Fraction
 
@@ -130,6 +131,61 @@ def test_agrees_with_the_discrete_engine():
         else:
             counts["dense only" if r.satisfiable else "neither"] += 1
     assert counts["both"] >= 10 and counts["neither"] >= 3, counts
+
+
+def untimed(f):
+    """`f` with every interval made [0, ∞)."""
+    return parse(re.sub(r"(?<=[XFGUR])[\[(][^\])]*[\])]", "", str(f)))
+
+
+def on_the_grid(word: LassoWord) -> bool:
+    """Whether every delay of `word`, the loop's wrap-around included, is 1/2 or 1 (a run of `universal_wts`)."""
+    times = [t for t, _ in word.prefix + word.loop]
+    delays = [b - a for a, b in zip(times, times[1:])] + [times[len(word.prefix)] + word.shift - times[-1]]
+    return all(d in (Fraction(1, 2), Fraction(1)) for d in delays)
+
+
+def test_untimed_formulas_agree_with_the_discrete_engine_both_ways():
+    """Both ways, satisfiable and unsatisfiable: on formulas whose every interval is [0, ∞) both
+    engines are exact. No constraint then reads a timestamp, so a timed word satisfies φ iff its
+    letter sequence does; the universal WTS reads every letter sequence with unit delays (integer
+    timestamps 0, 1, 2, ...: strictly increasing and diverging), so the discrete engine finds a run
+    iff some letter sequence satisfies φ iff the zone graph has an accepting cycle. Both words are
+    re-checked by the reference semantics."""
+    from mitlkit.systems.emptiness import find_run
+
+    rng = random.Random(2223)
+    wts = universal_wts(("p", "q"))
+    counts = {True: 0, False: 0}
+    for k in range(40):
+        f = untimed(clashing_formula(rng) if k % 2 else random_formula(rng, ("p", "q"), rng.choice((2, 3)),
+                                                                         max_temporal=2))
+        run = find_run(wts, f, network=True, max_states=20000)
+        r = check_sat(f, max_states=20000)
+        assert r.satisfiable == (run is not None), f
+        if run is not None:
+            assert evaluate(f, run.word) and evaluate(f, r.witness)
+        counts[r.satisfiable] += 1
+    assert counts[True] >= 10 and counts[False] >= 5, counts
+
+
+def test_grid_witnesses_are_found_by_the_discrete_engine():
+    """The other way on timed formulas: a zone witness whose delays are all 1/2 or 1 is a run of the
+    universal WTS, so the discrete engine (exact on that WTS) must find a run too."""
+    from mitlkit.systems.emptiness import find_run
+
+    rng = random.Random(2224)
+    wts = universal_wts(("p", "q"))
+    checked = 0
+    for _ in range(40):
+        f = random_formula(rng, ("p", "q"), rng.choice((2, 3)), max_temporal=2, ends=(Fraction(0), Fraction(1),
+                                                                                   Fraction(2), Fraction(3)))
+        r = check_sat(f, max_states=20000)
+        if r.satisfiable and on_the_grid(r.witness):
+            run = find_run(wts, f, network=True, max_states=20000)
+            assert run is not None and evaluate(f, run.word), f
+            checked += 1
+    assert checked >= 10, checked
 
 
 # -- against TChecker --------------------------------------------------------------------------
