@@ -134,11 +134,11 @@ def _witness(graph: ZoneGraph, scc: set) -> LassoWord | None:
     initial = graph.initial()
     succ: Callable[[Any], Iterable] = graph.successors
     mask: Callable[[Any], int] = graph.mask
-    path = shortest_path(None, lambda s: s in scc, lambda s: [(t, 1) for t in (initial if s is None else succ(s))],
-                         lambda s: True, False, min_one=True)
-    if path is None:  # pragma: no cover - the search reached scc
+    found = shortest_path(None, lambda s: s in scc, lambda s: [(t, 1) for t in (initial if s is None else succ(s))],
+                          lambda s: True, False, min_one=True)
+    if found is None:  # pragma: no cover - the search reached scc
         raise InternalCheckError("an accepting SCC that no shortest path reaches")
-    path = [s for s in path if s is not None]  # without the virtual start before the initial states
+    path: list[State] = [s for s in found if s is not None]  # without the virtual start before the initial states
     root = path[-1]
     cycle = accepting_cycle(root, scc.__contains__, lambda s: [(t, 1) for t in succ(s)], mask, graph.full, False)
     states = path + cycle[1:] + [root]
