@@ -36,8 +36,4 @@ _.origins  # TimedBuchiAutomaton field: which formula each location checks
 _.target_margin  # TransitionLaw field: how far inside its target cell a step lands
 
 # used only by the tests today: to be used by the runtime or removed (issue #24)
-_.cells_of  # GridDecomposition.cells_of
-_.accepting_run  # mitlkit.automata.acceptance.accepting_run
-_.degeneralize  # TimedBuchiAutomaton.degeneralize
-_.above  # Interval.above
-_.temporal_depth  # Formula.temporal_depth
+_.accepting_run  # mitlkit.automata.acceptance.accepting_run (builds on the private configuration graph)

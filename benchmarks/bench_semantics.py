@@ -31,6 +31,11 @@ from mitlkit.logic.words import LassoWord  # noqa: E402
 from tests.support.generate import random_formula, random_lasso_word  # noqa: E402
 
 
+def _above(interval: Interval, d) -> bool:
+    """Whether `d` lies beyond the interval's upper end (so every larger difference does too)."""
+    return interval.hi is not None and (d > interval.hi or (d == interval.hi and not interval.hi_closed))
+
+
 def scan_until(word: LassoWord, interval: Interval, left, right):
     """The previous `semantics._until`: a forward scan from every canonical position."""
     m, k = len(word.prefix), len(word.loop)
@@ -42,7 +47,7 @@ def scan_until(word: LassoWord, interval: Interval, left, right):
         settled_from = None
         while True:
             d = word.time(j) - ti
-            if interval.above(d):
+            if _above(interval, d):
                 break
             c = word.canonical(j)
             if interval.contains(d) and right[c]:

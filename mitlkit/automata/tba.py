@@ -157,7 +157,7 @@ class TimedBuchiAutomaton:
     def accepting(self) -> frozenset[str]:
         """The accepting locations of a (non-generalized) Büchi automaton; all if there is no set."""
         if len(self.acceptance) > 1:
-            raise AutomatonError(f"automaton {self.name} is generalized Büchi; degeneralize() it first")
+            raise AutomatonError(f"automaton {self.name} is generalized Büchi ({len(self.acceptance)} acceptance sets, not one)")
         return self.acceptance[0] if self.acceptance else frozenset(self.locations)
 
     def out_edges(self, location: str) -> tuple[Edge, ...]:
@@ -202,57 +202,6 @@ class TimedBuchiAutomaton:
             "acceptance_sets": len(self.acceptance),
             "largest_constant": str(self.largest_constant()),
         }
-
-    def degeneralize(self) -> "TimedBuchiAutomaton":
-        """An equivalent automaton with at most one acceptance set (counter construction)."""
-        k = len(self.acceptance)
-        if k <= 1:
-            return self
-        sets = self.acceptance
-
-        def name(q: str, i: int) -> str:
-            return f"{q}#{i}"
-
-        def advance(q: str, i: int) -> int:
-            # level i waits for set i; entering a location of set i moves to level i+1 (mod k)
-            while i < k and q in sets[i]:
-                i += 1
-            return i
-
-        locations, edges = [], []
-        for q in self.locations:
-            for i in range(k + 1):
-                locations.append(name(q, i))
-        for e in self.edges:
-            for i in range(k + 1):
-                start = 0 if i == k else i
-                j = advance(e.target, start)
-                edges.append(Edge(name(e.source, i), name(e.target, j), e.positive, e.negative, e.constraints, e.resets))
-        initial = {name(q, advance(q, 0)) for q in self.initial}
-        inv = {name(q, i): cs for q, cs in self.invariants for i in range(k + 1)}
-        return TimedBuchiAutomaton(
-            tuple(locations), frozenset(initial), self.clocks, tuple(edges), self.ap,
-            (frozenset(name(q, k) for q in self.locations),), tuple(inv.items()), self.name, self.meta,
-        ).trim()
-
-    def trim(self) -> "TimedBuchiAutomaton":
-        """Drop locations unreachable from the initial ones (by the edge graph, ignoring clocks)."""
-        seen = set(self.initial)
-        stack = list(self.initial)
-        while stack:
-            q = stack.pop()
-            for e in self.out_edges(q):
-                if e.target not in seen:
-                    seen.add(e.target)
-                    stack.append(e.target)
-        if len(seen) == len(self.locations):
-            return self
-        return TimedBuchiAutomaton(
-            tuple(q for q in self.locations if q in seen), self.initial, self.clocks,
-            tuple(e for e in self.edges if e.source in seen), self.ap,
-            tuple(a & seen for a in self.acceptance), tuple((q, cs) for q, cs in self.invariants if q in seen),
-            self.name, self.meta,
-        )
 
     def accepts(self, word, *, max_configurations: int | None = None, memory=None) -> bool:
         """Whether this automaton accepts the lasso timed word `word` (exact decision), within the

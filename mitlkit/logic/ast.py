@@ -99,10 +99,6 @@ class Interval:
             return True
         return d < self.hi or (d == self.hi and self.hi_closed)
 
-    def above(self, d: Number) -> bool:
-        """Whether `d` lies beyond the upper end (so every larger difference does too)."""
-        return self.hi is not None and (d > self.hi or (d == self.hi and not self.hi_closed))
-
     def below(self, d: Number) -> bool:
         """Whether `d` lies before the lower end."""
         return d < self.lo or (d == self.lo and not self.lo_closed)
@@ -341,9 +337,6 @@ class Formula:
         """LCM of the denominators of all constants: multiplying by it makes them integers."""
         return math.lcm(1, *(c.denominator for c in self.constants()))
 
-    def temporal_depth(self) -> int:
-        """Temporal operators on the longest root-to-leaf path."""
-        return self.fold(lambda g, below: (1 if isinstance(g, Temporal) else 0) + max(below, default=0))
 
 
 def _rebuild(table: tuple) -> Formula:

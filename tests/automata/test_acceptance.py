@@ -12,6 +12,7 @@ from fractions import Fraction as Fr
 import pytest
 
 from mitlkit.automata.acceptance import accepting_run, accepts, live_clocks
+from tests.support.automata import degeneralize
 from mitlkit.graphs import strongly_connected_components
 from mitlkit.automata.tba import ClockConstraint as C
 from mitlkit.automata.tba import Edge, TimedBuchiAutomaton
@@ -197,7 +198,7 @@ class TestBuchi:
         w = W([(0, ["q"])], loop, 5)
         a = gf_p_and_gf_q()
         assert accepts(a, w) is expected
-        assert accepts(a.degeneralize(), w) is expected
+        assert accepts(degeneralize(a), w) is expected
 
     def test_safety_needs_only_an_infinite_run(self):
         a = tba("a", "a", (), [Edge("a", "a", negative={"p"})], {"p"})

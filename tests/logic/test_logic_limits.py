@@ -28,6 +28,7 @@ from mitlkit.logic.limits import (
     check_limits,
 )
 from mitlkit.logic.normal import simplify, to_nnf
+from tests.support.automata import temporal_depth
 from mitlkit.logic.numbers import fraction_text, fraction_to_json, rational_from_text
 from mitlkit.logic.parser import parse
 from mitlkit.logic.semantics import evaluate, truth_vector
@@ -101,7 +102,7 @@ def test_formulas_are_immutable_interned_values():
     assert copy.copy(f) is f and copy.deepcopy(f) is f
     assert pickle.loads(pickle.dumps(f)) is f
     assert eval(repr(f), vars(ast_module)) is f  # repr is the constructor call
-    assert (f.size, f.depth, f.temporal_depth()) == (5, 3, 2)
+    assert (f.size, f.depth, temporal_depth(f)) == (5, 3, 2)
 
 
 def test_construction_from_threads_keeps_one_node_per_formula():
