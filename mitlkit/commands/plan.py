@@ -114,6 +114,7 @@ def run(args: argparse.Namespace) -> int:
     import json
 
     from ..abstraction.abstraction import Abstraction
+    from ..synthesis.plan_summary import plan_summary
     from ..synthesis.planner import plan as make_plan
 
     progress = not args.no_progress and sys.stderr.isatty()
@@ -129,7 +130,7 @@ def run(args: argparse.Namespace) -> int:
                            flat=args.flat, on_step=lambda step: note(f"step {step.line()}"),
                            stop_after=args.stop_after)
     obj = result.to_json()
-    summary = result.summary()
+    summary = plan_summary(result)
     if result.found and result.source:
         from ..control.feedback import waypoints, waypoints_text
 
@@ -178,7 +179,7 @@ def run(args: argparse.Namespace) -> int:
 def _exports(result, formats: tuple[str, ...], texts: dict[str, str]) -> tuple[tuple[str, ...], MitlkitError | None]:
     """Add the plan's certificates and the product network's exports to `texts`; the exports that
     failed and why (the plan is kept)."""
-    from ..exporters import certificate, export_text
+    from ..exporters import certificate, export_certificate, export_text
     from ..synthesis.export import plan_certificate, product_network
 
     failed: list[str] = []
@@ -186,7 +187,7 @@ def _exports(result, formats: tuple[str, ...], texts: dict[str, str]) -> tuple[t
     for fmt in formats:
         if fmt in certificate.FORMATS:  # the plan's own lasso read by the formulas: decided in a second
             try:
-                texts[f"certificate{EXTENSIONS[fmt]}"] = certificate.export(plan_certificate(result), fmt)
+                texts[f"certificate{EXTENSIONS[fmt]}"] = export_certificate(plan_certificate(result), fmt)
             except MitlkitError as e:  # the export to fmt failed: its product is not written either
                 failed.append(fmt)
                 cause = cause or e
