@@ -23,12 +23,9 @@ import time
 from typing import Sequence, cast
 
 from ..abstraction.abstraction import Abstraction
-from ..budget import MemoryBudget
-from ..errors import SearchBudgetExceeded
-from ..graphs import PathSearch, depth_first_path
-from ..progress import progress_bar
+from ..graphs import depth_first_path
 from .individual import IndividualProduct
-from .joint_moves import JointMoveGenerator, MoveConstraint
+from .joint_moves import JointMoveGenerator, MoveConstraint, joint_search_budgets
 
 
 def joint_search(ab: Abstraction, individual: Sequence[IndividualProduct], horizon: int, max_states: int | None = None,
@@ -52,25 +49,15 @@ def joint_search(ab: Abstraction, individual: Sequence[IndividualProduct], horiz
         return cast(tuple[int, int], wts_state(js[0]))[0]
 
     gen = JointMoveGenerator(ab, individual, extra=constraints)
-    bar = progress_bar("Step 4: joint search", unit="states") if progress else None
-    memory = ab.memory or MemoryBudget.default()   # the user's --max-memory, carried by the abstraction
 
     def successors(js: tuple[int, ...]):
         return gen.moves(js, final=step(js) + 1 >= horizon)
 
-    def tick(found: PathSearch) -> None:
-        memory.check("Step 4: the joint product T_p ⊗ A_1 ⊗ … ⊗ A_N within the horizon", found.counts())
-        if bar is not None:
-            bar.update(found.states - bar.n)
-
-    try:
+    with joint_search_budgets(ab, max_states, progress, bar="Step 4: joint search",
+                              product="Step 4: the joint product T_p ⊗ A_1 ⊗ … ⊗ A_N within the horizon",
+                              refused=f"Step 4: more than {max_states} joint product states (raise --max-states); "
+                                      "no verdict") as tick:
         found = depth_first_path(gen.initial(), successors, lambda js: step(js) >= horizon,
                                  max_states=max_states, on_progress=tick)
-    except SearchBudgetExceeded as e:
-        raise SearchBudgetExceeded(f"Step 4: more than {max_states} joint product states (raise --max-states); "
-                                   "no verdict", e.stats, limit=max_states) from None
-    finally:
-        if bar is not None:
-            bar.close()
     paths = None if found.path is None else [[js[i] for js in found.path] for i in range(ab.N)]
     return paths, found.states, found.transitions, time.perf_counter() - t0

@@ -21,7 +21,8 @@ Constraints are predicates on partial joint moves (`MoveConstraint`: the agents 
 
 Further constraints (e.g. separation between agents, a team automaton's guard) plug in through
 `extra`: a constraint may only drop joint moves, never add any, so a search with it stays complete
-for the product restricted to the moves it keeps.
+for the product restricted to the moves it keeps. `joint_search_budgets` gives every joint search
+(horizon and lasso Step 4, the direct search) one progress bar, memory check and budget stop.
 
 Examples:
     >>> cands = [[0, 1], [0, 1], [0, 1]]
@@ -31,12 +32,16 @@ Examples:
 """
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any, Callable, Iterator, Sequence
 
 import numpy as np
 
 from ..abstraction.abstraction import Abstraction
+from ..budget import MemoryBudget
+from ..errors import SearchBudgetExceeded
+from ..progress import progress_bar
 from .individual import IndividualProduct
 
 Joint = tuple  # one state code per agent
@@ -233,3 +238,27 @@ class JointMoveGenerator:
         for i, s in enumerate(starts):
             s.sort(key=None if key is None else (lambda c, i=i: key(i, c)))  # type: ignore[arg-type,misc]
         return JointMoves(starts, self._none, self.cell)
+
+
+@contextmanager
+def joint_search_budgets(ab: Abstraction, max_states: int | None, progress: bool, *, bar: str, product: str,
+                         refused: str) -> Iterator[Callable[[Any], None]]:
+    """The budgets of a joint search (every Step 4): yields its `on_progress` callback, which checks
+    the user's memory budget (`ab.memory`, default `MemoryBudget.default()`) naming `product` and
+    moves the progress bar titled `bar` (with `progress`); a stop at `max_states` is re-raised as
+    `SearchBudgetExceeded(refused)` with the search's statistics."""
+    shown = progress_bar(bar, unit="states") if progress else None
+    memory = ab.memory or MemoryBudget.default()   # the user's --max-memory, carried by the abstraction
+
+    def tick(found: Any) -> None:
+        memory.check(product, found.counts())
+        if shown is not None:
+            shown.update(found.states - shown.n)
+
+    try:
+        yield tick
+    except SearchBudgetExceeded as e:
+        raise SearchBudgetExceeded(refused, e.stats, limit=max_states) from None
+    finally:
+        if shown is not None:
+            shown.close()

@@ -42,14 +42,12 @@ from scipy.spatial import cKDTree
 from ..abstraction.abstraction import Abstraction
 from ..automata.network import Network
 from ..automata.tba import TimedBuchiAutomaton
-from ..budget import MemoryBudget
-from ..errors import InternalCheckError, SearchBudgetExceeded
+from ..errors import InternalCheckError
 from ..graphs import couvreur_search, shortest_lasso
 from ..logic.ast import Formula
-from ..progress import progress_bar
 from ..systems.product import BuchiWTS
 from .individual import IndividualProduct
-from .joint_moves import JointMoves, MoveConstraint, PartialMove, schedule
+from .joint_moves import JointMoves, MoveConstraint, PartialMove, joint_search_budgets, schedule
 from .lasso import AgentLasso
 from .lasso_joint import JointSearch
 
@@ -377,25 +375,13 @@ def direct_search(ab: Abstraction, automata: Sequence[Network | TimedBuchiAutoma
     t0 = time.perf_counter()
     dp = DirectProduct(ab, letters, guide)
     initial: list[Any] = dp.initial()
-    bar = progress_bar(f"{what}: lasso search of T_p", unit="states") if progress else None
-    memory = ab.memory or MemoryBudget.default()
-
-    def tick(found) -> None:
-        memory.check(f"{what}: the product T_p ⊗ A_1 ⊗ … ⊗ A_N", found.counts())
-        if bar is not None:
-            bar.update(found.states - bar.n)
-
-    try:
-        successors: Callable[[Any], Iterable[Any]] = dp.successors
-        masks: Callable[[Any], int] = dp.mask
+    successors: Callable[[Any], Iterable[Any]] = dp.successors
+    masks: Callable[[Any], int] = dp.mask
+    with joint_search_budgets(ab, max_states, progress, bar=f"{what}: lasso search of T_p",
+                              product=f"{what}: the product T_p ⊗ A_1 ⊗ … ⊗ A_N",
+                              refused=f"{what}: more than {max_states} states of T_p ⊗ A_1 ⊗ … ⊗ A_N; no verdict") as tick:
         found = couvreur_search(initial, successors, masks, dp.full, stop_first=True, max_states=max_states,
                                 on_progress=tick, every=1024)
-    except SearchBudgetExceeded as e:
-        raise SearchBudgetExceeded(f"{what}: more than {max_states} states of T_p ⊗ A_1 ⊗ … ⊗ A_N; no verdict",
-                                   e.stats, limit=max_states) from None
-    finally:
-        if bar is not None:
-            bar.close()
     if found.path is None:
         return JointSearch(None, found.states, found.transitions, time.perf_counter() - t0)
     scc: set[Any] = found.scc or set()

@@ -37,13 +37,11 @@ from typing import Any, Callable, Iterable, Sequence
 from ..abstraction.abstraction import Abstraction
 from ..automata.network import Network
 from ..automata.tba import TimedBuchiAutomaton
-from ..budget import MemoryBudget
 from ..errors import InternalCheckError, SearchBudgetExceeded
 from ..graphs import couvreur_search, shortest_lasso
-from ..progress import progress_bar
 from ..systems.run import Run
 from .individual import IndividualProduct
-from .joint_moves import Joint, JointMoveGenerator, JointMoves, MoveConstraint
+from .joint_moves import Joint, JointMoveGenerator, JointMoves, MoveConstraint, joint_search_budgets
 from .lasso import AgentLasso
 from .team import JointTS, TeamProduct, separation_constraints
 
@@ -132,22 +130,11 @@ def joint_search(ab: Abstraction, individual: Sequence[IndividualProduct], max_s
         tp = TeamProduct(JointTS(ab, initial, succ, lambda js: [jp.moves.cell(i, c) for i, c in enumerate(js)]),
                          team, jp.mask, jp.full)
         initial, succ, mask, full = tp.initial(), tp.successors, tp.mask, tp.full
-    bar = progress_bar("Step 4: joint lasso search", unit="states") if progress else None
-    memory = ab.memory or MemoryBudget.default()   # the user's --max-memory, carried by the abstraction
-
-    def tick(found) -> None:
-        memory.check("Step 4: the joint product T_p ⊗ A_1 ⊗ … ⊗ A_N", found.counts())
-        if bar is not None:
-            bar.update(found.states - bar.n)
-
-    try:
+    with joint_search_budgets(ab, max_states, progress, bar="Step 4: joint lasso search",
+                              product="Step 4: the joint product T_p ⊗ A_1 ⊗ … ⊗ A_N",
+                              refused=f"Step 4: more than {max_states} joint product states (raise --max-states); "
+                                      "no verdict") as tick:
         found = couvreur_search(initial, succ, mask, full, stop_first=True, max_states=max_states, on_progress=tick)
-    except SearchBudgetExceeded as e:
-        raise SearchBudgetExceeded(f"Step 4: more than {max_states} joint product states (raise --max-states); "
-                                   "no verdict", e.stats, limit=max_states) from None
-    finally:
-        if bar is not None:
-            bar.close()
     if found.path is None:
         return JointSearch(None, found.states, found.transitions, time.perf_counter() - t0)
     scc: set[Any] = found.scc or set()
