@@ -18,6 +18,7 @@ if TYPE_CHECKING:
 
     from ...budget import MemoryBudget
     from .buchi_wts import BuchiWTS
+    from .discrete_network import DiscreteNetwork
 
 
 def explore_arrays(product: BuchiWTS, max_states: int | None = None, max_depth: int | None = None,
@@ -118,11 +119,12 @@ def explore_arrays(product: BuchiWTS, max_states: int | None = None, max_depth: 
             ai = np.repeat(ai, cnt)
             succ = tab.lookup(ai, lid_arr[i].data[t], w)
             ok = succ >= 0
-            if combo is None:
+            if combo is None or valid is None:   # the first automaton (both are set together)
                 combo, valid = succ, ok
             else:
                 combo = (combo[:, :, None] * aut.na + succ[:, None, :]).reshape(total, -1)
                 valid = (valid[:, :, None] & ok[:, None, :]).reshape(total, -1)
+        assert combo is not None and valid is not None, "a product has at least one automaton"
         rows_i, cols_i = np.nonzero(valid)
         cand = t[rows_i] * na + combo[rows_i, cols_i]
         src = src[rows_i]
@@ -204,7 +206,7 @@ class _StepTable:
 
     DENSE = 1 << 22
 
-    def __init__(self, aut: DiscreteTBA):
+    def __init__(self, aut: DiscreteTBA | DiscreteNetwork):
         import numpy as np
 
         self.np = np
@@ -270,8 +272,10 @@ class _IdMap:
 
     def _to_dict(self) -> None:
         np = self.np
-        known = np.nonzero(self.dense >= 0)[0]
-        self.d = dict(zip(known.tolist(), self.dense[known].tolist()))
+        dense = self.dense
+        assert dense is not None, "the map is still dense"
+        known = np.nonzero(dense >= 0)[0]
+        self.d = dict(zip(known.tolist(), dense[known].tolist()))
         self.dense = None
 
     def lookup(self, cand):

@@ -99,7 +99,8 @@ class BuchiWTS:
         self.scale = time_scale
         self.projections = tuple(p if p is not None else ts.label for p in projs)
         self.subset_letters = subs
-        bit, comp = 0, []
+        bit = 0
+        comp: list[DiscreteNetwork | DiscreteTBA] = []
         for a, sub in zip(auts, subs):
             if isinstance(a, Network):
                 comp.append(DiscreteNetwork(a, time_scale, sub, bit))
@@ -165,8 +166,9 @@ class BuchiWTS:
         if len(wc) > 4096:  # weights are usually a few shared objects; do not grow without bound
             wc.clear()
         full = []
-        row = {}
-        last_w = last_v = None
+        seen: dict[tuple[int, int], None] = {}
+        last_w: object = seen   # no weight is this dict: the first transition scales its weight
+        last_v = 0
         for action, t, w in self.ts.successors(s):
             j = sid.get(t)
             if j is None:
@@ -180,9 +182,9 @@ class BuchiWTS:
                     last_v = c[1]
                 last_w = w
             full.append((j, last_v, action))
-            row[(j, last_v)] = None
+            seen[(j, last_v)] = None
         self._full[i] = tuple(full)
-        row = self.rows[i] = tuple(row)
+        row = self.rows[i] = tuple(seen)
         if len(row) > 1 and not self.parallel_weights and len({j for j, _ in row}) < len(row):
             self.parallel_weights = True  # one target with two different weights: edges may repeat
         return row
@@ -297,7 +299,7 @@ class BuchiWTS:
                     if got is None:
                         got = step(a, lid, w)
                     if not got:
-                        combos = ()
+                        combos = []
                         break
                     r = rad[i]
                     combos = [c * r + a2 for c in combos for a2 in got]
@@ -376,10 +378,12 @@ class BuchiWTS:
         """(action, scaled weight) of every WTS transition that realises the product step code → code2."""
         s, parts = self._split(code)
         s2, parts2 = self._split(code2)
-        if self._full[s] is None:
+        full = self._full[s]
+        if full is None:
             self.expand_row(s)
+            full = self._full[s]
         out = []
-        for t, w, action in self._full[s]:
+        for t, w, action in full or ():
             if t != s2:
                 continue
             if all(p2 in aut.step(p, lid, w) for aut, p, p2, lid in zip(self.automata, parts, parts2, self.letter_ids[s2])):

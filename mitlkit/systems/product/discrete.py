@@ -189,7 +189,7 @@ class DiscreteTBA(DiscreteAutomaton):
         got = self.init_table.get(lid)
         if got is None:
             zero = [0] * len(self.clocks)
-            codes = set()
+            codes: set[int] = set()
             for q in self.initial:
                 if self._holds(self.inv[q], zero):
                     codes.update(c for c, _, _ in self.fire(q, zero, lid))
@@ -203,6 +203,7 @@ class DiscreteTBA(DiscreteAutomaton):
         if before is None:
             starts = [(q, [0] * len(self.clocks)) for q in self.initial]
         else:
+            assert w is not None, "a step after position 0 has a delay"
             q, vcode = divmod(before, self.nv)
             starts = [(q, self.advance(self.decode_vals(vcode), w))]
         for q, vals in starts:

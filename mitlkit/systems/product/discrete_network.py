@@ -199,6 +199,7 @@ class DiscreteNetwork(DiscreteAutomaton):
         if before is None:
             starts = [(locs, (0,) * len(self.clocks)) for locs in self._initial()]
         else:
+            assert w is not None, "a step after position 0 has a delay"
             locs, vals = self.configs[before]
             starts = [(locs, self.advance(vals, w))]
         for locs, vals in starts:

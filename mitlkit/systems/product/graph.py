@@ -108,7 +108,7 @@ class BuchiWTSGraph:
             return "inf" if v == INF else fraction_to_json(v)
 
         def state(k: int, n) -> dict:
-            out = {"name": str(n)}
+            out: dict[str, object] = {"name": str(n)}
             if self.product_states:
                 st = self.product_states[k]
                 out["wts_state"] = str(st[0])
@@ -121,7 +121,7 @@ class BuchiWTSGraph:
             "time_scale": self.time_scale,
             "automata": list(self.automata),
             "clocks": [list(c) for c in self.clocks],
-            "ap": sorted(self.ap),
+            "ap": sorted(self.ap or ()),
             "states": [state(k, n) for k, n in enumerate(self.states)],
             "initial": sorted(map(str, self.initial)),
             "edges": [{"source": str(e.source), "target": str(e.target), "weight": fraction_to_json(e.weight),
@@ -138,7 +138,7 @@ class BuchiWTSGraph:
             InputError: no infinite run starts in an initial state.
         """
         index = {s: k for k, s in enumerate(self.states)}
-        adj = [[] for _ in self.states]
+        adj: list[list[int]] = [[] for _ in self.states]
         for e in self.edges:
             adj[index[e.source]].append(index[e.target])
         live = live_states(adj)
@@ -147,7 +147,7 @@ class BuchiWTSGraph:
         if not initial:
             raise InputError(f"Büchi WTS {self.name}", "no infinite run starts in an initial state")
         names = {s: str(s) for s in keep}
-        return WTS(tuple(names.values()), frozenset(names[s] for s in initial), self.ap,
+        return WTS(tuple(names.values()), frozenset(names[s] for s in initial), self.ap or frozenset(),
                    tuple((names[s], lab) for s, lab in self.labels if live[index[s]]),
                    tuple(Transition(names[e.source], names[e.target], e.weight,
                                     None if e.action is None else str(e.action))
