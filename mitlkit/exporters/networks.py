@@ -68,18 +68,21 @@ def box_cover(points: set[tuple[int, ...]]) -> list[tuple[tuple[int, int], ...]]
     """
     import itertools
 
-    left, out = set(points), []
-    while left:
-        box = [(v, v) for v in min(left)]
+    covered: set[tuple[int, ...]] = set()
+    out = []
+    for start in sorted(points):  # the smallest point not covered yet
+        if start in covered:
+            continue
+        box = [(v, v) for v in start]
         for d in range(len(box)):
-            while True:
-                grown = box[:d] + [(box[d][0], box[d][1] + 1)] + box[d + 1:]
-                if all(q in points for q in itertools.product(*(range(lo, hi + 1) for lo, hi in grown))):
-                    box = grown
+            while True:  # the box is inside the set: only the slab it would grow by needs checking
+                slab = [(box[d][1] + 1,) * 2 if k == d else r for k, r in enumerate(box)]
+                if all(q in points for q in itertools.product(*(range(lo, hi + 1) for lo, hi in slab))):
+                    box[d] = (box[d][0], box[d][1] + 1)
                 else:
                     break
         out.append(tuple(box))
-        left -= set(itertools.product(*(range(lo, hi + 1) for lo, hi in box)))
+        covered.update(itertools.product(*(range(lo, hi + 1) for lo, hi in box)))
     return out
 
 

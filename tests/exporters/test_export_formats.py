@@ -308,3 +308,24 @@ def test_implicit_transition_systems_and_products_are_explored(paper, checks):
     doc = json.loads(export_text(product, "json"))
     assert doc["kind"] == "buchi_wts" and len(doc["states"]) == len(product.explore().states)
     checks.parse_tchecker(export_text(product, "tchecker", non_zeno=True))
+
+
+def test_box_cover_is_exact_on_random_point_sets():
+    """Every box lies inside the set, the boxes cover it, and the first starts at its smallest point
+    (random sets of up to 60 points in 1 to 3 coordinates)."""
+    import itertools
+    import random
+
+    from mitlkit.exporters.networks import box_cover
+
+    rng = random.Random(23)
+    for _ in range(200):
+        dim = rng.randint(1, 3)
+        points = {tuple(rng.randrange(6) for _ in range(dim)) for _ in range(rng.randint(1, 60))}
+        boxes = box_cover(points)
+        union = set()
+        for box in boxes:
+            inside = set(itertools.product(*(range(lo, hi + 1) for lo, hi in box)))
+            assert inside <= points
+            union |= inside
+        assert union == points and tuple(lo for lo, _ in boxes[0]) == min(points)
