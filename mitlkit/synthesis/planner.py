@@ -39,7 +39,8 @@ from ..scenario import Scenario
 from .automata import agent_automaton
 from .driver import drive
 from .horizon_steps import HorizonMode
-from .lasso_steps import LassoMode
+from .lasso_steps import LassoMode, continue_horizon_plan
+from .plan_summary import counted
 from .planning import STOP_AFTER, Planning
 from .result import Loop, Plan, StepReport
 from .team import team_active
@@ -107,6 +108,8 @@ def plan(scenario: Scenario, *, mode: str = "auto", horizon: int | None = None, 
     if mode == "lasso" or (mode == "auto" and not all(bounded(a.formula) for a in scenario.agents)):
         return drive(ctx, LassoMode(horizon), **options)
     result = drive(ctx, HorizonMode(H, centralized), **options)
+    if mode == "auto" and result.loop is not None and result.loop.kind == "horizon-closure" and stop_after is None:
+        return continue_horizon_plan(ctx, result)   # a plan that holds forever, when one exists
     if mode == "horizon" or result.found:
         return result
     if stop_after is not None and not result.unmet_alone:   # stopped before Step 4: no verdict to extend
@@ -174,9 +177,9 @@ def step1_automata(ctx: Planning) -> tuple[Network | TimedBuchiAutomaton, ...]:
 def _size(automaton: Network | TimedBuchiAutomaton) -> str:
     if isinstance(automaton, Network):
         st = automaton.stats()
-        return (f"{_count(st['locations'], 'location')}, {_count(st['clocks'], 'clock')}, "
-                f"{_count(st['components'], 'component')}")
-    return f"{_count(len(automaton.locations), 'location')}, {_count(len(automaton.clocks), 'clock')}"
+        return (f"{counted(st['locations'], 'location')}, {counted(st['clocks'], 'clock')}, "
+                f"{counted(st['components'], 'component')}")
+    return f"{counted(len(automaton.locations), 'location')}, {counted(len(automaton.clocks), 'clock')}"
 
 
 def _reachable_layers(ab: Abstraction, H: int, max_states: int | None, progress: bool) -> tuple[tuple[int, int, int], ...]:
@@ -191,10 +194,6 @@ def _reachable_layers(ab: Abstraction, H: int, max_states: int | None, progress:
         raise SearchBudgetExceeded(f"abstraction: more than {max_states} reachable product-WTS states at step "
                                    f"{len(reach.steps)} (raise --max-states)", reach, limit=max_states)
     return tuple((s.step, s.states, s.cumulative) for s in reach.steps)
-
-
-def _count(k: int, noun: str) -> str:
-    return f"{k} {noun}" + ("" if k == 1 else "s")
 
 
 __all__ = ["plan", "Loop", "MODES"]
