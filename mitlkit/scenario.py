@@ -69,7 +69,7 @@ import math
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Sequence, TypedDict
 
 import numpy as np
 
@@ -241,7 +241,12 @@ def load_scenario(path: str | Path) -> Scenario:
 
 
 #: scenario numbers are bounded as formulas' are (`MAX_MAGNITUDE`)
-_BOUNDS = {"magnitude": MAX_MAGNITUDE, "too_large": too_large_text}
+class _Bounds(TypedDict):
+    magnitude: float
+    too_large: Callable[[str], str]
+
+
+_BOUNDS: _Bounds = {"magnitude": MAX_MAGNITUDE, "too_large": too_large_text}
 
 
 def _number(value: Any, where: str) -> float:
@@ -381,12 +386,12 @@ def _build(obj: Any, source: str, default_name: str) -> Scenario:
         raise InputError("graph.edges", "expected a list of [a, b] pairs")
     names = {a.name: k for k, a in enumerate(agents)}
     edges: set[tuple[int, int]] = set()
-    for k, e in enumerate(raw_edges):
+    for k, pair in enumerate(raw_edges):
         where = f"graph.edges[{k}]"
-        if not isinstance(e, list) or len(e) != 2:
+        if not isinstance(pair, list) or len(pair) != 2:
             raise InputError(where, "expected a pair [a, b] of agent names or indices")
         ends = []
-        for end in e:
+        for end in pair:
             if isinstance(end, str) and end in names:
                 ends.append(names[end])
             elif isinstance(end, int) and not isinstance(end, bool) and 0 <= end < len(agents):

@@ -32,7 +32,7 @@ from typing import Callable, Hashable, Sequence, TypeVar
 from ..budget import MemoryBudget
 from ..errors import CompileBudgetExceeded, MitlkitError
 from ..graphs.explore import BreadthFirst
-from ..logic.ast import FALSE, TRUE, Formula, Next, Temporal, Until
+from ..logic.ast import FALSE, TRUE, Formula, Next, Release, Temporal, Until
 from .compile.bounds import merge
 from .compile.build import build
 from .compile.effort import Effort
@@ -279,11 +279,12 @@ def compile_network(formula: Formula | str, *, name: str = "N",
         kind = "X" if isinstance(g, Next) else "U" if isinstance(g, Until) else "R"
         counts[kind] += 1
         names[g] = f"{kind}{counts[kind]}"
-        if kind == "X":
+        if isinstance(g, Next):
             comps[g] = NextComponent(g, names[g], f"{names[g]}x", scale)
-        elif kind == "U":
+        elif isinstance(g, Until):
             comps[g] = UntilComponent(g, names[g], scale, cap)
         else:
+            assert isinstance(g, Release), "normalised formulas have only Next, Until and Release"
             comps[g] = ReleaseComponent(g, names[g], scale, cap)
     check_groups(comps.values(), max_locations)
     bits = _bit_names([g for g in temporal if g in demanded], names, ap)

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from fractions import Fraction
 from typing import Callable
 
 from ..logic.words import LassoWord
@@ -34,7 +35,7 @@ class _Prepared:
         self.net = net
         self.scale = scale
         comps = net.components
-        caps: dict[str, object] = {}
+        caps: dict[str, Fraction] = {}
         for c in comps:
             used = {k.clock for e in c.edges for k in e.constraints}
             for x, v in c.largest_constant_per_clock().items():

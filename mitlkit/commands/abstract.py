@@ -147,8 +147,8 @@ def _abstract(args: argparse.Namespace, memory: MemoryBudget, executor: AgentExe
             says = {"satisfiable": "is satisfiable", "unsatisfiable": "has no model at all: no timed word satisfies it",
                     "unknown": "undecided within the zone budget"}[spec["verdict"]]
             print(f"agent {name}'s formula {spec['formula']} {says}")
-        for path in written:
-            print(f"wrote {path}")
+        for name in written:
+            print(f"wrote {name}")
     return 0
 
 

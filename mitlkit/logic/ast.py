@@ -20,6 +20,7 @@ True
 """
 from __future__ import annotations
 
+import functools
 import math
 import re
 import threading
@@ -127,6 +128,11 @@ def _forget(key: tuple, ref: weakref.ref) -> None:
         del _TABLE[key]
 
 
+def _operand(k: int) -> property:
+    """The read-only property of a node's operand k (`Formula._fields` names them)."""
+    return property(lambda self: self._children[k], doc=f"operand {k}")
+
+
 class Formula:
     """Base class of MITL formulas: immutable, interned nodes (equality is identity).
 
@@ -154,7 +160,7 @@ class Formula:
         cls._abstract = cls.__dict__.get("_abstract", False)
         if "_fields" in cls.__dict__:
             for k, name in enumerate(cls._fields):
-                setattr(cls, name, property(lambda self, k=k: self._children[k], doc=f"operand {k}"))
+                setattr(cls, name, _operand(k))
         if "__match_args__" not in cls.__dict__:
             cls.__match_args__ = cls._fields + (("interval",) if cls._timed else ())
 
@@ -227,7 +233,7 @@ class Formula:
                     put(node, "_hash", hash((cls.__name__, data, a._hash, b._hash)))
                     put(node, "_size", 1 + a._size + b._size)
                     put(node, "_depth", 1 + (a._depth if a._depth > b._depth else b._depth))
-                _TABLE[key] = weakref.ref(node, lambda r, key=key: _forget(key, r))
+                _TABLE[key] = weakref.ref(node, functools.partial(_forget, key))
         return node
 
     # -- value semantics -----------------------------------------------------------------------

@@ -236,14 +236,16 @@ def parse(text: str) -> Formula:
             raise _time_scale_error(text)
         return formula
     except _Refused as e:
-        raise MitlSyntaxError(e.message, text, e.token.line, e.token.column) from None
+        # lark types a token's position Optional; tokens of the lexer, as here, always carry it
+        raise MitlSyntaxError(e.message, text, e.token.line or 1, e.token.column or 1) from None
     except UnexpectedToken as e:
         if e.token.type == "$END":
             line, col = _end_position(text)
             raise MitlSyntaxError("unexpected end of formula", text, line, col, _expected(e)) from None
         raise MitlSyntaxError(f"unexpected {e.token!s}", text, e.line, e.column, _expected(e)) from None
     except UnexpectedCharacters as e:
-        ch = text[e.pos_in_stream] if e.pos_in_stream < len(text) else ""
+        pos = e.pos_in_stream if e.pos_in_stream is not None else len(text)
+        ch = text[pos] if pos < len(text) else ""
         raise MitlSyntaxError(f"unexpected character {ch!r}", text, e.line, e.column, _expected(e)) from None
     except UnexpectedEOF as e:
         line, col = _end_position(text)

@@ -162,7 +162,7 @@ def json_text(obj: Any, indent: int | None = None) -> str:
             out.append(item)
             continue
         if isinstance(item, dict) and item:
-            entries = [(_Text(json.dumps(k) + ": "), v) for k, v in _str_keys(item)]
+            entries: list[tuple[_Text | None, Any]] = [(_Text(json.dumps(k) + ": "), v) for k, v in _str_keys(item)]
         elif isinstance(item, (list, tuple)) and item:
             entries = [(None, v) for v in item]
         else:

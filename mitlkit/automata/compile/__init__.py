@@ -83,10 +83,11 @@ def compile_tba(formula: Formula | str, *, name: str = "A", reduce: bool = True,
                     "mitlkit compile --to tchecker|uppaal|dot|json without --flat)")
     product = Product(nnf, _max_groups, effort)
     if reduce and len(product.clusters) > 1 and product.independent():
-        init = product.initial()
+        start = product.initial()
+        assert start is not None, "an independent product has an initial state"
         parts = []
         for k in range(len(product.clusters)):
-            states, edges = product.cluster_states(k, init[1 + k])
+            states, edges = product.cluster_states(k, start[1 + k])
             names = {i: product.describe_cluster(k, s) for i, s in enumerate(states)}
             part = ReducibleAutomaton(len(states), edges, {0}, product.cluster_acceptance(k, states), names)
             part.reduce(effort)

@@ -12,7 +12,7 @@ from typing import Callable, Hashable, Iterable, NamedTuple
 
 from ...errors import CompileBudgetExceeded
 from ...graphs.explore import BreadthFirst
-from ...logic.ast import FALSE, TRUE, Formula, Next, Temporal, Until
+from ...logic.ast import FALSE, TRUE, Formula, Next, Release, Temporal, Until
 from ..components import Component, NextComponent, ReleaseComponent, UntilComponent
 from .bounds import Bounds, merge, merge_bounds, weaker
 from .effort import Effort
@@ -30,7 +30,7 @@ class LocalEdge(NamedTuple):
     neg: frozenset
     bounds: Bounds
     resets: frozenset
-    target: Hashable
+    target: tuple
 
 
 class Raw(NamedTuple):
@@ -73,7 +73,7 @@ def insert(antichain: list, item: tuple) -> None:
     antichain.append(item)
 
 
-def explore(start: Hashable, successors: Callable[[Hashable], Iterable[LocalEdge]],
+def explore(start: tuple, successors: Callable[[tuple], Iterable[LocalEdge]],
             effort: Effort) -> tuple[list, list[Raw]]:
     """Breadth-first exploration from `start`: the states and the edges (source and target numbered).
 
@@ -107,7 +107,7 @@ class Product:
         self.sk = Skeletons()
         temporal = [g for g in nnf.subformulas() if isinstance(g, Temporal)]
         size = sizes(nnf)
-        self.texts = {}
+        self.texts: dict[Formula, str] = {}
         for g in temporal:  # printing every subformula is quadratic on deep chains: within the budget
             self.texts[g] = str(g)
             effort.tick()
@@ -126,7 +126,7 @@ class Product:
                 for h in maximal_temporal(c):
                     parent[find(h)] = find(g)
         once = raised_once(temporal)
-        groups: dict[Formula, list[Formula]] = {}
+        groups: dict[Formula, list[Temporal]] = {}
         for g in temporal:  # already sorted by decreasing size: parents before children
             groups.setdefault(find(g), []).append(g)
         # one component per temporal subformula; the X components of a cluster share its X clock
@@ -144,6 +144,7 @@ class Product:
                     counts["U"] += 1
                     self.components[g] = UntilComponent(g, f"U{counts['U']}", self.scale, cap)
                 else:
+                    assert isinstance(g, Release), "normalised formulas have only Next, Until and Release"
                     counts["R"] += 1
                     self.components[g] = ReleaseComponent(g, f"R{counts['R']}", self.scale, cap)
         check_groups(self.components.values(), effort.max_locations)

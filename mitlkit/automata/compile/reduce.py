@@ -9,10 +9,11 @@ from __future__ import annotations
 
 import itertools
 from collections import deque
+from typing import Hashable
 
 from ...errors import CompileBudgetExceeded
 from ...graphs import accepting_components, closure
-from .bounds import as_constraints, holds_at_zero, merge
+from .bounds import Bounds, as_constraints, holds_at_zero, merge
 from .effort import Effort
 from .build import clock_order
 from .product import LocalEdge, Raw, subsume
@@ -114,10 +115,10 @@ class ReducibleAutomaton:
         for e in self.edges:
             s, t, p, n, b, r = e
             if any(c in moved for c, _, _ in b) or r & moved:
-                b = merge((), ((rep[c], op, v) for c, op, v in as_constraints(b)))
-                if b is None:
+                merged = merge((), ((rep[c], op, v) for c, op, v in as_constraints(b)))
+                if merged is None:
                     continue
-                e = Raw(s, t, p, n, b, frozenset(rep[c] for c in r))
+                e = Raw(s, t, p, n, merged, frozenset(rep[c] for c in r))
             out.append(e)
         self.edges = out
 
@@ -134,7 +135,7 @@ class ReducibleAutomaton:
 
     def minimize(self) -> None:
         """Merge bisimilar locations (same letter guards, clock guards, resets, target classes)."""
-        block = {q: tuple(q in a for a in self.acceptance) for q in self.locs}
+        block: dict[int, Hashable] = {q: tuple(q in a for a in self.acceptance) for q in self.locs}
         out_edges: dict[int, list[Raw]] = {q: [] for q in self.locs}
         for e in self.edges:
             out_edges[e.src].append(e)
@@ -143,13 +144,13 @@ class ReducibleAutomaton:
             sig = {q: (block[q], frozenset((p, n, b, r, block[t]) for _, t, p, n, b, r in out_edges[q]))
                    for q in self.locs}
             ids: dict[tuple, int] = {}
-            new = {q: ids.setdefault(sig[q], len(ids)) for q in sorted(self.locs)}
+            new: dict[int, Hashable] = {q: ids.setdefault(sig[q], len(ids)) for q in sorted(self.locs)}
             if len(ids) == n_blocks:
                 break
             n_blocks = len(ids)
             block = new
         block = new
-        rep: dict[int, int] = {}
+        rep: dict[Hashable, int] = {}
         for q in sorted(self.locs):
             rep.setdefault(block[q], q)
         if len(rep) == len(self.locs):
@@ -201,7 +202,7 @@ def compose(autos: list[ReducibleAutomaton], effort: Effort) -> ReducibleAutomat
     while queue:
         i = queue.popleft()
         effort.tick({"locations": len(states), "edges": len(edges)})
-        combos = [(EMPTY, EMPTY, (), EMPTY, ())]
+        combos: list[tuple[frozenset, frozenset, Bounds, frozenset, tuple[int, ...]]] = [(EMPTY, EMPTY, (), EMPTY, ())]
         for q, succ in zip(states[i], factors):
             combos = [(p | e.pos, n | e.neg, b + e.bounds, r | e.resets, t + (e.tgt,))
                       for p, n, b, r, t in combos for e in succ.get(q, ())]

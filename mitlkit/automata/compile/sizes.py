@@ -55,7 +55,7 @@ def check_groups(components: Iterable[Component], max_locations: int) -> None:
     `max_locations` means the budget would be spent; this is known from the constants alone."""
     for comp in components:
         k = getattr(comp, "K", 1)
-        if k + 1 > max_locations:
+        if k + 1 > max_locations and isinstance(comp.node, Temporal):   # K > 1: an Until or a Release
             iv = comp.node.interval
             what = "groups of pending obligations, 2⌈l/(u−l)⌉ + 1" if isinstance(comp.node, Until) \
                 else "windows of pending obligations, ⌈u/(u−l)⌉"

@@ -12,7 +12,7 @@ from typing import Iterable, NamedTuple, Sequence
 
 from ...errors import CompileBudgetExceeded
 from ...logic.ast import TRUE as TRUE_CONST
-from ...logic.ast import And, Atom, Const, Formula, Not, Temporal
+from ...logic.ast import And, Atom, Binary, Const, Formula, Not, Temporal
 
 __all__ = ["Term", "TRUE_TERM", "EMPTY", "Skeletons"]
 
@@ -50,7 +50,7 @@ def _flatten(f: Formula) -> list[Formula]:
     kind, out, stack = type(f), [], [f]
     while stack:
         g = stack.pop()
-        if type(g) is kind:
+        if isinstance(g, Binary) and type(g) is kind:
             stack.append(g.right)
             stack.append(g.left)
         else:
