@@ -119,7 +119,7 @@ def check_sat(formula: Formula | str, *, witness: bool = True, max_states: int |
         return SatResult(f, False, None, stats)
     if not witness:
         return SatResult(f, True, None, stats)
-    word = _witness(graph, found.scc)
+    word = _witness(graph, found.scc, found.stored)
     if word is None:
         raise InternalCheckError(f"{f}: an accepting cycle of the zone graph but no periodic word was found for it")
     if not evaluate(f, word):
@@ -128,11 +128,19 @@ def check_sat(formula: Formula | str, *, witness: bool = True, max_states: int |
     return SatResult(f, True, word, stats)
 
 
-def _witness(graph: ZoneGraph, scc: set) -> LassoWord | None:
+def _witness(graph: ZoneGraph, scc: set, stored: dict) -> LassoWord | None:
     """A lasso word through a fewest-positions path from an initial state to the accepting SCC
-    `scc` and an accepting cycle of `scc` from where it enters."""
-    initial = graph.initial()
-    succ: Callable[[Any], Iterable] = graph.successors
+    `scc` and an accepting cycle of `scc` from where it enters, both among the `stored` states
+    (the search's: the path it took is one, and the rest of the graph is never generated)."""
+    initial = [s for s in graph.initial() if s in stored]
+    memo: dict[State, list[State]] = {}  # the cycle's legs revisit the same states
+
+    def succ(s: State) -> list[State]:
+        got = memo.get(s)
+        if got is None:
+            got = memo[s] = [t for t in graph.successors(s) if t in stored]
+        return got
+
     mask: Callable[[Any], int] = graph.mask
     found = shortest_path(None, lambda s: s in scc, lambda s: [(t, 1) for t in (initial if s is None else succ(s))],
                           lambda s: True, False, min_one=True)
