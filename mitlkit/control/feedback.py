@@ -22,7 +22,6 @@ import numpy as np
 from ..abstraction.law import TransitionLaw, transition_law
 from ..logic.words import fraction_to_json
 from ..synthesis.result import Plan
-from .runs import plan_loop
 from .targets import fit_targets
 
 
@@ -71,7 +70,7 @@ def lift_plan(ab, plan: Plan, steps: int | None = None) -> PlanController:
     cycle (every state a recurring move starts from; `mitlkit.control.targets`), so the laws do not
     depend on `steps`.
     """
-    loop = plan_loop(plan)
+    loop = plan.found_loop
     K = loop.positions - 1 if steps is None else steps
     fit = loop.start + 2 * loop.length if loop.real else loop.positions - 1
     keys = [(loop.canonical(k), loop.canonical(k + 1)) for k in range(max(K, fit))]

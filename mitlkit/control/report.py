@@ -16,7 +16,6 @@ import numpy as np
 from ..errors import SimulationCheckFailed
 from ..logic.words import LassoWord, fraction_to_json
 from .feedback import PlanController
-from .runs import plan_loop
 if TYPE_CHECKING:
     from .clearance import Closest
 from ..synthesis.result import Plan
@@ -138,7 +137,7 @@ class SimulationReport:
         return float(np.max(np.linalg.norm(self.x_k[:, 1:, i, :] - ys[None], axis=-1)))
 
     def describe_run(self) -> str:
-        lp = plan_loop(self.plan)
+        lp = self.plan.found_loop
         if lp.real:
             return (f"prefix of {lp.start} step(s) and {self.periods} period(s) of the {lp.length}-step "
                     f"cycle ({lp.kind}, period {lp.period(self.dt)}) of δt = {self.dt}")
@@ -176,7 +175,7 @@ class SimulationReport:
         return "\n".join(lines)
 
     def to_json(self) -> dict:
-        lp = plan_loop(self.plan)
+        lp = self.plan.found_loop
         return {
             "scenario": self.scenario,
             "ok": self.ok,

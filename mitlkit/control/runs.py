@@ -5,7 +5,6 @@ Public interface (stable; `mitlkit.control.simulate` builds on it)::
 
     plan = load_plan(scenario, plan, abstraction, source="plan.json")   # Plan; InputError naming the key
     moves(plan)                                                         # [(k, k')]: the lasso's moves
-    plan_loop(plan)                                                     # Loop: where a found plan's lasso closes
     validate_transitions(abstraction, plan, source)                     # every move a T_p transition
 
 A plan is a lasso of the product WTS T_p (Def. product_TS): each agent's cells list the prefix
@@ -22,10 +21,10 @@ from typing import Any
 import numpy as np
 
 from ..datafiles import read_data
-from ..errors import ArgumentError, InputError
+from ..errors import InputError
 from ..scenario import Scenario
 from ..synthesis.plan_json import read_plan
-from ..synthesis.result import Loop, Plan
+from ..synthesis.result import Plan
 from ..synthesis.team import separation_pairs
 
 
@@ -46,21 +45,10 @@ def load_plan(scenario: Scenario, plan: Any, ab, source: str = "plan") -> Plan:
                           initial_cells=ab.initial_configuration())
 
 
-def plan_loop(plan: Plan) -> Loop:
-    """Where the lasso of a found plan (the only plans lifted and simulated) closes.
-
-    Raises:
-        ArgumentError: the plan was not found (it has no loop).
-    """
-    if plan.loop is None:
-        raise ArgumentError("plan", "a plan that was not found has no loop to lift or simulate")
-    return plan.loop
-
-
 def moves(plan: Plan) -> list[tuple[int, int]]:
     """The plan's moves (k, k'): k → k+1 along the listed positions, then, for a real loop, the
     wrap-around from the last listed position back to the cycle's start."""
-    loop = plan_loop(plan)
+    loop = plan.found_loop
     P = loop.positions
     return [(k, k + 1) for k in range(P - 1)] + ([(P - 1, loop.start)] if loop.real else [])
 

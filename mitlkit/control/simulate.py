@@ -55,7 +55,7 @@ from .clearance import check_team
 from .feedback import PlanController, lift_plan
 from .report import Check, SimulationReport
 from ..synthesis.result import Plan
-from .runs import load_plan, plan_loop, validate_transitions
+from .runs import load_plan, validate_transitions
 
 
 @dataclass(frozen=True, eq=False)
@@ -169,7 +169,7 @@ def check_steps(ab, plan: Plan, ctrl: PlanController, traj: Trajectories, speeds
 
 def check_periodic(plan: Plan, traj: Trajectories) -> list[Check]:
     """Real cycles: x(kδt) = x((k−c)δt) for every simulated k ≥ k0 + 1 + c (one check per sample and agent)."""
-    loop = plan_loop(plan)
+    loop = plan.found_loop
     k0, c = loop.start, loop.length
     K = traj.x_k.shape[1] - 1
     ks = np.arange(k0 + 1 + c, K + 1)
@@ -211,7 +211,7 @@ def _lasso(plan: Plan, letters: list[frozenset], planned: LassoWord | None) -> L
     """The sampled lasso word of letters at kδt (module doc): a real cycle's exact word, or a horizon
     closure's (the planned word's split)."""
     dt = plan.dt
-    loop = plan_loop(plan)
+    loop = plan.found_loop
     if loop.real or planned is None:
         k0, c = loop.start, loop.length
         ent = [(k * dt, letters[k]) for k in range(k0 + 1 + c)]
@@ -243,7 +243,7 @@ def check_formulas(plan: Plan, words: list[tuple[LassoWord, ...]]) -> list[Check
 
 # -- report ------------------------------------------------------------------------------------
 def _notes(plan: Plan, periods: int) -> tuple[str, ...]:
-    loop = plan_loop(plan)
+    loop = plan.found_loop
     if loop.real:
         extra = ("; with a single period there is no repetition to compare" if periods < 2 else "")
         return (f"loop: {loop.kind}, the cycle's {loop.length} move(s) (wrap-around included) are product-WTS "

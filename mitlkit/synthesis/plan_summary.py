@@ -14,8 +14,9 @@ def plan_summary(plan: Plan) -> str:
     else:
         lines = [f"scenario {plan.scenario}: horizon {plan.horizon} steps of δt = {fraction_text(plan.dt)}"]
     if plan.found:
-        lp = plan.loop
-        lines.append(f"plan found by {PRODUCERS[plan.produced_by]}")
+        lp, producer = plan.found_loop, plan.produced_by
+        assert producer is not None, "a found plan names its producing step (checked on construction)"
+        lines.append(f"plan found by {PRODUCERS[producer]}")
         lines.append(f"lasso: prefix of {lp.start} steps, cycle of {counted(lp.length, 'step')} "
                      f"(period {fraction_text(lp.period(plan.dt))}), {lp.kind}: {LOOP_KINDS[lp.kind]}")
         for a in plan.agents:

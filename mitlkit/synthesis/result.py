@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any
 
-from ..errors import InputError
+from ..errors import ArgumentError, InputError
 from ..logic.words import LassoWord, fraction_to_json
 
 PRODUCERS = {
@@ -261,9 +261,20 @@ class Plan:
         """The product WTS lasso l(0..k0+c−1) the plan's runs are the projections of."""
         return tuple(zip(*(a.cells for a in self.agents)))
 
+    @property
+    def found_loop(self) -> Loop:
+        """Where a found plan's lasso closes (lifting, simulating and summarising read it).
+
+        Raises:
+            ArgumentError: the plan was not found (it has no loop).
+        """
+        if self.loop is None:
+            raise ArgumentError("plan", "a plan that was not found has no loop to lift or simulate")
+        return self.loop
+
     def cells_at(self, k: int) -> tuple[int, ...]:
         """The joint configuration l(k) at any step k ≥ 0 (the lasso unrolled)."""
-        j = self.loop.canonical(k)
+        j = self.found_loop.canonical(k)
         return tuple(a.cells[j] for a in self.agents)
 
     # -- JSON (its reader: `plan_json.read_plan`) -----------------------------------------------------
