@@ -10,20 +10,30 @@ scenario is loaded) and peak resident memory. "before" is the planner without th
 reachable cover as it did; and no continuation of a horizon plan in the default mode); "after" is
 the planner as it is. Goal (issue 21, item 3): lasso mode ≤ 10 s per example on 2 cores.
 
-Measured in one run, `--timeout 60` (x86_64, 2 cores shared with seven other sessions, load 10–11,
-Python 3.11.7):
+Measured in one run, `--timeout 60` (x86_64, 2 cores shared with seven other sessions, load 10.0,
+Python 3.11.7; seconds are plan() after loading the scenario, a whole `mitlkit plan --mode lasso`
+process takes about 3.5 s more for imports and the cell decomposition):
 
-    case                 mode   version found loop             produced by  joint states  seconds  peak MB
-    example1             lasso  before  None  -                > 60 s                  -      nan      nan
-    example1             lasso  after   True  wts-cycle        centralized            11     1.22    132.0
-    example1             auto   before  True  horizon-closure  replanning              -     6.43    151.5
-    example1             auto   after   True  wts-cycle        centralized            12     6.98    152.7
-    example1_lambda021   lasso  before  None  -                > 60 s                  -      nan      nan
-    example1_lambda021   lasso  after   True  wts-cycle        centralized            15     1.62    161.1
-    example2_lambda014   lasso  before  None  -                > 60 s                  -      nan      nan
-    example2_lambda014   lasso  after   True  wts-cycle        centralized            16     0.79    125.4
-    example2_lambda021   lasso  before  None  -                > 60 s                  -      nan      nan
-    example2_lambda021   lasso  after   True  wts-cycle        centralized            18     1.59    165.6
+    case                 mode   version found loop              produced by  joint states  seconds  peak MB
+    example1             lasso  before  None  -                      > 60 s             -      nan      nan
+    example1             lasso  after   True  wts-cycle         centralized            11     0.60     79.4
+    example1             auto   before  True  horizon-closure    replanning             -     1.82     93.4
+    example1             auto   after   True  wts-cycle         centralized            12     2.52     93.2
+    example1_lambda014   lasso  before  None  -                      > 60 s             -      nan      nan
+    example1_lambda014   lasso  after   True  wts-cycle         centralized            16     0.21     78.2
+    example1_lambda021   lasso  before  None  -                      > 60 s             -      nan      nan
+    example1_lambda021   lasso  after   True  wts-cycle         centralized            15     0.35     80.1
+    example2_lambda014   lasso  before  None  -                      > 60 s             -      nan      nan
+    example2_lambda014   lasso  after   True  wts-cycle         centralized            16     0.21     79.2
+    example2_lambda021   lasso  before  None  -                      > 60 s             -      nan      nan
+    example2_lambda021   lasso  after   True  wts-cycle         centralized            18     0.46     81.7
+
+Before, lasso mode spends its time in Step 2's reachable cover: on Example 1 the cover fixpoint
+(`Abstraction.reachable_cover`, about 19 s) reaches all 13 572 cells, and each cell's successor
+cover over its neighbours' whole sets costs about 0.035 s (40 s for the first 1 572 cells), before
+the cover products with hundreds of successors per cell. After, the direct Step 4 finds a
+wts-cycle plan in 11–18 joint states; in the default mode (example1 auto) the horizon plan is
+continued by one more move into a joint configuration every agent can hold (prefix 11, cycle 1).
 """
 from __future__ import annotations
 
