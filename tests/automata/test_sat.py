@@ -283,8 +283,9 @@ def test_abstract_specs(tmp_path, capsys):
 
 # -- the search's reductions -------------------------------------------------------------------
 def test_pruning_by_retired_zones_keeps_every_verdict():
-    """Subsumption by retired states (`RetiredZones`) against the plain search on the same zone
-    graphs: the same verdict on seeded random formulas, satisfiable and not, and fewer zones."""
+    """Subsumption by retired states (`RetiredZones`, in the search and before extrapolation)
+    against the plain search on the same zone graphs: the same verdict on seeded random formulas,
+    satisfiable and not, and fewer zones."""
     from mitlkit.automata.zones.graph import ZoneGraph
     from mitlkit.automata.zones.retired import RetiredZones
     from mitlkit.graphs import couvreur_search
@@ -294,10 +295,11 @@ def test_pruning_by_retired_zones_keeps_every_verdict():
     saved = 0
     for k in range(30):
         f = clashing_formula(rng) if k % 2 else random_formula(rng, ("p", "q"), 2, max_temporal=2)
-        g = ZoneGraph(compile_network(f))
+        g, h = ZoneGraph(compile_network(f)), ZoneGraph(compile_network(f))
         plain = couvreur_search(g.initial(), g.successors, g.mask, g.full, stop_first=True, max_states=20000)
-        pruned = couvreur_search(g.initial(), g.successors, g.mask, g.full, stop_first=True, max_states=20000,
-                                 subsumption=RetiredZones())
+        h.pruning = retired = RetiredZones()  # also before extrapolation, as check_sat does
+        pruned = couvreur_search(h.initial(), h.successors, h.mask, h.full, stop_first=True, max_states=20000,
+                                 subsumption=retired)
         assert (plain.scc is None) == (pruned.scc is None), f
         verdicts[plain.scc is not None] += 1
         saved += plain.states - pruned.states

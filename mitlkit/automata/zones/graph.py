@@ -40,6 +40,7 @@ from ...logic.numbers import fraction_text
 from ..network import Network, choices_in_order
 from ..tba import Edge
 from . import dbm
+from .retired import RetiredZones
 
 __all__ = ["ZoneGraph", "Step", "State"]
 
@@ -115,6 +116,9 @@ class ZoneGraph:
         self.full = (self.tick_bit << 1) - 1
         self._bounds_cache: dict[tuple[int, ...], tuple[np.ndarray, np.ndarray]] = {}
         self._combos: dict[tuple, list] = {}
+        #: during a search, its retired zones: a successor whose zone (before extrapolation) one of
+        #: them includes is not generated (`mitlkit.automata.zones.retired`)
+        self.pruning: RetiredZones | None = None
 
     # -- preparation -------------------------------------------------------------------------------
     def _scaled(self, value: Fraction) -> int:
@@ -253,5 +257,7 @@ class ZoneGraph:
                 elif not dbm.constrain(h, self.z, 0, dbm.bound(self.period, True)):
                     continue
                 dbm.up(h)
+                if self.pruning is not None and self.pruning.includes(targets, h.reshape(-1)):
+                    continue
                 dbm.extrapolate_lu(h, lower, upper)
                 yield (targets, tick, h.tobytes()), Step(edges, tick)

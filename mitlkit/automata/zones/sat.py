@@ -106,13 +106,14 @@ def check_sat(formula: Formula | str, *, witness: bool = True, max_states: int |
 
     succ: Callable[[Any], Iterable] = graph.successors
     mask: Callable[[Any], int] = graph.mask
+    graph.pruning = retired = RetiredZones()
     try:
         found = couvreur_search(graph.initial(), succ, mask, graph.full, stop_first=True,
-                                max_states=max_states, on_progress=tick, every=1024,
-                                subsumption=RetiredZones())
+                                max_states=max_states, on_progress=tick, every=1024, subsumption=retired)
     finally:
+        graph.pruning = None  # the witness regenerates the search's own steps
         bar.close()
-    stats = {"zones": found.states, "covered": found.covered, "transitions": found.transitions,
+    stats = {"zones": found.states, "covered": retired.hits, "transitions": found.transitions,
              "components": len(net.components),
              "clocks": len(graph.clock_index), "seconds": round(time.perf_counter() - start, 3)}
     if found.path is None or found.scc is None:
