@@ -9,6 +9,6 @@ Modules:
   WTSs, R_i(k)), cover (the time-invariant reachable cover R_i);
 - consistency (Def. consistent_runs), lasso (Steps 3/3b for lassos);
 - joint_moves, joint and lasso_joint (Step 4's pruned joint searches), team (separation and the
-  team formula in the joint search);
+  team formula in the joint search), team_group (Step 3b with a team formula about some agents);
 - result (Plan, JSON, summary), export (--to).
 """

@@ -31,6 +31,7 @@ from .lasso_joint import JointSearch, joint_search
 from .planning import Planning
 from .result import AgentPlan, Loop, Plan, Position, StepReport, TeamPlan
 from .team import team_active, team_word
+from .team_group import plan_group
 
 
 @dataclass(frozen=True)
@@ -67,7 +68,10 @@ class LassoMode:
         return (best[1] if best is not None and not best[0] else None), best
 
     def step3b(self, ctx: Planning, individual: Sequence[IndividualProduct], best) -> list[AgentLasso] | None:
-        return step3b(ctx, best, self.K)
+        done = step3b(ctx, best, self.K)
+        if done is not None and team_holds(ctx, done):
+            return done
+        return plan_group(ctx, individual, self.K) or done   # a team formula about some agents (team_group.py)
 
     def step4(self, ctx: Planning, individual: Sequence[IndividualProduct]) -> list[AgentLasso] | None:
         return step4(ctx, individual, self.K).lassos

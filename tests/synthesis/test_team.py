@@ -220,3 +220,33 @@ def test_shared_regions_and_the_warehouse_example_load():
     wh = mitlkit.load_scenario("examples/warehouse.toml")
     assert wh.N == 4 and [o.name for o in wh.obstacles] == ["shelf"] and wh.team.separation == 0.3
     assert wh.team.formula_text == "G F[0,4] (r1.dock && r3.dock)" and wh.team.agents == (0, 2)
+
+
+def meeting(n=3, separation=0.0):
+    """n agents on a path graph along a n × 1 room, each `G F[0,2] home_k`; a1 and a2 must meet in
+    `meet` (the left two thirds of the top row) again and again; the others have only their own."""
+    agents = [{"name": f"a{k + 1}", "position": [k + 0.5, 0.5], "services": [f"home{k + 1}"] + (["meet"] if k < 2 else []),
+               "formula": f"G F[0,2] home{k + 1}"} for k in range(n)]
+    services = {f"home{k + 1}": {"lower": [float(k), 0.0], "upper": [k + 1.0, 0.34]} for k in range(n)}
+    services["meet"] = {"lower": [0.0, 0.67], "upper": [2.0, 1.0]}
+    return scenario_from_dict({
+        "name": "meeting", "dimension": 2, "v_max": 12.0, "lambda": 0.3, "d_max": 0.5, "dt": 0.1, "horizon": 10,
+        "workspace": {"lower": [0.0, 0.0], "upper": [float(n), 1.0]}, "agents": agents, "services": services,
+        "graph": {"edges": [[f"a{k + 1}", f"a{k + 2}"] for k in range(n - 1)]},
+        "team": {"separation": separation, "formula": "G F[0,2] (a1.meet && a2.meet)"}}, source="meeting.toml")
+
+
+@pytest.mark.slow
+def test_agents_outside_the_team_formula_stay_decentralized():
+    """a3 is not named by φ_team: Step 3b plans it in turn and holds it to that lasso while a1 and a2
+    are planned jointly with A_team against it (team_group.py); Step 4 is not needed. The plan is a
+    run of T_p (re-checked when assembled) and its team word meets φ_team."""
+    sc = meeting(3)
+    p = mitlkit.plan(sc)
+    assert p.found and p.produced_by == "replanning", p.reason
+    assert not any(s.step == "4" for s in p.steps)
+    group = [s for s in p.steps if s.detail.get("group")]
+    assert len(group) == 1 and group[0].detail["group"] == ["a1", "a2"] and "joint lasso found" in group[0].outcome
+    assert p.team.holds and mitlkit.evaluate(sc.team.formula, p.team.word)
+    report = mitlkit.simulate_plan(sc, p)
+    assert report.ok, report.failures
