@@ -55,6 +55,17 @@ class InputError(MitlkitError):
         super().__init__(f"{where}: {message}")
 
 
+class ConstantTooLarge(InputError):
+    """A formula constant too large for an engine's integer arithmetic: `constant` (as written, in
+    time units) exceeds `limit` time units. Commands that have the formula's text point at its
+    column (`mitlkit.logic.parser.constant_column`)."""
+
+    def __init__(self, where: str, message: str, constant, limit):
+        self.constant = constant
+        self.limit = limit
+        super().__init__(where, message)
+
+
 class ArgumentError(InputError, ValueError):
     """A value passed to mitlkit's Python API that it cannot accept (a cell that is no successor, an
     unknown engine, an identifier an export already uses, ...). Also a `ValueError`, so code
@@ -134,6 +145,15 @@ class SizeBudgetExceeded(BudgetExceeded):
         self.message = message
         self.budget = bound
         super().__init__(f"{where}: {message}", stats, limit=limit)
+
+
+class ExecutorError(MitlkitError):
+    """The workers running per-agent tasks failed (a worker process died, the Dask scheduler went away):
+    no result, nothing written (exit 2); `executor` names where the tasks ran ("processes", "dask://...")."""
+
+    def __init__(self, executor: str, message: str):
+        self.executor = executor
+        super().__init__(f"--executor {executor}: {message}")
 
 
 class ExportFailed(MitlkitError):

@@ -22,6 +22,8 @@ from mitlkit.synthesis.consistency import violations
 from mitlkit.synthesis.horizon import LayeredAgentTS, neighbour_reachable_cells
 from mitlkit.synthesis.individual import IndividualProduct
 from mitlkit.synthesis.planner import decided_by, plan
+from mitlkit.synthesis.plan_json import read_plan
+from mitlkit.synthesis.plan_summary import plan_summary
 from mitlkit.synthesis.result import Plan
 from tests.support.certificates import check_plan_certificate
 from tests.support.paths import EXAMPLES
@@ -61,6 +63,9 @@ def accepted(automaton, word) -> bool:
 def check_plan(sc, p: Plan) -> None:
     """Every word satisfies its formula, letters are the cells' services, runs are consistent."""
     assert p.found, p.reason
+    if p.mode == "lasso":   # auto mode continued the horizon plan into a cycle of T_p
+        check_lasso_plan(sc, p)
+        return
     ab = p.source[0]
     H = sc.horizon
     cells = [list(a.cells) for a in p.agents]
@@ -113,6 +118,9 @@ def test_centralized_step_alone_gives_a_consistent_plan(tiny, engine):
 def test_paper_examples_produce_plans(name, checks):
     sc = load_scenario(EXAMPLES / f"{name}.toml")
     p = plan(sc)
+    # the horizon plan is continued into a real cycle of T_p (every example has one), a plan that holds forever
+    assert p.mode == "lasso" and p.loop.kind == "wts-cycle" and [s.step for s in p.steps][-1] == "4"
+    assert p.steps[-1].detail["engine"] == "direct"
     check_plan(sc, p)
     check_plan_certificate(checks, p)  # the plan's certificate verifies (TChecker within 1 s when found)
     # the paper's Example 2 reports satisfaction within 10 δt for every agent
@@ -153,7 +161,7 @@ def test_unreachable_region_reports_the_agent():
     assert p.unmet_alone == ("a1",)
     assert "a1" in p.reason and "alone" in p.reason
     assert p.to_json()["found"] is False
-    assert "NO PLAN" in p.summary()
+    assert "NO PLAN" in plan_summary(p)
 
 
 def test_no_transition_at_all_is_named():
@@ -229,7 +237,7 @@ def test_closure_dependence_is_reported(tiny):
     p = plan(sc)
     assert p.found
     a1 = p.agent("a1")
-    assert not a1.continuation_independent and "depends on the letters after the horizon" in p.summary()
+    assert not a1.continuation_independent and "depends on the letters after the horizon" in plan_summary(p)
     assert "p" in a1.word.letter(sc.horizon)
     assert all(a.continuation_independent for a in plan(tiny).agents)
 
@@ -292,7 +300,7 @@ def test_plan_json_round_trip(tiny):
 
     p = plan(tiny)
     obj = json.loads(json.dumps(p.to_json()))
-    q = Plan.from_json(obj, "plan.json", scenario=tiny, ncell=len(p.source[0].cells),
+    q = read_plan(obj, "plan.json", scenario=tiny, ncell=len(p.source[0].cells),
                        initial_cells=p.source[0].initial_configuration())
     assert q.joint_cells == p.joint_cells and q.agents == p.agents and q.loop == p.loop
     assert [(s.step, s.states, s.outcome) for s in q.steps] == [(s.step, s.states, s.outcome) for s in p.steps]
@@ -323,15 +331,15 @@ def test_plan_from_json_names_the_bad_key(tiny, edit, where):
     obj = json.loads(json.dumps(plan(tiny).to_json()))
     edit(obj)
     with pytest.raises(mitlkit.errors.InputError) as e:
-        Plan.from_json(copy.deepcopy(obj), "plan.json", scenario=tiny)
+        read_plan(copy.deepcopy(obj), "plan.json", scenario=tiny)
     assert str(e.value).startswith(where + ":"), str(e.value)
 
 
 def test_plan_from_json_reads_no_plan():
-    p = Plan.from_json({"scenario": "s", "found": False, "dt": "1/10", "reason": "no run"})
+    p = read_plan({"scenario": "s", "found": False, "dt": "1/10", "reason": "no run"})
     assert not p.found and p.reason == "no run" and p.loop is None
     with pytest.raises(mitlkit.errors.InputError, match="plan: found: the plan file records that no plan exists"):
-        Plan.from_json({"scenario": "s", "found": False, "dt": "1/10"}, ncell=3)
+        read_plan({"scenario": "s", "found": False, "dt": "1/10"}, ncell=3)
 
 
 # -- lasso plans over the time-invariant product WTS --------------------------------------------------
