@@ -102,6 +102,12 @@ def export_agent_network(obj, **options) -> str:
             body.append(f"  label={q('TBA of ' + a.name)};")
             body += ["  " + line for line in tba_lines(a.tba, f"{a.name}/A/")]
             body.append("  }")
+    if net.team is not None:
+        where = "; ".join(f"{p}: {a} in {', '.join(sorted(s)) or 'no state'}" for p, a, s in net.team.holds)
+        body.append(f"  subgraph {q('cluster_team_tba')} {{")
+        body.append(f"  label={q('team automaton (' + where + ')')};")
+        body += ["  " + line for line in tba_lines(net.team.tba, "team/A/")]
+        body.append("  }")
     return digraph(net.name, body, f"network {net.name}: {len(net.agents)} agents, exported by mitlkit")
 
 

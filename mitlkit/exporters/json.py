@@ -77,6 +77,9 @@ def dump_network(n: AgentNetwork) -> dict:
         "name": n.name,
         "agents": [{"name": a.name, "neighbours": list(a.neighbours), "wts": dump_wts(a.wts),
                     "tba": dump_tba(a.tba) if a.tba is not None else None} for a in n.agents],
+        **({"team": {"tba": dump_tba(n.team.tba),
+                     "holds": [{"proposition": p, "agent": a, "states": sorted(s)} for p, a, s in n.team.holds]}}
+           if n.team is not None else {}),
     }
 
 

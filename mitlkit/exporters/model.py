@@ -22,6 +22,8 @@ sequence `(own state, state of neighbour 1, ...)` in the order of `neighbours` (
 the abstraction's text "(c1,c4,c7)" (`AgentWTS.to_wts`);
 any other action (None, a plain name) does not constrain the neighbours. `AgentNetwork`/`Agent` below
 are ready-made values of this interface; a `(WTS, TBA)` pair is the one-agent network `T ⊗ A`.
+An optional `team` (`TeamAutomaton`) is one more TBA, reading at each position the propositions
+`a.r` that hold in the agents' states (a team formula's A_team in T_p ⊗ A_1 ⊗ … ⊗ A_N ⊗ A_team).
 """
 from __future__ import annotations
 
@@ -96,11 +98,31 @@ class Agent:
 
 
 @dataclass(frozen=True)
+class TeamAutomaton:
+    """A team formula's TBA over agent-qualified propositions: per proposition (its name, the agent
+    it is about, the states of that agent's WTS where it holds), e.g. ("r1.dock", "r1", {"c3", "c4"})."""
+
+    tba: TimedBuchiAutomaton
+    holds: tuple[tuple[str, str, frozenset[str]], ...]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "holds", tuple((str(p), str(a), frozenset(s)) for p, a, s in self.holds))
+        props = [p for p, _, _ in self.holds]
+        if len(set(props)) != len(props):
+            raise InputError("network.team.holds", "duplicate propositions")
+        missing = sorted(set(self.tba.ap) - set(props))
+        if missing:
+            raise InputError("network.team.holds", f"the team automaton reads {missing[0]!r}, which no entry defines")
+
+
+@dataclass(frozen=True)
 class AgentNetwork:
-    """Agents whose joint moves form the product WTS (paper Def. product_TS), each with its TBA."""
+    """Agents whose joint moves form the product WTS (paper Def. product_TS), each with its TBA, and
+    optionally a team automaton reading every agent's state (`TeamAutomaton`)."""
 
     agents: tuple[Agent, ...]
     name: str = "network"
+    team: TeamAutomaton | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "agents", tuple(self.agents))
@@ -113,6 +135,12 @@ class AgentNetwork:
             for n in a.neighbours:
                 if n not in names or n == a.name:
                     raise InputError(f"network.agents[{i}].neighbours", f"{n!r} is not another agent")
+        for k, (p, owner, states) in enumerate(self.team.holds if self.team is not None else ()):
+            if owner not in names:
+                raise InputError(f"network.team.holds[{k}]", f"{p!r} is about {owner!r}, which is not an agent")
+            wrong = sorted(states - set(self.agent(owner).wts.states))
+            if wrong:
+                raise InputError(f"network.team.holds[{k}]", f"{wrong[0]!r} is not a state of {owner}")
 
     def agent(self, name: str) -> Agent:
         return next(a for a in self.agents if a.name == name)
@@ -160,7 +188,7 @@ def as_network(obj: Any) -> AgentNetwork:
     for i, a in enumerate(obj.agents):
         name = str(a.name)
         agents.append(Agent(name, explicit_wts(a.wts, name), getattr(a, "tba", None), tuple(str(n) for n in getattr(a, "neighbours", ()))))
-    return AgentNetwork(tuple(agents), str(getattr(obj, "name", "network")))
+    return AgentNetwork(tuple(agents), str(getattr(obj, "name", "network")), getattr(obj, "team", None))
 
 
 def coupling(network: AgentNetwork, agent: Agent, k: int, t: Transition) -> dict[str, str]:

@@ -28,7 +28,10 @@ Why the encodings have the point-wise semantics of mitlkit (docs/exporters.md):
   reads its agent's word. The agents are automata over their own cells with the cells as shared
   variables: no process enumerates joint configurations, and each step tries each agent's edges
   once (a strong synchronisation of all agents would make the tool try every combination of
-  their edges).
+  their edges). A team automaton (the network's `team`, a team formula's A_team) reads the
+  propositions `a.r` every agent sets on entering a state: the scheduler hands it each position
+  (`read_team`) from a committed location after `go`, and at time 0, where the propositions start
+  at their values in the agents' initial states.
 
 **Büchi checks** (`liveness.py`): every encoding marks its letter process's positions with the
 label `position` (a committed location left only by the hand-over of the position) and lists it
@@ -411,7 +414,7 @@ def build_buchi(g: BuchiGraph, divergence: bool = False, name: str | None = None
 
 def build_network(net: AgentNetwork, divergence: bool = False, name: str | None = None) -> TANetwork:
     """The product WTS of the agents (or `T ⊗ A` for one agent), each agent's TBA reading its word."""
-    if len(net.agents) == 1 and not net.agents[0].neighbours:
+    if len(net.agents) == 1 and not net.agents[0].neighbours and net.team is None:
         return _build_single(net, divergence, name)
     agents = net.agents
     weights = {w for a in agents for w in a.wts.weights()}
@@ -420,6 +423,7 @@ def build_network(net: AgentNetwork, divergence: bool = False, name: str | None 
                          f"of every agent to last the same δt; found weights {sorted(frac_text(w) for w in weights)}")
     dt = next(iter(weights))
     consts = [dt] + [c for a in agents if a.tba is not None for c in a.tba.constants()]
+    consts += list(net.team.tba.constants()) if net.team is not None else []
     b = Builder(name or net.name, consts)
     go = b.names("go", "event")
     moves = {a.name: b.names(f"move_{a.name}", "event") for a in agents}
@@ -430,6 +434,7 @@ def build_network(net: AgentNetwork, divergence: bool = False, name: str | None 
         b.net.variables.append(IntVar(cells[a.name], 0, len(a.wts.states) - 1, 0,
                                       f"state of {a.name}: " + ", ".join(f"{k}={s}" for s, k in idx[a.name].items())))
     props = {a.name: b.props(a.wts.ap | (a.tba.ap if a.tba else frozenset()), a.name) for a in agents}
+    team_props = _team_props(b, net)
 
     sched, sloc = b.process("Scheduler")
     sched.comment = (f"every δt = {frac_text(dt)} lets the agents move one at a time (each reads its neighbours' "
@@ -440,13 +445,20 @@ def build_network(net: AgentNetwork, divergence: bool = False, name: str | None 
     sched.initial = idle
     d = b.scale.int(dt)
     sched.add(Location(idle, [ClockAtom(t, "<=", d)], grid=(0, 0)))
+    after_go = idle
+    read_team = None
+    if net.team is not None:   # after every go (and at time 0) the team automaton reads the new letter
+        read_team = b.names("read_team", "event")
+        after_go = sched.initial = sloc("team")
+        sched.add(Location(after_go, committed=True, comment="the team automaton reads the position", grid=(1, 0)))
+        sched.edges.append(EdgeTA(after_go, idle, [], read_team))
     for k, (c, a) in enumerate(zip(turns, agents)):
         sched.add(Location(c, committed=True, comment=f"{a.name} moves now", grid=(0, k + 1)))
     sched.add(Location(turns[-1], committed=True, comment="every agent moved", grid=(0, len(agents) + 1)))
     sched.edges.append(EdgeTA(idle, turns[0], [ClockAtom(t, "==", d)], None, [Reset(t)]))
     for k, a in enumerate(agents):
         sched.edges.append(EdgeTA(turns[k], turns[k + 1], [], moves[a.name]))
-    sched.edges.append(EdgeTA(turns[-1], idle, [], go))
+    sched.edges.append(EdgeTA(turns[-1], after_go, [], go))
     b.net.processes.append(sched)
 
     agent_procs, tba_goals, read_locs, reads = [], [], {}, {}
@@ -467,8 +479,11 @@ def build_network(net: AgentNetwork, divergence: bool = False, name: str | None 
             proc.add(Location(moved_loc[s], comment=f"moved to {s}, waiting for go", grid=(k, 1)))
             proc.add(Location(read_loc[s], committed=True, comment=f"position in {s}", grid=(k, 2)))
 
+        mine = [(team_props[p], states) for p, owner, states in (net.team.holds if net.team else ()) if owner == a.name]
+
         def enter(s: str) -> list:
-            return [SetInt(cells[a.name], idx[a.name][s])] + [SetBool(ps[p], p in a.wts.label(s)) for p in sorted(ps)]
+            return ([SetInt(cells[a.name], idx[a.name][s])] + [SetBool(ps[p], p in a.wts.label(s)) for p in sorted(ps)]
+                    + [SetBool(v, s in states) for v, states in mine])
 
         for s in sorted(a.wts.initial):
             proc.edges.append(EdgeTA(start, read_loc[s], [], None, enter(s)))
@@ -494,6 +509,10 @@ def build_network(net: AgentNetwork, divergence: bool = False, name: str | None 
             tproc, locs = b.tba(a.tba, ps, read, f"accepting_{proc.name}", f"{a.name}_A")
             b.net.syncs.append(Sync(read, (proc.name, tproc.name)))
             tba_goals.append((tproc, a.tba, locs))
+    if net.team is not None and read_team is not None:
+        tproc, locs = b.tba(net.team.tba, team_props, read_team, "accepting_team", "team_A")
+        b.net.syncs.append(Sync(read_team, (sched.name, tproc.name)))
+        tba_goals.append((tproc, net.team.tba, locs))
     for a, proc in zip(agents, agent_procs):
         b.net.syncs.append(Sync(moves[a.name], (sched.name, proc.name)))
     b.net.syncs.append(Sync(go, (sched.name,) + tuple(p.name for p in agent_procs), all_of=True))
@@ -503,6 +522,19 @@ def build_network(net: AgentNetwork, divergence: bool = False, name: str | None 
     if divergence:
         b.divergence()
     return b.net
+
+
+def _team_props(b: Builder, net: AgentNetwork) -> dict[str, str]:
+    """The team automaton's propositions as booleans, true at the start where the owner's (single)
+    initial state makes them so; each agent sets its own whenever it enters a state."""
+    out: dict[str, str] = {}
+    for p, owner, states in net.team.holds if net.team is not None else ():
+        initial = net.agent(owner).wts.initial
+        if len(initial) != 1:
+            raise InputError(f"{net.name}.team", f"{p!r} needs agent {owner}'s one initial state, it has {len(initial)}")
+        out[p] = b.names(f"team_{p}", "prop")
+        b.net.variables.append(BoolVar(out[p], next(iter(initial)) in states, f"team proposition {p}"))
+    return out
 
 
 def _build_single(net: AgentNetwork, divergence: bool, name: str | None) -> TANetwork:

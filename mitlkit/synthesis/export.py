@@ -1,6 +1,7 @@
 """Exports of the product a plan came from: the network of the agents' WTSs T_i (restricted to the
 configurations met in the reachable product WTS within the horizon) with their TBAs A_i, whose
-composition is T_p ⊗ A_1 ⊗ … ⊗ A_N (paper Def. product_TS, one TBA per agent).
+composition is T_p ⊗ A_1 ⊗ … ⊗ A_N (paper Def. product_TS, one TBA per agent), and with a team
+formula its TBA A_team reading the propositions `a.r` of the agents' cells (⊗ A_team).
 
 Each A_i is written as the monolithic TBA of φ_i (compiled here, within the compile budget, when
 the planner searched with φ_i's network of components): the exporters' agent networks take one
@@ -32,7 +33,7 @@ from .result import Plan
 
 def product_network(plan: Plan):
     """The `mitlkit.exporters.model.AgentNetwork` of the plan's agents (module docstring)."""
-    from ..exporters.model import Agent, AgentNetwork
+    from ..exporters.model import Agent, AgentNetwork, TeamAutomaton
 
     if plan.source is None:
         raise InputError("plan", "this plan carries no abstraction to export (it was loaded, not computed)")
@@ -44,7 +45,14 @@ def product_network(plan: Plan):
         if isinstance(tba, AutomataNetwork):
             tba = flat_automaton(tba.formula, tba.name)
         agents.append(Agent(sc_agent.name, wts, tba, tuple(ab.scenario.agents[j].name for j in ab.neighbours(i))))
-    return AgentNetwork(tuple(agents), name=f"{plan.scenario}_product")
+    team = None
+    spec = ab.scenario.team
+    if spec is not None and spec.formula is not None:   # A_team over a.r: agent a's states inside region r
+        holds = tuple((p, agents[k].name, frozenset(s for s in agents[k].wts.states
+                                                    if ab.cells.labels(int(s[1:]), (region,))))
+                      for p, k, region in spec.propositions)
+        team = TeamAutomaton(flat_automaton(spec.formula, "A_team"), holds)
+    return AgentNetwork(tuple(agents), name=f"{plan.scenario}_product", team=team)
 
 
 def plan_certificate(plan: Plan):

@@ -98,8 +98,7 @@ def plan_group(ctx: Planning, individual: Sequence[IndividualProduct], K: int | 
             found = res.lassos
             outcome = ("joint lasso found" if found else
                        f"no joint lasso of {names} against the others' lassos") + f" ({res.states} joint states)"
-        except SearchBudgetExceeded as e:   # a heuristic step: Step 4 is complete
-            states += e.stats.states
+        except SearchBudgetExceeded:   # a heuristic step: Step 4 is complete
             outcome = f"gave up after {budget} joint states"
     ctx.report(StepReport("3b", title, states, transitions, time.perf_counter() - ts, outcome,
                           {"group": [ctx.names[i] for i in members]}),

@@ -95,3 +95,33 @@ def test_team_formula_is_read_by_the_certificate_and_a_tampered_team_word_fails(
         tampered = flip_letter(text, j, "team_a_left")
         assert not interpreter_cycle(checks, tampered)
         assert tchecker_cycle(tampered) in (False, None)
+
+
+@pytest.mark.slow
+def test_product_export_composes_the_team_automaton(checks):
+    """`plan --to` exports T_p ⊗ A_1 ⊗ … ⊗ A_N ⊗ A_team: the TChecker file's check reads A_team's
+    acceptance and answers yes for the (narrow) corridor's meeting, no once A_team is replaced by
+    `G a.left` (a must reach the right end); JSON and DOT carry the team automaton and where its
+    propositions hold."""
+    import dataclasses
+    import json
+
+    from mitlkit.exporters import export_text
+    from mitlkit.synthesis.automata import flat_automaton
+    from mitlkit.synthesis.export import product_network
+    from tests.support.certificates import HEADER, tchecker_cycle
+    from tests.synthesis.test_team import corridor
+
+    p = plan(corridor(0.5, 0.0, team="G F[0,1] (a.left && b.left)"))   # a narrow corridor: a small product
+    net = product_network(p)
+    assert net.team is not None and {h[0] for h in net.team.holds} == {"a.left", "b.left"}
+    text = export_text(net, "tchecker")
+    assert "accepting_team" in HEADER.search(text).group(2)
+    checks.parse_tchecker(text)
+    doc = json.loads(export_text(net, "json"))
+    assert doc["team"]["holds"][0]["proposition"] == "a.left" and doc["team"]["holds"][0]["states"]
+    assert "cluster_team_tba" in export_text(net, "dot")
+    never = dataclasses.replace(net, team=dataclasses.replace(net.team, tba=flat_automaton(parse("G a.left"), "A_team"),
+                                                              holds=net.team.holds[:1]))
+    assert tchecker_cycle(text) in (True, None)
+    assert tchecker_cycle(export_text(never, "tchecker")) in (False, None)
