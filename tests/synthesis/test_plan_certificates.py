@@ -12,6 +12,7 @@ from mitlkit.logic.semantics import evaluate
 from mitlkit.logic.words import LassoWord
 from mitlkit.scenario import load_scenario
 from mitlkit.synthesis.planner import plan
+from mitlkit.synthesis.plan_json import read_plan
 from mitlkit.synthesis.result import Plan
 from tests.support.certificates import check_plan_certificate, flip_letter, interpreter_cycle, scale_gaps, tchecker_cycle
 from tests.support.paths import EXAMPLES
@@ -52,10 +53,10 @@ def test_tiny_plan_certificate_verifies_and_tampering_is_caught(checks, tiny_pla
 
 
 def test_loaded_plan_gives_the_same_certificate(tiny_plan):
-    from mitlkit.exporters.certificate import export
+    from mitlkit.exporters import export_certificate as export
     from mitlkit.synthesis.export import plan_certificate
 
-    loaded = Plan.from_json(tiny_plan.to_json())
+    loaded = read_plan(tiny_plan.to_json())
     assert export(plan_certificate(loaded), "tchecker") == export(plan_certificate(tiny_plan), "tchecker")
 
 
@@ -94,3 +95,33 @@ def test_team_formula_is_read_by_the_certificate_and_a_tampered_team_word_fails(
         tampered = flip_letter(text, j, "team_a_left")
         assert not interpreter_cycle(checks, tampered)
         assert tchecker_cycle(tampered) in (False, None)
+
+
+@pytest.mark.slow
+def test_product_export_composes_the_team_automaton(checks):
+    """`plan --to` exports T_p ⊗ A_1 ⊗ … ⊗ A_N ⊗ A_team: the TChecker file's check reads A_team's
+    acceptance and answers yes for the (narrow) corridor's meeting, no once A_team is replaced by
+    `G a.left` (a must reach the right end); JSON and DOT carry the team automaton and where its
+    propositions hold."""
+    import dataclasses
+    import json
+
+    from mitlkit.exporters import export_text
+    from mitlkit.synthesis.automata import flat_automaton
+    from mitlkit.synthesis.export import product_network
+    from tests.support.certificates import HEADER, tchecker_cycle
+    from tests.synthesis.test_team import corridor
+
+    p = plan(corridor(0.5, 0.0, team="G F[0,1] (a.left && b.left)"))   # a narrow corridor: a small product
+    net = product_network(p)
+    assert net.team is not None and {h[0] for h in net.team.holds} == {"a.left", "b.left"}
+    text = export_text(net, "tchecker")
+    assert "accepting_team" in HEADER.search(text).group(2)
+    checks.parse_tchecker(text)
+    doc = json.loads(export_text(net, "json"))
+    assert doc["team"]["holds"][0]["proposition"] == "a.left" and doc["team"]["holds"][0]["states"]
+    assert "cluster_team_tba" in export_text(net, "dot")
+    never = dataclasses.replace(net, team=dataclasses.replace(net.team, tba=flat_automaton(parse("G a.left"), "A_team"),
+                                                              holds=net.team.holds[:1]))
+    assert tchecker_cycle(text) in (True, None)
+    assert tchecker_cycle(export_text(never, "tchecker")) in (False, None)
