@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import math
 from fractions import Fraction
-from typing import Any, Mapping, Sequence
+from typing import Any, Sequence
 
-from ..datafiles import check_keys
+from ..datafiles import check_keys, in_file, require, table
 from ..errors import InputError, MitlSyntaxError
 from ..logic.words import LassoWord, fraction_to_json, to_fraction
 from .result import LOOP_KINDS, PRODUCERS, AgentPlan, Loop, Plan, Position, StepReport, TeamPlan
@@ -42,22 +42,17 @@ def read_plan(obj: Any, source: str = "plan", *, scenario=None, ncell: int | Non
     >>> read_plan(json.loads(json.dumps(p.to_json())), "plan.json", scenario=sc).joint_cells == p.joint_cells
     True
     """
-    try:
+    with in_file(source):
         plan = _read_plan(obj)
-    except InputError as e:
-        raise InputError(f"{source}: {e.where}", e.message) from None
-    if scenario is not None or ncell is not None or initial_cells is not None:
-        try:
+        if scenario is not None or ncell is not None or initial_cells is not None:
             _match(plan, scenario, ncell, initial_cells)
-        except InputError as e:
-            raise InputError(f"{source}: {e.where}", e.message) from None
     return plan
 
 
 # -- the reader ------------------------------------------------------------------------------------
 def _read_plan(obj: Any) -> Plan:
     """`Plan` from its JSON form; InputError(key path, message) on the first problem."""
-    d = _table(obj, "plan", _PLAN_KEYS, required=("scenario", "found", "dt"))
+    d = _table(obj, "", _PLAN_KEYS, required=("scenario", "found", "dt"))
     scenario = _typed(d["scenario"], str, "scenario")
     found = _typed(d["found"], bool, "found")
     mode = _typed(d.get("mode", "horizon"), str, "mode")
@@ -203,15 +198,13 @@ def _match(plan: Plan, scenario, ncell: int | None, initial_cells: Sequence[int]
             raise InputError(f"agents[{n}].cells[0]", f"cell {a.cells[0]} is not the agent's initial cell {initial_cells[n]}")
 
 
-def _table(obj: Any, where: str, keys: set[str] | None, required: Sequence[str] = ()) -> Mapping:
-    if not isinstance(obj, Mapping):
-        raise InputError(where, f"expected an object, got {type(obj).__name__}")
+def _table(obj: Any, where: str, keys: set[str] | None, required: Sequence[str] = ()) -> dict:
+    """An object at `where` ("" at the top level) with only `keys` (any, if None) and every `required` one."""
+    d = table(obj, where, f"an object, got {type(obj).__name__}")
     if keys is not None:
-        check_keys(obj, keys, "" if where == "plan" else where)
-    for k in required:
-        if k not in obj:
-            raise InputError(k if where == "plan" else f"{where}.{k}", "missing")
-    return obj
+        check_keys(d, keys, where)
+    require(d, required, where)
+    return d
 
 
 def _list(obj: Any, where: str) -> list:
