@@ -35,7 +35,7 @@ from .lasso_direct import LetterProduct, direct_search, letter_products
 from .lasso_joint import JointSearch, joint_search
 from .planning import Planning, no_model_reason
 from .result import AgentPlan, Loop, Plan, Position, StepReport, TeamPlan
-from .team import team_active, team_word
+from .team import separation_constraints, team_active, team_word
 from .team_group import plan_group
 
 
@@ -175,9 +175,12 @@ def direct_no_plan_reason(ctx: Planning, letters: Sequence[LetterProduct | None]
                 + ", so no plan holds forever"), ()
     alone = tuple(n for i, n in enumerate(names) if exists({i}) is False)
     if alone:
+        blocked = _blocked_by_obstacles(ctx, None, [names.index(n) for n in alone])
         return "; ".join(f"agent {n}'s formula {agents[names.index(n)].formula_text} cannot be met even alone: no "
                          "infinite run of the product WTS T_p (each move under the neighbours' actual cells, the "
-                         "other agents' formulas ignored) satisfies it" for n in alone), alone
+                         "other agents' formulas ignored) satisfies it"
+                         + (": the obstacles block it (without them it can be met alone)" if n in blocked else "")
+                         for n in alone), alone
     return ("every agent's formula can be met alone, but not all together: the product WTS T_p ⊗ A_1 ⊗ … ⊗ A_N has "
             f"no accepting lasso meeting {' and '.join(a.formula_text for a in agents)}"), ()
 
@@ -319,10 +322,37 @@ def blocking_team_constraint(ctx: Planning, individual: Sequence[IndividualProdu
         if without_team is None:
             return f"no joint lasso meets {formulas}, {team_text} and {sep_text} (which one blocks is undecided: budget)"
     if exists(False, False):
+        pairs = _blocking_pairs(ctx, individual, depth)
+        if pairs:
+            between = ", and ".join(f"{ctx.names[i]} and {ctx.names[j]}" for i, j in pairs)
+            return (f"{sep_text} blocks, between agents {between}: the agents' formulas {formulas} can be met together "
+                    f"without it, but not with every joint move keeping those agents' tubes that far apart")
         return (f"{sep_text} blocks: the agents' formulas {formulas} can be met together without it, but not with every "
                 f"joint move keeping the agents' tubes that far apart")
     return (f"every agent's formula can be met alone, but not all together, even without the team constraints: "
             f"the product WTS T_p ⊗ A_1 ⊗ … ⊗ A_N has no accepting lasso meeting {formulas}")
+
+
+PAIRS_TOLD = 6  # at most this many pairs (four agents) are searched one at a time to name the blocking ones
+
+
+def _blocking_pairs(ctx: Planning, individual: Sequence[IndividualProduct], depth: int | None) -> list[tuple[int, int]]:
+    """The pairs of agents whose separation alone already leaves no joint lasso (the only pair of
+    two agents; with up to `PAIRS_TOLD` pairs, each searched alone); none when it cannot be told."""
+    pairs = separation_constraints(ctx.ab)
+    if len(pairs) == 1:
+        return [(min(pairs[0].agents), max(pairs[0].agents))]
+    if len(pairs) > PAIRS_TOLD:
+        return []
+    out = []
+    for c in pairs:
+        try:
+            res = joint_search(ctx.ab, individual, ctx.max_states, depth, constraints=[c], separation=False)
+        except BudgetExceeded:
+            return []
+        if res.lassos is None:
+            out.append((min(c.agents), max(c.agents)))
+    return out
 
 
 # -- assembly -------------------------------------------------------------------------------------------

@@ -109,7 +109,8 @@ CASES = {  # name: (corridor arguments, None if a plan exists, else what the rea
     "wide corridor, separation": (dict(width=1.0, separation=0.3), None),
     "narrow corridor, separation": (dict(width=0.5, separation=0.3),
                                     "the separation 0.3 (every two agents at least that far apart at all times) "
-                                    "blocks: the agents' formulas F[0,3] right and F[0,3] left can be met together"),
+                                    "blocks, between agents a and b: the agents' formulas F[0,3] right and F[0,3] left "
+                                    "can be met together"),
     "team meeting with separation": (dict(width=1.0, separation=0.3, team="G F[0,1] (a.left && b.left)"), None),
     "team formula against separation": (dict(width=1.0, separation=0.3, team="F (a.dock && b.dock)", fa="F left",
                                              fb="F right"),
@@ -251,3 +252,34 @@ def test_agents_outside_the_team_formula_stay_decentralized():
     assert p.team.holds and mitlkit.evaluate(sc.team.formula, p.team.word)
     report = mitlkit.simulate_plan(sc, p)
     assert report.ok, report.failures
+
+
+SEP = "the separation 0.3 (every two agents at least that far apart at all times)"
+WALL = {"wall": {"lower": [0.9, 0.0], "upper": [1.1, 1.0]}}
+ALONE = ("agent {0}'s formula {1} cannot be met even alone: no infinite run of the product WTS T_p (each move under "
+         "the neighbours' actual cells, the other agents' formulas ignored) satisfies it: the obstacles block it "
+         "(without them it can be met alone)")
+EXACT = {   # hand-made scenarios whose blocking constraint is known: the whole reason, word for word
+    "separation": (dict(width=0.5, separation=0.3),
+                   f"{SEP} blocks, between agents a and b: the agents' formulas F[0,3] right and F[0,3] left can be "
+                   "met together without it, but not with every joint move keeping those agents' tubes that far apart"),
+    "obstacle walls the goals": (dict(width=1.0, separation=0.0, obstacles=WALL, fa="G F right", fb="G F left"),
+                                 ALONE.format("a", "G F right") + "; " + ALONE.format("b", "G F left")),
+    "team formula against separation": (dict(width=1.0, separation=0.3, team="F (a.dock && b.dock)", fa="F left",
+                                             fb="F right"),
+                                        f"the team formula F (a.dock && b.dock) (agents a, b) cannot be met together "
+                                        f"with {SEP}: each can be met without the other alongside the agents' formulas "
+                                        "F left and F right"),
+    "team formula unmet": (dict(width=1.0, separation=0.3, team="G a.left"),
+                           "the team formula G a.left (agents a) cannot be met: the agents' formulas F[0,3] right and "
+                           f"F[0,3] left can be met together with {SEP}, but no joint lasso also satisfies the team "
+                           "formula"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(EXACT))
+def test_no_plan_names_the_blocking_constraint_and_agents_exactly(name):
+    args, reason = EXACT[name]
+    p = mitlkit.plan(corridor(**args))
+    assert not p.found and p.reason == reason
+    assert p.unmet_alone == (("a", "b") if "obstacle" in name else ())
