@@ -137,7 +137,7 @@ class SimulationReport:
         return float(np.max(np.linalg.norm(self.x_k[:, 1:, i, :] - ys[None], axis=-1)))
 
     def describe_run(self) -> str:
-        lp = self.plan.loop
+        lp = self.plan.found_loop
         if lp.real:
             return (f"prefix of {lp.start} step(s) and {self.periods} period(s) of the {lp.length}-step "
                     f"cycle ({lp.kind}, period {lp.period(self.dt)}) of δt = {self.dt}")
@@ -175,7 +175,7 @@ class SimulationReport:
         return "\n".join(lines)
 
     def to_json(self) -> dict:
-        lp = self.plan.loop
+        lp = self.plan.found_loop
         return {
             "scenario": self.scenario,
             "ok": self.ok,

@@ -48,8 +48,9 @@ def load_plan(scenario: Scenario, plan: Any, ab, source: str = "plan") -> Plan:
 def moves(plan: Plan) -> list[tuple[int, int]]:
     """The plan's moves (k, k'): k → k+1 along the listed positions, then, for a real loop, the
     wrap-around from the last listed position back to the cycle's start."""
-    P = plan.loop.positions
-    return [(k, k + 1) for k in range(P - 1)] + ([(P - 1, plan.loop.start)] if plan.loop.real else [])
+    loop = plan.found_loop
+    P = loop.positions
+    return [(k, k + 1) for k in range(P - 1)] + ([(P - 1, loop.start)] if loop.real else [])
 
 
 def transition_error(ab, plan: Plan, k: int, k_next: int, source: str = "plan") -> InputError | None:

@@ -20,6 +20,7 @@ True
 """
 from __future__ import annotations
 
+import functools
 import math
 import re
 import threading
@@ -99,10 +100,6 @@ class Interval:
             return True
         return d < self.hi or (d == self.hi and self.hi_closed)
 
-    def above(self, d: Number) -> bool:
-        """Whether `d` lies beyond the upper end (so every larger difference does too)."""
-        return self.hi is not None and (d > self.hi or (d == self.hi and not self.hi_closed))
-
     def below(self, d: Number) -> bool:
         """Whether `d` lies before the lower end."""
         return d < self.lo or (d == self.lo and not self.lo_closed)
@@ -129,6 +126,11 @@ _LOCK = threading.Lock()
 def _forget(key: tuple, ref: weakref.ref) -> None:
     if _TABLE.get(key) is ref:
         del _TABLE[key]
+
+
+def _operand(k: int) -> property:
+    """The read-only property of a node's operand k (`Formula._fields` names them)."""
+    return property(lambda self: self._children[k], doc=f"operand {k}")
 
 
 class Formula:
@@ -158,7 +160,7 @@ class Formula:
         cls._abstract = cls.__dict__.get("_abstract", False)
         if "_fields" in cls.__dict__:
             for k, name in enumerate(cls._fields):
-                setattr(cls, name, property(lambda self, k=k: self._children[k], doc=f"operand {k}"))
+                setattr(cls, name, _operand(k))
         if "__match_args__" not in cls.__dict__:
             cls.__match_args__ = cls._fields + (("interval",) if cls._timed else ())
 
@@ -231,7 +233,7 @@ class Formula:
                     put(node, "_hash", hash((cls.__name__, data, a._hash, b._hash)))
                     put(node, "_size", 1 + a._size + b._size)
                     put(node, "_depth", 1 + (a._depth if a._depth > b._depth else b._depth))
-                _TABLE[key] = weakref.ref(node, lambda r, key=key: _forget(key, r))
+                _TABLE[key] = weakref.ref(node, functools.partial(_forget, key))
         return node
 
     # -- value semantics -----------------------------------------------------------------------
@@ -341,9 +343,6 @@ class Formula:
         """LCM of the denominators of all constants: multiplying by it makes them integers."""
         return math.lcm(1, *(c.denominator for c in self.constants()))
 
-    def temporal_depth(self) -> int:
-        """Temporal operators on the longest root-to-leaf path."""
-        return self.fold(lambda g, below: (1 if isinstance(g, Temporal) else 0) + max(below, default=0))
 
 
 def _rebuild(table: tuple) -> Formula:
