@@ -144,7 +144,7 @@ def test_a_star_hub_inputs_stay_within_v_max():
                       for k, (x, y) in enumerate(pos)},
          "graph": {"edges": [["a0", f"a{k}"] for k in range(1, 16)]}}
     sc = scenario_from_dict(d)
-    result = plan(sc)
+    result = plan(sc, mode="horizon")   # the in-turn horizon plan (auto mode then looks for a cycle)
     assert result.found
     ab = Abstraction(sc)
     ctrl = lift_plan(ab, result)
