@@ -253,6 +253,13 @@ class DirectProduct:
             got = self._options[key] = (tuple(x[-1] for x in scored), codes)
         return got
 
+    def fan_out(self, js: Joint) -> int:
+        """How many target configurations T_p offers the agents at `js` before the constraints (0 at
+        a dead end): the size of what listing all of `successors(js)` would walk."""
+        cells, ncell = self.cells(js), self.ncell
+        return math.prod(len(self._agent_options(i, o // ncell, cells[i], [cells[j] for j in self.nbrs[i]])[0])
+                         for i, o in enumerate(js))
+
     def successors(self, js: Joint) -> Iterator[Joint] | tuple:
         """The joint successors: T_p's target configurations (lazily, agent by agent, pruned by the
         constraints), each with every combination of the automata's steps."""
@@ -375,7 +382,13 @@ def direct_search(ab: Abstraction, automata: Sequence[Network | TimedBuchiAutoma
     t0 = time.perf_counter()
     dp = DirectProduct(ab, letters, guide)
     initial: list[Any] = dp.initial()
-    successors: Callable[[Any], Iterable[Any]] = dp.successors
+    drawn: dict[Any, list[Joint]] = {}   # the edges the search drew, to shorten its lasso within them
+
+    def successors(js: Any) -> Iterator[Joint]:
+        seen = drawn.setdefault(js, [])
+        for t in dp.successors(js):
+            seen.append(t)
+            yield t
     masks: Callable[[Any], int] = dp.mask
     with joint_search_budgets(ab, max_states, progress, bar=f"{what}: lasso search of T_p",
                               product=f"{what}: the product T_p ⊗ A_1 ⊗ … ⊗ A_N",
@@ -385,7 +398,11 @@ def direct_search(ab: Abstraction, automata: Sequence[Network | TimedBuchiAutoma
     if found.path is None:
         return JointSearch(None, found.states, found.transitions, time.perf_counter() - t0)
     scc: set[Any] = found.scc or set()
-    succ: Callable[[Any], list[Joint]] = lambda js: list(dp.successors(js))  # noqa: E731
+
+    def succ(js: Any) -> list[Joint]:
+        """All successors where listing them is cheap, else those the search drew: the lasso it
+        found runs along drawn edges, so shortening never walks a fan-out of many agents' moves."""
+        return list(dp.successors(js)) if dp.fan_out(js) <= MATERIALIZE else drawn.get(js, [])
     mask: Callable[[Any], int] = dp.mask
     short = shortest_lasso(initial, succ, found.stored.__contains__, scc.__contains__, [found.path[-1]], mask, dp.full)
     if short is None:
