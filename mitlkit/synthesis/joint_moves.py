@@ -139,6 +139,24 @@ class JointMoves:
                 idx[k] += 1
 
 
+class JointInputCheck:
+    """The joint input-bound check at a configuration of cells, memoized: the joint searches meet
+    the same configuration again under other automaton states."""
+
+    __slots__ = ("ab", "_memo")
+
+    def __init__(self, ab: Abstraction):
+        self.ab = ab
+        self._memo: dict[tuple[int, ...], bool] = {}
+
+    def __call__(self, cells: Sequence[int]) -> bool:
+        key = tuple(cells)
+        got = self._memo.get(key)
+        if got is None:
+            got = self._memo[key] = not np.any(self.ab.joint_input_bound_margins(key) < 0)
+        return got
+
+
 class JointMoveGenerator:
     """The joint moves of T_p ⊗ A_1 ⊗ … ⊗ A_N over tuples of good Step-2 states (module docstring).
 
@@ -157,7 +175,7 @@ class JointMoveGenerator:
         self._cells = [dict[int, int]() for _ in self.individual]
         live = [MoveConstraint(f"agent {i} keeps a move", frozenset({i, *self.nbrs[i]}), self._live(i))
                 for i in range(ab.N)]
-        self._joint_ok: dict[tuple[int, ...], bool] = {}
+        self.joint_ok = JointInputCheck(ab)
         if self.joint_mode:
             live.append(MoveConstraint("joint input-bound check at the target", frozenset(range(ab.N)),
                                        lambda m: self.joint_ok(m.target_cells)))  # type: ignore[arg-type]
@@ -177,14 +195,6 @@ class JointMoveGenerator:
             got = memo.get((i, m.target[i], *(cells[j] for j in nbrs)))
             return bool(got if got is not None else options(i, m.target[i], [cells[j] for j in nbrs]))  # type: ignore[arg-type]
         return holds
-
-    def joint_ok(self, cells: Sequence[int]) -> bool:
-        """The joint input-bound check at a configuration (memoized)."""
-        key = tuple(cells)
-        got = self._joint_ok.get(key)
-        if got is None:
-            got = self._joint_ok[key] = not np.any(self.ab.joint_input_bound_margins(key) < 0)
-        return got
 
     def cell(self, i: int, code: int) -> int:
         """Agent i's cell at a code of its Step-2 product (memoized)."""

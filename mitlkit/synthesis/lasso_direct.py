@@ -47,7 +47,7 @@ from ..graphs import couvreur_search, shortest_lasso
 from ..logic.ast import Formula
 from ..systems.product import BuchiWTS
 from .individual import IndividualProduct
-from .joint_moves import JointMoves, MoveConstraint, PartialMove, joint_search_budgets, schedule
+from .joint_moves import JointInputCheck, JointMoves, MoveConstraint, PartialMove, joint_search_budgets, schedule
 from .lasso import AgentLasso
 from .lasso_joint import JointSearch
 
@@ -184,7 +184,7 @@ class DirectProduct:
             for k in range(len(guide[0]) - 1):
                 self.guide.setdefault(tuple(int(g[k]) for g in guide), tuple(int(g[k + 1]) for g in guide))
         self._options: dict[tuple, tuple[tuple[int, ...], dict[int, tuple[int, ...]]]] = {}
-        self._joint_ok: dict[tuple[int, ...], bool] = {}
+        self.joint_ok = JointInputCheck(ab)
         self._moves: dict[tuple[int, ...], tuple[tuple[int, ...], ...]] = {}
         self._checks = schedule(self._constraints(), ab.N)
         self._none = schedule((), ab.N)
@@ -211,14 +211,6 @@ class DirectProduct:
             out.append(MoveConstraint("joint input-bound check at the target", frozenset(range(ab.N)),
                                       lambda m: self.joint_ok(m.target_cells)))  # type: ignore[arg-type]
         return out
-
-    def joint_ok(self, cells: Sequence[int]) -> bool:
-        """The joint input-bound check at a configuration (memoized)."""
-        key = tuple(cells)
-        got = self._joint_ok.get(key)
-        if got is None:
-            got = self._joint_ok[key] = not np.any(self.ab.joint_input_bound_margins(key) < 0)
-        return got
 
     def cells(self, js: Joint) -> list[int]:
         return [o % self.ncell for o in js]

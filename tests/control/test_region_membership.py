@@ -127,6 +127,24 @@ def test_a_star_whose_service_bounds_agree_up_to_rounding_plans_and_passes():
     assert min(float(np.diff(b).min()) for b in ab.cells.breaks) > 1e-6
 
 
+def star16_starts() -> list[tuple[float, float]]:
+    """The star of 16's starts: the hub at the origin, 15 leaves on the unit circle."""
+    return [(0.0, 0.0)] + [(math.cos(2 * math.pi * k / 15), math.sin(2 * math.pi * k / 15)) for k in range(15)]
+
+
+def star16():
+    """Star of 16 at v_max = 6, λ = 0.26, δt = 0.1, each agent F[0.2,1.2] of a service 0.35 around its start."""
+    pos = star16_starts()
+    return scenario_from_dict({
+        "name": "star16", "dimension": 2, "v_max": 6.0, "lambda": 0.26, "d_max": 0.25, "dt": 0.1, "horizon": 12,
+        "workspace": {"lower": [-3.0, -3.0], "upper": [3.0, 3.0]},
+        "agents": [{"name": f"a{k}", "position": list(p), "services": [f"s{k}"], "formula": f"F[0.2,1.2] s{k}"}
+                   for k, p in enumerate(pos)],
+        "services": {f"s{k}": {"lower": [x - 0.35, y - 0.35], "upper": [x + 0.35, y + 0.35]}
+                     for k, (x, y) in enumerate(pos)},
+        "graph": {"edges": [["a0", f"a{k}"] for k in range(1, 16)]}})
+
+
 def test_a_star_hub_inputs_stay_within_v_max():
     """Star of 16 at v_max = 6, λ = 0.26, δt = 0.1 (hub at the centre, leaves on a ring of radius 1,
     services 0.35 around the starts; the smallest star of the bench's family that showed it): the hub's
@@ -135,15 +153,8 @@ def test_a_star_hub_inputs_stay_within_v_max():
     (control/targets.py), and the simulation passes; the fitted inputs are computed exactly."""
     from mitlkit.control.feedback import lift_plan
 
-    pos = [(0.0, 0.0)] + [(math.cos(2 * math.pi * k / 15), math.sin(2 * math.pi * k / 15)) for k in range(15)]
-    d = {"name": "star16", "dimension": 2, "v_max": 6.0, "lambda": 0.26, "d_max": 0.25, "dt": 0.1, "horizon": 12,
-         "workspace": {"lower": [-3.0, -3.0], "upper": [3.0, 3.0]},
-         "agents": [{"name": f"a{k}", "position": list(p), "services": [f"s{k}"], "formula": f"F[0.2,1.2] s{k}"}
-                    for k, p in enumerate(pos)],
-         "services": {f"s{k}": {"lower": [x - 0.35, y - 0.35], "upper": [x + 0.35, y + 0.35]}
-                      for k, (x, y) in enumerate(pos)},
-         "graph": {"edges": [["a0", f"a{k}"] for k in range(1, 16)]}}
-    sc = scenario_from_dict(d)
+    pos = star16_starts()
+    sc = star16()
     result = plan(sc, mode="horizon")   # the in-turn horizon plan (auto mode then looks for a cycle)
     assert result.found
     ab = Abstraction(sc)

@@ -143,10 +143,9 @@ def test_a_many_agent_lasso_is_shortened_along_the_edges_the_search_drew(monkeyp
     successor of each state (a fan-out of ~9^16 target configurations: minutes and gigabytes); where
     the fan-out is large it now walks only the edges the search drew. Listing more than 200,000
     successors in all fails the test at once instead of hanging."""
-    import math
-
     from mitlkit.control.simulate import simulate_plan
     from mitlkit.synthesis import lasso_direct
+    from tests.control.test_region_membership import star16
 
     drawn = 0
     original = lasso_direct.DirectProduct.successors
@@ -159,15 +158,7 @@ def test_a_many_agent_lasso_is_shortened_along_the_edges_the_search_drew(monkeyp
             yield t
 
     monkeypatch.setattr(lasso_direct.DirectProduct, "successors", counted)
-    pos = [(0.0, 0.0)] + [(math.cos(2 * math.pi * k / 15), math.sin(2 * math.pi * k / 15)) for k in range(15)]
-    d = {"name": "star16", "dimension": 2, "v_max": 6.0, "lambda": 0.26, "d_max": 0.25, "dt": 0.1, "horizon": 12,
-         "workspace": {"lower": [-3.0, -3.0], "upper": [3.0, 3.0]},
-         "agents": [{"name": f"a{k}", "position": list(p), "services": [f"s{k}"], "formula": f"F[0.2,1.2] s{k}"}
-                    for k, p in enumerate(pos)],
-         "services": {f"s{k}": {"lower": [x - 0.35, y - 0.35], "upper": [x + 0.35, y + 0.35]}
-                      for k, (x, y) in enumerate(pos)},
-         "graph": {"edges": [["a0", f"a{k}"] for k in range(1, 16)]}}
-    sc = scenario_from_dict(d)
+    sc = star16()
     p = plan(sc)
     assert p.found and p.loop.kind in ("wts-cycle", "wts-self-loop"), p.loop.kind
     report = simulate_plan(sc, p)
