@@ -11,12 +11,14 @@ a real transition of the WTS (every agent may stay in its cell) is reported by t
 - `LayeredAgentTS`: agent i's WTS T_i whose action at step k is restricted to the neighbour
   configurations met at step k (an over-approximation of the projection of T_p at step k).
 - `FixedNeighboursTS`: agent i's moves given the others' fixed runs, horizon-indexed or lassos (replanning).
+- `TrackTS`: one agent's cells along a fixed lasso, states (position, cell) (replaying or holding a lasso).
+- `state_cell`: the cell of any of these states, for `IndividualProduct(cell_of=...)`.
 """
 from __future__ import annotations
 
 import itertools
 from fractions import Fraction
-from typing import Callable, Hashable, Sequence
+from typing import Callable, Hashable, Sequence, cast
 
 import numpy as np
 
@@ -214,3 +216,38 @@ class FixedNeighboursTS:
 
     def weights(self) -> tuple[Fraction, ...]:
         return (self.dt,)
+
+
+class TrackTS:
+    """One agent's cells along a lasso as a transition system: states (position, cell), position
+    p → p + 1, the last back to `loop_start`, weight δt (the track a lasso's automaton run is replayed
+    on, or an agent held to its lasso)."""
+
+    def __init__(self, ab: Abstraction, i: int, cells: Sequence[int], loop_start: int, role: str = ""):
+        if not 0 <= loop_start < len(cells):
+            raise ValueError(f"loop start {loop_start} outside the lasso's {len(cells)} positions")
+        self.ab = ab
+        self.agent = i
+        self.cells = tuple(int(c) for c in cells)
+        self.loop_start = loop_start
+        self.dt: Fraction = ab.dt
+        self.name = f"T_{ab.scenario.agents[i].name}{role}"
+
+    def initial_states(self) -> tuple[tuple[int, int], ...]:
+        return ((0, self.cells[0]),)
+
+    def label(self, state: Hashable) -> frozenset[str]:
+        return self.ab.label(self.agent, state_cell(state))
+
+    def successors(self, state: Hashable) -> tuple[tuple[None, tuple[int, int], Fraction], ...]:
+        k = cast(tuple, state)[0]
+        j = k + 1 if k + 1 < len(self.cells) else self.loop_start
+        return ((None, (j, self.cells[j]), self.dt),)
+
+    def weights(self) -> tuple[Fraction, ...]:
+        return (self.dt,)
+
+
+def state_cell(state: Hashable) -> int:
+    """The cell of a state (k, cell) of the systems here."""
+    return int(cast(tuple, state)[1])

@@ -25,7 +25,7 @@ from ..systems.emptiness import search
 from ..systems.product import BuchiWTS
 from ..systems.run import Run
 from .consistency import Violation, describe_conflicts, stays_put, violations
-from .horizon import FixedNeighboursTS, HorizonTS, LayeredAgentTS, neighbour_reachable_cells
+from .horizon import FixedNeighboursTS, HorizonTS, LayeredAgentTS, neighbour_reachable_cells, state_cell
 from .individual import IndividualProduct
 from .driver import Explored
 from .joint import joint_search
@@ -109,7 +109,7 @@ def step2(ctx: Planning, H: int) -> tuple[list[IndividualProduct], list[str], li
         if bar is not None:
             bar.close()
     individual = [IndividualProduct(LayeredAgentTS(ab, i, allowed[i], H), ctx.automata[i], a.formula,
-                                    cell_of=_second, max_states=ctx.max_states)
+                                    cell_of=state_cell, max_states=ctx.max_states)
                   for i, a in enumerate(ctx.scenario.agents)]
     alone = [n for n, ind in zip(ctx.names, individual) if not ind.has_run]
     ctx.report(StepReport("2", "Büchi WTS T_i ⊗ A_i per agent", sum(x.states for x in individual),
@@ -338,7 +338,3 @@ def _path(ind: IndividualProduct, rng: random.Random | None, H: int) -> list[int
 
 def _complete(ind: IndividualProduct, path: list[int]) -> tuple[Run, int]:
     return ind.run(*ind.complete(path)), 0
-
-
-def _second(state) -> int:
-    return int(state[1])

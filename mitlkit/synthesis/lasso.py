@@ -32,7 +32,7 @@ from ..systems.emptiness import build_run
 from ..systems.product import BuchiWTS
 from ..systems.run import Run, SearchStats
 from .consistency import Violation, lasso_violations
-from .horizon import FixedNeighboursTS
+from .horizon import FixedNeighboursTS, state_cell
 from .individual import IndividualProduct
 
 
@@ -170,7 +170,7 @@ def replan(ab: Abstraction, automata: Sequence[Network | TimedBuchiAutomaton], f
                 continue
             try:
                 ind = IndividualProduct(FixedNeighboursTS(ab, i, cells, loop_start=k0), automata[i], formulas[i],
-                                        cell_of=_second, max_states=budget)
+                                        cell_of=state_cell, max_states=budget)
             except SearchBudgetExceeded as e:  # a heuristic step: give up on this agent, Step 4 is complete
                 replans += 1
                 states += e.stats.states
@@ -193,10 +193,6 @@ def replan(ab: Abstraction, automata: Sequence[Network | TimedBuchiAutomaton], f
     return Replanning(lassos, bad, replans, states, transitions)
 
 
-def _second(state) -> int:
-    return int(state[1])
-
-
 def replan_in_turn(ab: Abstraction, automata: Sequence[Network | TimedBuchiAutomaton], formulas: Sequence[Formula],
                    max_states: int | None, max_positions: int | None) -> Replanning:
     """A joint lasso built agent by agent (module docstring); `consistent` tells whether it made one.
@@ -217,7 +213,7 @@ def replan_in_turn(ab: Abstraction, automata: Sequence[Network | TimedBuchiAutom
         replans += 1
         try:
             ind = IndividualProduct(FixedNeighboursTS(ab, i, cells, loop_start=k0, keep=frozenset(range(i))), automata[i],
-                                    formulas[i], cell_of=_second, max_states=budget)
+                                    formulas[i], cell_of=state_cell, max_states=budget)
         except SearchBudgetExceeded as e:
             return Replanning([], [], replans, states + e.stats.states, transitions)
         states += ind.states

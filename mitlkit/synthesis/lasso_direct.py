@@ -34,7 +34,7 @@ import itertools
 import math
 import time
 from fractions import Fraction
-from typing import Any, Callable, Hashable, Iterable, Iterator, Sequence, cast
+from typing import Any, Callable, Iterable, Iterator, Sequence, cast
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -47,6 +47,7 @@ from ..graphs import couvreur_search, shortest_lasso
 from ..logic.ast import Formula
 from ..systems.product import BuchiWTS
 from .individual import IndividualProduct
+from .horizon import TrackTS, state_cell
 from .joint_moves import JointInputCheck, JointMoves, MoveConstraint, PartialMove, joint_search_budgets, schedule
 from .lasso import AgentLasso
 from .lasso_joint import JointSearch
@@ -295,33 +296,6 @@ class DirectProduct:
         return m
 
 
-class TrackTS:
-    """One agent's cells along a joint lasso as a transition system: states (position, cell),
-    position j → j + 1, the last back to `loop_start` (the track its automaton run is replayed on)."""
-
-    def __init__(self, ab: Abstraction, i: int, cells: Sequence[int], loop_start: int):
-        self.ab = ab
-        self.agent = i
-        self.cells = tuple(int(c) for c in cells)
-        self.loop_start = loop_start
-        self.dt = ab.dt
-        self.name = f"T_{ab.scenario.agents[i].name}"
-
-    def initial_states(self) -> tuple[tuple[int, int], ...]:
-        return ((0, self.cells[0]),)
-
-    def label(self, state: Hashable) -> frozenset[str]:
-        return self.ab.label(self.agent, cast(tuple, state)[1])
-
-    def successors(self, state: Hashable) -> tuple[tuple[None, tuple[int, int], Fraction], ...]:
-        k = cast(tuple, state)[0]
-        j = k + 1 if k + 1 < len(self.cells) else self.loop_start
-        return ((None, (j, self.cells[j]), self.dt),)
-
-    def weights(self) -> tuple[Fraction, ...]:
-        return (self.dt,)
-
-
 def agent_lasso(ab: Abstraction, i: int, automaton: Network | TimedBuchiAutomaton, lp: LetterProduct,
                 states: Sequence[Joint], loop_start: int) -> AgentLasso:
     """Agent i's part of a joint lasso as an `AgentLasso` on its `TrackTS`: its automaton states are
@@ -341,15 +315,11 @@ def agent_lasso(ab: Abstraction, i: int, automaton: Network | TimedBuchiAutomato
         options = product.successor_codes(got)
     if codes[-1] != codes[loop_start]:
         raise InternalCheckError(f"planner: agent {ab.scenario.agents[i].name}'s automaton run does not close its cycle")
-    return AgentLasso(product, _cell_of_track, lp.ind.formula, tuple(codes[:-1]), loop_start)
+    return AgentLasso(product, state_cell, lp.ind.formula, tuple(codes[:-1]), loop_start)
 
 
 def _same(i: int, cell: int) -> int:
     return cell
-
-
-def _cell_of_track(state: Hashable) -> int:
-    return int(cast(tuple, state)[1])
 
 
 def letter_products(ab: Abstraction, automata: Sequence[Network | TimedBuchiAutomaton | None],

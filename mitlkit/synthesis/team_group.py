@@ -5,7 +5,7 @@ agents outside G have only their own formulas: they are planned by the paper's d
 (in turn, `lasso.replan_in_turn`) and then held to those lassos, while the agents of G are planned
 *jointly* with A_team against them: the pruned joint search of Step 4 (`lasso_joint.joint_search`)
 runs over G's cover products and, for every agent j outside G, the product of its fixed lasso
-(`LassoPathTS`, one successor per position) with A_j. A joint move still checks every agent's
+(`horizon.TrackTS`, one successor per position) with A_j. A joint move still checks every agent's
 move under its neighbours' actual cells (the fixed agents' moves must stay valid under G's new
 cells: the coupling of the dynamics is the only way they join) and, with a separation, every pair
 of agents, fixed ones included (with a separation every pair is coupled, so the fixed lassos must
@@ -20,11 +20,10 @@ the fixed lassos' positions only, instead of every agent's choices.
 from __future__ import annotations
 
 import time
-from fractions import Fraction
 from typing import Sequence
 
-from ..abstraction.abstraction import Abstraction
 from ..errors import SearchBudgetExceeded
+from .horizon import TrackTS, state_cell
 from .individual import IndividualProduct
 from .lasso import AgentLasso, joint_cells, replan_in_turn
 from .lasso_joint import joint_search
@@ -33,33 +32,6 @@ from .result import StepReport
 
 #: joint states of the group's search before the heuristic gives up (Step 4 follows)
 GROUP_STATES = 200_000
-
-
-class LassoPathTS:
-    """Agent j's fixed lasso as a transition system: (p, cell_j(p)) → (next(p), cell_j(next(p))), weight δt."""
-
-    def __init__(self, ab: Abstraction, j: int, cells: Sequence[int], loop_start: int):
-        if not 0 <= loop_start < len(cells):
-            raise ValueError(f"loop start {loop_start} outside the lasso's {len(cells)} positions")
-        self.ab = ab
-        self.agent = j
-        self.cells = tuple(int(c) for c in cells)
-        self.loop_start = loop_start
-        self.dt: Fraction = ab.dt
-        self.name = f"T_{ab.scenario.agents[j].name}|lasso fixed"
-
-    def initial_states(self) -> tuple[tuple[int, int], ...]:
-        return ((0, self.cells[0]),)
-
-    def label(self, state: tuple[int, int]) -> frozenset[str]:
-        return self.ab.label(self.agent, state[1])
-
-    def successors(self, state: tuple[int, int]):
-        p = state[0] + 1 if state[0] + 1 < len(self.cells) else self.loop_start
-        return ((None, (p, self.cells[p]), self.dt),)
-
-    def weights(self) -> tuple[Fraction, ...]:
-        return (self.dt,)
 
 
 def group(ctx: Planning) -> tuple[int, ...] | None:
@@ -90,8 +62,8 @@ def plan_group(ctx: Planning, individual: Sequence[IndividualProduct], K: int | 
         cells, k0 = joint_cells(base.lassos), base.lassos[0].loop_start
         try:
             parts = [individual[i] if i in members else
-                     IndividualProduct(LassoPathTS(ab, i, cells[i], k0), ctx.automata[i], formulas[i],
-                                       cell_of=_second, max_states=budget)
+                     IndividualProduct(TrackTS(ab, i, cells[i], k0, role="|lasso fixed"), ctx.automata[i], formulas[i],
+                                       cell_of=state_cell, max_states=budget)
                      for i in range(ab.N)]
             res = joint_search(ab, parts, budget, None if K is None else K - 1, team=ctx.team)
             states, transitions = states + res.states, transitions + res.transitions
@@ -104,7 +76,3 @@ def plan_group(ctx: Planning, individual: Sequence[IndividualProduct], K: int | 
                           {"group": [ctx.names[i] for i in members]}),
                None if found else f"{title}: {outcome}")
     return found
-
-
-def _second(state) -> int:
-    return int(state[1])
